@@ -1,0 +1,15 @@
+"""hammerlab: a virtual modal impact-test lab.
+
+The package is laid out along the data's journey through an impact test, each stage
+importing only the ones before it:
+
+structure (model, modes, analytic FRF) -> excitation (hammer) -> sensors (accelerometer,
+DAQ) -> records (simulated hits, trigger, hit quality) -> frf (windows, H1/H2) ->
+identification (peaks, damping) -> comparison (modal table) -> export (CSV, HDF5, UFF,
+plots) -> campaigns (batches) -> cli.
+
+`bearing` (gas-film solver) feeds stiffness into `structure`; `calibration` wraps
+`structure` and `comparison`.
+"""
+
+__version__ = "0.1.0"

@@ -1,0 +1,84 @@
+"""`hammerlab modes`: the stage model's modes at a pose, and the comparison with Table 2."""
+
+from __future__ import annotations
+
+import click
+
+from .options import CONFIG, FORMAT, POSE
+from .render import emit
+
+
+def model_mode_rows(m) -> list[dict]:
+    rows = []
+    for i in range(m.n_modes):
+        lab = m.labels[i]
+        rows.append({"index": i + 1, "frequency_hz": float(m.frequency_hz[i]),
+                     "damping_ratio": float(m.damping_ratio[i]), "label": lab.text(),
+                     "body": lab.body, "motion": lab.motion, "mixed": lab.mixed,
+                     "rigid_body": bool(m.rigid[i])})
+    return rows
+
+
+def comparison_rows(m, table) -> list[dict]:
+    from ..comparison.table import match
+    elastic = [i for i in range(m.n_modes) if not m.rigid[i]]
+    matches = match(table, m.frequency_hz[elastic], [m.labels[i].motions() for i in elastic])
+    rows = []
+    for mt in matches:
+        i = None if mt.index is None else elastic[mt.index]
+        rows.append({"table_row": mt.table.row, "table_shape": mt.table.shape_text,
+                     "table_simulation_hz": mt.table.simulation_hz,
+                     "table_experiment_hz": mt.table.experiment_hz,
+                     "model_mode": None if i is None else i + 1,
+                     "model_hz": mt.frequency_hz, "error_pct": mt.error_pct,
+                     "shape_agrees": mt.shape_ok,
+                     "model_label": None if i is None else m.labels[i].text()})
+    return rows
+
+
+MODE_COLUMNS = [("index", "mode"), ("frequency_hz", "frequency [Hz]"),
+                ("damping_ratio", "damping [-]"), ("label", "dominant body and motion (KE)")]
+COMPARE_COLUMNS = [("table_row", "row"), ("table_shape", "table shape"),
+                   ("table_simulation_hz", "paper sim [Hz]"),
+                   ("table_experiment_hz", "paper exp [Hz]"), ("model_mode", "mode"),
+                   ("model_hz", "model [Hz]"), ("error_pct", "error vs exp [%]"),
+                   ("shape_agrees", "shape ok"), ("model_label", "model label")]
+
+
+@click.command()
+@CONFIG
+@POSE
+@FORMAT
+@click.option("--motors", type=click.Choice(["servo", "free"]), default=None,
+              help="Override the config: servo loops closed, or motor directions free.")
+@click.option("--compare", is_flag=True,
+              help="Match the modes one-to-one to the paper's Table 2 (configs/modal_table.yaml).")
+@click.option("--table", "table_path", type=click.Path(dir_okay=False), default=None,
+              help="Modal table YAML [default: configs/modal_table.yaml].")
+def modes(config_path, pose, fmt, motors, compare, table_path):
+    """Modes of the stage model: frequency, damping and the dominant body and motion."""
+    from ..structure.config import load_stage, parse_pose
+    from ..structure.modal import modes as solve
+    from ..structure.model import assemble
+
+    stage = load_stage(config_path, pose_override=parse_pose(pose), motors_override=motors)
+    m = solve(assemble(stage))
+    pose_txt = ", ".join(f"{k}={v * 1e3:g} mm" for k, v in stage.pose_m.items())
+    if compare:
+        from ..comparison.table import load_table
+        rows = comparison_rows(m, load_table(table_path))
+        if fmt == "table":
+            click.echo(f"{stage.name} at pose {pose_txt} (motors: {stage.motors}) vs Table 2")
+        click.echo(emit(rows, COMPARE_COLUMNS, fmt))
+        if fmt == "table":
+            errs = [abs(r["error_pct"]) for r in rows if r["error_pct"] is not None]
+            n_ok = sum(1 for r in rows if r["shape_agrees"])
+            if errs:
+                click.echo(f"matched {len(errs)}/{len(rows)} rows; |error| mean "
+                           f"{sum(errs) / len(errs):.1f} %, max {max(errs):.1f} %; "
+                           f"shapes agree {n_ok}/{len(rows)}")
+        return
+    rows = model_mode_rows(m)
+    if fmt == "table":
+        click.echo(f"{stage.name} at pose {pose_txt} (motors: {stage.motors})")
+    click.echo(emit(rows, MODE_COLUMNS, fmt))

@@ -1,0 +1,1 @@
+"""Comparison with the paper's modal table (configs/modal_table.yaml)."""

@@ -1,0 +1,255 @@
+"""Stage config (YAML) -> `Stage`. Every physical value carries its unit; see configs/stage.yaml."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from ..configio import Section, load_yaml
+from ..errors import InputError
+from .. import units
+from . import inertia
+from .model import GROUND, AddedMass, Body, Joint, Point, PoseAxis, SlidingSpring, Stage
+
+DIRECTIONS = {"+X": (1, 0, 0), "-X": (-1, 0, 0), "+Y": (0, 1, 0), "-Y": (0, -1, 0),
+              "+Z": (0, 0, 1), "-Z": (0, 0, -1)}
+DEFAULT_STAGE = Path(__file__).resolve().parents[2] / "configs" / "stage.yaml"
+
+
+def parse_direction(sec: Section, key: str, default=None) -> np.ndarray:
+    v = sec.raw(key, default) if default is not None else sec.raw(key)
+    if isinstance(v, str) and v.upper() in DIRECTIONS and v[0] in "+-":
+        return np.array(DIRECTIONS[v.upper()], float)
+    raise sec.error(key, "direction must be one of +X, -X, +Y, -Y, +Z, -Z", v)
+
+
+def _part(sec: Section) -> tuple[str, inertia.MassProperties]:
+    name = sec.string("name")
+    shape = sec.string("shape", choices=["box", "cylinder", "annulus", "explicit"])
+    if shape == "explicit":
+        mass = sec.quantity("mass", "mass", positive=True)
+        center = sec.quantity("center", "length", shape=(3,))
+        I = sec.quantity("inertia", "inertia", shape=(3,), nonnegative=True)
+        props = inertia.MassProperties(mass, center, np.diag(I))
+    else:
+        density = sec.quantity("density", "density", positive=True)
+        hollow = sec.number("hollow_fraction", 0.0, lo=0.0, hi=0.95)
+        center = sec.quantity("center", "length", shape=(3,))
+        if shape == "box":
+            size = sec.quantity("size", "length", shape=(3,), positive=True)
+            props = inertia.box(size, density, center, hollow)
+        else:
+            axis = sec.string("axis", "z", choices=["x", "y", "z"])
+            length = sec.quantity("length", "length", positive=True)
+            if shape == "cylinder":
+                r2 = sec.quantity("diameter", "length", positive=True) / 2
+                r1 = 0.0
+            else:
+                r2 = sec.quantity("outer_diameter", "length", positive=True) / 2
+                r1 = sec.quantity("inner_diameter", "length", positive=True) / 2
+                if r1 >= r2:
+                    raise sec.error("inner_diameter", "must be smaller than outer_diameter",
+                                    sec.data["inner_diameter"])
+            props = inertia.annulus(r1, r2, length, density, center, axis, hollow)
+    sec.finish()
+    return name, props
+
+
+def _body(sec: Section) -> Body:
+    name = sec.string("name")
+    if name == GROUND:
+        raise sec.error("name", f"'{GROUND}' is reserved for the fixed world", name)
+    label = sec.string("label", name)
+    parts = [_part(p) for p in sec.sections("parts")]
+    if not parts:
+        raise sec.error("parts", "a body needs at least one part", [])
+    sec.string("description", "")
+    sec.finish()
+    total = parts[0][1]
+    for _, p in parts[1:]:
+        total = total + p
+    return Body(name, label, total, tuple(parts))
+
+
+def _check_body(sec: Section, key: str, value, names, allow_ground=True):
+    ok = set(names) | ({GROUND} if allow_ground else set())
+    if value not in ok:
+        raise sec.error(key, f"no body of that name; known: {', '.join(sorted(ok))}", value)
+    return value
+
+
+def _points_list(sec: Section, key: str) -> np.ndarray:
+    if key == "at" and "ring" in sec.data and "at" not in sec.data:
+        return _ring(sec.section("ring"))
+    v = sec.raw(key)
+    try:
+        arr = np.atleast_2d(units.parse(v, "length"))
+    except units.UnitError as exc:
+        raise sec.error(key, str(exc), v) from None
+    if arr.shape[-1] != 3:
+        raise sec.error(key, "points need three coordinates [x, y, z]", v)
+    return arr
+
+
+def _ring(sec: Section) -> np.ndarray:
+    """Points equally spaced on a horizontal circle: ``ring: {center, radius, count, start}``."""
+    c = sec.quantity("center", "length", shape=(3,))
+    r = sec.quantity("radius", "length", positive=True)
+    n = sec.number("count", lo=1, integer=True)
+    a0 = sec.quantity("start_angle", "angle", 0.0)
+    sec.finish()
+    a = a0 + 2 * np.pi * np.arange(n) / n
+    return c + r * np.stack([np.cos(a), np.sin(a), np.zeros(n)], axis=1)
+
+
+def load_stage(path: str | Path | None = None, data: dict | None = None,
+               pose_override: dict | None = None, motors_override: str | None = None) -> Stage:
+    """Read a stage config file (or an already loaded mapping ``data`` from ``path``)."""
+    path = Path(path) if path is not None else DEFAULT_STAGE
+    if data is None:
+        data = load_yaml(path)
+    root = Section(data, str(path))
+    name = root.string("name")
+    source = root.string("source", "")
+    root.string("description", "")
+    motors = root.string("motors", "servo", choices=["servo", "free"])
+    if motors_override:
+        motors = motors_override
+    bodies = tuple(_body(s) for s in root.sections("bodies"))
+    names = [b.name for b in bodies]
+    if len(set(names)) != len(names):
+        raise root.error("bodies", "body names must be unique", names)
+    # pose axes and pose
+    axes = []
+    for ax_name, _ in root.section("pose_axes").items():
+        s = root.section("pose_axes").section(ax_name)
+        direction = parse_direction(s, "direction")
+        carried = s.raw("bodies")
+        if not isinstance(carried, list) or not carried:
+            raise s.error("bodies", "expected a list of body names", carried)
+        for i, b in enumerate(carried):
+            _check_body(s, f"bodies[{i}]", b, names, allow_ground=False)
+        travel = s.quantity("travel", "length", shape=(2,))
+        if travel[0] > travel[1]:
+            raise s.error("travel", "lower end above upper end", s.data["travel"])
+        s.finish()
+        axes.append(PoseAxis(ax_name, direction, tuple(carried), (travel[0], travel[1])))
+    pose_sec = root.section("pose", None)
+    pose = {}
+    for k, _ in pose_sec.items():
+        if k not in [a.name for a in axes]:
+            raise pose_sec.error(k, f"no pose axis of that name; known: "
+                                    f"{', '.join(a.name for a in axes)}", pose_sec.data[k])
+        pose[k] = pose_sec.quantity(k, "length")
+    if pose_override:
+        for k, v in pose_override.items():
+            if k not in [a.name for a in axes]:
+                raise InputError(f"no pose axis '{k}'; known: "
+                                 f"{', '.join(a.name for a in axes)}", key="--pose", value=k)
+            pose[k] = v
+    # points
+    points = {}
+    psec = root.section("points")
+    for pname, _ in psec.items():
+        s = psec.section(pname)
+        body = _check_body(s, "body", s.string("body"), names, allow_ground=False)
+        at = s.quantity("at", "length", shape=(3,))
+        desc = s.string("description", "")
+        s.finish()
+        points[pname] = Point(pname, body, at, desc)
+    # bearings
+    bearings = []
+    bsec = root.section("bearings")
+    for kind, _ in bsec.items():
+        s = bsec.section(kind)
+        k = s.quantity("stiffness", "stiffness", positive=True)
+        zeta = s.number("damping_ratio", lo=0.0, hi=1.0)
+        s.string("description", "")
+        for pad in s.sections("pads"):
+            pname = pad.string("name")
+            stator = _check_body(pad, "stator", pad.string("stator"), names)
+            slider = _check_body(pad, "slider", pad.string("slider"), names, allow_ground=False)
+            if stator == slider:
+                raise pad.error("slider", "stator and slider must be different bodies", slider)
+            carrier = _check_body(pad, "carried_by", pad.string("carried_by", slider), names)
+            if carrier not in (stator, slider):
+                raise pad.error("carried_by", "must be the stator or the slider", carrier)
+            normal = parse_direction(pad, "normal")
+            at = _points_list(pad, "at")
+            pad.string("description", "")
+            pad.finish()
+            for i, p in enumerate(at):
+                bearings.append(SlidingSpring(f"{pname}_{i + 1}", kind, stator, slider, carrier,
+                                              normal, p, k, zeta))
+        s.finish()
+    # joints
+    joints = []
+    jsec = root.section("joints", None)
+    for jname, _ in jsec.items():
+        s = jsec.section(jname)
+        role = s.string("role", choices=["structural", "mount", "motor"])
+        between = s.raw("between")
+        if not (isinstance(between, list) and len(between) == 2):
+            raise s.error("between", "expected two body names [a, b]", between)
+        a = _check_body(s, "between[0]", between[0], names)
+        b = _check_body(s, "between[1]", between[1], names)
+        if a == b:
+            raise s.error("between", "a joint needs two different bodies", between)
+        carrier = _check_body(s, "carried_by", s.string("carried_by", b), names)
+        at = _points_list(s, "at")
+        kt = np.zeros(3)
+        kr = np.zeros(3)
+        ts = s.section("stiffness", None)
+        for i, ax in enumerate("xyz"):
+            kt[i] = ts.quantity(ax, "stiffness", 0.0, nonnegative=True)
+        ts.finish()
+        rs = s.section("rotational_stiffness", None)
+        for i, ax in enumerate(("rx", "ry", "rz")):
+            kr[i] = rs.quantity(ax, "rotational_stiffness", 0.0, nonnegative=True)
+        rs.finish()
+        if not np.any(kt) and not np.any(kr):
+            raise s.error("stiffness", "a joint needs at least one non-zero stiffness",
+                          s.data.get("stiffness"))
+        zeta = s.number("damping_ratio", lo=0.0, hi=1.0)
+        s.string("description", "")
+        s.finish()
+        for i, p in enumerate(at):
+            joints.append(Joint(f"{jname}_{i + 1}" if len(at) > 1 else jname, jname, role, a, b,
+                                carrier, p, np.concatenate([kt, kr]), zeta))
+    added = []
+    for i, s in enumerate(root.sections("added_masses", None)):
+        pt = s.string("point")
+        if pt not in points:
+            raise s.error("point", f"no point of that name; known: {', '.join(points)}", pt)
+        m = s.quantity("mass", "mass", positive=True)
+        s.finish()
+        added.append(AddedMass(f"added_{i + 1}", pt, m))
+    root.finish()
+    stage = Stage(name, bodies, points, tuple(bearings), tuple(joints), tuple(axes), pose,
+                  tuple(added), motors, source or str(path), data)
+    # validate the pose against the travel now, with the file named
+    for ax in axes:
+        v = pose.get(ax.name, 0.0)
+        if not ax.travel_m[0] <= v <= ax.travel_m[1]:
+            raise InputError(f"outside the travel [{ax.travel_m[0] * 1e3:g}, "
+                             f"{ax.travel_m[1] * 1e3:g}] mm", file=str(path),
+                             key=f"pose.{ax.name}", value=f"{v * 1e3:g} mm")
+    return stage
+
+
+def parse_pose(text: str | None) -> dict:
+    """``x=100mm,y=-50mm`` -> {'x': 0.1, 'y': -0.05} (metres). Units are required."""
+    if not text:
+        return {}
+    out = {}
+    for item in text.split(","):
+        if "=" not in item:
+            raise InputError("expected name=value with a unit, e.g. x=100mm", key="--pose",
+                             value=item)
+        k, v = item.split("=", 1)
+        try:
+            out[k.strip()] = units.parse(v.strip(), "length")
+        except units.UnitError as exc:
+            raise InputError(str(exc), key="--pose", value=item) from None
+    return out

@@ -1,0 +1,161 @@
+"""Modal analysis of an assembled stage: modes, damping, labels and analytic FRFs.
+
+Damping model (modal strain energy): every stiffness element e carries a damping ratio
+zeta_e (air bearings: the paper's 0.0097 / 0.0117 / 0.0074; joints: their configured
+structural value). Mode r gets
+
+    zeta_r = sum_e zeta_e U_e,r / sum_e U_e,r,   U_e,r = phi_r^T K_e phi_r / 2,
+
+the strain-energy-weighted mean, so a mode that works mostly in the air-foot film gets the
+air-foot's damping and a base-rocking mode the mount's. The equivalent viscous matrix is
+C = M Phi diag(2 zeta_r w_r) Phi^T M (classically damped, so the undamped shapes hold).
+
+Labels: the kinetic energy of mode r splits exactly over the coordinates as
+e_i = phi_i (M phi)_i / phi^T M phi. The dominant body is the one with the largest sum of
+e_i; the dominant motion is that body's coordinate with the largest e_i (translations of
+its centre of mass, rotations about axes through it). A mode is *mixed* when the runner-up
+coordinate of the dominant body holds at least MIXED_RATIO of the dominant one's energy.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.linalg
+
+from .model import DOF_NAMES, Assembly
+
+RIGID_BODY_HZ = 0.05      # below this a mode is a rigid-body (mechanism) mode
+MIXED_RATIO = 0.75        # runner-up / dominant KE share that makes a mode "mixed"
+MOTION_WORDS = {"x": "x", "y": "y", "z": "z", "rx": "rot-x", "ry": "rot-y", "rz": "rot-z"}
+
+
+@dataclass(frozen=True)
+class ModeLabel:
+    body: str
+    body_label: str
+    motion: str              # one of DOF_NAMES
+    share: float             # KE share of (body, motion)
+    body_share: float        # KE share of the body
+    runner_up: str           # second coordinate of the dominant body
+    runner_up_share: float
+    mixed: bool
+
+    def text(self) -> str:
+        s = f"{self.body_label} {MOTION_WORDS[self.motion]} {100 * self.share:.0f} %"
+        if self.mixed:
+            s += f" + {MOTION_WORDS[self.runner_up]} {100 * self.runner_up_share:.0f} %"
+        return s
+
+    def motions(self) -> tuple:
+        return (self.motion, self.runner_up) if self.mixed else (self.motion,)
+
+
+@dataclass(frozen=True)
+class Modes:
+    """Modes of an assembly: frequencies (Hz), damping ratios, mass-normalised shapes."""
+
+    assembly: Assembly
+    frequency_hz: np.ndarray
+    damping_ratio: np.ndarray
+    shapes: np.ndarray           # n_dof x n_modes, phi^T M phi = I
+    kinetic_energy: np.ndarray   # n_dof x n_modes, columns sum to 1
+    labels: tuple
+    rigid: np.ndarray            # bool per mode
+
+    @property
+    def omega(self) -> np.ndarray:
+        return 2 * np.pi * self.frequency_hz
+
+    @property
+    def n_modes(self) -> int:
+        return len(self.frequency_hz)
+
+    def damping_matrix(self) -> np.ndarray:
+        """Equivalent viscous C = M Phi diag(2 zeta w) Phi^T M, in N s/m (and N m s/rad)."""
+        M = self.assembly.M
+        Phi = self.shapes
+        return M @ Phi @ np.diag(2 * self.damping_ratio * self.omega) @ Phi.T @ M
+
+    def participation(self, point: str, direction) -> np.ndarray:
+        """Modal displacement of a point along a direction, per mode (m per unit modal coordinate)."""
+        return self.assembly.point_row(point, direction) @ self.shapes
+
+
+def modes(assembly: Assembly) -> Modes:
+    """Solve K phi = w^2 M phi and attach damping and labels (see module docstring)."""
+    M, K = assembly.M, assembly.K
+    w2, Phi = scipy.linalg.eigh(K, M)
+    scale = max(np.max(np.abs(w2)), 1.0)
+    w2 = np.where(np.abs(w2) < 1e-12 * scale, 0.0, w2)
+    if np.any(w2 < 0):
+        w2 = np.clip(w2, 0.0, None)  # numerical: K is positive semi-definite by construction
+    omega = np.sqrt(w2)
+    f = omega / (2 * np.pi)
+    rigid = f < RIGID_BODY_HZ
+    # modal strain energy damping
+    zeta = np.zeros(len(f))
+    num = np.zeros(len(f))
+    den = np.zeros(len(f))
+    for e in assembly.elements:
+        u = np.einsum("ir,ij,jr->r", Phi, e.K, Phi)
+        num += e.damping_ratio * u
+        den += u
+    ok = (den > 0) & ~rigid
+    zeta[ok] = num[ok] / den[ok]
+    ke = Phi * (M @ Phi)
+    ke = ke / ke.sum(axis=0, keepdims=True)
+    labels = tuple(_label(assembly, ke[:, r]) for r in range(len(f)))
+    return Modes(assembly, f, zeta, Phi, ke, labels, rigid)
+
+
+def _label(assembly: Assembly, ke: np.ndarray) -> ModeLabel:
+    stage = assembly.stage
+    per_body = ke.reshape(len(stage.bodies), 6)
+    b = int(np.argmax(per_body.sum(axis=1)))
+    shares = per_body[b]
+    order = np.argsort(shares)[::-1]
+    top, second = int(order[0]), int(order[1])
+    body = stage.bodies[b]
+    mixed = shares[second] >= MIXED_RATIO * shares[top]
+    return ModeLabel(body.name, body.label, DOF_NAMES[top], float(shares[top]),
+                     float(per_body[b].sum()), DOF_NAMES[second], float(shares[second]),
+                     bool(mixed))
+
+
+KINDS = ("receptance", "mobility", "accelerance")
+KIND_UNITS = {"receptance": "m/N", "mobility": "(m/s)/N", "accelerance": "(m/s^2)/N"}
+
+
+def frf(m: Modes, response_row: np.ndarray, excitation_row: np.ndarray, frequency_hz,
+        kind: str = "accelerance") -> np.ndarray:
+    """Analytic FRF of the damped model between two coordinate rows (see `Assembly.point_row`).
+
+    H(w) = sum_r (c_p phi_r)(c_q phi_r) / (w_r^2 - w^2 + 2 i zeta_r w_r w), times (i w) for
+    mobility and -w^2 for accelerance. Rigid-body modes give the mass line.
+    """
+    if kind not in KINDS:
+        raise ValueError(f"{kind=} must be one of {KINDS}")
+    w = 2 * np.pi * np.asarray(frequency_hz, float)
+    a = response_row @ m.shapes
+    b = excitation_row @ m.shapes
+    wr = m.omega
+    z = m.damping_ratio
+    with np.errstate(divide="ignore", invalid="ignore"):
+        den = wr[None, :] ** 2 - w[:, None] ** 2 + 2j * z[None, :] * wr[None, :] * w[:, None]
+        H = (a * b)[None, :] / den
+    H = H.sum(axis=1)
+    if kind == "mobility":
+        H = 1j * w * H
+    elif kind == "accelerance":
+        H = -(w ** 2) * H
+    return H
+
+
+def point_frf(m: Modes, response_point: str, response_dir, excitation_point: str,
+              excitation_dir, frequency_hz, kind: str = "accelerance") -> np.ndarray:
+    """`frf` between two named points and directions of the stage."""
+    a = m.assembly
+    return frf(m, a.point_row(response_point, response_dir),
+               a.point_row(excitation_point, excitation_dir), frequency_hz, kind)

@@ -1,0 +1,299 @@
+"""The multi-rigid-body stage: bodies, named points, sliding springs and joints, assembled
+into M and K at a stage pose.
+
+Sliding spring (Bao & Mao 2016, section "Modeling method of the air bearing", eq. (1)):
+one air bearing is a spring with stiffness only along the stator's surface normal n. Its
+point of application is carried by one body (by default the slider), so when the stage
+travels the point moves and the lever arms change. Linearised about the current pose, the
+gap change is
+
+    l = n . (u_B(p) - u_A(p)),   u_X(p) = u_X + theta_X x (p - O_X),
+
+with p the *current* application point and O_X the current reference point of body X.
+The stiffness contribution is k G^T G with G = [-n^T J(p - O_A), n^T J(p - O_B)]. A
+structural (black) spring or a servo motor is a 6-DOF joint with translational stiffness
+along global x, y, z and rotational stiffness about them. Preload (geometric) stiffness is
+neglected, as in the paper.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+
+from .inertia import MassProperties, point_jacobian, point_mass, spatial_inertia
+
+DOF_NAMES = ("x", "y", "z", "rx", "ry", "rz")
+GROUND = "ground"
+
+
+@dataclass(frozen=True)
+class Body:
+    """A rigid body; its reference point is its centre of mass at pose zero (moved with it)."""
+
+    name: str
+    label: str
+    props: MassProperties
+    parts: tuple = ()  # (part name, MassProperties) for reports
+
+
+@dataclass(frozen=True)
+class PoseAxis:
+    """A travel axis of the stage: bodies carried, direction (unit), and its range in m."""
+
+    name: str
+    direction: np.ndarray
+    bodies: tuple
+    travel_m: tuple = (-np.inf, np.inf)
+
+
+@dataclass(frozen=True)
+class SlidingSpring:
+    """One air bearing (eq. (1) of Bao & Mao 2016): normal stiffness only."""
+
+    name: str
+    kind: str
+    stator: str
+    slider: str
+    carrier: str
+    normal: np.ndarray
+    at_m: np.ndarray  # application point at pose zero, global
+    stiffness_n_per_m: float
+    damping_ratio: float
+
+
+@dataclass(frozen=True)
+class Joint:
+    """A 6-DOF elastic joint between two bodies (or a body and the ground).
+
+    ``stiffness`` holds [kx, ky, kz] in N/m and [krx, kry, krz] in N m/rad, global axes.
+    ``role`` is 'structural', 'mount' or 'motor'.
+    """
+
+    name: str
+    kind: str
+    role: str
+    a: str
+    b: str
+    carrier: str
+    at_m: np.ndarray
+    stiffness: np.ndarray
+    damping_ratio: float
+
+
+@dataclass(frozen=True)
+class Point:
+    name: str
+    body: str
+    at_m: np.ndarray  # at pose zero, global
+    description: str = ""
+
+
+@dataclass(frozen=True)
+class AddedMass:
+    name: str
+    point: str
+    mass_kg: float
+
+
+@dataclass(frozen=True)
+class Stage:
+    """A configured stage. Build with `hammerlab.structure.config.load_stage`."""
+
+    name: str
+    bodies: tuple
+    points: dict
+    bearings: tuple
+    joints: tuple
+    pose_axes: tuple
+    pose_m: dict
+    added_masses: tuple = ()
+    motors: str = "servo"
+    source: str = ""
+    config: dict = field(default_factory=dict, compare=False, repr=False)
+
+    # -- lookups -------------------------------------------------------------------------
+    def body_index(self, name: str) -> int:
+        for i, b in enumerate(self.bodies):
+            if b.name == name:
+                return i
+        raise KeyError(name)
+
+    def body(self, name: str) -> Body:
+        return self.bodies[self.body_index(name)]
+
+    @property
+    def n_dof(self) -> int:
+        return 6 * len(self.bodies)
+
+    def dof_labels(self) -> list[str]:
+        return [f"{b.name}.{d}" for b in self.bodies for d in DOF_NAMES]
+
+    def offset_m(self, body: str, pose_m: dict | None = None) -> np.ndarray:
+        """Translation of ``body`` at the pose (sum of the travel axes that carry it)."""
+        pose = self.pose_m if pose_m is None else pose_m
+        off = np.zeros(3)
+        if body == GROUND:
+            return off
+        for ax in self.pose_axes:
+            if body in ax.bodies:
+                off = off + pose.get(ax.name, 0.0) * ax.direction
+        return off
+
+    def reference_m(self, body: str, pose_m: dict | None = None) -> np.ndarray:
+        if body == GROUND:
+            return np.zeros(3)
+        return self.body(body).props.com_m + self.offset_m(body, pose_m)
+
+    def point_position_m(self, point: str, pose_m: dict | None = None) -> np.ndarray:
+        p = self.points[point]
+        return p.at_m + self.offset_m(p.body, pose_m)
+
+    # -- variants ------------------------------------------------------------------------
+    def with_pose(self, **pose_m: float) -> "Stage":
+        new = dict(self.pose_m)
+        new.update(pose_m)
+        return replace(self, pose_m=new)
+
+    def with_added_masses(self, masses) -> "Stage":
+        return replace(self, added_masses=tuple(self.added_masses) + tuple(masses))
+
+
+@dataclass(frozen=True)
+class Element:
+    """One stiffness element after assembly: its K (n_dof x n_dof) and damping ratio."""
+
+    name: str
+    kind: str
+    damping_ratio: float
+    K: np.ndarray
+
+
+@dataclass(frozen=True)
+class Assembly:
+    """M and K of a stage at a pose (SI), with the per-element stiffness split."""
+
+    stage: Stage
+    pose_m: dict
+    M: np.ndarray
+    K: np.ndarray
+    elements: tuple
+
+    @property
+    def dof_labels(self) -> list[str]:
+        return self.stage.dof_labels()
+
+    def point_row(self, point: str, direction) -> np.ndarray:
+        """Row vector c (n_dof) with c q = displacement of ``point`` along ``direction``."""
+        return point_row(self.stage, self.pose_m, point, direction)
+
+
+def _dof_slice(stage: Stage, body: str):
+    if body == GROUND:
+        return None
+    i = stage.body_index(body)
+    return slice(6 * i, 6 * i + 6)
+
+
+def _rows(stage: Stage, pose_m: dict, a: str, b: str, p: np.ndarray, dirs):
+    """Rows G (n_dirs x n_dof): relative displacement of b w.r.t. a at point p along dirs."""
+    n = stage.n_dof
+    rows = []
+    sa, sb = _dof_slice(stage, a), _dof_slice(stage, b)
+    Ja = point_jacobian(p - stage.reference_m(a, pose_m)) if sa else None
+    Jb = point_jacobian(p - stage.reference_m(b, pose_m)) if sb else None
+    for d in dirs:
+        g = np.zeros(n)
+        if sb:
+            g[sb] += d @ Jb
+        if sa:
+            g[sa] -= d @ Ja
+        rows.append(g)
+    return np.array(rows)
+
+
+def sliding_spring_stiffness(stage: Stage, pose_m: dict, s: SlidingSpring) -> np.ndarray:
+    """K of one sliding spring at the pose: k G^T G, G from the current application point."""
+    p = s.at_m + stage.offset_m(s.carrier, pose_m)
+    G = _rows(stage, pose_m, s.stator, s.slider, p, [s.normal])
+    return s.stiffness_n_per_m * G.T @ G
+
+
+def joint_stiffness(stage: Stage, pose_m: dict, j: Joint) -> np.ndarray:
+    p = j.at_m + stage.offset_m(j.carrier, pose_m)
+    eye = np.eye(3)
+    n = stage.n_dof
+    K = np.zeros((n, n))
+    sa, sb = _dof_slice(stage, j.a), _dof_slice(stage, j.b)
+    for k in range(3):
+        if j.stiffness[k] != 0.0:
+            G = _rows(stage, pose_m, j.a, j.b, p, [eye[k]])
+            K += j.stiffness[k] * G.T @ G
+    for k in range(3):
+        kr = j.stiffness[3 + k]
+        if kr != 0.0:
+            g = np.zeros(n)
+            if sb:
+                g[sb.start + 3 + k] += 1.0
+            if sa:
+                g[sa.start + 3 + k] -= 1.0
+            K += kr * np.outer(g, g)
+    return K
+
+
+def assemble(stage: Stage, pose_m: dict | None = None) -> Assembly:
+    """Assemble M and K (SI) of ``stage`` at ``pose_m`` (default: the stage's pose).
+
+    M is block diagonal, one 6x6 spatial inertia per body about its reference point,
+    including added point masses. K sums the sliding springs (with the lever arms of the
+    pose) and the joints; motors contribute only when ``stage.motors == 'servo'``.
+    """
+    pose = dict(stage.pose_m if pose_m is None else pose_m)
+    for ax in stage.pose_axes:
+        v = pose.get(ax.name, 0.0)
+        lo, hi = ax.travel_m
+        if not lo <= v <= hi:
+            from ..errors import InputError
+            raise InputError(f"pose {ax.name} outside the travel "
+                             f"[{lo * 1e3:g}, {hi * 1e3:g}] mm", key=f"pose.{ax.name}",
+                             value=f"{v * 1e3:g} mm")
+    n = stage.n_dof
+    M = np.zeros((n, n))
+    for i, b in enumerate(stage.bodies):
+        ref = stage.reference_m(b.name, pose)
+        off = stage.offset_m(b.name, pose)
+        props = MassProperties(b.props.mass_kg, b.props.com_m + off, b.props.inertia_kg_m2)
+        M[6 * i:6 * i + 6, 6 * i:6 * i + 6] = spatial_inertia(props, ref)
+    for am in stage.added_masses:
+        pt = stage.points[am.point]
+        i = stage.body_index(pt.body)
+        pm = point_mass(am.mass_kg, stage.point_position_m(am.point, pose))
+        M[6 * i:6 * i + 6, 6 * i:6 * i + 6] += spatial_inertia(
+            pm, stage.reference_m(pt.body, pose))
+    elements = []
+    for s in stage.bearings:
+        elements.append(Element(s.name, s.kind, s.damping_ratio,
+                                sliding_spring_stiffness(stage, pose, s)))
+    for j in stage.joints:
+        if j.role == "motor" and stage.motors == "free":
+            continue
+        elements.append(Element(j.name, j.kind, j.damping_ratio, joint_stiffness(stage, pose, j)))
+    K = np.zeros((n, n))
+    for e in elements:
+        K += e.K
+    K = 0.5 * (K + K.T)
+    M = 0.5 * (M + M.T)
+    return Assembly(stage, pose, M, K, tuple(elements))
+
+
+def point_row(stage: Stage, pose_m: dict, point: str, direction) -> np.ndarray:
+    """Displacement of a named point along ``direction`` (unit 3-vector) as a row over q."""
+    pt = stage.points[point]
+    d = np.asarray(direction, float)
+    d = d / np.linalg.norm(d)
+    c = np.zeros(stage.n_dof)
+    sl = _dof_slice(stage, pt.body)
+    J = point_jacobian(stage.point_position_m(point, pose_m) - stage.reference_m(pt.body, pose_m))
+    c[sl] = d @ J
+    return c

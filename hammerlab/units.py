@@ -1,0 +1,304 @@
+"""The units layer: every physical value in a config is a number *with* its unit.
+
+``parse("75 N/um", "stiffness")`` returns 7.5e7 (N/m). Vectors are written
+``[288, 319, 33] mm`` (one unit for all entries) and come back as float arrays in SI.
+A dimensional value without a unit, or with a unit of the wrong dimension, is an error.
+
+Dimensions are vectors of exponents of (kg, m, s, A, K). Radians count as dimensionless,
+as in SI, so ``N m/rad`` is a torque per unit angle and ``rad/s`` a frequency.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from dataclasses import dataclass
+
+import numpy as np
+
+# base dimension order: kg, m, s, A, K
+_D = {
+    "1": (0, 0, 0, 0, 0),
+    "kg": (1, 0, 0, 0, 0),
+    "m": (0, 1, 0, 0, 0),
+    "s": (0, 0, 1, 0, 0),
+    "A": (0, 0, 0, 1, 0),
+    "K": (0, 0, 0, 0, 1),
+}
+
+
+def _dim(kg=0, m=0, s=0, A=0, K=0):
+    return (kg, m, s, A, K)
+
+
+# unit symbol -> (factor to SI, dimension)
+_UNITS: dict[str, tuple[float, tuple[int, ...]]] = {
+    "m": (1.0, _dim(m=1)),
+    "g": (1e-3, _dim(kg=1)),
+    "t": (1e3, _dim(kg=1)),
+    "s": (1.0, _dim(s=1)),
+    "min": (60.0, _dim(s=1)),
+    "h": (3600.0, _dim(s=1)),
+    "Hz": (1.0, _dim(s=-1)),
+    "N": (1.0, _dim(kg=1, m=1, s=-2)),
+    "lbf": (4.4482216152605, _dim(kg=1, m=1, s=-2)),
+    "lb": (0.45359237, _dim(kg=1)),
+    "Pa": (1.0, _dim(kg=1, m=-1, s=-2)),
+    "bar": (1e5, _dim(kg=1, m=-1, s=-2)),
+    "J": (1.0, _dim(kg=1, m=2, s=-2)),
+    "W": (1.0, _dim(kg=1, m=2, s=-3)),
+    "A": (1.0, _dim(A=1)),
+    "C": (1.0, _dim(s=1, A=1)),
+    "V": (1.0, _dim(kg=1, m=2, s=-3, A=-1)),
+    "K": (1.0, _dim(K=1)),
+    "rad": (1.0, _dim()),
+    "deg": (math.pi / 180.0, _dim()),
+    "%": (0.01, _dim()),
+    "gn": (9.80665, _dim(m=1, s=-2)),  # standard gravity, written gn to avoid the gram
+    "in": (0.0254, _dim(m=1)),
+    "L": (1e-3, _dim(m=3)),
+}
+
+_PREFIX = {"p": 1e-12, "n": 1e-9, "u": 1e-6, "µ": 1e-6, "μ": 1e-6, "m": 1e-3, "c": 1e-2,
+           "k": 1e3, "M": 1e6, "G": 1e9}
+
+# physical quantity name -> dimension, the vocabulary configs and code use
+DIMENSIONS: dict[str, tuple[int, ...]] = {
+    "dimensionless": _dim(),
+    "angle": _dim(),
+    "length": _dim(m=1),
+    "area": _dim(m=2),
+    "volume": _dim(m=3),
+    "mass": _dim(kg=1),
+    "time": _dim(s=1),
+    "frequency": _dim(s=-1),
+    "velocity": _dim(m=1, s=-1),
+    "acceleration": _dim(m=1, s=-2),
+    "force": _dim(kg=1, m=1, s=-2),
+    "torque": _dim(kg=1, m=2, s=-2),
+    "stiffness": _dim(kg=1, s=-2),
+    "rotational_stiffness": _dim(kg=1, m=2, s=-2),
+    "damping": _dim(kg=1, s=-1),
+    "density": _dim(kg=1, m=-3),
+    "inertia": _dim(kg=1, m=2),
+    "pressure": _dim(kg=1, m=-1, s=-2),
+    "viscosity": _dim(kg=1, m=-1, s=-1),
+    "mass_flow": _dim(kg=1, s=-1),
+    "temperature": _dim(K=1),
+    "voltage": _dim(kg=1, m=2, s=-3, A=-1),
+    "charge": _dim(s=1, A=1),
+    "gas_constant": _dim(m=2, s=-2, K=-1),
+    "charge_sensitivity": _dim(s=3, A=1, kg=0, m=-1),          # C / (m/s^2)
+    "voltage_per_force": _dim(kg=0, m=1, s=-1, A=-1),          # V / N
+    "voltage_per_charge": _dim(kg=1, m=2, s=-4, A=-2),         # V / C
+    "voltage_per_acceleration": _dim(kg=1, m=1, s=-1, A=-1),   # V / (m/s^2)
+    "accelerance": _dim(kg=-1),                                # (m/s^2)/N
+    "acceleration_density": _dim(m=1, s=-1.5),                 # (m/s^2)/sqrt(Hz)
+    "force_density": _dim(kg=1, m=1, s=-1.5),                  # N/sqrt(Hz)
+}
+
+# SI unit string for a dimension, used in HDF5 attributes, CSV headers and plots
+SI_UNIT = {
+    "dimensionless": "1", "angle": "rad", "length": "m", "area": "m^2", "volume": "m^3",
+    "mass": "kg", "time": "s", "frequency": "Hz", "velocity": "m/s",
+    "acceleration": "m/s^2", "force": "N", "torque": "N m", "stiffness": "N/m",
+    "rotational_stiffness": "N m/rad", "damping": "N s/m", "density": "kg/m^3",
+    "inertia": "kg m^2", "pressure": "Pa", "viscosity": "Pa s", "mass_flow": "kg/s",
+    "temperature": "K", "voltage": "V", "charge": "C", "gas_constant": "J/(kg K)",
+    "charge_sensitivity": "C/(m/s^2)", "voltage_per_force": "V/N",
+    "voltage_per_charge": "V/C", "voltage_per_acceleration": "V/(m/s^2)",
+    "accelerance": "(m/s^2)/N", "acceleration_density": "(m/s^2)/sqrt(Hz)",
+    "force_density": "N/sqrt(Hz)",
+}
+
+
+class UnitError(ValueError):
+    """A unit expression could not be read or has the wrong dimension."""
+
+
+@dataclass(frozen=True)
+class Unit:
+    factor: float
+    dim: tuple
+
+
+_TOKEN = re.compile(r"\s*(?:(?P<num>[0-9]+(?:\.[0-9]+)?)|(?P<name>[A-Za-zµμ%]+)|(?P<op>[*/^().·-]))")
+
+
+def _lookup(name: str) -> Unit:
+    if name in _UNITS:
+        f, d = _UNITS[name]
+        return Unit(f, d)
+    if len(name) > 1 and name[0] in _PREFIX and name[1:] in _UNITS:
+        f, d = _UNITS[name[1:]]
+        return Unit(_PREFIX[name[0]] * f, d)
+    raise UnitError(f"unknown unit '{name}'")
+
+
+def _mul(a: Unit, b: Unit, sign: int = 1) -> Unit:
+    return Unit(a.factor * b.factor ** sign, tuple(x + sign * y for x, y in zip(a.dim, b.dim)))
+
+
+def _pow(a: Unit, p: float) -> Unit:
+    return Unit(a.factor ** p, tuple(x * p for x in a.dim))
+
+
+def parse_unit(text: str) -> Unit:
+    """Parse a unit expression such as ``N/um``, ``kg m^2``, ``pC/(m/s^2)``, ``N s/m``."""
+    tokens = []
+    pos = 0
+    text = text.strip()
+    if text in ("", "1"):
+        return Unit(1.0, _dim())
+    if text.startswith("sqrt(") or "sqrt" in text:
+        text = text.replace("sqrt(Hz)", "Hz^0.5")
+    while pos < len(text):
+        m = _TOKEN.match(text, pos)
+        if not m or m.end() == pos:
+            raise UnitError(f"cannot read unit '{text}'")
+        pos = m.end()
+        kind = m.lastgroup
+        tokens.append((kind, m.group(kind)))
+    it = iter(tokens + [("end", "")])
+    state = {"tok": next(it)}
+
+    def peek():
+        return state["tok"]
+
+    def advance():
+        state["tok"] = next(it)
+
+    def atom() -> Unit:
+        kind, val = peek()
+        if kind == "name":
+            advance()
+            u = _lookup(val)
+        elif kind == "op" and val == "(":
+            advance()
+            u = expr()
+            if peek() != ("op", ")"):
+                raise UnitError(f"unbalanced parentheses in unit '{text}'")
+            advance()
+        elif kind == "num" and val == "1":
+            advance()
+            u = Unit(1.0, _dim())
+        else:
+            raise UnitError(f"cannot read unit '{text}'")
+        if peek() == ("op", "^"):
+            advance()
+            sign = 1
+            if peek() == ("op", "-"):
+                advance()
+                sign = -1
+            kind, val = peek()
+            if kind != "num":
+                raise UnitError(f"bad exponent in unit '{text}'")
+            advance()
+            u = _pow(u, sign * float(val))
+        elif peek()[0] == "num":  # m2, s-2 are not accepted: say so clearly
+            raise UnitError(f"write powers with ^ in unit '{text}' (e.g. m^2)")
+        return u
+
+    def expr() -> Unit:
+        u = atom()
+        while True:
+            kind, val = peek()
+            if kind == "op" and val in ("*", ".", "·"):
+                advance()
+                u = _mul(u, atom())
+            elif kind == "op" and val == "/":
+                advance()
+                u = _mul(u, atom(), -1)
+            elif kind == "name" or (kind == "op" and val == "("):
+                u = _mul(u, atom())  # juxtaposition: "N s", "kg m^2"
+            else:
+                return u
+
+    u = expr()
+    if peek()[0] != "end":
+        raise UnitError(f"cannot read unit '{text}'")
+    return u
+
+
+_NUMBER = r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?"
+_SCALAR = re.compile(rf"^\s*(?P<num>{_NUMBER})\s*(?P<unit>.*?)\s*$")
+_VECTOR = re.compile(r"^\s*\[(?P<body>[^\]]*)\]\s*(?P<unit>.*?)\s*$")
+_MATRIX = re.compile(r"^\s*\[(?P<body>\s*\[.*\]\s*)\]\s*(?P<unit>.*?)\s*$")
+
+
+def _check_dim(u: Unit, quantity: str, text: str) -> None:
+    want = DIMENSIONS[quantity]
+    if tuple(float(x) for x in u.dim) != tuple(float(x) for x in want):
+        raise UnitError(f"'{text}' is not a {quantity.replace('_', ' ')} "
+                        f"(expected a unit like {SI_UNIT.get(quantity, '?')})")
+
+
+def parse(value, quantity: str):
+    """Return ``value`` (a string with a unit) in SI units, checked to be a ``quantity``.
+
+    Scalars give a float, ``[a, b, c] unit`` gives a 1-D array and ``[[..], [..]] unit``
+    a 2-D array. Dimensionless quantities may be given as plain numbers.
+    """
+    if quantity not in DIMENSIONS:
+        raise KeyError(quantity)
+    dimensionless = DIMENSIONS[quantity] == _dim()
+    if isinstance(value, bool):
+        raise UnitError("expected a number with a unit, not a boolean")
+    if isinstance(value, (int, float)):
+        if dimensionless:
+            return float(value)
+        raise UnitError(f"a {quantity.replace('_', ' ')} needs a unit "
+                        f"(write e.g. '{value} {SI_UNIT[quantity]}')")
+    if isinstance(value, (list, tuple)) and value:
+        # a YAML list of quantities, each with its unit: [740 mm, 566 mm, 100 mm]
+        return np.array([parse(v, quantity) for v in value], dtype=float)
+    if not isinstance(value, str):
+        raise UnitError(f"expected a number with a unit, got a {type(value).__name__}")
+    text = value
+    m = _MATRIX.match(text)
+    if m:
+        import yaml
+        try:
+            rows = yaml.safe_load("[" + m.group("body") + "]")
+            arr = np.asarray(rows, dtype=float)
+        except (ValueError, TypeError, yaml.YAMLError) as exc:
+            raise UnitError(f"cannot read the numbers in '{text}'") from exc
+        if arr.ndim != 2:
+            raise UnitError(f"rows of different lengths in '{text}'")
+        unit = m.group("unit")
+    else:
+        m = _VECTOR.match(text)
+        if m:
+            parts = [p for p in m.group("body").split(",")]
+            try:
+                arr = np.array([float(p) for p in parts], dtype=float)
+            except ValueError as exc:
+                raise UnitError(f"cannot read the numbers in '{text}'") from exc
+            unit = m.group("unit")
+        else:
+            m = _SCALAR.match(text)
+            if not m:
+                raise UnitError(f"cannot read '{text}' as a number with a unit")
+            arr = None
+            num = float(m.group("num"))
+            unit = m.group("unit")
+    if unit == "" and not dimensionless:
+        raise UnitError(f"a {quantity.replace('_', ' ')} needs a unit "
+                        f"(e.g. '{SI_UNIT[quantity]}')")
+    u = parse_unit(unit)
+    _check_dim(u, quantity, text)
+    if arr is None:
+        out = num * u.factor
+        if not math.isfinite(out):
+            raise UnitError(f"'{text}' is not finite")
+        return out
+    out = arr * u.factor
+    if not np.all(np.isfinite(out)):
+        raise UnitError(f"'{text}' has a value that is not finite")
+    return out
+
+
+def fmt(value_si: float, unit: str, digits: int = 6) -> str:
+    """Write an SI value back in ``unit`` (e.g. ``fmt(7.5e7, 'N/um') == '75 N/um'``)."""
+    u = parse_unit(unit)
+    return f"{value_si / u.factor:.{digits}g} {unit}"
