@@ -1,0 +1,44 @@
+# A horizontal (guiding) pad of the coarse air-bearing system (Bao & Mao 2016): a
+# rectangular orifice-fed pad acting sideways on the guide, preloaded by the opposite
+# pad. Paper: stiffness "66 N/mm", damping ratio 0.0117. Size, feeds and preload were
+# lost; chosen before comparing with the paper.
+name: coarse_horizontal
+description: coarse-stage horizontal rectangular pad, 2 orifices
+type: rectangular
+springs: 1
+
+gas:
+  ambient_pressure: 101.325 kPa
+  supply_pressure: 0.6 MPa        # absolute (lost)
+  viscosity: 1.81e-5 Pa s
+  temperature: 293.15 K
+  gas_constant: 287.05 J/(kg K)
+  gamma: 1.4
+
+restrictor:
+  orifice_diameter: 0.2 mm        # lost
+  discharge_coefficient: 0.8
+
+geometry:
+  length_x: 80 mm                 # along the travel (lost)
+  length_y: 40 mm                 # fits the 65 mm tall side face of the x stator (lost)
+  feeds:
+    - {x: -20 mm, y: 0 mm}
+    - {x: 20 mm, y: 0 mm}
+  pocket_side: 2 mm
+  pocket_depth: 20 um
+
+grid:
+  cells_x: 200                    # 0.4 mm cells
+  cells_y: 100
+
+load:
+  supported_weight: 0 N           # horizontal: carries no weight
+  preload:
+    force: 400 N                  # the opposed pad's push (lost)
+
+analysis:
+  gaps: [4, 6, 8, 10, 12, 14, 16, 20] um
+  gap_step: 0.05 um
+  gap_search: [2, 40] um
+  frequencies: [80, 128, 591] Hz

@@ -1,0 +1,178 @@
+"""Bearing configs (YAML) -> validated `Bearing` objects, every value with its unit.
+
+See ``configs/bearings/*.yaml`` for the three bearing types of the stage and the
+reasoning behind the dimensions the paper lost.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from .. import units
+from ..configio import Section, load_yaml
+from ..errors import InputError
+from .film import Bearing, FilmSolver, Gas, Operating, Restrictor
+from .geometry import AnnularBearing, CircularPad, GridError, RectangularPad
+
+STANDARD_GRAVITY = 9.80665
+
+
+def _gas(sec: Section) -> Gas:
+    ambient = sec.quantity("ambient_pressure", "pressure", 101325.0, positive=True)
+    supply = sec.quantity("supply_pressure", "pressure", positive=True)
+    if supply <= ambient:
+        raise sec.error("supply_pressure", f"must exceed the ambient pressure "
+                        f"({ambient:g} Pa); supply pressures are absolute",
+                        sec.data["supply_pressure"])
+    gas = Gas(ambient_pa=ambient, supply_pa=supply,
+              viscosity_pa_s=sec.quantity("viscosity", "viscosity", 1.81e-5, positive=True),
+              temperature_k=sec.quantity("temperature", "temperature", 293.15, positive=True),
+              gas_constant_j_per_kg_k=sec.quantity("gas_constant", "gas_constant", 287.05,
+                                                   positive=True),
+              gamma=sec.number("gamma", 1.4, lo=1.0001, hi=2.0))
+    sec.finish()
+    return gas
+
+
+def _geometry(kind: str, sec: Section, grid: Section, ambient: float):
+    if kind == "circular":
+        g = CircularPad(outer_radius_m=sec.quantity("outer_radius", "length", positive=True),
+                        pocket_radius_m=sec.quantity("pocket_radius", "length", positive=True),
+                        pocket_depth_m=sec.quantity("pocket_depth", "length", 0.0,
+                                                    nonnegative=True),
+                        radial_cells=grid.number("radial_cells", 200, lo=2, integer=True))
+        if g.pocket_radius_m >= g.outer_radius_m:
+            raise sec.error("pocket_radius", "must be smaller than outer_radius",
+                            sec.data["pocket_radius"])
+        size = 2 * g.pocket_radius_m
+    elif kind == "annular":
+        ch = sec.section("chamber")
+        g = AnnularBearing(
+            inner_radius_m=sec.quantity("inner_radius", "length", positive=True),
+            outer_radius_m=sec.quantity("outer_radius", "length", positive=True),
+            inner_pressure_pa=sec.quantity("inner_pressure", "pressure", ambient,
+                                           positive=True),
+            outer_pressure_pa=sec.quantity("outer_pressure", "pressure", ambient,
+                                           positive=True),
+            n_feeds=sec.number("feeds", lo=1, integer=True),
+            feed_radius_m=sec.quantity("feed_radius", "length", positive=True),
+            chamber_radial_m=ch.quantity("radial_length", "length", positive=True),
+            chamber_tangential_m=ch.quantity("tangential_length", "length", positive=True),
+            chamber_depth_m=ch.quantity("depth", "length", nonnegative=True),
+            radial_cells=grid.number("radial_cells", 148, lo=2, integer=True),
+            angular_cells=grid.number("angular_cells", 128, lo=2, integer=True))
+        ch.finish()
+        if g.inner_radius_m >= g.outer_radius_m:
+            raise sec.error("inner_radius", "must be smaller than outer_radius",
+                            sec.data["inner_radius"])
+        size = min(g.chamber_radial_m, g.chamber_tangential_m)
+    else:
+        feeds = []
+        for f in sec.sections("feeds"):
+            feeds.append((f.quantity("x", "length"), f.quantity("y", "length")))
+            f.finish()
+        if not feeds:
+            raise sec.error("feeds", "needs at least one feed", [])
+        g = RectangularPad(length_x_m=sec.quantity("length_x", "length", positive=True),
+                           length_y_m=sec.quantity("length_y", "length", positive=True),
+                           feeds_m=tuple(feeds),
+                           pocket_side_m=sec.quantity("pocket_side", "length", positive=True),
+                           pocket_depth_m=sec.quantity("pocket_depth", "length",
+                                                       nonnegative=True),
+                           cells_x=grid.number("cells_x", 200, lo=2, integer=True),
+                           cells_y=grid.number("cells_y", 120, lo=2, integer=True))
+        size = g.pocket_side_m
+    sec.finish()
+    grid.finish()
+    return g, size
+
+
+def _preload(sec: Section, ambient: float) -> float:
+    if sec.has("force"):
+        f = sec.quantity("force", "force", nonnegative=True)
+    else:
+        p_vac = sec.quantity("vacuum_pressure", "pressure", positive=True)
+        if p_vac >= ambient:
+            raise sec.error("vacuum_pressure", "must be below the ambient pressure "
+                            "(vacuum pressures are absolute)", sec.data["vacuum_pressure"])
+        if sec.has("vacuum_radius"):
+            area = np.pi * sec.quantity("vacuum_radius", "length", positive=True) ** 2
+        else:
+            area = sec.quantity("vacuum_area", "area", positive=True)
+        f = (ambient - p_vac) * area
+    sec.finish()
+    return f
+
+
+def parse_gaps(value, what: str = "gap", **where) -> tuple:
+    """A gap or list of gaps with units (``"8um"``, ``"5um,10um"``, ``"[5, 10] um"``) in m."""
+    try:
+        if isinstance(value, str) and "," in value and not value.strip().startswith("["):
+            gaps = [units.parse(v, "length") for v in value.split(",") if v.strip()]
+        else:
+            gaps = np.atleast_1d(units.parse(value, "length")).tolist()
+    except units.UnitError as exc:
+        raise InputError(f"{what}: {exc}", value=value, **where) from None
+    if not gaps:
+        raise InputError(f"{what}: no gap given", value=value, **where)
+    bad = [g for g in gaps if not g > 0]
+    if bad:
+        raise InputError(f"{what}: gaps must be positive", value=value, **where)
+    return tuple(float(g) for g in gaps)
+
+
+def load_bearing(path: str | Path) -> Bearing:
+    """Read and validate a bearing config; every mistake is an `InputError` naming the key."""
+    path = str(path)
+    root = Section(load_yaml(path), path)
+    name = root.string("name", Path(path).stem)
+    description = root.string("description", "")
+    kind = root.string("type", choices=("circular", "annular", "rectangular"))
+    gas = _gas(root.section("gas"))
+    rs = root.section("restrictor")
+    restrictor = Restrictor(rs.quantity("orifice_diameter", "length", positive=True),
+                            rs.number("discharge_coefficient", 0.8, lo=0.01, hi=1.0))
+    rs.finish()
+    gsec = root.section("geometry")
+    grid = root.section("grid", None)
+    geometry, pocket_size = _geometry(kind, gsec, grid, gas.ambient_pa)
+    if restrictor.orifice_diameter_m >= pocket_size:
+        raise rs.error("orifice_diameter", f"the orifice is larger than the pocket/pad it "
+                       f"feeds ({pocket_size * 1e3:g} mm across)", rs.data["orifice_diameter"])
+
+    ld = root.section("load", None)
+    if ld.has("supported_mass"):
+        weight = ld.quantity("supported_mass", "mass", nonnegative=True) * STANDARD_GRAVITY
+    else:
+        weight = ld.quantity("supported_weight", "force", 0.0, nonnegative=True)
+    preload = _preload(ld.section("preload"), gas.ambient_pa) if ld.has("preload") else 0.0
+    ld.finish()
+
+    an = root.section("analysis", None)
+    gaps = parse_gaps(an.raw("gaps", "[4, 6, 8, 10, 12, 15, 20] um"), "analysis.gaps",
+                      file=path, key="analysis.gaps")
+    step = an.quantity("gap_step", "length", 0.05e-6, positive=True)
+    search = an.quantity("gap_search", "length", np.array([1e-6, 60e-6]), shape=(2,))
+    if not 0 < search[0] < search[1]:
+        raise an.error("gap_search", "expected [smallest, largest] with 0 < smallest < largest",
+                       an.data.get("gap_search"))
+    freqs = an.quantity("frequencies", "frequency", np.array([100.0, 1000.0]), shape=(None,),
+                        positive=True)
+    an.finish()
+    springs = root.number("springs", 1, lo=1, integer=True)
+    root.finish()
+    op = Operating(supported_weight_n=weight, preload_n=preload, gaps_m=gaps, gap_step_m=step,
+                   gap_search_m=(float(search[0]), float(search[1])),
+                   frequencies_hz=tuple(float(f) for f in np.atleast_1d(freqs)),
+                   springs=springs)
+    return Bearing(name, geometry, gas, restrictor, op, description)
+
+
+def make_solver(bearing: Bearing, file: str | None = None) -> FilmSolver:
+    """Build the film solver, turning grid problems into an `InputError` on ``grid``."""
+    try:
+        return FilmSolver(bearing)
+    except GridError as exc:
+        raise InputError(str(exc), file=file, key="grid") from None

@@ -1,0 +1,267 @@
+"""Bearing geometries and their finite-volume grids (all lengths in m, pressures in Pa).
+
+Three shapes:
+
+- `CircularPad`: a disc pad with a central pocket of radius R1 (the classical
+  benchmark); axisymmetric polar grid, the pocket is the grid's inner boundary.
+- `AnnularBearing`: the air-foot land between the inner vent groove (R1) and the outer
+  vent (R2), fed by ``n_feeds`` compound restrictors (orifice + rectangular chamber)
+  equally spaced on a circle; one 360/n degree sector with periodic sides is solved.
+- `RectangularPad`: a flat pad of the coarse air-bearing system, edges at ambient,
+  fed through one or more orifices, each into a small square pocket.
+
+`build_network` turns a geometry and its grid into a `FilmNetwork`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .reynolds import FilmNetwork
+
+#: a pocket must span at least this many cells in each direction
+MIN_CELLS_ACROSS_POCKET = 2
+
+
+class GridError(ValueError):
+    """The grid cannot represent the geometry (e.g. a pocket smaller than a cell)."""
+
+
+@dataclass(frozen=True)
+class CircularPad:
+    outer_radius_m: float
+    pocket_radius_m: float
+    pocket_depth_m: float = 0.0
+    radial_cells: int = 200
+
+    @property
+    def land_area_m2(self) -> float:
+        return np.pi * self.outer_radius_m ** 2
+
+    @property
+    def characteristic_length_m(self) -> float:
+        return self.outer_radius_m - self.pocket_radius_m
+
+
+@dataclass(frozen=True)
+class AnnularBearing:
+    inner_radius_m: float
+    outer_radius_m: float
+    inner_pressure_pa: float
+    outer_pressure_pa: float
+    n_feeds: int
+    feed_radius_m: float
+    chamber_radial_m: float
+    chamber_tangential_m: float
+    chamber_depth_m: float
+    radial_cells: int = 150
+    angular_cells: int = 120      # per sector
+
+    @property
+    def pocket_depth_m(self) -> float:
+        return self.chamber_depth_m
+
+    @property
+    def land_area_m2(self) -> float:
+        return np.pi * (self.outer_radius_m ** 2 - self.inner_radius_m ** 2)
+
+    @property
+    def characteristic_length_m(self) -> float:
+        return self.outer_radius_m - self.inner_radius_m
+
+
+@dataclass(frozen=True)
+class RectangularPad:
+    length_x_m: float
+    length_y_m: float
+    feeds_m: tuple            # ((x, y), ...) from the pad centre
+    pocket_side_m: float      # square pocket under each orifice
+    pocket_depth_m: float
+    cells_x: int = 160
+    cells_y: int = 100
+
+    @property
+    def land_area_m2(self) -> float:
+        return self.length_x_m * self.length_y_m
+
+    @property
+    def characteristic_length_m(self) -> float:
+        return min(self.length_x_m, self.length_y_m)
+
+
+def segmented_edges(breaks, n_cells: int, min_per_segment: int = MIN_CELLS_ACROSS_POCKET):
+    """Cell edges over [breaks[0], breaks[-1]] with every break on a cell face.
+
+    Each segment gets a share of ``n_cells`` proportional to its length (at least
+    ``min_per_segment``), uniformly spaced, so pocket edges coincide with faces and a
+    pocket is represented exactly at every grid size.
+    """
+    b = np.unique(np.asarray(breaks, dtype=float))
+    lengths = np.diff(b)
+    counts = np.maximum(min_per_segment, np.round(n_cells * lengths / lengths.sum())).astype(int)
+    parts = [np.linspace(b[k], b[k + 1], counts[k] + 1)[:-1] for k in range(lengths.size)]
+    return np.concatenate(parts + [b[-1:]])
+
+
+def _check_resolution(what, sizes_m, cells_m):
+    """Fail if a pocket is smaller than MIN_CELLS_ACROSS_POCKET cells in some direction."""
+    for size, cell in zip(sizes_m, cells_m):
+        if size < MIN_CELLS_ACROSS_POCKET * cell * (1 - 1e-9):
+            raise GridError(
+                f"grid too coarse to resolve the {what}: {size * 1e3:g} mm across but cells "
+                f"are {cell * 1e3:.3g} mm (need {MIN_CELLS_ACROSS_POCKET} cells across)")
+
+
+def _face_coefficients(faces, length, d_a, d_b, group):
+    """Face coefficient L / D; across the edge of a fixed-pressure region only the free
+    side's half distance counts (the pocket or groove is isobaric up to its edge)."""
+    fa, fb = group[faces[:, 0]] >= 0, group[faces[:, 1]] >= 0
+    dist = np.where(fa & ~fb, d_b, np.where(fb & ~fa, d_a, d_a + d_b))
+    return length / dist
+
+
+def _polar(r_edges, th_edges, sector_rad):
+    """Cells, faces and boundary faces of a polar grid over one sector, periodic in theta."""
+    nr, nt = r_edges.size - 1, th_edges.size - 1
+    rc = 0.5 * (r_edges[:-1] + r_edges[1:])
+    dth = np.diff(th_edges)
+    thc = 0.5 * (th_edges[:-1] + th_edges[1:])
+    idx = np.arange(nr * nt).reshape(nr, nt)
+    area = 0.5 * (r_edges[1:] ** 2 - r_edges[:-1] ** 2)[:, None] * dth[None, :]
+    ones = np.ones(nt)
+    faces = [np.stack([idx[:-1].ravel(), idx[1:].ravel()], axis=1)]
+    length = [(r_edges[1:-1, None] * dth[None, :]).ravel()]
+    d_a = [((r_edges[1:-1] - rc[:-1])[:, None] * ones).ravel()]
+    d_b = [((rc[1:] - r_edges[1:-1])[:, None] * ones).ravel()]
+    if nt > 1:
+        right = np.roll(idx, -1, axis=1)
+        half = dth / 2
+        faces.append(np.stack([idx.ravel(), right.ravel()], axis=1))
+        length.append(((r_edges[1:] - r_edges[:-1])[:, None] * ones).ravel())
+        d_a.append((rc[:, None] * half[None, :]).ravel())
+        d_b.append((rc[:, None] * np.roll(half, -1)[None, :]).ravel())
+    inner = (idx[0], r_edges[0] * dth / (rc[0] - r_edges[0]))
+    outer = (idx[-1], r_edges[-1] * dth / (r_edges[-1] - rc[-1]))
+    faces = (np.concatenate(faces), np.concatenate(length), np.concatenate(d_a),
+             np.concatenate(d_b))
+    return rc, dth, area.ravel(), faces, inner, outer
+
+
+def circular_network(g: CircularPad) -> FilmNetwork:
+    """Axisymmetric grid of a circular pad: pocket at r = R1 (group 1), ambient at R2 (group 0)."""
+    if g.radial_cells < 2:
+        raise GridError(f"radial_cells={g.radial_cells} must be at least 2")
+    r = np.linspace(g.pocket_radius_m, g.outer_radius_m, g.radial_cells + 1)
+    rc, dth, area, fc, inner, outer = _polar(r, np.array([0.0, 2 * np.pi]), 2 * np.pi)
+    group = -np.ones(area.size, int)
+    faces, coef = fc[0], _face_coefficients(*fc, group)
+    bcells = np.concatenate([inner[0], outer[0]])
+    bgroup = np.concatenate([np.ones(inner[0].size, int), np.zeros(outer[0].size, int)])
+    bcoef = np.concatenate([inner[1], outer[1]])
+    return FilmNetwork(area, group, faces, coef,
+                       bcells, bgroup, bcoef, ("ambient", "pocket"), (1,),
+                       np.array([0.0, np.pi * g.pocket_radius_m ** 2]), 1,
+                       grid={"kind": "polar", "r_edges_m": r, "theta_edges_rad": np.array([0.0, 2 * np.pi]),
+                             "sector_rad": 2 * np.pi})
+
+
+def annular_network(g: AnnularBearing) -> FilmNetwork:
+    """One sector of the air-foot land: inner vent (group 0), outer vent (1), chamber (2)."""
+    sector = 2 * np.pi / g.n_feeds
+    rf, half_r = g.feed_radius_m, g.chamber_radial_m / 2
+    half_th = g.chamber_tangential_m / (2 * rf)
+    if not (g.inner_radius_m < rf - half_r and rf + half_r < g.outer_radius_m):
+        raise GridError("the chambers do not lie inside the bearing land")
+    if 2 * half_th >= sector:
+        raise GridError("neighbouring chambers overlap")
+    _check_resolution("chamber", (g.chamber_radial_m, g.chamber_tangential_m),
+                      ((g.outer_radius_m - g.inner_radius_m) / g.radial_cells,
+                       rf * sector / g.angular_cells))
+    r = segmented_edges([g.inner_radius_m, rf - half_r, rf + half_r, g.outer_radius_m],
+                        g.radial_cells)
+    th_edges = segmented_edges([0.0, sector / 2 - half_th, sector / 2 + half_th, sector],
+                               g.angular_cells)
+    rc, dth, area, fc, inner, outer = _polar(r, th_edges, sector)
+    th = 0.5 * (th_edges[1:] + th_edges[:-1])
+    R, TH = np.meshgrid(rc, th, indexing="ij")
+    in_chamber = (np.abs(R - rf) < half_r) & (np.abs(TH - sector / 2) < half_th)
+    group = np.where(in_chamber.ravel(), 2, -1)
+    faces, coef = fc[0], _face_coefficients(*fc, group)
+    bcells = np.concatenate([inner[0], outer[0]])
+    bgroup = np.concatenate([np.zeros(inner[0].size, int), np.ones(outer[0].size, int)])
+    bcoef = np.concatenate([inner[1], outer[1]])
+    return FilmNetwork(area, group, faces, coef, bcells, bgroup, bcoef,
+                       ("inner vent", "outer vent", "chamber"), (2,), np.zeros(3),
+                       g.n_feeds,
+                       grid={"kind": "polar", "r_edges_m": r, "theta_edges_rad": th_edges,
+                             "sector_rad": sector})
+
+
+def rectangular_network(g: RectangularPad) -> FilmNetwork:
+    """Cartesian grid of a rectangular pad: edges ambient (group 0), pocket k = group k + 1.
+
+    The pockets are squares of side ``pocket_side_m`` centred on the feeds; the grid puts
+    their edges on cell faces.
+    """
+    a = g.pocket_side_m / 2
+    lx, ly = g.length_x_m / 2, g.length_y_m / 2
+    for k, (x0, y0) in enumerate(g.feeds_m):
+        if abs(x0) + a >= lx or abs(y0) + a >= ly:
+            raise GridError(f"the pocket of feed {k + 1} at ({x0 * 1e3:g}, {y0 * 1e3:g}) mm "
+                            f"does not lie inside the pad")
+        for m, (x1, y1) in enumerate(g.feeds_m[:k]):
+            if abs(x1 - x0) < 2 * a and abs(y1 - y0) < 2 * a:
+                raise GridError(f"the pockets of feeds {m + 1} and {k + 1} overlap")
+    _check_resolution("pocket", (g.pocket_side_m, g.pocket_side_m),
+                      (g.length_x_m / g.cells_x, g.length_y_m / g.cells_y))
+    xs = [-lx, lx] + [x0 + s_ for x0, _ in g.feeds_m for s_ in (-a, a)]
+    ys = [-ly, ly] + [y0 + s_ for _, y0 in g.feeds_m for s_ in (-a, a)]
+    xe = segmented_edges(xs, g.cells_x, 1)
+    ye = segmented_edges(ys, g.cells_y, 1)
+    nx, ny = xe.size - 1, ye.size - 1
+    dx, dy = np.diff(xe), np.diff(ye)
+    xc, yc = 0.5 * (xe[1:] + xe[:-1]), 0.5 * (ye[1:] + ye[:-1])
+    X, Y = np.meshgrid(xc, yc, indexing="ij")
+    idx = np.arange(nx * ny).reshape(nx, ny)
+    area = (dx[:, None] * dy[None, :]).ravel()
+    faces = np.concatenate([np.stack([idx[:-1].ravel(), idx[1:].ravel()], 1),
+                            np.stack([idx[:, :-1].ravel(), idx[:, 1:].ravel()], 1)])
+    length = np.concatenate([(np.ones(nx - 1)[:, None] * dy[None, :]).ravel(),
+                             (dx[:, None] * np.ones(ny - 1)[None, :]).ravel()])
+    d_a = np.concatenate([(dx[:-1, None] / 2 * np.ones(ny)).ravel(),
+                          (np.ones(nx)[:, None] * dy[None, :-1] / 2).ravel()])
+    d_b = np.concatenate([(dx[1:, None] / 2 * np.ones(ny)).ravel(),
+                          (np.ones(nx)[:, None] * dy[None, 1:] / 2).ravel()])
+    edge_cells = np.concatenate([idx[0], idx[-1], idx[:, 0], idx[:, -1]])
+    edge_coef = np.concatenate([dy / (dx[0] / 2), dy / (dx[-1] / 2),
+                                dx / (dy[0] / 2), dx / (dy[-1] / 2)])
+    group = -np.ones(nx * ny, int)
+    for k, (x0, y0) in enumerate(g.feeds_m):
+        inside = (np.abs(X - x0) < a) & (np.abs(Y - y0) < a)
+        group[inside.ravel()] = k + 1
+    coef = _face_coefficients(faces, length, d_a, d_b, group)
+    n = len(g.feeds_m)
+    return FilmNetwork(area, group, faces, coef, edge_cells, np.zeros(edge_cells.size, int),
+                       edge_coef, ("ambient",) + tuple(f"pocket {k + 1}" for k in range(n)),
+                       tuple(range(1, n + 1)), np.zeros(n + 1), 1,
+                       grid={"kind": "cartesian", "x_edges_m": xe, "y_edges_m": ye})
+
+
+def build_network(geometry) -> FilmNetwork:
+    """The finite-volume network of any supported geometry."""
+    if isinstance(geometry, CircularPad):
+        return circular_network(geometry)
+    if isinstance(geometry, AnnularBearing):
+        return annular_network(geometry)
+    if isinstance(geometry, RectangularPad):
+        return rectangular_network(geometry)
+    raise TypeError(f"unknown geometry {type(geometry).__name__}")
+
+
+def known_group_pressures(geometry, ambient_pa: float) -> dict:
+    """{group index: absolute pressure} of the groups with a known pressure."""
+    if isinstance(geometry, AnnularBearing):
+        return {0: geometry.inner_pressure_pa, 1: geometry.outer_pressure_pa}
+    return {0: ambient_pa}
