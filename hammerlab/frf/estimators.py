@@ -1,0 +1,235 @@
+"""FRF estimation from impact-test records: spectra, H1, H2 and coherence.
+
+With the force spectrum ``F`` and response spectrum ``Y`` of each hit, averaged linearly
+over the hits (Bendat & Piersol, *Random Data*, 4th ed., 2010, sec. 9.1-9.2; Ewins,
+*Modal Testing*, 2nd ed., 2000, sec. 3.9):
+
+* ``Gff = <|F|^2>``, ``Gyy = <|Y|^2>``, ``Gfy = <conj(F) Y>``, ``Gyf = conj(Gfy)``;
+* ``H1 = Gfy / Gff``   (unbiased by noise on the response, biased low by noise on the force);
+* ``H2 = Gyy / Gyf``   (unbiased by noise on the force, biased high by noise on the response);
+* ``coherence = |Gfy|^2 / (Gff Gyy)``, 1 for one average by construction, ``H1 = coh H2``.
+
+Scaling (stated once, used everywhere here):
+
+* a record ``x_k`` sampled at ``fs`` and multiplied by its window ``w_k`` has the spectrum
+  ``X(f_j) = dt * rfft(w x)_j`` (``dt = 1/fs``), the rectangle-rule approximation of the
+  continuous Fourier transform ``int x(t) exp(-i 2 pi f t) dt``: N s for a force,
+  (m/s^2) s for an acceleration. ``Y / F`` is therefore the FRF itself;
+* the one-sided auto/cross spectral densities are ``G_xy = (2/T) <conj(X) Y>`` with
+  ``T = n dt`` the record length, the factor 2 dropped at DC and (n even) Nyquist:
+  N^2/Hz for ``Gff``, (m/s^2)^2/Hz for ``Gyy``, N (m/s^2)/Hz for ``Gfy``. No window-power
+  correction is applied: impact windows are transient windows, and H1, H2 and coherence do
+  not depend on a common scale.
+
+The frequency axis has ``n//2 + 1`` lines from 0 to ``fs/2``, ``df = fs/n``. Simcenter
+Testlab keeps the lines up to the bandwidth ``fs / 2.56`` (`lms_bandwidth_hz`): 4096 Hz and
+8192 samples give df = 0.5 Hz, bandwidth 1600 Hz, 3200 lines plus DC.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import InputError
+
+__all__ = [
+    "FRFEstimate",
+    "spectra",
+    "h1_h2",
+    "lms_bandwidth_hz",
+    "limit_bandwidth",
+]
+
+LMS_BANDWIDTH_FACTOR = 2.56
+"""Testlab's ratio of sampling frequency to analysis bandwidth."""
+
+
+def _readonly(a) -> np.ndarray:
+    a = np.array(a, copy=True)
+    a.setflags(write=False)
+    return a
+
+
+@dataclass(frozen=True)
+class FRFEstimate:
+    """Averaged spectra and FRF estimates of one impact test (read-only arrays).
+
+    Attributes
+    ----------
+    frequency_hz:
+        Spectral lines, Hz, shape (lines,).
+    H1, H2:
+        FRF estimates, response unit per N (e.g. (m/s^2)/N), complex, (channels, lines).
+    coherence:
+        Ordinary coherence, 0..1, (channels, lines).
+    Gff:
+        One-sided force auto spectral density, N^2/Hz, (lines,).
+    Gyy:
+        One-sided response auto spectral densities, (response unit)^2/Hz, (channels, lines).
+    Gfy:
+        One-sided cross spectral densities ``<conj(F) Y>``, N (response unit)/Hz, complex,
+        (channels, lines).
+    n_averages:
+        Number of hits averaged.
+    """
+
+    frequency_hz: np.ndarray
+    H1: np.ndarray
+    H2: np.ndarray
+    coherence: np.ndarray
+    Gff: np.ndarray
+    Gyy: np.ndarray
+    Gfy: np.ndarray
+    n_averages: int
+
+    def __post_init__(self):
+        for name in ("frequency_hz", "H1", "H2", "coherence", "Gff", "Gyy", "Gfy"):
+            object.__setattr__(self, name, _readonly(getattr(self, name)))
+
+    @property
+    def df_hz(self) -> float:
+        """Line spacing, Hz."""
+        return float(self.frequency_hz[1] - self.frequency_hz[0])
+
+    @property
+    def n_channels(self) -> int:
+        return int(self.H1.shape[0])
+
+
+def _as_records(force, response):
+    """Bring force to (hits, n) and response to (hits, channels, n)."""
+    force = np.asarray(force, dtype=float)
+    response = np.asarray(response, dtype=float)
+    if force.ndim == 1:  # a single hit: response is (n,) or (channels, n)
+        force = force[np.newaxis]
+        response = response[np.newaxis]
+    if force.ndim != 2:
+        raise InputError(f"force must be (hits, n) or (n,), got shape {force.shape}")
+    if response.ndim == 2:
+        response = response[:, np.newaxis, :]
+    if response.ndim != 3:
+        raise InputError("response must be (hits, channels, n), (hits, n) or, for one hit, "
+                         f"(channels, n) or (n,); got shape {response.shape}")
+    if response.shape[0] != force.shape[0] or response.shape[-1] != force.shape[-1]:
+        raise InputError(f"force {force.shape} and response {response.shape} do not have "
+                         "the same number of hits and samples")
+    if force.shape[-1] < 2:
+        raise InputError(f"records need at least 2 samples, got {force.shape[-1]}")
+    return force, response
+
+
+def _window(window, n: int, what: str) -> np.ndarray:
+    if window is None:
+        return np.ones(n)
+    window = np.asarray(window, dtype=float)
+    if window.shape[-1] != n:
+        raise InputError(f"{what} has {window.shape[-1]} samples, records have {n=}")
+    return window
+
+
+def spectra(force, response, window_force, window_response, fs: float):
+    """One-sided Fourier spectra of windowed force and response records.
+
+    Parameters
+    ----------
+    force:
+        Force records, N, shape (hits, n) (or (n,) for one hit).
+    response:
+        Response records (e.g. m/s^2), shape (hits, channels, n) or (hits, n) (for one
+        hit also (channels, n) or (n,)).
+    window_force, window_response:
+        Windows of length n (``window_response`` may be (channels, n)); None means
+        rectangular.
+    fs:
+        Sampling frequency, Hz.
+
+    Returns
+    -------
+    frequency_hz : (lines,) array, ``lines = n//2 + 1``, 0 .. fs/2, ``df = fs/n``.
+    F : (hits, lines) complex, N s (``dt * rfft``, see the module docstring).
+    Y : (hits, channels, lines) complex, (response unit) s.
+    """
+    if not np.isfinite(fs) or fs <= 0:
+        raise InputError(f"sampling frequency {fs=} Hz must be > 0")
+    force, response = _as_records(force, response)
+    n = force.shape[-1]
+    wf = _window(window_force, n, "window_force")
+    wy = _window(window_response, n, "window_response")
+    dt = 1.0 / fs
+    F = dt * np.fft.rfft(force * wf, axis=-1)
+    Y = dt * np.fft.rfft(response * wy, axis=-1)
+    return np.fft.rfftfreq(n, dt), F, Y
+
+
+def _one_sided_factor(n: int) -> np.ndarray:
+    """2 on every line except DC and, for even n, Nyquist."""
+    k = np.full(n // 2 + 1, 2.0)
+    k[0] = 1.0
+    if n % 2 == 0:
+        k[-1] = 1.0
+    return k
+
+
+def _safe_divide(num, den):
+    out = np.full(np.broadcast(num, den).shape, np.nan, dtype=np.result_type(num, den))
+    np.divide(num, den, out=out, where=(den != 0))
+    return out
+
+
+def lms_bandwidth_hz(fs: float) -> float:
+    """Testlab analysis bandwidth ``fs / 2.56``, Hz."""
+    if not np.isfinite(fs) or fs <= 0:
+        raise InputError(f"sampling frequency {fs=} Hz must be > 0")
+    return fs / LMS_BANDWIDTH_FACTOR
+
+
+def limit_bandwidth(estimate: FRFEstimate, bandwidth_hz: float) -> FRFEstimate:
+    """Keep the lines ``0 <= f <= bandwidth_hz`` of an estimate (a new object).
+
+    A line exactly at the bandwidth is kept (1600 Hz at df = 0.5 Hz: 3200 lines + DC).
+    """
+    if not np.isfinite(bandwidth_hz) or bandwidth_hz <= 0:
+        raise InputError(f"{bandwidth_hz=} Hz must be > 0")
+    f = estimate.frequency_hz
+    keep = f <= bandwidth_hz * (1.0 + 1e-12)
+    return FRFEstimate(
+        frequency_hz=f[keep], H1=estimate.H1[:, keep], H2=estimate.H2[:, keep],
+        coherence=estimate.coherence[:, keep], Gff=estimate.Gff[keep],
+        Gyy=estimate.Gyy[:, keep], Gfy=estimate.Gfy[:, keep],
+        n_averages=estimate.n_averages)
+
+
+def h1_h2(force, response, fs: float, window_force=None, window_response=None,
+          bandwidth_hz: float | None = None) -> FRFEstimate:
+    """H1, H2 and coherence from the hits of an impact test, linearly averaged.
+
+    Parameters
+    ----------
+    force, response, window_force, window_response, fs:
+        As for `spectra` (N, response unit, Hz).
+    bandwidth_hz:
+        If given, keep only the lines up to it (see `limit_bandwidth`, `lms_bandwidth_hz`).
+
+    Returns
+    -------
+    FRFEstimate
+        With ``H1 = Gfy/Gff``, ``H2 = Gyy/Gyf``, ``coherence = |Gfy|^2/(Gff Gyy)``
+        (Bendat & Piersol 2010, ch. 9); lines where a denominator is
+        zero hold NaN.
+    """
+    frequency_hz, F, Y = spectra(force, response, window_force, window_response, fs)
+    n = np.shape(force)[-1]
+    scale = _one_sided_factor(n) * fs / n  # 2/T with T = n/fs
+    Gff = scale * np.mean(np.abs(F) ** 2, axis=0)
+    Gyy = scale * np.mean(np.abs(Y) ** 2, axis=0)
+    Gfy = scale * np.mean(np.conj(F)[:, np.newaxis, :] * Y, axis=0)
+    H1 = _safe_divide(Gfy, Gff[np.newaxis, :])
+    H2 = _safe_divide(Gyy.astype(complex), np.conj(Gfy))
+    coherence = np.clip(_safe_divide(np.abs(Gfy) ** 2, Gff[np.newaxis, :] * Gyy), 0.0, 1.0)
+    estimate = FRFEstimate(frequency_hz=frequency_hz, H1=H1, H2=H2, coherence=coherence,
+                           Gff=Gff, Gyy=Gyy, Gfy=Gfy, n_averages=int(F.shape[0]))
+    if bandwidth_hz is not None:
+        estimate = limit_bandwidth(estimate, bandwidth_hz)
+    return estimate
