@@ -297,3 +297,17 @@ def point_row(stage: Stage, pose_m: dict, point: str, direction) -> np.ndarray:
     J = point_jacobian(stage.point_position_m(point, pose_m) - stage.reference_m(pt.body, pose_m))
     c[sl] = d @ J
     return c
+
+
+def position_row(stage: Stage, pose_m: dict, body: str, position_m, direction) -> np.ndarray:
+    """Like `point_row` for an arbitrary current position (m, global) on ``body``.
+
+    The row is affine in the position, so a hit that lands a few mm off its point is the
+    nominal row plus the offsets times the rows' derivatives (exact, not a linearisation).
+    """
+    d = np.asarray(direction, float)
+    d = d / np.linalg.norm(d)
+    c = np.zeros(stage.n_dof)
+    c[_dof_slice(stage, body)] = d @ point_jacobian(np.asarray(position_m, float)
+                                                    - stage.reference_m(body, pose_m))
+    return c

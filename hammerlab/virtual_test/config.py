@@ -1,0 +1,282 @@
+"""Test configs (configs/tests/*.yaml) -> `TestSpec`.
+
+A test file names the excitation and response points and may override any setting of the
+shared file it ``extends`` (configs/tests/common.yaml). The merged mapping is kept as
+``TestSpec.resolved`` so that a result file can rerun the test exactly. Every physical
+value carries its unit; errors name the test file and the key path.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from ..configio import Section, deep_merge, load_yaml
+from ..errors import InputError
+from ..structure.config import DIRECTIONS
+
+TESTS_DIR = Path(__file__).resolve().parents[2] / "configs" / "tests"
+
+
+@dataclass(frozen=True)
+class ChannelSpec:
+    point: str
+    direction_name: str            # '+Z'
+    direction: np.ndarray          # unit vector
+
+    @property
+    def dof_id(self) -> str:
+        """Testlab-style point id, e.g. ``y_stator_top:+Z``."""
+        return f"{self.point}:{self.direction_name}"
+
+
+@dataclass(frozen=True)
+class HammerSpec:
+    model: str
+    head_mass_kg: float
+    sensitivity_v_per_n: float
+    range_n: float
+    tip: str
+    force_n: float
+    force_cv: float
+    position_std_m: float
+    double_hit_probability: float
+    double_hit_delay_s: tuple
+    double_hit_ratio: tuple
+    overload_probability: float
+    overload_factor: float
+
+
+@dataclass(frozen=True)
+class SensorSpec:
+    model: str
+    transverse_angle_rad: float
+    amplifier_gain_v_per_c: float
+    added_mass: bool
+
+
+@dataclass(frozen=True)
+class AcquisitionSpec:
+    bandwidth_hz: float
+    resolution_hz: float
+    adc_bits: int
+    force_range_v: float | None     # None: autorange
+    response_range_v: float | None
+    autorange_headroom: float
+    trigger_level_n: float
+    pretrigger_s: float
+    runs: int
+    hits_per_run: int
+    max_hits_per_run: int
+
+
+@dataclass(frozen=True)
+class ProcessingSpec:
+    force_window_s: float
+    force_taper_s: float
+    exponential_tau_s: float | None
+    exponential_on_force: bool
+    f_min_hz: float
+    f_max_hz: float
+    prominence_db: float
+    min_coherence: float
+    double_hit_threshold: float
+
+
+@dataclass(frozen=True)
+class TestSpec:
+    name: str
+    description: str
+    file: str
+    stage_path: Path
+    table_path: Path
+    seed: int
+    pose_m: dict
+    motors: str | None
+    excitation: ChannelSpec
+    responses: tuple
+    shows: tuple
+    table_rows: tuple | None
+    hammer: HammerSpec
+    sensor: SensorSpec
+    acquisition: AcquisitionSpec
+    noise_force_n: float
+    noise_response_ms2: float
+    processing: ProcessingSpec
+    resolved: dict = field(compare=False, repr=False)
+
+
+def resolve_test_path(name_or_path: str) -> Path:
+    """A test name from configs/tests/ (``test3``) or a path to a YAML file."""
+    p = Path(name_or_path)
+    if p.suffix in (".yaml", ".yml") or p.exists():
+        return p
+    cand = TESTS_DIR / f"{name_or_path}.yaml"
+    if cand.exists():
+        return cand
+    known = sorted(x.stem for x in TESTS_DIR.glob("test*.yaml"))
+    raise InputError(f"no test of that name in {TESTS_DIR}; known: {', '.join(known)}",
+                     key="TEST", value=name_or_path)
+
+
+def load_merged(path: Path, _depth: int = 0) -> dict:
+    """The test file merged over the file it ``extends`` (recursively)."""
+    data = load_yaml(path)
+    base = data.pop("extends", None)
+    if base is None:
+        return data
+    if _depth > 4 or not isinstance(base, str):
+        raise InputError("extends must name one YAML file (and not loop)", file=str(path),
+                         key="extends", value=base)
+    base_path = (path.parent / base).resolve()
+    if not base_path.exists():
+        raise InputError("the file it extends does not exist", file=str(path), key="extends",
+                         value=base)
+    return deep_merge(load_merged(base_path, _depth + 1), data)
+
+
+def _direction(sec: Section, key: str) -> tuple[str, np.ndarray]:
+    v = sec.raw(key)
+    if isinstance(v, str) and v.upper() in DIRECTIONS and v[:1] in "+-":
+        return v.upper(), np.array(DIRECTIONS[v.upper()], float)
+    raise sec.error(key, "direction must be one of +X, -X, +Y, -Y, +Z, -Z", v)
+
+
+def _channel(sec: Section) -> ChannelSpec:
+    point = sec.string("point")
+    name, d = _direction(sec, "direction")
+    sec.finish()
+    return ChannelSpec(point, name, d)
+
+
+def _range(sec: Section, key: str):
+    v = sec.raw(key, "auto")
+    if v == "auto":
+        return None
+    return sec.quantity(key, "voltage", positive=True)
+
+
+def load_test(name_or_path: str, overrides: dict | None = None) -> TestSpec:
+    """Read a test config; ``overrides`` (a nested mapping) is merged over it last."""
+    path = resolve_test_path(name_or_path)
+    data = load_merged(path)
+    if overrides:
+        data = deep_merge(data, overrides)
+    root = Section(data, str(path))
+    name = root.string("name", path.stem)
+    desc = root.string("description", "")
+    stage_path = (path.parent / root.string("stage")).resolve()
+    table_path = (path.parent / root.string("table")).resolve()
+    seed = root.number("seed", integer=True, lo=0)
+    pose = {}
+    ps = root.section("pose", None)
+    for k, _ in ps.items():
+        pose[k] = ps.quantity(k, "length")
+    motors = root.string("motors", None, choices=["servo", "free"]) if root.has("motors") else None
+    excitation = _channel(root.section("excitation"))
+    responses = tuple(_channel(s) for s in root.sections("responses"))
+    if not responses:
+        raise root.error("responses", "at least one response channel is needed", [])
+    shows = root.raw("shows", [])
+    if not isinstance(shows, list):
+        raise root.error("shows", "expected a list of motions", shows)
+    rows = root.raw("table_rows", None)
+    if rows is not None and not (isinstance(rows, list) and all(isinstance(r, int) for r in rows)):
+        raise root.error("table_rows", "expected a list of table row numbers", rows)
+
+    h = root.section("hammer")
+    hammer = HammerSpec(
+        model=h.string("model"),
+        head_mass_kg=h.quantity("head_mass", "mass", positive=True),
+        sensitivity_v_per_n=h.quantity("sensitivity", "voltage_per_force", positive=True),
+        range_n=h.quantity("range", "force", positive=True),
+        tip=h.string("tip"),
+        force_n=h.quantity("force", "force", positive=True),
+        force_cv=h.number("force_cv", lo=0.0, hi=1.0),
+        position_std_m=h.quantity("position_std", "length", nonnegative=True),
+        double_hit_probability=h.number("double_hit_probability", lo=0.0, hi=1.0),
+        double_hit_delay_s=tuple(h.quantity("double_hit_delay", "time", shape=(2,),
+                                            nonnegative=True)),
+        double_hit_ratio=tuple(h.quantity("double_hit_ratio", "dimensionless", shape=(2,),
+                                          nonnegative=True)),
+        overload_probability=h.number("overload_probability", lo=0.0, hi=1.0),
+        overload_factor=h.number("overload_factor", lo=1.0),
+    )
+    h.finish()
+    if hammer.force_n > hammer.range_n:
+        raise h.error("force", "nominal force above the hammer's range", h.data["force"])
+
+    s = root.section("sensor")
+    from ..sensors.accelerometer import SENSORS
+    model = s.string("model")
+    if model not in SENSORS:
+        raise s.error("model", f"unknown sensor; known: {', '.join(sorted(SENSORS))}", model)
+    sensor = SensorSpec(model, s.quantity("transverse_angle", "angle", 0.0),
+                        s.quantity("amplifier_gain", "voltage_per_charge", positive=True),
+                        s.boolean("added_mass", True))
+    s.finish()
+
+    a = root.section("acquisition")
+    bw = a.quantity("bandwidth", "frequency", positive=True)
+    df = a.quantity("resolution", "frequency", positive=True)
+    lines = bw / df
+    if abs(lines - round(lines)) > 1e-9 * lines:
+        raise a.error("resolution", f"does not divide the bandwidth {bw:g} Hz into whole "
+                                    f"spectral lines ({lines:g})", a.data["resolution"])
+    acq = AcquisitionSpec(
+        bandwidth_hz=bw, resolution_hz=df,
+        adc_bits=a.number("adc_bits", integer=True, lo=8, hi=32),
+        force_range_v=_range(a, "force_range"),
+        response_range_v=_range(a, "response_range"),
+        autorange_headroom=a.number("autorange_headroom", 2.0, lo=1.0),
+        trigger_level_n=a.quantity("trigger_level", "force"),
+        pretrigger_s=a.quantity("pretrigger", "time", nonnegative=True),
+        runs=a.number("runs", integer=True, lo=1),
+        hits_per_run=a.number("hits_per_run", integer=True, lo=1),
+        max_hits_per_run=a.number("max_hits_per_run", integer=True, lo=1),
+    )
+    record_s = 1.0 / df
+    if acq.trigger_level_n <= 0:
+        raise a.error("trigger_level", "must be above zero (a trigger needs a rising force)",
+                      a.data["trigger_level"])
+    if acq.trigger_level_n >= min(hammer.range_n, hammer.force_n * (1 - 2 * hammer.force_cv)):
+        raise a.error("trigger_level", f"impossible: not reached by a nominal hit of "
+                                       f"{hammer.force_n:g} N", a.data["trigger_level"])
+    if acq.pretrigger_s >= 0.5 * record_s:
+        raise a.error("pretrigger", f"must be shorter than half the {record_s:g} s record",
+                      a.data["pretrigger"])
+    if acq.max_hits_per_run < acq.hits_per_run:
+        raise a.error("max_hits_per_run", "must be at least hits_per_run",
+                      a.data["max_hits_per_run"])
+    a.finish()
+
+    n = root.section("noise")
+    noise_f = n.quantity("force", "force", nonnegative=True)
+    noise_a = n.quantity("response", "acceleration", nonnegative=True)
+    n.finish()
+
+    p = root.section("processing")
+    proc = ProcessingSpec(
+        force_window_s=p.quantity("force_window", "time", positive=True),
+        force_taper_s=p.quantity("force_taper", "time", nonnegative=True),
+        exponential_tau_s=None if p.raw("exponential_tau", "off") == "off"
+        else p.quantity("exponential_tau", "time", positive=True),
+        exponential_on_force=p.boolean("exponential_on_force", True),
+        f_min_hz=p.quantity("min_frequency", "frequency", nonnegative=True),
+        f_max_hz=p.quantity("max_frequency", "frequency", positive=True),
+        prominence_db=p.number("prominence_db", lo=0.0),
+        min_coherence=p.number("min_coherence", lo=0.0, hi=1.0),
+        double_hit_threshold=p.number("double_hit_threshold", lo=0.0, hi=1.0),
+    )
+    if proc.f_max_hz > bw:
+        raise p.error("max_frequency", f"above the acquisition bandwidth {bw:g} Hz",
+                      p.data["max_frequency"])
+    if proc.force_window_s + acq.pretrigger_s * 0 >= record_s:
+        raise p.error("force_window", "longer than the record", p.data["force_window"])
+    p.finish()
+    root.finish()
+    return TestSpec(name, desc, str(path), stage_path, table_path, seed, pose, motors,
+                    excitation, responses, tuple(shows), None if rows is None else tuple(rows),
+                    hammer, sensor, acq, noise_f, noise_a, proc, data)
