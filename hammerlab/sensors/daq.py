@@ -1,0 +1,239 @@
+"""The acquisition front end (LMS/Simcenter Testlab style): plan, anti-alias filter, ADC,
+noise floor and trigger.
+
+Testlab relations between the acquisition parameters:
+
+    sample rate    fs = 2.56 * bandwidth
+    spectral lines N_l = bandwidth / resolution
+    record length  T  = 1 / resolution
+    samples        N  = fs * T = 2.56 * N_l
+
+The factor 2.56 leaves the band ``bandwidth .. fs/2`` (28 % of the bandwidth) as the
+transition band of the anti-alias filter. The paper's plan (resolution 0.5 Hz, 2 s
+records, FACTS.md) with a 1600 Hz band gives fs = 4096 Hz, 3200 lines, 8192 samples.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import signal as _signal
+
+from hammerlab.errors import InputError
+from hammerlab.poleres import PoleResidue
+
+__all__ = ["SAMPLE_RATE_PER_BANDWIDTH", "DAQ", "DEFAULT_DAQ", "antialias_order",
+           "antialias_stopband_design_db", "antialias_filter", "quantize", "white_noise",
+           "noise_rms_from_density_v", "trigger_index"]
+
+SAMPLE_RATE_PER_BANDWIDTH = 2.56
+# how close to a whole number the line and sample counts must be
+_WHOLE_RTOL = 1e-9
+
+
+def _whole(x: float) -> int | None:
+    n = round(x)
+    return int(n) if n >= 1 and abs(x - n) <= _WHOLE_RTOL * max(1.0, abs(x)) else None
+
+
+@dataclass(frozen=True)
+class DAQ:
+    """Acquisition plan and front end.
+
+    Parameters
+    ----------
+    bandwidth_hz:
+        Analysis bandwidth, Hz (the anti-alias filter's passband edge).
+    resolution_hz:
+        Frequency resolution, Hz.
+    adc_bits:
+        ADC resolution, bits (24 for a SCADAS-class front end).
+    input_range_v:
+        ADC full scale is +- this, V.
+    antialias_ripple_db:
+        Passband ripple of the elliptic anti-alias filter, dB.
+    antialias_stopband_db:
+        Attenuation reached by the Nyquist frequency and kept above it, dB.
+    """
+
+    bandwidth_hz: float
+    resolution_hz: float
+    adc_bits: int = 24
+    input_range_v: float = 10.0
+    antialias_ripple_db: float = 0.05
+    antialias_stopband_db: float = 100.0
+
+    def __post_init__(self):
+        for name in ("bandwidth_hz", "resolution_hz", "input_range_v", "antialias_ripple_db",
+                     "antialias_stopband_db"):
+            v = getattr(self, name)
+            if not (np.isfinite(v) and v > 0):
+                raise InputError(f"DAQ: {name} must be > 0", value=v)
+        if not (isinstance(self.adc_bits, (int, np.integer)) and 2 <= self.adc_bits <= 32):
+            raise InputError("DAQ: adc_bits must be an integer in [2, 32]", value=self.adc_bits)
+        lines = self.bandwidth_hz / self.resolution_hz
+        if _whole(lines) is None:
+            raise InputError(
+                f"DAQ: bandwidth_hz={self.bandwidth_hz:g} / resolution_hz="
+                f"{self.resolution_hz:g} = {lines:g} is not a whole number of spectral lines")
+        samples = SAMPLE_RATE_PER_BANDWIDTH * _whole(lines)
+        if _whole(samples) is None:
+            raise InputError(
+                f"DAQ: {_whole(lines)} lines x 2.56 = {samples:g} samples is not a whole "
+                f"number (bandwidth_hz={self.bandwidth_hz:g}, "
+                f"resolution_hz={self.resolution_hz:g})")
+
+    @property
+    def sample_rate_hz(self) -> float:
+        return SAMPLE_RATE_PER_BANDWIDTH * self.bandwidth_hz
+
+    @property
+    def nyquist_hz(self) -> float:
+        return self.sample_rate_hz / 2
+
+    @property
+    def n_lines(self) -> int:
+        return _whole(self.bandwidth_hz / self.resolution_hz)
+
+    @property
+    def record_length_s(self) -> float:
+        return 1.0 / self.resolution_hz
+
+    @property
+    def n_samples(self) -> int:
+        return _whole(SAMPLE_RATE_PER_BANDWIDTH * self.n_lines)
+
+    @property
+    def lsb_v(self) -> float:
+        """One ADC count, V: ``2 input_range / 2^bits``."""
+        return 2.0 * self.input_range_v / 2.0 ** self.adc_bits
+
+
+#: The lead's default plan: 1600 Hz, 0.5 Hz -> 4096 Hz, 3200 lines, 8192 samples, 2 s.
+DEFAULT_DAQ = DAQ(bandwidth_hz=1600.0, resolution_hz=0.5)
+
+
+def antialias_order(daq: DAQ) -> int:
+    """Minimum elliptic order meeting ripple and stopband attenuation by fs/2 (ellipord)."""
+    n, _ = _signal.ellipord(2 * np.pi * daq.bandwidth_hz, 2 * np.pi * daq.nyquist_hz,
+                            daq.antialias_ripple_db, daq.antialias_stopband_db, analog=True)
+    return int(n)
+
+
+def antialias_stopband_design_db(daq: DAQ) -> float:
+    """Stopband attenuation (dB) the elliptic filter is designed with.
+
+    The integer order from `antialias_order` leaves slack; it is spent on attenuation:
+    the largest ``rs >= antialias_stopband_db`` that the same order still reaches by
+    fs/2 (bisection on ellipord), so the stopband starts at about fs/2 and the margin
+    over the requirement is not left to rounding.
+    """
+    n = antialias_order(daq)
+    wp, ws = 2 * np.pi * daq.bandwidth_hz, 2 * np.pi * daq.nyquist_hz
+
+    def fits(rs):
+        return _signal.ellipord(wp, ws, daq.antialias_ripple_db, rs, analog=True)[0] <= n
+
+    lo, hi = daq.antialias_stopband_db, daq.antialias_stopband_db + 100.0
+    if fits(hi):
+        return hi
+    for _ in range(60):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if fits(mid) else (lo, mid)
+    return lo
+
+
+def antialias_filter(daq: DAQ) -> PoleResidue:
+    """Analog elliptic low-pass (V/V): passband edge at the bandwidth (ripple
+    ``antialias_ripple_db``), at least ``antialias_stopband_db`` attenuation from (just
+    below) fs/2 to infinity, so nothing above Nyquist folds back into the band above
+    that level.
+
+    For the default plan (0.05 dB, 100 dB, 1600 Hz -> 2048 Hz) ellipord gives order 11
+    (odd: rolls off at infinity, no direct term) and the slack of the integer order buys
+    a design attenuation of about 104 dB (`antialias_stopband_design_db`).
+    """
+    z, p, k = _signal.ellip(antialias_order(daq), daq.antialias_ripple_db,
+                            antialias_stopband_design_db(daq), 2 * np.pi * daq.bandwidth_hz,
+                            btype="low", analog=True, output="zpk")
+    return PoleResidue.from_zpk(z, p, k)
+
+
+def quantize(volts, daq: DAQ, axis: int | None = -1):
+    """The ADC: round to counts of ``daq.lsb_v`` over ``+-input_range_v``, clipping.
+
+    Returns ``(volts_quantized, overload_flag)``: the sampled values as volts (count x
+    LSB), saturating at ``-2^(bits-1)`` and ``2^(bits-1) - 1`` counts; the flag is
+    ``any(|volts| >= input_range_v)`` along ``axis`` (per record for -1).
+    """
+    v = np.asarray(volts, dtype=float)
+    lsb = daq.lsb_v
+    half = 2 ** (daq.adc_bits - 1)
+    counts = np.clip(np.round(v / lsb), -half, half - 1)
+    flag = np.any(np.abs(v) >= daq.input_range_v, axis=axis if v.ndim else None)
+    return counts * lsb, flag
+
+
+def white_noise(rng: np.random.Generator, shape, rms) -> np.ndarray:
+    """Gaussian white noise of standard deviation ``rms`` (V), flat up to Nyquist.
+
+    A noise floor given as a density ``e_n`` (V/sqrt(Hz), one-sided) corresponds to
+    ``rms = e_n sqrt(fs / 2)`` (`noise_rms_from_density_v`). Added after the anti-alias
+    filter: it is the front end's own (ADC and amplifier) noise.
+    """
+    rms = np.asarray(rms, dtype=float)
+    if np.any(rms < 0) or not np.all(np.isfinite(rms)):
+        raise InputError("noise rms must be finite and >= 0", value=rms)
+    return rng.standard_normal(shape) * rms
+
+
+def noise_rms_from_density_v(density_v_per_sqrt_hz: float, sample_rate_hz: float) -> float:
+    """rms (V) of white noise of one-sided density ``density`` (V/sqrt(Hz)) sampled at fs."""
+    if not (density_v_per_sqrt_hz >= 0 and sample_rate_hz > 0):
+        raise InputError("need density >= 0 and sample rate > 0",
+                         value=(density_v_per_sqrt_hz, sample_rate_hz))
+    return float(density_v_per_sqrt_hz) * math.sqrt(sample_rate_hz / 2.0)
+
+
+def trigger_index(force, level_n: float, pretrigger_samples: int,
+                  range_n: float | None = None):
+    """First sample where the force crosses ``level_n`` upwards, with the trigger armed
+    only once ``pretrigger_samples`` samples of history exist (as a DAQ does).
+
+    Parameters
+    ----------
+    force:
+        Force, N, shape ``(..., n)``.
+    level_n:
+        Trigger level, N (> 0, and <= ``range_n`` if given).
+    pretrigger_samples:
+        Samples kept before the trigger, ``0 <= pretrigger < n``.
+    range_n:
+        Full scale of the force channel, N (optional check).
+
+    Returns
+    -------
+    index: int array of shape ``(...)`` (an int for 1-D input): the first ``k >=
+    max(pretrigger, 1)`` with ``force[k-1] < level <= force[k]``, or -1 where the trigger
+    never fires (the hit is then rejected, as on the real system).
+    """
+    f = np.asarray(force, dtype=float)
+    if f.ndim == 0:
+        raise InputError("force must be a time series")
+    n = f.shape[-1]
+    if not level_n > 0:
+        raise InputError("trigger level must be > 0 N", value=level_n)
+    if range_n is not None and level_n > range_n:
+        raise InputError(f"trigger level {level_n:g} N is above the force range "
+                         f"{range_n:g} N: the trigger can never fire", value=level_n)
+    p = int(pretrigger_samples)
+    if p != pretrigger_samples or not 0 <= p < n:
+        raise InputError(f"pretrigger_samples must be an integer in [0, {n}) "
+                         f"(record of {n} samples)", value=pretrigger_samples)
+    start = max(p, 1)
+    cross = (f[..., start - 1:-1] < level_n) & (f[..., start:] >= level_n)
+    found = np.any(cross, axis=-1)
+    idx = np.where(found, np.argmax(cross, axis=-1) + start, -1)
+    return int(idx) if f.ndim == 1 else idx

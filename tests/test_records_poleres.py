@@ -1,0 +1,290 @@
+"""The exact pulse-response engine against independent references.
+
+References: the exact solution of a state-space model driven by a half-sine, obtained by
+augmenting the state with the half-sine generator (u'' = -Omega^2 u) and using the matrix
+exponential (scipy.linalg.expm), which is exact up to rounding; and scipy.signal.lsim on a
+fine grid.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from scipy import linalg, signal
+
+from hammerlab.errors import HammerlabError, InputError
+from hammerlab.excitation.hammer import half_sine_spectrum
+from hammerlab.poleres import PoleResidue, pulse_response
+
+# agreement with an exact reference, relative to the peak of the response
+EXACT_RTOL_OF_PEAK = 1e-6
+# agreement of frequency responses (pure evaluation, rounding only)
+FRF_RTOL = 1e-9
+# the sampled force's DFT (a trapezoid rule, f = 0 at both ends, kinks between samples:
+# error ~ dt^2 A Omega) vs the continuous FT, relative to F(0), at fs = 2 MHz, T = 1 ms
+SPECTRUM_RTOL_OF_DC = 1e-6
+
+
+# ----------------------------------------------------------------- reference models
+def sdof_state_space(m=2.0, f_n=120.0, zeta=0.02):
+    """m x'' + c x' + k x = f, output acceleration x'' (has a direct term 1/m)."""
+    w = 2 * np.pi * f_n
+    k, c = m * w * w, 2 * zeta * m * w
+    a = np.array([[0.0, 1.0], [-k / m, -c / m]])
+    b = np.array([0.0, 1.0 / m])
+    cc = np.array([[-k / m, -c / m]])
+    d = np.array([1.0 / m])
+    return a, b, cc, d
+
+
+def sdof_accelerance(m=2.0, f_n=120.0, zeta=0.02) -> PoleResidue:
+    w = 2 * np.pi * f_n
+    p = -zeta * w + 1j * w * np.sqrt(1 - zeta ** 2)
+    return PoleResidue.from_zpk([0.0, 0.0], [p, np.conj(p)], 1.0 / m)
+
+
+def three_dof_matrices():
+    m = np.diag([1.5, 1.0, 0.8])
+    k1, k2, k3 = 4e5, 2.5e5, 1.5e5
+    k = np.array([[k1 + k2, -k2, 0], [-k2, k2 + k3, -k3], [0, -k3, k3]])
+    c = 1e-5 * k + 2.0 * m          # Rayleigh damping
+    return m, c, k
+
+
+def three_dof_state_space(input_dof=0):
+    """States [x, v]; outputs the three accelerations; force at `input_dof`."""
+    m, c, k = three_dof_matrices()
+    mi = np.linalg.inv(m)
+    n = 3
+    a = np.block([[np.zeros((n, n)), np.eye(n)], [-mi @ k, -mi @ c]])
+    f = np.zeros(n)
+    f[input_dof] = 1.0
+    b = np.concatenate([np.zeros(n), mi @ f])
+    cc = np.hstack([-mi @ k, -mi @ c])
+    d = mi @ f
+    return a, b, cc, d
+
+
+def ellip_zpk(order=8, f_pass=900.0):
+    return signal.ellip(order, 0.1, 100.0, 2 * np.pi * f_pass, analog=True, output="zpk")
+
+
+def series(ss1, ss2):
+    """State space of ss2 after ss1 (single input, ss1 single output)."""
+    a1, b1, c1, d1 = ss1
+    a2, b2, c2, d2 = ss2
+    c1, d1 = np.atleast_2d(c1), np.atleast_1d(d1)
+    c2, d2 = np.atleast_2d(c2), np.atleast_1d(np.asarray(d2).reshape(-1))
+    b1, b2 = np.asarray(b1).reshape(-1), np.asarray(b2).reshape(-1)
+    n1, n2 = a1.shape[0], a2.shape[0]
+    a = np.block([[a1, np.zeros((n1, n2))], [np.outer(b2, c1[0]), a2]])
+    b = np.concatenate([b1, b2 * d1[0]])
+    c = np.hstack([np.outer(d2, c1[0]), c2])
+    d = d2 * d1[0]
+    return a, b, c, d
+
+
+def exact_half_sine_response(ss, fs, n_samples, t0, amp, dur):
+    """Exact sampled output of ss for one half-sine pulse, by the matrix exponential."""
+    a, b, c, d = ss
+    c, d = np.atleast_2d(c), np.atleast_1d(d)
+    n = a.shape[0]
+    om = np.pi / dur
+    aug = np.zeros((n + 2, n + 2))
+    aug[:n, :n] = a
+    aug[:n, n] = b
+    aug[n, n + 1] = 1.0
+    aug[n + 1, n] = -om * om
+    x0 = np.zeros(n + 2)
+    x0[n + 1] = amp * om
+    t = np.arange(n_samples) / fs
+    y = np.zeros((c.shape[0], n_samples))
+    inside = (t >= t0) & (t <= t0 + dur)
+    for k in np.flatnonzero(inside):
+        xa = linalg.expm(aug * (t[k] - t0)) @ x0
+        y[:, k] = c @ xa[:n] + d * xa[n]
+    x_end = (linalg.expm(aug * dur) @ x0)[:n]
+    after = np.flatnonzero(t > t0 + dur)
+    if after.size:
+        k1 = after[0]
+        x = linalg.expm(a * (t[k1] - t0 - dur)) @ x_end
+        phi = linalg.expm(a / fs)
+        for k in range(k1, n_samples):
+            y[:, k] = c @ x
+            x = phi @ x
+    return y
+
+
+def assert_close_to_peak(y, y_ref, rtol=EXACT_RTOL_OF_PEAK):
+    err = np.max(np.abs(y - y_ref)) / np.max(np.abs(y_ref))
+    assert err < rtol, f"max error {err:.2e} of peak > {rtol:.0e}"
+
+
+# ----------------------------------------------------------------- construction
+def test_from_zpk_matches_rational_function():
+    z, p, k = ellip_zpk()
+    g = PoleResidue.from_zpk(z, p, k)
+    f = np.linspace(0, 3000, 301)
+    _, h_ref = signal.freqs_zpk(z, p, k, worN=2 * np.pi * f)
+    np.testing.assert_allclose(g.frequency_response(f), h_ref, rtol=FRF_RTOL,
+                               atol=FRF_RTOL * np.max(np.abs(h_ref)))
+    assert g.direct == pytest.approx(k)        # even order: as many zeros as poles
+
+
+def test_from_state_space_matches_matrix_frf():
+    a, b, c, d = three_dof_state_space()
+    g = PoleResidue.from_state_space(a, b, c, d)
+    assert g.channel_shape == (3,)
+    m, cd, k = three_dof_matrices()
+    for f in (5.0, 60.0, 130.0, 400.0):
+        w = 2 * np.pi * f
+        accel = -w * w * np.linalg.solve(k - w * w * m + 1j * w * cd, np.eye(3)[:, 0])
+        np.testing.assert_allclose(g(1j * w), accel, rtol=FRF_RTOL)
+
+
+def test_invalid_systems_are_rejected():
+    with pytest.raises(InputError):
+        PoleResidue.from_zpk([0, 0, 0], [-1, -2], 1.0)            # improper
+    with pytest.raises(InputError):
+        PoleResidue.from_zpk([], [-1.0, -1.0], 1.0)               # repeated pole
+    with pytest.raises(InputError):
+        PoleResidue([-1.0, -2.0], [1.0], 0.0)                     # shape mismatch
+    g = sdof_accelerance()
+    with pytest.raises(HammerlabError):
+        g.cascade(g)                                             # shared poles
+
+
+# ----------------------------------------------------------------- cascade
+def test_cascade_equals_product_on_imaginary_axis():
+    g1 = sdof_accelerance()
+    g2 = PoleResidue.from_zpk(*ellip_zpk())
+    g = g1.cascade(g2)
+    s = 2j * np.pi * np.linspace(0.0, 4000.0, 801)
+    ref = g1(s) * g2(s)
+    np.testing.assert_allclose(g(s), ref, rtol=1e-8, atol=1e-8 * np.max(np.abs(ref)))
+    assert g.direct == pytest.approx(g1.direct * g2.direct)
+    g_zpk = g1.cascade_zpk(*ellip_zpk())
+    np.testing.assert_allclose(g_zpk(s), ref, rtol=1e-8, atol=1e-8 * np.max(np.abs(ref)))
+
+
+def test_cascade_broadcasts_channels():
+    g1 = PoleResidue.from_state_space(*three_dof_state_space())
+    hp = PoleResidue.from_zpk([0.0], [-2 * np.pi * 0.3], 1.0)
+    g = g1.cascade(hp)
+    assert g.channel_shape == (3,)
+    s = 2j * np.pi * np.array([0.1, 1.0, 50.0, 200.0])
+    np.testing.assert_allclose(g(s), g1(s) * hp(s), rtol=1e-9)
+
+
+# ----------------------------------------------------------------- pulse responses
+@pytest.mark.parametrize("t0", [0.01, 0.0123456789, 1.37e-4, -3e-4])
+def test_sdof_accelerance_exact(t0):
+    """Sub-sample start, start on a sample, and a pulse that began before the record."""
+    fs, n, amp, dur = 20_000.0, 2000, 50.0, 1e-3
+    g = sdof_accelerance()
+    y = pulse_response(g, fs, n, [t0], [amp], [dur])
+    y_ref = exact_half_sine_response(sdof_state_space(), fs, n, t0, amp, dur)
+    assert y.shape == (1, n)
+    assert_close_to_peak(y, y_ref)
+
+
+def test_sdof_matches_lsim_fine_grid():
+    fs, n, amp, dur, t0 = 20_000.0, 2000, 50.0, 1e-3, 0.0100123
+    g = sdof_accelerance()
+    y = pulse_response(g, fs, n, [t0], [amp], [dur])[0]
+    up = 64                                   # lsim grid: 64 steps per sample
+    t_fine = np.arange(n * up) / (fs * up)
+    u = np.where((t_fine >= t0) & (t_fine <= t0 + dur),
+                 amp * np.sin(np.pi * (t_fine - t0) / dur), 0.0)
+    a, b, c, d = sdof_state_space()
+    _, y_fine, _ = signal.lsim((a, b[:, None], c, d[:, None]), u, t_fine)
+    # lsim's first-order hold on a 0.8 us grid: second-order error, measured ~4e-8
+    assert_close_to_peak(y, y_fine[::up])
+
+
+def test_three_dof_exact():
+    fs, n, amp, dur, t0 = 10_000.0, 3000, 20.0, 0.6e-3, 0.0051234
+    ss = three_dof_state_space()
+    g = PoleResidue.from_state_space(*ss)
+    y = pulse_response(g, fs, n, [t0], [amp], [dur])
+    assert y.shape == (3, 1, n)
+    y_ref = exact_half_sine_response(ss, fs, n, t0, amp, dur)
+    assert_close_to_peak(y[:, 0, :], y_ref)
+
+
+def test_elliptic_cascade_exact():
+    """SDOF accelerance through an 8th-order analog elliptic filter (direct terms in both)."""
+    fs, n, amp, dur, t0 = 8192.0, 2048, 30.0, 0.4e-3, 0.0200077
+    z, p, k = ellip_zpk(8, 900.0)
+    g = sdof_accelerance(f_n=300.0).cascade_zpk(z, p, k)
+    # reference realization: second-order sections in series (a single companion form of
+    # the 10th-order product has coefficients ~ w^10 and makes expm itself inaccurate)
+    ss = sdof_state_space(f_n=300.0)
+    for sec in signal.zpk2sos(z, p, k):
+        a, b, c, d = signal.tf2ss(sec[:3], sec[3:])
+        ss = series(ss, (a, b, c, d))
+    y = pulse_response(g, fs, n, [t0], [amp], [dur])
+    y_ref = exact_half_sine_response(ss, fs, n, t0, amp, dur)
+    assert_close_to_peak(y, y_ref)
+
+
+def test_double_hits_superpose_and_zero_amplitude_is_absent():
+    fs, n = 4096.0, 4096
+    g = PoleResidue.from_state_space(*three_dof_state_space())
+    t0 = np.array([[0.01, 0.0134], [0.02, 0.0]])
+    amp = np.array([[40.0, 12.0], [25.0, 0.0]])
+    dur = np.array([[1e-3, 1.1e-3], [0.8e-3, 0.0]])
+    y = pulse_response(g, fs, n, t0, amp, dur)
+    assert y.shape == (3, 2, n)
+    y_a = pulse_response(g, fs, n, t0[:1, 0], amp[:1, 0], dur[:1, 0])
+    y_b = pulse_response(g, fs, n, t0[:1, 1], amp[:1, 1], dur[:1, 1])
+    np.testing.assert_allclose(y[:, 0], (y_a + y_b)[:, 0], rtol=0,
+                               atol=1e-12 * np.max(np.abs(y)))
+    y_c = pulse_response(g, fs, n, [0.02], [25.0], [0.8e-3])
+    np.testing.assert_allclose(y[:, 1], y_c[:, 0], rtol=0, atol=1e-12 * np.max(np.abs(y)))
+
+
+def test_force_spectrum_is_half_sine_spectrum():
+    """direct = 1 system returns the force itself; its DFT is the closed-form spectrum."""
+    fs, n, amp, dur, t0 = 2e6, 8000, 100.0, 1e-3, 2.345678e-3
+    unit = PoleResidue(np.zeros(0), np.zeros(0), 1.0)
+    force = pulse_response(unit, fs, n, [t0], [amp], [dur])[0]
+    t = np.arange(n) / fs
+    # sampled peak is within half a sample of the top: 1 - cos(pi / (2 T fs)) ~ 3e-7
+    assert np.max(force) == pytest.approx(amp, rel=1e-6)
+    assert np.all(force[(t < t0) | (t > t0 + dur)] == 0)
+    f = np.linspace(0, 5000, 101)
+    dft = (force[None, :] * np.exp(-2j * np.pi * f[:, None] * t[None, :])).sum(axis=1) / fs
+    ref = half_sine_spectrum(amp, dur, f) * np.exp(-2j * np.pi * f * t0)
+    np.testing.assert_allclose(dft, ref, rtol=0, atol=SPECTRUM_RTOL_OF_DC * abs(ref[0]))
+
+
+def test_resonant_pulse_limit_is_continuous():
+    """An undamped pole exactly at Omega = pi/T uses the limit; neighbours agree with it."""
+    fs, n, dur = 20_000.0, 400, 1e-3
+    om = np.pi / dur
+
+    def osc(w):
+        return PoleResidue([1j * w, -1j * w], [0.5 / (1j * w), -0.5 / (1j * w)], 0.0)
+
+    y0 = pulse_response(osc(om), fs, n, [1e-3], [1.0], [dur])
+    y1 = pulse_response(osc(om * (1 + 1e-6)), fs, n, [1e-3], [1.0], [dur])
+    assert np.all(np.isfinite(y0))
+    assert_close_to_peak(y0, y1, rtol=1e-4)
+
+
+def test_strongly_damped_poles_do_not_overflow():
+    g = PoleResidue.from_zpk([], [-1e6, -2e7], 1e13)
+    with np.errstate(over="raise", invalid="raise"):
+        y = pulse_response(g, 4096.0, 8192, [0.5], [1.0], [1e-3])
+    assert np.all(np.isfinite(y))
+    # quasi-static: y ~ G(0) f; after the pulse y decays to 0
+    assert np.max(y) == pytest.approx(abs(g(0.0)), rel=1e-2)
+
+
+def test_bad_pulse_inputs():
+    g = sdof_accelerance()
+    with pytest.raises(InputError):
+        pulse_response(g, 4096.0, 100, [0.0], [1.0], [0.0])
+    with pytest.raises(InputError):
+        pulse_response(g, 4096.0, 100, [0.0, 1.0], [1.0, 2.0, 3.0], [1e-3])
