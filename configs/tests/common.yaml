@@ -45,7 +45,8 @@ noise:
   response: 0.003 m/s^2         # [chosen] rms floor of the response channel over the 1600 Hz band
 
 processing:
-  force_window: 15 ms           # [chosen] from record start: pretrigger + pulse + margin
+  force_window: 50 ms           # [chosen] from record start: pretrigger + pulse + 40 ms, so the
+                                #   anti-alias filter's ringing (1e-3 of the peak 10 ms on) is kept
   force_taper: 2 ms             # [chosen] cosine taper after the force window
   exponential_tau: 0.5 s        # [chosen] Testlab-style exponential window (ends at 1.8 %)
   exponential_on_force: true    # the same exponential on the force keeps H1 exact (pole shift only)

@@ -21,7 +21,7 @@ from ..excitation.hammer import ENDEVCO_2302_10, Hammer, HitScatter, draw_hits
 from ..frf.estimators import h1_h2
 from ..frf.windows import exponential_window, force_window
 from ..identification.peaks import pick_peaks, summarise_runs
-from ..records.poleres import PoleResidue, pulse_response
+from ..poleres import PoleResidue, pulse_response
 from ..sensors.accelerometer import SENSORS, ChargeAmplifier, sensor_transfer
 from ..sensors import daq as daqmod
 from ..structure.config import load_stage
@@ -87,7 +87,11 @@ def accelerance_pole_residue(m: Modes, out_rows: np.ndarray, in_rows: np.ndarray
 
 
 def _stage_with_sensors(spec: TestSpec) -> Stage:
-    stage = load_stage(spec.stage_path, pose_override=spec.pose_m,
+    data = None
+    if spec.stage_overrides:
+        from ..configio import deep_merge, load_yaml
+        data = deep_merge(load_yaml(spec.stage_path), spec.stage_overrides)
+    stage = load_stage(spec.stage_path, data=data, pose_override=spec.pose_m,
                        motors_override=spec.motors)
     for ch in (spec.excitation, *spec.responses):
         if ch.point not in stage.points:
@@ -336,14 +340,20 @@ def windows(spec: TestSpec, n: int, fs: float) -> tuple[np.ndarray, np.ndarray]:
     wf = force_window(n, fs, 0.0, p.force_window_s, p.force_taper_s)
     if p.exponential_tau_s is None:
         return wf, np.ones(n)
-    we = exponential_window(n, fs, p.exponential_tau_s, spec.acquisition.pretrigger_s)
+    # starts at the record start so that force and response see one exponential over their
+    # whole support: then H1 is exactly the FRF with every pole shifted by -1/tau
+    we = exponential_window(n, fs, p.exponential_tau_s, 0.0)
     return (wf * we if p.exponential_on_force else wf), we
 
 
-def run_test(spec: TestSpec, progress=None) -> TestResult:
-    """Run the whole virtual test: all runs, FRFs, peaks, comparison."""
+def run_test(spec: TestSpec, progress=None, chain: Chain | None = None) -> TestResult:
+    """Run the whole virtual test: all runs, FRFs, peaks, comparison.
+
+    ``chain`` may be passed when it was already built (by validation) for this spec.
+    """
     t_start = time.perf_counter()
-    chain = build_chain(spec)
+    if chain is None or chain.spec is not spec:
+        chain = build_chain(spec)
     ss = np.random.SeedSequence(spec.seed)
     rng_range, *rng_runs = [np.random.default_rng(s) for s in ss.spawn(1 + spec.acquisition.runs)]
     ranges = autorange(chain, rng_range)

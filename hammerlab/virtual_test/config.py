@@ -105,7 +105,8 @@ class TestSpec:
     noise_force_n: float
     noise_response_ms2: float
     processing: ProcessingSpec
-    resolved: dict = field(compare=False, repr=False)
+    stage_overrides: dict = field(default_factory=dict)
+    resolved: dict = field(compare=False, repr=False, default_factory=dict)
 
 
 def resolve_test_path(name_or_path: str) -> Path:
@@ -121,9 +122,15 @@ def resolve_test_path(name_or_path: str) -> Path:
                      key="TEST", value=name_or_path)
 
 
+PATH_KEYS = ("stage", "table")
+
+
 def load_merged(path: Path, _depth: int = 0) -> dict:
     """The test file merged over the file it ``extends`` (recursively)."""
     data = load_yaml(path)
+    for key in PATH_KEYS:  # a relative path is relative to the file that writes it
+        if isinstance(data.get(key), str):
+            data[key] = str((path.parent / data[key]).resolve())
     base = data.pop("extends", None)
     if base is None:
         return data
@@ -168,6 +175,10 @@ def load_test(name_or_path: str, overrides: dict | None = None) -> TestSpec:
     name = root.string("name", path.stem)
     desc = root.string("description", "")
     stage_path = (path.parent / root.string("stage")).resolve()
+    stage_overrides = root.raw("stage_overrides", {})
+    if not isinstance(stage_overrides, dict):
+        raise root.error("stage_overrides", "expected a mapping merged over the stage config",
+                         stage_overrides)
     table_path = (path.parent / root.string("table")).resolve()
     seed = root.number("seed", integer=True, lo=0)
     pose = {}
@@ -279,4 +290,4 @@ def load_test(name_or_path: str, overrides: dict | None = None) -> TestSpec:
     root.finish()
     return TestSpec(name, desc, str(path), stage_path, table_path, seed, pose, motors,
                     excitation, responses, tuple(shows), None if rows is None else tuple(rows),
-                    hammer, sensor, acq, noise_f, noise_a, proc, data)
+                    hammer, sensor, acq, noise_f, noise_a, proc, stage_overrides, data)

@@ -1,0 +1,138 @@
+"""`hammerlab run`: the virtual impact test, from hammer to compared peaks."""
+
+from __future__ import annotations
+
+import os
+import shutil
+import sys
+import tempfile
+from pathlib import Path
+
+import click
+
+from .options import FORMAT
+from .render import emit, to_json
+
+SUMMARY_COLUMNS = [("channel", "channel"), ("peak_hz_mean", "peak [Hz]"),
+                   ("peak_hz_std", "std [Hz]"), ("damping_ratio_mean", "damping [-]"),
+                   ("n_runs", "runs"), ("table_row", "row"),
+                   ("table_experiment_hz", "paper exp [Hz]"),
+                   ("error_pct", "error vs exp [%]"), ("model_mode_hz", "model [Hz]"),
+                   ("model_error_hz", "peak-model [Hz]"), ("model_mode_label", "model mode")]
+
+
+def _overrides(runs, hits, seed, config_path) -> dict:
+    o: dict = {}
+    if runs is not None:
+        o.setdefault("acquisition", {})["runs"] = runs
+    if hits is not None:
+        o.setdefault("acquisition", {})["hits_per_run"] = hits
+        o["acquisition"]["max_hits_per_run"] = max(3 * hits, hits + 10)
+    if seed is not None:
+        o["seed"] = seed
+    if config_path is not None:
+        o["stage"] = str(Path(config_path).resolve())
+    return o
+
+
+def write_outputs(result, folder: Path, plots: bool = True) -> list[Path]:
+    """Write every output of a test into ``folder`` (which must exist and be empty)."""
+    from ..comparison.table import load_table
+    from ..export.tables import write_tables
+    files = write_tables(result, folder)
+    if plots:
+        from ..export.plots import plot_force, plot_frf
+        files.append(plot_frf(result, folder / "frf.png", load_table(result.spec.table_path)))
+        files.append(plot_force(result, folder / "force.png"))
+    try:
+        from ..export.hdf5 import write_result
+    except ImportError:
+        write_result = None
+    if write_result is not None:
+        files.append(write_result(result, folder / f"{result.spec.name}.h5"))
+    return files
+
+
+def replace_folder(tmp: Path, final: Path) -> None:
+    """Put ``tmp`` at ``final`` as a whole: the old folder goes only once the new is in place."""
+    old = None
+    if final.exists():
+        old = final.with_name(f".{final.name}.old-{os.getpid()}")
+        os.replace(final, old)
+    os.replace(tmp, final)
+    if old is not None:
+        shutil.rmtree(old, ignore_errors=True)
+
+
+@click.command()
+@click.argument("tests", nargs=-1)
+@click.option("--all", "run_all", is_flag=True, help="Run every test in configs/tests/.")
+@click.option("--runs", type=click.IntRange(1), default=None,
+              help="Runs (repetitions) per test [default: config, 4].")
+@click.option("--hits", type=click.IntRange(1), default=None,
+              help="Accepted hits averaged per run [default: config, 20].")
+@click.option("--seed", type=click.IntRange(0), default=None, help="Random seed [default: config].")
+@click.option("--out", "out_dir", type=click.Path(file_okay=False), default="results",
+              show_default=True, help="Output folder; each test writes OUT/<test>/.")
+@click.option("--config", "config_path", type=click.Path(dir_okay=False), default=None,
+              help="Stage config YAML [default: the test's, configs/stage.yaml].")
+@click.option("--no-plots", is_flag=True, help="Skip the PNG plots.")
+@FORMAT
+def run(tests, run_all, runs, hits, seed, out_dir, config_path, no_plots, fmt):
+    """Run virtual impact tests (e.g. `hammerlab run test3`) and compare the peaks with Table 2.
+
+    Writes OUT/<test>/: summary.csv, frf.csv, hits.csv, frf.png, force.png and <test>.h5.
+    """
+    from ..errors import InputError
+    from ..virtual_test.chain import run_test
+    from ..virtual_test.config import TESTS_DIR, load_test
+
+    if config_path is not None and not Path(config_path).exists():
+        raise InputError("file not found", file=config_path, key="--config")
+    names = list(tests)
+    if run_all:
+        names += [p.stem for p in sorted(TESTS_DIR.glob("test*.yaml"))]
+    if not names:
+        raise click.UsageError("name at least one test (e.g. test3) or use --all")
+    overrides = _overrides(runs, hits, seed, config_path)
+    # validate everything before anything runs or is written
+    specs = [load_test(n, overrides) for n in names]
+    from ..virtual_test.chain import build_chain
+    chains = [build_chain(s) for s in specs]
+    out_root = Path(out_dir)
+    out_root.mkdir(parents=True, exist_ok=True)
+    all_rows = []
+    for spec, chain in zip(specs, chains):
+        def progress(r, n, acc, hits_done, dt, name=spec.name):
+            click.echo(f"{name} run {r}/{n}: {acc} hits accepted of {hits_done} "
+                       f"({hits_done - acc} rejected) in {dt:.2f} s", err=True)
+        result = run_test(spec, progress=progress, chain=chain)
+        tmp = Path(tempfile.mkdtemp(prefix=f".{spec.name}.tmp-", dir=out_root))
+        try:
+            write_outputs(result, tmp, plots=not no_plots)
+            final = out_root / spec.name
+            replace_folder(tmp, final)
+        except BaseException:
+            shutil.rmtree(tmp, ignore_errors=True)
+            raise
+        rows = list(result.summary)
+        all_rows.extend(rows)
+        if fmt == "table":
+            click.echo(f"\n{spec.name}: {spec.description}")
+            click.echo(f"  excitation {spec.excitation.dof_id}, sensor {spec.sensor.model}, "
+                       f"{len(result.runs)} runs x {spec.acquisition.hits_per_run} hits, "
+                       f"fs {result.sample_rate_hz:g} Hz, {result.n_samples} samples, "
+                       f"df {spec.acquisition.resolution_hz:g} Hz, ranges "
+                       f"{result.ranges_v[0]:g} V / {result.ranges_v[1]:g} V")
+            click.echo(emit(rows, SUMMARY_COLUMNS, "table"))
+            click.echo(f"  wrote {final}/ in {result.elapsed_s:.2f} s of simulation")
+        elif fmt == "csv":
+            from ..export.tables import summary_csv_text
+            click.echo(summary_csv_text(result).rstrip("\n"))
+    if fmt == "json":
+        click.echo(to_json(all_rows))
+    sys.stdout.flush()
+
+
+def register(cli_group):
+    cli_group.add_command(run)
