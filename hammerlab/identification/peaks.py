@@ -28,7 +28,7 @@ mode off the highest line is therefore not enough. `pick_peaks`:
    the accelerance of complex modes plus residual terms, common poles for all channels::
 
        H_c(s) = sum_r [ R_cr s^2 / (s - lam_r) + conj(R_cr) s^2 / (s - conj(lam_r)) ]
-                + a_c + b_c (w - w_m) / w_m,        s = i w,
+                + a_c + b_c u + c_c u^2,   u = (w - w_m) / w_m,   s = i w,
        lam_r = -zeta_r w_r + i w_r sqrt(1 - zeta_r^2)
 
    (Ewins 2000, sec. 4.4-4.5; the residual terms stand for the out-of-band modes). Peaks
@@ -202,13 +202,16 @@ def _basis(omega, fn_hz, zeta, omega_mid):
         cols += [b1 + b2, 1j * (b1 - b2)]       # Re R, Im R
     u = (omega - omega_mid) / omega_mid
     one = np.ones_like(omega)
-    cols += [one, 1j * one, u, 1j * u]          # complex constant + slope residual
+    # complex constant + slope + curvature residual: the curvature takes up the skirts of
+    # heavily damped neighbours (servo and mount modes, zeta 0.05-0.3), which bias a
+    # constant + slope fit by up to 0.5 Hz on the stage
+    cols += [one, 1j * one, u, 1j * u, u * u, 1j * u * u]
     B = np.stack(cols, axis=1)
     return np.vstack([B.real, B.imag])
 
 
 def fit_modes(frequency_hz, H, lines, initial_frequency_hz, initial_damping_ratio,
-              max_shift_hz=None):
+              max_shift_hz=None, return_residual: bool = False):
     """Least-squares fit of modes with common poles over ``lines`` of all channels of H.
 
     Parameters
@@ -227,7 +230,9 @@ def fit_modes(frequency_hz, H, lines, initial_frequency_hz, initial_damping_rati
 
     Returns
     -------
-    (frequency_hz, damping_ratio) : arrays, one value per mode.
+    (frequency_hz, damping_ratio) : arrays, one value per mode; with ``return_residual``
+    also the relative rms misfit ``||fit - H|| / ||H||`` and the misfit magnitude per line
+    (summed over channels).
 
     See the module docstring for the model (variable projection over the poles).
     """
@@ -236,7 +241,7 @@ def fit_modes(frequency_hz, H, lines, initial_frequency_hz, initial_damping_rati
     f0 = np.atleast_1d(np.asarray(initial_frequency_hz, dtype=float))
     z0 = np.clip(np.atleast_1d(np.asarray(initial_damping_ratio, dtype=float)),
                  *_ZETA_BOUNDS)
-    if f.size < 2 * f0.size + 4:
+    if f.size < 2 * f0.size + 6:
         raise InputError(f"{f.size} lines are too few to fit {f0.size} mode(s)")
     omega = 2 * np.pi * f
     omega_mid = 0.5 * (omega[0] + omega[-1])
@@ -265,7 +270,57 @@ def fit_modes(frequency_hz, H, lines, initial_frequency_hz, initial_damping_rati
     upper[1::2] = np.log(_ZETA_BOUNDS[1] / z0)
     result = least_squares(residual, x0, bounds=(lower, upper), x_scale=1.0,
                            xtol=1e-12, ftol=1e-12, gtol=1e-12)
-    return unpack(result.x)
+    if not return_residual:
+        return unpack(result.x)
+    res = result.fun.reshape(2 * f.size, -1)
+    per_line = np.sqrt(res[:f.size] ** 2 + res[f.size:] ** 2).sum(axis=1)
+    rel = float(np.linalg.norm(result.fun) / max(np.linalg.norm(data), 1e-300))
+    fn, z = unpack(result.x)
+    return fn, z, rel, per_line
+
+
+#: a group fit whose relative misfit exceeds this gets one more mode where the misfit is
+#: largest (a mode hidden in the skirt of a stronger one, which the picker could not see)
+ADD_MODE_MISFIT = 0.02
+#: ... and keeps it only if the misfit falls by at least this factor
+ADD_MODE_GAIN = 2.0
+MAX_ADDED_MODES = 2
+
+
+def fit_modes_adding(frequency_hz, H, lo: int, hi: int, f_start, z_start, max_shift_hz):
+    """`fit_modes` over lines lo..hi, adding up to MAX_ADDED_MODES modes where the misfit
+    says a mode is missing. Returns (frequency_hz, damping_ratio, n_added)."""
+    f = np.asarray(frequency_hz, dtype=float)
+    lines = slice(lo, hi + 1)
+    f0 = list(f_start)
+    z0 = list(z_start)
+    fn, z, rel, per_line = fit_modes(f, H, lines, f0, z0, max_shift_hz=max_shift_hz,
+                                     return_residual=True)
+    added = 0
+    df = f[1] - f[0]
+    while added < MAX_ADDED_MODES and rel > ADD_MODE_MISFIT:
+        band = f[lines]
+        mask = np.ones(band.size, bool)
+        for fr in fn:
+            mask &= np.abs(band - fr) > 3 * df
+        mask[:3] = mask[-3:] = False
+        if not mask.any():
+            break
+        k = int(np.argmax(np.where(mask, per_line, -np.inf)))
+        n_lines = hi - lo + 1
+        if n_lines < 2 * (len(fn) + 1) + 6:
+            break
+        try_f = list(fn) + [float(band[k])]
+        try_z = list(z) + [float(np.median(z))]
+        fn2, z2, rel2, pl2 = fit_modes(f, H, lines, try_f, try_z, max_shift_hz=max_shift_hz,
+                                       return_residual=True)
+        new_ok = (band[0] < fn2[-1] < band[-1]) and (_ZETA_BOUNDS[0] * 1.01 < z2[-1]
+                                                      < _ZETA_BOUNDS[1] * 0.99)
+        if not (new_ok and rel2 * ADD_MODE_GAIN <= rel):
+            break
+        fn, z, rel, per_line = fn2, z2, rel2, pl2
+        added += 1
+    return np.asarray(fn), np.asarray(z), added
 
 
 def _peak_coherence(H, coherence, k) -> float:
@@ -374,10 +429,21 @@ def pick_peaks(frequency_hz, H, coherence, *, f_min_hz: float, f_max_hz: float,
     for group in groups:
         lo = min(p["lo"] for p in group)
         hi = max(p["hi"] for p in group)
-        fn, zeta = fit_modes(f, Hc, slice(lo, hi + 1), [p["f_start"] for p in group],
-                             [p["z_start"] for p in group],
-                             max_shift_hz=max((p["hi"] - p["lo"]) * df / 2 for p in group))
-        for p, fn_r, z_r in zip(group, fn, zeta):
+        fn, zeta, n_added = fit_modes_adding(
+            f, Hc, lo, hi, [p["f_start"] for p in group], [p["z_start"] for p in group],
+            max_shift_hz=max((p["hi"] - p["lo"]) * df / 2 for p in group))
+        n_picked = len(group)
+        for i in range(n_added):
+            # a mode the fit found in the skirt of a picked one: reported like a picked
+            # peak at its nearest line (prominence NaN: it made no peak of its own)
+            k_new = int(np.clip(np.round((fn[n_picked + i] - f[0]) / df), 0, f.size - 1))
+            coh_new = _peak_coherence(Hc, coherence, k_new)
+            if coherence is not None and not coh_new >= min_coherence:
+                continue
+            group = group + [dict(k=k_new, prom=float("nan"), coh=coh_new,
+                                  zeta_hp=float("nan"), index=n_picked + i)]
+        for j, p in enumerate(group):
+            fn_r, z_r = fn[p.get("index", j)], zeta[p.get("index", j)]
             z_hp = p["zeta_hp"]
             if exp_window_tau_s is not None:
                 if np.isfinite(z_hp):
@@ -387,6 +453,7 @@ def pick_peaks(frequency_hz, H, coherence, *, f_min_hz: float, f_max_hz: float,
                               damping_ratio_half_power=float(z_hp),
                               magnitude=float(mif[p["k"]]), coherence=p["coh"],
                               line_index=p["k"], prominence_db=p["prom"]))
+    peaks.sort(key=lambda pk: pk.frequency_hz)
     return peaks
 
 

@@ -384,7 +384,8 @@ def run_test(spec: TestSpec, progress=None, chain: Chain | None = None) -> TestR
                         runs=tuple(runs), summary=(), comparison=(),
                         elapsed_s=0.0)
     summary = summarise(result, load_table(spec.table_path))
-    return replace(result, summary=tuple(summary),
+    comparison = tuple(r for r in summary if r["table_row"] is not None)
+    return replace(result, summary=tuple(summary), comparison=comparison,
                    elapsed_s=time.perf_counter() - t_start)
 
 
