@@ -1,0 +1,57 @@
+"""Review commands on a result file: `hammerlab inspect`, `hammerlab report`, `hammerlab export`.
+
+All three take the HDF5 file a `hammerlab run` left (layout: docs/hdf5-layout.md) and
+nothing else. A missing file, a file that is not HDF5 or an HDF5 file of another layout is
+an `InputError`: one line naming the file, exit code 2.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import click
+
+H5FILE = click.argument("h5file", metavar="FILE.h5", type=click.Path(dir_okay=True))
+
+
+@click.command()
+@H5FILE
+@click.option("--all-runs", is_flag=True, help="List every run's group, not only the first.")
+def inspect(h5file, all_runs):
+    """Show a result file: the test's key settings and the tree with shapes and units."""
+    from ..export.hdf5 import describe
+    for line in describe(h5file, all_runs=all_runs):
+        click.echo(line)
+
+
+@click.command()
+@H5FILE
+@click.option("--out", "out_dir", type=click.Path(file_okay=False), default=None,
+              help="Folder for the PNGs and index.html [default: FILE_report/ next to FILE].")
+def report(h5file, out_dir):
+    """Redraw the run's plots (FRF, force, hit acceptance) and an HTML page from the file alone."""
+    from ..export.hdf5 import check_file
+    from ..export.report import write_report
+    p = check_file(h5file)
+    out = Path(out_dir) if out_dir else p.with_name(p.stem + "_report")
+    for written in write_report(p, out):
+        click.echo(str(written))
+
+
+@click.command()
+@H5FILE
+@click.option("--uff", "uff_path", type=click.Path(dir_okay=False), required=True,
+              help="Universal file to write (ASCII; datasets 164, 15, 55, 58).")
+def export(h5file, uff_path):
+    """Export a result file as a universal file (UFF 58 FRFs and coherences, nodes, modes)."""
+    from ..export.hdf5 import check_file
+    from ..export.uff import write_uff
+    check_file(h5file)
+    click.echo(str(write_uff(h5file, uff_path)))
+
+
+def register(cli) -> None:
+    """Add `inspect`, `report` and `export` to the `hammerlab` group."""
+    cli.add_command(inspect)
+    cli.add_command(report)
+    cli.add_command(export)

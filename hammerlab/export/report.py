@@ -1,0 +1,361 @@
+"""Review plots and a static HTML page redrawn from a hammerlab-impact HDF5 file alone.
+
+`write_report(h5_path, out_dir)` reads nothing but the file (h5py, numpy, matplotlib, yaml:
+no config, no model code, no hammerlab import), so what a reviewer sees is what the file
+holds. It writes into ``out_dir``:
+
+* ``frf_chNN.png`` per response channel: |H1| (log), phase and coherence of every run and
+  of the run average, the picked peaks (per run, and the summary's mean per mode) and the
+  paper's modal-table frequencies as vertical lines (matched rows solid, others dotted);
+* ``force.png``: the force pulses of every hit around the trigger (rejected hits in red)
+  and their spectra ``dt |rfft(w x)|`` with the stored force window;
+* ``hits.png``: peak force and contact duration per hit, accepted or rejected, by run;
+* ``index.html``: the key settings, the three figures and the comparison and summary tables.
+
+Matplotlib is used through `matplotlib.figure.Figure` (the Agg canvas), never pyplot, so no
+display and no global state are touched.
+"""
+
+from __future__ import annotations
+
+import html
+from pathlib import Path
+
+import h5py
+import numpy as np
+import yaml
+from matplotlib.figure import Figure
+
+__all__ = ["write_report"]
+
+RUN_ALPHA = 0.45
+DPI = 110
+
+
+# ----------------------------------------------------------------------------- reading
+def _table(ds) -> list[dict]:
+    """A compound dataset as dict rows; nullable fill values (-1, NaN, '') -> None."""
+    data = ds[()]
+    nullable = set(filter(None, str(ds.attrs.get("nullable_columns", "")).split(",")))
+    rows = []
+    for rec in data:
+        row = {}
+        for c in data.dtype.names:
+            v = rec[c]
+            if isinstance(v, bytes):
+                v = v.decode("utf-8")
+            elif isinstance(v, np.generic):
+                v = v.item()
+            if c in nullable and (v == "" or (isinstance(v, float) and np.isnan(v))
+                                  or (type(v) is int and v == -1)):
+                v = None
+            row[c] = v
+        rows.append(row)
+    return rows
+
+
+def _str_list(v) -> list[str]:
+    return [x.decode() if isinstance(x, bytes) else str(x) for x in np.atleast_1d(v)]
+
+
+def _load(path: Path) -> dict:
+    with h5py.File(path, "r") as f:
+        name = next(iter(f["sections"]))
+        sec = f["sections"][name]
+        runs = []
+        for key in sorted(sec["runs"]):
+            g = sec["runs"][key]
+            runs.append({
+                "name": key, "run": int(g.attrs["run"]),
+                "force": g["time/force"][()], "time_s": g["time/time_s"][()],
+                "accepted": g["time/accepted"][()].astype(bool),
+                "reason": list(g["time/reject_reason"].asstr()[()]),
+                "fs": float(g["time"].attrs["sample_rate_hz"]),
+                "pretrigger_s": float(g["time"].attrs["pretrigger_s"]),
+                "window_force": g["frf/window_force"][()],
+                "f": g["frf/frequency_hz"][()], "H1": g["frf/H1"][()],
+                "coherence": g["frf/coherence"][()],
+                "n_averages": int(g["frf"].attrs["n_averages"]),
+                "peaks": _table(g["peaks"]), "hits": _table(g["hits"]),
+            })
+        return {
+            "file": path, "root": {k: f.attrs[k] for k in f.attrs},
+            "test": name, "sec": {k: sec.attrs[k] for k in sec.attrs},
+            "channels": [c for c in _table(sec["channels"]) if c["role"] == "response"],
+            "paper": _table(sec["paper_table"]), "summary": _table(sec["summary"]),
+            "comparison": _table(sec["comparison"]),
+            "avg": {k: sec["average"][k][()] for k in sec["average"]},
+            "runs": runs,
+        }
+
+
+# ----------------------------------------------------------------------------- figures
+def _paper_lines(axes, d, channel: str) -> None:
+    matched = {r["table_row"] for r in d["comparison"] if r.get("channel") == channel}
+    for t in d["paper"]:
+        solid = t["row"] in matched
+        for ax in axes:
+            ax.axvline(t["experiment_hz"], color="tab:green", lw=0.8 if solid else 0.6,
+                       ls="-" if solid else ":", alpha=0.8 if solid else 0.5, zorder=0)
+        axes[0].annotate(str(t["row"]), (t["experiment_hz"], 1.0),
+                         xycoords=("data", "axes fraction"), xytext=(0, 2),
+                         textcoords="offset points", ha="center", va="bottom", fontsize=7,
+                         color="tab:green")
+
+
+def _frf_figure(d, k: int, ch: dict) -> Figure:
+    fig = Figure(figsize=(10, 8.5), dpi=DPI, layout="constrained")
+    ax_m, ax_p, ax_c = fig.subplots(3, 1, sharex=True, height_ratios=[3, 1.4, 1.2])
+    for run in d["runs"]:
+        f, H = run["f"], run["H1"][k]
+        lab = f"{run['name']} ({run['n_averages']} avg)"
+        ax_m.semilogy(f, np.abs(H), lw=0.7, alpha=RUN_ALPHA, label=lab)
+        ax_p.plot(f, np.degrees(np.angle(H)), lw=0.6, alpha=RUN_ALPHA)
+        ax_c.plot(f, run["coherence"][k], lw=0.6, alpha=RUN_ALPHA)
+        pk = [p for p in run["peaks"] if p["channel_index"] == k]
+        if pk:
+            fp = np.array([p["frequency_hz"] for p in pk])
+            ax_m.plot(fp, np.abs(np.interp(fp, f, np.abs(H))), "v", ms=4, alpha=0.7,
+                      color=ax_m.lines[-1].get_color())
+    f, H, coh = d["avg"]["frequency_hz"], d["avg"]["H1"][k], d["avg"]["coherence"][k]
+    ax_m.semilogy(f, np.abs(H), color="k", lw=1.1, label=f"average of {len(d['runs'])} runs")
+    ax_p.plot(f, np.degrees(np.angle(H)), color="k", lw=0.9)
+    ax_c.plot(f, coh, color="k", lw=0.9)
+    rows = [r for r in d["summary"] if r.get("channel") == ch["dof_id"]]
+    if rows:
+        fm = np.array([r["peak_hz_mean"] for r in rows])
+        ax_m.plot(fm, np.interp(fm, f, np.abs(H)), "o", mfc="none", mec="tab:red", ms=7,
+                  label="picked peak (mean over runs)")
+        for r in rows:
+            ax_m.annotate(f"{r['peak_hz_mean']:.1f}", (r["peak_hz_mean"],
+                          np.interp(r["peak_hz_mean"], f, np.abs(H))), xytext=(3, 5),
+                          textcoords="offset points", fontsize=7, color="tab:red")
+    ax_m.plot([], [], color="tab:green", lw=0.8, label="paper Table 2 (matched: solid)")
+    _paper_lines((ax_m, ax_p, ax_c), d, ch["dof_id"])
+    ref = d["sec"]["excitation_dof_id"]
+    ax_m.set_ylabel("|H1| [(m/s^2)/N]")
+    ax_p.set_ylabel("phase [deg]")
+    ax_p.set_ylim(-185, 185)
+    ax_p.set_yticks([-180, -90, 0, 90, 180])
+    ax_c.set_ylabel("coherence [-]")
+    ax_c.set_ylim(0, 1.05)
+    ax_c.set_xlabel("frequency [Hz]")
+    ax_c.set_xlim(0, float(f[-1]))
+    for ax in (ax_m, ax_p, ax_c):
+        ax.grid(True, which="both", lw=0.3, alpha=0.5)
+    ax_m.legend(fontsize=7, loc="lower right", ncol=2)
+    fig.suptitle(f"{d['test']}: accelerance {ch['dof_id']} / {ref}", fontsize=11)
+    return fig
+
+
+def _force_figure(d) -> Figure:
+    fig = Figure(figsize=(10, 4.2), dpi=DPI, layout="constrained")
+    ax_t, ax_f = fig.subplots(1, 2)
+    sec = d["sec"]
+    pre = float(sec["pretrigger_s"])
+    t_hi = pre + float(sec["force_window_s"]) + 0.01
+    first_rej = first_acc = True
+    spectra = []
+    for run in d["runs"]:
+        t = run["time_s"]
+        sel = (t >= pre - 0.003) & (t <= t_hi)
+        dt = 1.0 / run["fs"]
+        F = dt * np.abs(np.fft.rfft(run["force"] * run["window_force"], axis=-1))
+        fr = np.fft.rfftfreq(run["force"].shape[-1], dt)
+        keep = fr <= float(sec["bandwidth_hz"]) * (1 + 1e-12)
+        for h, ok in enumerate(run["accepted"]):
+            color = "tab:blue" if ok else "tab:red"
+            lab = None
+            if ok and first_acc:
+                lab, first_acc = "accepted hit", False
+            elif not ok and first_rej:
+                lab, first_rej = "rejected hit", False
+            ax_t.plot(1e3 * t[sel], run["force"][h, sel], color=color, lw=0.6,
+                      alpha=0.35 if ok else 0.8, label=lab)
+            ax_f.semilogy(fr[keep], F[h, keep], color=color, lw=0.5,
+                          alpha=0.25 if ok else 0.7)
+            if ok:
+                spectra.append(F[h, keep])
+    ax_t.axvline(1e3 * pre, color="k", lw=0.6, ls="--", label="trigger (pretrigger)")
+    ax_t.axhline(float(sec["trigger_level_n"]), color="0.4", lw=0.6, ls=":",
+                 label=f"trigger level {float(sec['trigger_level_n']):g} N")
+    ax_t.set_xlabel("time from record start [ms]")
+    ax_t.set_ylabel("force [N]")
+    ax_t.set_title(f"force pulses ({sec['hammer_model']}, {sec['hammer_tip']} tip)", fontsize=10)
+    ax_t.legend(fontsize=7)
+    if spectra:
+        ref = np.median([s[1] for s in spectra])
+        for db in (-10, -20):
+            ax_f.axhline(ref * 10 ** (db / 20), color="0.3", lw=0.6, ls=":")
+            ax_f.annotate(f"{db} dB", (0.99, ref * 10 ** (db / 20)),
+                          xycoords=("axes fraction", "data"), ha="right", va="bottom",
+                          fontsize=7)
+    ax_f.set_xlabel("frequency [Hz]")
+    ax_f.set_ylabel("|F| = dt |rfft(w x)| [N s]")
+    ax_f.set_title("force spectra (force window applied)", fontsize=10)
+    ax_f.set_xlim(0, float(sec["bandwidth_hz"]))
+    for ax in (ax_t, ax_f):
+        ax.grid(True, which="both", lw=0.3, alpha=0.5)
+    return fig
+
+
+def _hits_figure(d) -> Figure:
+    fig = Figure(figsize=(10, 5), dpi=DPI, layout="constrained")
+    ax_p, ax_d = fig.subplots(2, 1, sharex=True)
+    reasons = sorted({h["reason"] or "surplus" for run in d["runs"] for h in run["hits"]
+                      if not h["accepted"]})
+    styles = dict(zip(reasons, zip("xs^Dv*", ("tab:red", "tab:orange", "tab:purple",
+                                             "tab:brown", "tab:pink", "tab:olive"))))
+    x0 = 0
+    ticks, labels, seen = [], [], set()
+    for run in d["runs"]:
+        hits = run["hits"]
+        x = x0 + np.arange(1, len(hits) + 1)
+        pk = np.array([h["peak_force_n"] for h in hits])
+        du = 1e3 * np.array([h["pulse_duration_s"] for h in hits])
+        ok = np.array([h["accepted"] for h in hits], bool)
+        why = np.array([h["reason"] or "surplus" for h in hits])
+        for ax, y in ((ax_p, pk), (ax_d, du)):
+            ax.plot(x[ok], y[ok], "o", color="tab:blue", ms=4,
+                    label="accepted" if x0 == 0 and ax is ax_p else None)
+            for r in reasons:
+                sel = ~ok & (why == r)
+                if sel.any():
+                    m, c = styles[r]
+                    ax.plot(x[sel], y[sel], m, color=c, ms=6, mfc="none",
+                            label=f"rejected: {r}" if ax is ax_p and r not in seen else None)
+                    if ax is ax_p:
+                        seen.add(r)
+        ticks.append(x0 + (len(hits) + 1) / 2)
+        labels.append(f"{run['name']}\n{int(ok.sum())}/{len(hits)} accepted")
+        x0 += len(hits) + 2
+        for ax in (ax_p, ax_d):
+            ax.axvline(x0 - 1, color="0.7", lw=0.6)
+    ax_p.axhline(float(d["sec"]["nominal_force_n"]), color="0.4", lw=0.6, ls="--",
+                 label=f"nominal {float(d['sec']['nominal_force_n']):g} N")
+    ax_p.set_ylabel("peak force [N]")
+    ax_d.set_ylabel("contact duration [ms]")
+    ax_d.set_xticks(ticks, labels, fontsize=8)
+    ax_d.ticklabel_format(axis="y", useOffset=False)
+    ax_p.legend(fontsize=7, ncol=3)
+    ax_p.set_title("hit acceptance (every hit, in order)", fontsize=10)
+    for ax in (ax_p, ax_d):
+        ax.grid(True, lw=0.3, alpha=0.5)
+    return fig
+
+
+# ----------------------------------------------------------------------------- html
+def _cell(v) -> str:
+    if v is None or (isinstance(v, float) and not np.isfinite(v)):
+        return ""
+    if isinstance(v, float):
+        return f"{v:.5g}"
+    return html.escape(str(v))
+
+
+COMPARISON_COLUMNS = ("channel", "table_row", "table_experiment_hz", "table_simulation_hz",
+                      "peak_hz_mean", "peak_hz_std", "error_pct", "error_sim_pct",
+                      "damping_ratio_mean", "model_mode", "model_mode_hz",
+                      "model_mode_label")
+
+
+def _html_table(rows, columns=None) -> str:
+    if not rows:
+        return "<p><em>no rows</em></p>"
+    cols = [c for c in (columns or rows[0].keys()) if c in rows[0]]
+    head = "".join(f"<th>{html.escape(c)}</th>" for c in cols)
+    body = "\n".join("<tr>" + "".join(f"<td>{_cell(r.get(c))}</td>" for c in cols) + "</tr>"
+                     for r in rows)
+    return f"<table>\n<tr>{head}</tr>\n{body}\n</table>"
+
+
+def _settings(d) -> list[tuple[str, str]]:
+    s, r = d["sec"], d["root"]
+    tau = float(s["exponential_tau_s"])
+    return [
+        ("test", f"{d['test']}: {s['description']}"),
+        ("excitation", f"{s['excitation_dof_id']}: {s['hammer_model']}, {s['hammer_tip']} tip, "
+                       f"{1e3 * float(s['hammer_sensitivity_v_per_n']):.4g} mV/N"),
+        ("responses", f"{', '.join(_str_list(s['response_dof_ids']))}: {s['sensor_model']}, "
+                      f"{1e3 * float(s['response_sensitivity_v_per_ms2']):.4g} mV/(m/s^2)"),
+        ("acquisition", f"{float(s['sample_rate_hz']):g} Hz, {int(s['n_samples'])} samples, "
+                        f"bandwidth {float(s['bandwidth_hz']):g} Hz, "
+                        f"df {float(s['resolution_hz']):g} Hz"),
+        ("ranges", f"force {float(s['force_range_v']):g} V, response "
+                   f"{float(s['response_range_v']):g} V ({s['range_mode']})"),
+        ("windows", f"force {1e3 * float(s['force_window_s']):g} ms, "
+                    + ("no exponential window" if not np.isfinite(tau)
+                       else f"exponential tau {tau:g} s")),
+        ("runs", ", ".join(f"{r_['name']}: {int(r_['accepted'].sum())}/{r_['accepted'].size} "
+                           f"hits accepted" for r_ in d["runs"])),
+        ("file", f"{Path(d['file']).name}: {r['format']}, hammerlab {r['hammerlab_version']}, "
+                 f"seed {r['seed']}, written {r['created_utc']}"),
+    ]
+
+
+def _page(d, images) -> str:
+    settings = "\n".join(f"<tr><th>{html.escape(k)}</th><td>{html.escape(v)}</td></tr>"
+                         for k, v in _settings(d))
+    figs = "\n".join(f'<figure><img src="{html.escape(p.name)}" alt="{html.escape(cap)}">'
+                     f"<figcaption>{html.escape(cap)}</figcaption></figure>"
+                     for p, cap in images)
+    cfg = yaml.safe_load(str(d["root"]["config_yaml"]))
+    return f"""<!DOCTYPE html>
+<html lang="en"><head><meta charset="utf-8">
+<title>{html.escape(d['test'])}: hammerlab review</title>
+<style>
+body {{ font-family: sans-serif; margin: 1.5em; max-width: 1150px; }}
+table {{ border-collapse: collapse; margin: 0.5em 0 1.5em; font-size: 0.85em; }}
+th, td {{ border: 1px solid #bbb; padding: 2px 6px; text-align: left; }}
+th {{ background: #eee; }}
+img {{ max-width: 100%; border: 1px solid #ddd; }}
+figure {{ margin: 1em 0; }}
+pre {{ background: #f6f6f6; padding: 0.5em; font-size: 0.8em; overflow-x: auto; }}
+</style></head><body>
+<h1>{html.escape(d['test'])}: impact-test review</h1>
+<p>Redrawn from <code>{html.escape(Path(d['file']).name)}</code> alone.</p>
+<table>{settings}</table>
+<h2>Comparison with the paper's modal table</h2>
+{_html_table(d['comparison'], COMPARISON_COLUMNS)}
+{figs}
+<h2>All modes seen across the runs (summary)</h2>
+{_html_table(d['summary'])}
+<h2>Resolved test configuration</h2>
+<pre>{html.escape(yaml.safe_dump(cfg, sort_keys=False))}</pre>
+</body></html>
+"""
+
+
+def write_report(h5_path, out_dir) -> list[Path]:
+    """Draw the review figures and ``index.html`` for a hammerlab-impact file.
+
+    Parameters
+    ----------
+    h5_path:
+        A file written by `hammerlab.export.hdf5.write_result` (checked by the caller).
+    out_dir:
+        Folder for the PNGs and the page (created if needed).
+
+    Returns
+    -------
+    list of Path
+        The PNGs, then ``index.html``.
+    """
+    d = _load(Path(h5_path))
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    images = []
+    for k, ch in enumerate(d["channels"]):
+        p = out / f"frf_ch{k + 1:02d}.png"
+        _frf_figure(d, k, ch).savefig(p)
+        images.append((p, f"H1, phase and coherence {ch['dof_id']} / "
+                          f"{d['sec']['excitation_dof_id']}, runs and average"))
+    p = out / "force.png"
+    _force_figure(d).savefig(p)
+    images.append((p, "force pulses and spectra of every hit"))
+    p = out / "hits.png"
+    _hits_figure(d).savefig(p)
+    images.append((p, "hit acceptance"))
+    page = out / "index.html"
+    page.write_text(_page(d, images), encoding="utf-8")
+    return [p for p, _ in images] + [page]

@@ -1,0 +1,126 @@
+"""`hammerlab inspect`, `report` and `export` on a result file, and on bad files."""
+
+from __future__ import annotations
+
+import ast
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import h5py
+import numpy as np
+import pytest
+from click.testing import CliRunner
+
+from hammerlab.cli import cli, main
+from hammerlab.export.hdf5 import write_result
+from hammerlab.virtual_test.chain import run_test
+from hammerlab.virtual_test.config import load_test
+
+ROOT = Path(__file__).resolve().parents[1]
+SMALL = {"acquisition": {"runs": 2, "hits_per_run": 5}}
+REPORT_MAY_IMPORT = {"h5py", "numpy", "matplotlib", "yaml", "html", "pathlib", "__future__"}
+
+
+@pytest.fixture(scope="module")
+def h5file(tmp_path_factory):
+    result = run_test(load_test("test3", overrides=SMALL))
+    return write_result(result, tmp_path_factory.mktemp("review") / "test3.h5")
+
+
+@pytest.fixture(scope="module")
+def bad_files(tmp_path_factory):
+    d = tmp_path_factory.mktemp("bad")
+    text = d / "notes.h5"
+    text.write_text("these are not the records you are looking for\n")
+    other = d / "other.h5"
+    with h5py.File(other, "w") as f:
+        f["data"] = np.arange(4.0)
+        f.attrs["format"] = "someone-else/3"
+    return {"missing": d / "missing.h5", "not-hdf5": text, "other-layout": other}
+
+
+def test_inspect_shows_settings_and_tree_with_units(h5file):
+    res = CliRunner().invoke(cli, ["inspect", str(h5file)])
+    assert res.exit_code == 0, res.output
+    out = res.output
+    assert "hammerlab-impact/1" in out
+    assert "y_slider_top:-Z" in out and "y_stator_top:+Z" in out
+    assert "CA-YD-117" in out and "4096 Hz" in out and "bandwidth 1600 Hz" in out
+    lines = out.splitlines()
+    force = next(line for line in lines if line.strip().startswith("force "))
+    assert "x 8192" in force and " N " in force
+    h1 = next(line for line in lines if line.strip().startswith("H1 "))
+    assert "(m/s^2)/N" in h1 and "complex128" in h1
+    assert any("run_02" in line and "same layout" in line for line in lines)
+    full = CliRunner().invoke(cli, ["inspect", "--all-runs", str(h5file)]).output
+    assert full.count("window_force") == 2
+
+
+def test_report_draws_pngs_and_a_page_from_the_file(h5file, tmp_path):
+    out = tmp_path / "rev"
+    res = CliRunner().invoke(cli, ["report", str(h5file), "--out", str(out)])
+    assert res.exit_code == 0, res.output
+    names = sorted(p.name for p in out.iterdir())
+    assert names == ["force.png", "frf_ch01.png", "hits.png", "index.html"]
+    for png in out.glob("*.png"):
+        assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+        assert png.stat().st_size > 20_000
+    page = (out / "index.html").read_text()
+    for name in ("force.png", "frf_ch01.png", "hits.png"):
+        assert f'src="{name}"' in page
+    with h5py.File(h5file) as f:
+        rows = f["sections/test3/comparison"][()]
+    assert len(rows) > 0
+    for r in rows:
+        assert f"<td>{int(r['table_row'])}</td>" in page
+        assert f"{r['peak_hz_mean']:.5g}" in page
+
+
+def test_report_module_needs_no_hammerlab():
+    tree = ast.parse((ROOT / "hammerlab" / "export" / "report.py").read_text())
+    mods = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            mods |= {a.name.split(".")[0] for a in node.names}
+        elif isinstance(node, ast.ImportFrom):
+            assert node.level == 0, "no relative (hammerlab) imports"
+            mods.add(node.module.split(".")[0])
+    assert mods <= REPORT_MAY_IMPORT
+
+
+def test_export_writes_a_uff_pyuff_reads(h5file, tmp_path):
+    pyuff = pytest.importorskip("pyuff")
+    target = tmp_path / "test3.uff"
+    res = CliRunner().invoke(cli, ["export", str(h5file), "--uff", str(target)])
+    assert res.exit_code == 0, res.output
+    types = list(pyuff.UFF(str(target)).get_set_types())
+    assert types[:2] == [164, 15] and 55 in types and types.count(58) == 2 * 3
+
+
+@pytest.mark.parametrize("command", [["inspect"], ["report"], ["export", "--uff", "x.uff"]])
+@pytest.mark.parametrize("kind", ["missing", "not-hdf5", "other-layout"])
+def test_bad_file_is_one_line_and_exit_2(command, kind, bad_files, capsys, tmp_path,
+                                         monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    path = bad_files[kind]
+    args = [command[0], str(path), *command[1:]]
+    with pytest.raises(SystemExit) as e:
+        main(args)
+    assert e.value.code == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and str(path) in err[0], err
+    assert "Traceback" not in err[0]
+    assert not list(tmp_path.iterdir()), "nothing written for a bad file"
+
+
+def test_console_script_on_a_bad_file(bad_files):
+    exe = shutil.which("hammerlab") or str(Path(sys.executable).with_name("hammerlab"))
+    for kind in ("missing", "other-layout"):
+        proc = subprocess.run([exe, "report", str(bad_files[kind])], capture_output=True,
+                              text=True, cwd=ROOT)
+        assert proc.returncode == 2
+        err = proc.stderr.strip().splitlines()
+        assert len(err) == 1 and str(bad_files[kind]) in err[0], proc.stderr
+        assert proc.stdout == ""

@@ -1,0 +1,357 @@
+"""The HDF5 result file: round trip, independence from hammerlab, the layout document,
+atomic writes and bad files."""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import os
+import re
+import signal
+import subprocess
+import sys
+import textwrap
+from pathlib import Path
+
+import h5py
+import numpy as np
+import pandas as pd
+import pytest
+import yaml
+
+from hammerlab.errors import InputError
+from hammerlab.export import hdf5
+from hammerlab.export.hdf5 import FORMAT, check_file, read_result, write_result
+from hammerlab.virtual_test.chain import run_test
+from hammerlab.virtual_test.config import load_test
+
+ROOT = Path(__file__).resolve().parents[1]
+DOC = ROOT / "docs" / "hdf5-layout.md"
+SMALL = {"acquisition": {"runs": 2, "hits_per_run": 5}}
+H1_REL = 1e-9                     # the brief's bound for recomputing H1 from time/
+META = {"unit", "quantity"}       # attributes every dataset has (not listed per path)
+
+
+@pytest.fixture(scope="module")
+def result():
+    return run_test(load_test("test3", overrides=SMALL))
+
+
+@pytest.fixture(scope="module")
+def h5file(result, tmp_path_factory):
+    return write_result(result, tmp_path_factory.mktemp("h5") / "test3.h5")
+
+
+def _digest(path) -> str:
+    return hashlib.sha256(Path(path).read_bytes()).hexdigest()
+
+
+def _same(a, b) -> bool:
+    """Equal values, NaN equal to NaN (a row's std over one run is NaN)."""
+    if isinstance(a, float) and isinstance(b, float):
+        return a == b or (np.isnan(a) and np.isnan(b))
+    return a == b and type(a) is type(b)
+
+
+def _rows_equal(got, want) -> None:
+    assert len(got) == len(want)
+    for g, w in zip(got, want):
+        assert set(g) == set(w)
+        for k in w:
+            wv = w[k].item() if isinstance(w[k], np.generic) else w[k]
+            assert _same(g[k], wv), (k, g[k], wv)
+
+
+# ----------------------------------------------------------------------------- round trip
+def test_round_trip_brings_back_everything_bit_for_bit(result, h5file):
+    s = read_result(h5file)
+    spec, m = result.spec, result.modes
+    assert s.attrs["format"] == FORMAT
+    assert s.attrs["seed"] == spec.seed
+    assert s.config == spec.resolved
+    assert s.stage_config == result.stage.config
+    assert s.attrs["elapsed_s"] == result.elapsed_s
+    assert s.test == spec.name
+    # model
+    for k, want in (("M", m.assembly.M), ("K", m.assembly.K), ("C", m.damping_matrix())):
+        np.testing.assert_array_equal(s.model[k], want)
+    np.testing.assert_array_equal(s.model["modes"]["frequency_hz"], m.frequency_hz)
+    np.testing.assert_array_equal(s.model["modes"]["damping_ratio"], m.damping_ratio)
+    np.testing.assert_array_equal(s.model["modes"]["shapes"], m.shapes)
+    np.testing.assert_array_equal(s.model["modes"]["kinetic_energy"], m.kinetic_energy)
+    np.testing.assert_array_equal(s.model["modes"]["rigid"], m.rigid)
+    assert s.model["modes"]["label"] == tuple(lab.text() for lab in m.labels)
+    assert s.model["dof_labels"] == tuple(result.stage.dof_labels())
+    pts = {p["name"]: p for p in s.model["points"]}
+    assert list(pts) == list(result.stage.points)
+    for name, p in result.stage.points.items():
+        pos = result.stage.point_position_m(name)
+        assert (pts[name]["x_m"], pts[name]["y_m"], pts[name]["z_m"]) == tuple(pos)
+        assert pts[name]["body"] == p.body
+    assert [(a["name"], a["point"], a["mass_kg"]) for a in s.model["added_masses"]] == \
+        [(a.name, a.point, a.mass_kg) for a in result.stage.added_masses]
+    # test settings
+    sec = s.section_attrs
+    assert sec["sample_rate_hz"] == result.sample_rate_hz
+    assert sec["n_samples"] == result.n_samples
+    assert (sec["force_range_v"], sec["response_range_v"]) == tuple(result.ranges_v)
+    assert sec["hammer_sensitivity_v_per_n"] == result.force_v_per_n
+    assert sec["response_sensitivity_v_per_ms2"] == result.response_v_per_ms2
+    assert sec["excitation_dof_id"] == spec.excitation.dof_id
+    assert sec["response_dof_ids"] == [c.dof_id for c in spec.responses]
+    # runs
+    assert len(s.runs) == len(result.runs)
+    for got, run in zip(s.runs, result.runs):
+        assert got.run == run.run
+        for name in ("force_n", "response_ms2", "accepted", "window_force", "window_response"):
+            np.testing.assert_array_equal(getattr(got, name), getattr(run, name))
+            assert getattr(got, name).dtype == np.asarray(getattr(run, name)).dtype
+        for name in ("frequency_hz", "H1", "H2", "coherence", "Gff", "Gyy", "Gfy"):
+            np.testing.assert_array_equal(getattr(got, name), getattr(run.frf, name))
+        assert got.n_averages == run.frf.n_averages
+        assert got.reject_reason == tuple(h.reason for h in run.hits)
+        _rows_equal(got.hits, [h.as_dict() for h in run.hits])
+        assert len(got.peaks) == len(run.peaks)
+        for gp, wp in zip(got.peaks, run.peaks):
+            _rows_equal(gp, [dataclasses.asdict(p) for p in wp])
+    H1, H2, coh = result.mean_frf()
+    np.testing.assert_array_equal(s.average["H1"], H1)
+    np.testing.assert_array_equal(s.average["coherence"], coh)
+    # tables
+    _rows_equal(s.summary, result.summary)
+    want_cmp = result.comparison or [r for r in result.summary if r["table_row"] is not None]
+    _rows_equal(s.comparison, want_cmp)
+    assert s.comparison, "test3 matches some of the paper's rows"
+
+
+def test_runs_keep_rejected_hits(result, h5file):
+    with h5py.File(h5file) as f:
+        for run in result.runs:
+            g = f[f"sections/test3/runs/run_{run.run:02d}"]
+            assert g["time/force"].shape == (len(run.hits), result.n_samples)
+            assert g["time/response"].shape == (len(run.hits), len(result.spec.responses),
+                                                result.n_samples)
+            assert g.attrs["n_accepted"] == 5
+            assert g["time"].attrs["sample_rate_hz"] == result.sample_rate_hz
+            assert g["time"].attrs["pretrigger_s"] == result.spec.acquisition.pretrigger_s
+
+
+# ----------------------------------------------------------------------------- independence
+INDEPENDENT_H1 = textwrap.dedent("""
+    import sys
+    import h5py
+    import numpy as np
+
+    worst = 0.0
+    with h5py.File(sys.argv[1], "r") as f:
+        sec = f["sections"][f.attrs["test"]]
+        for name in sec["runs"]:
+            g = sec["runs"][name]
+            t, frf = g["time"], g["frf"]
+            a = t["accepted"][()]
+            x, y = t["force"][()][a], t["response"][()][a]
+            fs = t.attrs["sample_rate_hz"]
+            n = x.shape[-1]
+            dt = 1.0 / fs
+            F = dt * np.fft.rfft(frf["window_force"][()] * x, axis=-1)
+            Y = dt * np.fft.rfft(frf["window_response"][()] * y, axis=-1)
+            k = np.full(n // 2 + 1, 2.0)
+            k[0] = 1.0
+            if n % 2 == 0:
+                k[-1] = 1.0
+            Gff = k / (n * dt) * np.mean(np.abs(F) ** 2, axis=0)
+            Gfy = k / (n * dt) * np.mean(np.conj(F)[:, None, :] * Y, axis=0)
+            lines = frf["frequency_hz"].shape[0]
+            H1 = (Gfy / Gff)[:, :lines]
+            stored = frf["H1"][()]
+            assert stored.shape == H1.shape, (stored.shape, H1.shape)
+            assert np.allclose(np.fft.rfftfreq(n, dt)[:lines], frf["frequency_hz"][()])
+            worst = max(worst, float(np.max(np.abs(H1 - stored) / np.abs(stored))))
+    assert not any(m == "hammerlab" or m.startswith("hammerlab.") for m in sys.modules)
+    print(worst)
+""")
+
+
+def test_h1_recomputed_from_time_records_with_h5py_and_numpy_only(h5file):
+    proc = subprocess.run([sys.executable, "-c", INDEPENDENT_H1, str(h5file)],
+                          capture_output=True, text=True, cwd="/")
+    assert proc.returncode == 0, proc.stderr
+    assert float(proc.stdout) < H1_REL
+
+
+# ----------------------------------------------------------------------------- conventions
+def _objects(f):
+    out = []
+    f.visititems(lambda name, obj: out.append(obj))
+    return out
+
+
+def test_every_dataset_has_unit_and_quantity(h5file):
+    with h5py.File(h5file) as f:
+        for ds in (o for o in _objects(f) if isinstance(o, h5py.Dataset)):
+            assert {"unit", "quantity"} <= set(ds.attrs), ds.name
+            assert ds.attrs["quantity"], ds.name
+            unit = ds.attrs["unit"]
+            if ds.dtype.names:
+                cu = list(ds.attrs["column_units"])
+                assert len(cu) == len(ds.dtype.names), ds.name
+                for c, u in zip(ds.dtype.names, cu):
+                    kind = ds.dtype[c]
+                    text = h5py.check_string_dtype(kind) is not None or kind == np.bool_
+                    assert (u == "") == text, (ds.name, c, u)
+            elif h5py.check_string_dtype(ds.dtype) is not None or ds.dtype == np.bool_:
+                assert unit == "", ds.name
+            else:
+                assert unit != "", ds.name
+
+
+def test_tables_are_compound_and_read_by_pandas(h5file):
+    with h5py.File(h5file) as f:
+        for ds in (o for o in _objects(f) if isinstance(o, h5py.Dataset) and o.dtype.names):
+            frame = pd.DataFrame(ds[()])
+            assert list(frame.columns) == list(ds.dtype.names)
+            for c in ds.dtype.names:
+                if h5py.check_string_dtype(ds.dtype[c]) is not None:
+                    assert h5py.check_string_dtype(ds.dtype[c]).encoding == "utf-8"
+        s = pd.DataFrame(f["sections/test3/summary"][()])
+        assert (s["peak_hz_mean"] > 0).all()
+        ch = f["sections/test3/channels"][()]
+        assert ch["dof_id"][0].decode() == "y_stator_top:+Z"
+
+
+def test_config_attribute_is_the_resolved_yaml(result, h5file):
+    with h5py.File(h5file) as f:
+        assert yaml.safe_load(f.attrs["config_yaml"]) == result.spec.resolved
+        assert yaml.safe_load(f.attrs["config_yaml"])["acquisition"]["hits_per_run"] == 5
+        assert yaml.safe_load(f.attrs["stage_yaml"]) == result.stage.config
+
+
+# ----------------------------------------------------------------------------- the document
+def _normalise(name: str, test: str) -> str:
+    name = name.replace(f"/sections/{test}", "/sections/<test>")
+    return re.sub(r"/run_\d\d(?=/|@|$)", "/run_NN", name)
+
+
+def _written_layout(path):
+    paths, columns = set(), {}
+    with h5py.File(path) as f:
+        test = f.attrs["test"]
+        paths |= {"/"} | {f"/@{a}" for a in f.attrs}
+        for obj in _objects(f):
+            name = _normalise(obj.name, test)
+            paths.add(name)
+            paths |= {f"{name}@{a}" for a in obj.attrs
+                      if not (isinstance(obj, h5py.Dataset) and
+                              a in META | {"column_units", "nullable_columns"})}
+            if isinstance(obj, h5py.Dataset) and obj.dtype.names:
+                columns[name] = list(obj.dtype.names)
+    return paths, columns
+
+
+def _documented_layout():
+    text = DOC.read_text()
+    paths = set(re.findall(r"`(/[^`\s]*)`", text))
+    columns = {}
+    for m in re.finditer(r"^- columns of `([^`]+)`:(.*?)(?=\n- |\n\n|\Z)", text, re.S | re.M):
+        head = m.group(2).split("(")[0]
+        columns[m.group(1)] = re.findall(r"`([^`]+)`", head)
+    return paths, columns
+
+
+def test_layout_document_and_writer_agree(h5file):
+    written, wcols = _written_layout(h5file)
+    documented, dcols = _documented_layout()
+    assert sorted(written - documented) == [], "written but not documented"
+    assert sorted(documented - written) == [], "documented but not written"
+    untabled = {"/sections/<test>/summary", "/sections/<test>/comparison"}  # summary.csv's
+    assert set(dcols) == set(wcols) - untabled
+    for name, cols in dcols.items():
+        assert cols == wcols[name], name
+
+
+# ----------------------------------------------------------------------------- atomic writes
+def _leftovers(folder: Path) -> list:
+    return sorted(p.name for p in folder.iterdir() if p.name.endswith(".partial"))
+
+
+def test_failed_write_leaves_nothing_and_keeps_the_old_file(result, tmp_path, monkeypatch):
+    target = tmp_path / "test3.h5"
+
+    def boom(*args, **kwargs):
+        raise RuntimeError("disk on fire")
+
+    monkeypatch.setattr(hdf5, "_write_run", boom)
+    with pytest.raises(RuntimeError, match="disk on fire"):
+        write_result(result, target)
+    assert not target.exists()
+    assert _leftovers(tmp_path) == []
+    monkeypatch.undo()
+    write_result(result, target)
+    before = _digest(target)
+    monkeypatch.setattr(hdf5, "_write_run", boom)
+    with pytest.raises(RuntimeError):
+        write_result(result, target)
+    assert _digest(target) == before
+    assert _leftovers(tmp_path) == []
+    read_result(target)
+
+
+KILLED_WRITER = textwrap.dedent("""
+    import sys, time
+    from hammerlab.export import hdf5
+    from hammerlab.virtual_test.chain import run_test
+    from hammerlab.virtual_test.config import load_test
+
+    result = run_test(load_test("test3", overrides={"acquisition": {"runs": 2, "hits_per_run": 5}}))
+    real = hdf5._write_run
+
+    def slow(*args):
+        real(*args)
+        print("half written", flush=True)
+        time.sleep(60)
+
+    hdf5._write_run = slow
+    hdf5.write_result(result, sys.argv[1])
+""")
+
+
+def test_sigkilled_write_leaves_the_previous_file_intact(h5file, tmp_path):
+    target = tmp_path / "test3.h5"
+    target.write_bytes(Path(h5file).read_bytes())
+    before = _digest(target)
+    proc = subprocess.Popen([sys.executable, "-c", KILLED_WRITER, str(target)],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        line = proc.stdout.readline()
+        assert line.strip() == "half written", proc.stderr.read()
+        assert _leftovers(tmp_path), "the write goes to a temporary file"
+    finally:
+        os.kill(proc.pid, signal.SIGKILL)
+        proc.wait()
+    assert proc.returncode == -signal.SIGKILL
+    assert _digest(target) == before
+    assert [p.name for p in tmp_path.glob("*.h5")] == ["test3.h5"]
+    check_file(target)
+
+
+# ----------------------------------------------------------------------------- bad files
+def test_check_file_names_the_file_for_bad_input(tmp_path, h5file):
+    with pytest.raises(InputError, match="no such file") as e:
+        check_file(tmp_path / "missing.h5")
+    assert "missing.h5" in str(e.value)
+    text = tmp_path / "notes.h5"
+    text.write_text("not hdf5")
+    with pytest.raises(InputError, match="not an HDF5 file"):
+        check_file(text)
+    other = tmp_path / "other.h5"
+    with h5py.File(other, "w") as f:
+        f["x"] = np.arange(3)
+    with pytest.raises(InputError, match="another layout") as e:
+        check_file(other)
+    assert "other.h5" in str(e.value)
+    future = tmp_path / "future.h5"
+    future.write_bytes(Path(h5file).read_bytes())
+    with h5py.File(future, "r+") as f:
+        f.attrs["format"] = "hammerlab-impact/2"
+    with pytest.raises(InputError, match="version"):
+        read_result(future)
