@@ -145,7 +145,7 @@ def _dataset(group, name, data, unit: str, quantity: str, **attrs):
     kw = {}
     if data.size > _BIG and data.dtype.kind in "fc":
         chunks = (1,) + data.shape[1:] if data.ndim > 1 else True
-        kw = dict(compression="gzip", compression_opts=4, shuffle=True, chunks=chunks)
+        kw = dict(compression="gzip", compression_opts=1, shuffle=True, chunks=chunks)
     ds = group.create_dataset(name, data=data, **kw)
     ds.attrs["unit"] = unit
     ds.attrs["quantity"] = quantity
