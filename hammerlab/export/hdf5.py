@@ -30,8 +30,6 @@ there survives until the new one is complete.
 from __future__ import annotations
 
 import dataclasses
-import os
-import tempfile
 from dataclasses import dataclass
 from datetime import datetime, timezone
 from pathlib import Path
@@ -41,6 +39,7 @@ import numpy as np
 import yaml
 
 from .. import __version__
+from ..atomic import atomic_path
 from ..errors import InputError
 
 __all__ = [
@@ -303,27 +302,12 @@ def write_result(result, path) -> Path:
         The path written.
     """
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".partial")
-    os.close(fd)
-    try:
+    with atomic_path(path) as tmp:
         with h5py.File(tmp, "w", libver=("earliest", "latest")) as f:
             _write_root(f, result)
             _write_model(f.create_group("model"), result)
             sec = f.create_group("sections").create_group(result.spec.name)
             _write_section(sec, result)
-        fd = os.open(tmp, os.O_RDONLY)
-        try:
-            os.fsync(fd)
-        finally:
-            os.close(fd)
-        os.replace(tmp, path)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except FileNotFoundError:
-            pass
-        raise
     return path
 
 

@@ -30,13 +30,12 @@ tests read the file back with pyuff.
 
 from __future__ import annotations
 
-import os
-import tempfile
 from pathlib import Path
 
 import numpy as np
 
 from .. import __version__
+from ..atomic import atomic_path
 from .hdf5 import FORMAT, read_result
 
 __all__ = ["write_uff", "uff_records"]
@@ -174,19 +173,7 @@ def write_uff(h5_path, uff_path) -> Path:
     """Write the UFF of a hammerlab-impact HDF5 file (atomically, like the HDF5 writer)."""
     uff_path = Path(uff_path)
     blocks = uff_records(h5_path)
-    uff_path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=uff_path.parent, prefix=f".{uff_path.name}.",
-                               suffix=".partial")
-    try:
-        with os.fdopen(fd, "w", encoding="ascii", newline="\n") as fh:
+    with atomic_path(uff_path) as tmp:
+        with open(tmp, "w", encoding="ascii", newline="\n") as fh:
             fh.writelines(blocks)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp, uff_path)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except FileNotFoundError:
-            pass
-        raise
     return uff_path
