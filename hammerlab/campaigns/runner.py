@@ -1,0 +1,274 @@
+"""Running a campaign: serially, on local worker processes, or on a Dask cluster.
+
+All three call the same case function (`worker.run_case`) and differ only in who calls
+it. The parent keeps a bounded number of cases in flight (2 per worker), records each
+finished case in the index as it arrives (`index.IndexWriter`: fsync per record) and
+keeps only index rows, never results, so its memory is flat in the number of cases.
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+import sys
+import time
+from collections import deque
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from dataclasses import dataclass
+from pathlib import Path
+
+from ..comparison.table import load_table
+from ..errors import InputError
+from .index import (INDEX_CSV, INDEX_JSONL, PLAN_JSON, IndexWriter, atomic_write_text,
+                    csv_text, read_records, write_plan)
+from .worker import case_path, run_case
+
+IN_FLIGHT_PER_WORKER = 2
+CSV_REFRESH_S = 2.0
+
+
+@dataclass
+class Outcome:
+    out_dir: Path
+    total: int
+    skipped: int
+    done: int
+    failed: int
+    elapsed_s: float
+
+
+def default_out_dir(campaign) -> Path:
+    return Path("results") / "campaigns" / campaign.name
+
+
+def complete_ids(out_dir: Path) -> set:
+    """Cases already finished: a 'done' record and its HDF5 file present."""
+    recs = read_records(out_dir / INDEX_JSONL)
+    return {cid for cid, r in recs.items()
+            if r["status"] == "done" and case_path(out_dir, cid).exists()}
+
+
+def prepare_out_dir(out_dir: Path, resume: bool, force: bool) -> None:
+    """Without --resume an existing campaign folder is an error unless --force, which
+    deletes only what a campaign writes there (index, plan, case files)."""
+    exists = (out_dir / INDEX_JSONL).exists() or (out_dir / "cases").exists()
+    if exists and not resume:
+        if not force:
+            raise InputError("campaign folder already holds results; use --resume to "
+                             "finish it or --force to start over", key="--out",
+                             value=str(out_dir))
+        for name in (INDEX_JSONL, INDEX_CSV, PLAN_JSON):
+            (out_dir / name).unlink(missing_ok=True)
+        shutil.rmtree(out_dir / "cases", ignore_errors=True)
+    (out_dir / "cases").mkdir(parents=True, exist_ok=True)
+
+
+class Progress:
+    """One status line on stderr: done, failed, rate, ETA (redrawn on a terminal)."""
+
+    def __init__(self, name: str, total: int, stream=None, min_interval_s: float = 1.0):
+        self.name, self.total = name, total
+        self.stream = stream or sys.stderr
+        self.tty = getattr(self.stream, "isatty", lambda: False)()
+        self.t0 = time.perf_counter()
+        self.done = self.failed = 0
+        self._last = 0.0
+        self.min_interval_s = min_interval_s
+
+    def line(self) -> str:
+        n = self.done + self.failed
+        dt = time.perf_counter() - self.t0
+        rate = n / dt * 60 if dt > 0 and n else 0.0
+        eta = (self.total - n) / (rate / 60) if rate else float("nan")
+        eta_txt = time.strftime("%H:%M:%S", time.gmtime(eta)) if eta == eta else "?"
+        width = 24
+        fill = int(width * n / self.total) if self.total else width
+        return (f"campaign {self.name}: [{'#' * fill}{'.' * (width - fill)}] {n}/{self.total} "
+                f"({self.done} done, {self.failed} failed) {rate:.1f} cases/min, ETA {eta_txt}")
+
+    def update(self, status: str, force: bool = False) -> None:
+        if status == "done":
+            self.done += 1
+        elif status == "failed":
+            self.failed += 1
+        now = time.perf_counter()
+        last = self.done + self.failed == self.total
+        if force or last or now - self._last >= self.min_interval_s:
+            self._last = now
+            if self.tty:
+                self.stream.write("\r" + self.line() + ("\n" if last else ""))
+            else:
+                self.stream.write(self.line() + "\n")
+            self.stream.flush()
+
+
+def _serial(payloads, out_dir):
+    for p in payloads:
+        yield run_case(p, out_dir)
+
+
+def _bounded(submit, payloads, n_workers, out_dir):
+    """Submit at most IN_FLIGHT_PER_WORKER x workers cases; yield results as they finish."""
+    queue = deque(payloads)
+    pending = set()
+    limit = max(1, IN_FLIGHT_PER_WORKER * n_workers)
+    try:
+        while queue or pending:
+            while queue and len(pending) < limit:
+                pending.add(submit(queue.popleft()))
+            finished, pending = wait(pending, return_when=FIRST_COMPLETED)
+            for f in finished:
+                yield f.result()
+    finally:
+        for f in pending:
+            f.cancel()
+
+
+#: one BLAS/OpenMP thread per worker process (N workers use N cores, as Dask's nanny does)
+SINGLE_THREAD_ENV = {"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1",
+                     "MKL_NUM_THREADS": "1"}
+
+
+def _start_forkserver():
+    """A forkserver context whose server (the parent of every worker) has the case
+    modules imported and BLAS limited to one thread; the caller's environment is restored."""
+    import multiprocessing as mp
+    from multiprocessing import forkserver
+    ctx = mp.get_context("forkserver")
+    ctx.set_forkserver_preload(["hammerlab.campaigns.worker", "hammerlab.virtual_test.chain",
+                                "hammerlab.export.hdf5"])
+    saved = {k: os.environ.get(k) for k in SINGLE_THREAD_ENV}
+    try:
+        for k, v in SINGLE_THREAD_ENV.items():
+            os.environ.setdefault(k, v)
+        forkserver.ensure_running()
+    finally:
+        for k, v in saved.items():
+            if v is None:
+                os.environ.pop(k, None)
+            else:
+                os.environ[k] = v
+    return ctx
+
+
+def _local(payloads, out_dir, n_workers):
+    ex = ProcessPoolExecutor(max_workers=n_workers, mp_context=_start_forkserver())
+    try:
+        yield from _bounded(lambda p: ex.submit(run_case, p, str(out_dir)), payloads,
+                            n_workers, out_dir)
+    finally:
+        ex.shutdown(wait=True, cancel_futures=True)
+
+
+def _dask(payloads, out_dir, address):
+    """The same case function on a Dask distributed cluster (``dask scheduler`` +
+    ``dask worker``). Workers write the HDF5 files, so ``out_dir`` must be a path the
+    workers see (same machine or a shared file system)."""
+    from distributed import Client, as_completed
+    client = Client(address, timeout="20s")
+    try:
+        n_workers = max(1, sum(w.get("nthreads", 1) for w in
+                               client.scheduler_info()["workers"].values()))
+        queue = deque(payloads)
+        ac = as_completed()
+        limit = IN_FLIGHT_PER_WORKER * n_workers
+        inflight = 0
+
+        def submit(p):
+            return client.submit(run_case, p, str(out_dir), key=f"hammerlab-case-{p['case_id']}",
+                                 pure=False, retries=0)
+        while queue and inflight < limit:
+            ac.add(submit(queue.popleft()))
+            inflight += 1
+        for fut in ac:
+            res = fut.result()
+            fut.release()
+            yield res
+            if queue:
+                ac.add(submit(queue.popleft()))
+    finally:
+        client.close()
+
+
+def run_campaign(campaign, out_dir: str | Path | None = None, workers: int | None = None,
+                 scheduler: str | None = None, resume: bool = False, force: bool = False,
+                 progress_stream=None) -> Outcome:
+    """Run (or finish, with ``resume``) a campaign; every finished case is indexed at once.
+
+    ``workers`` = 1 runs in this process; more use a local process pool; ``scheduler``
+    (``tcp://host:port``) sends the cases to an existing Dask cluster instead.
+    """
+    t0 = time.perf_counter()
+    out_dir = Path(out_dir) if out_dir is not None else default_out_dir(campaign)
+    workers = workers or os.cpu_count() or 1
+    if workers < 1:
+        raise InputError("must be at least 1", key="--workers", value=workers)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    lock = _lock(out_dir)
+    try:
+        return _run_locked(campaign, out_dir, workers, scheduler, resume, force,
+                           progress_stream, t0)
+    finally:
+        lock.close()
+
+
+def _lock(out_dir: Path):
+    """An exclusive lock on DIR/.lock: two campaigns never write one folder at once
+    (released by the OS if the process dies, even by kill -9)."""
+    import fcntl
+    fh = open(out_dir / ".lock", "w")
+    try:
+        fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except OSError:
+        fh.close()
+        raise InputError("another hammerlab campaign is running in this folder",
+                         key="--out", value=str(out_dir)) from None
+    return fh
+
+
+def _run_locked(campaign, out_dir, workers, scheduler, resume, force, progress_stream, t0):
+    prepare_out_dir(out_dir, resume, force)
+    for tmp in (out_dir / "cases").glob(".*.partial"):
+        tmp.unlink(missing_ok=True)             # a worker killed while writing its file
+    write_plan(out_dir, campaign)
+    table = load_table(campaign.table_path or None)
+    done_ids = complete_ids(out_dir) if resume else set()
+    todo = [c.payload() for c in campaign.cases if c.case_id not in done_ids]
+    records = read_records(out_dir / INDEX_JSONL)
+    writer = IndexWriter(out_dir / INDEX_JSONL)
+    csv_path = out_dir / INDEX_CSV
+
+    def refresh_csv():
+        atomic_write_text(csv_path, csv_text(campaign.cases, records, campaign.swept, table))
+
+    prog = Progress(campaign.name, len(todo), progress_stream)
+    done = failed = 0
+    where = str(out_dir.resolve())              # workers may run in another folder
+    if scheduler:
+        stream = _dask(todo, where, scheduler)
+    elif workers == 1 or len(todo) <= 1:
+        stream = _serial(todo, where)
+    else:
+        stream = _local(todo, where, min(workers, len(todo)))
+    last_csv = time.perf_counter()
+    try:
+        refresh_csv()
+        for res in stream:
+            writer.append(res)                       # durable before it is counted
+            records[res["case_id"]] = res
+            done += res["status"] == "done"
+            failed += res["status"] == "failed"
+            prog.update(res["status"])
+            if time.perf_counter() - last_csv >= CSV_REFRESH_S:
+                refresh_csv()
+                last_csv = time.perf_counter()
+    finally:
+        if hasattr(stream, "close"):
+            stream.close()
+        writer.close()
+        refresh_csv()
+    if not todo:
+        prog.stream.write(f"campaign {campaign.name}: all {len(campaign.cases)} cases "
+                          f"already complete\n")
+    return Outcome(out_dir, len(campaign.cases), len(campaign.cases) - len(todo), done,
+                   failed, time.perf_counter() - t0)

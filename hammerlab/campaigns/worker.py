@@ -1,0 +1,71 @@
+"""The case function: one campaign case, run wherever a worker is (in-process, a local
+worker process or a Dask worker). It writes the case's HDF5 file and returns a small dict.
+
+Nothing here depends on where it runs: the seed is part of the case config, so the
+numbers of a case are the same serially, on local workers or on a Dask cluster.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+import traceback
+from pathlib import Path
+
+
+def case_path(out_dir: str | Path, case_id: str) -> Path:
+    """Where the HDF5 file of a case lives: ``DIR/cases/<case_id>.h5``."""
+    return Path(out_dir) / "cases" / f"{case_id}.h5"
+
+
+def _num(x):
+    """float, or None for a missing / NaN value (JSON has no NaN)."""
+    if x is None:
+        return None
+    x = float(x)
+    return None if math.isnan(x) else x
+
+
+def mode_values(summary) -> dict:
+    """Per matched table row: picked frequency and damping (mean/std over runs).
+
+    When several channels match the same row, the first channel's pick is kept (the
+    seven tests of the paper have one response channel each).
+    """
+    out = {}
+    for row in summary:
+        r = row.get("table_row")
+        if r is None or str(r) in out:
+            continue
+        out[str(r)] = {"hz_mean": _num(row["peak_hz_mean"]), "hz_std": _num(row["peak_hz_std"]),
+                       "damping_ratio_mean": _num(row["damping_ratio_mean"]),
+                       "damping_ratio_std": _num(row["damping_ratio_std"])}
+    return out
+
+
+def run_case(payload: dict, out_dir: str) -> dict:
+    """Run one case and write ``DIR/cases/<case_id>.h5``; never raises.
+
+    Returns ``{"case_id", "status": "done"|"failed", "error", "modes", "elapsed_s"}``:
+    ``modes`` maps table row (as text) -> picked frequency/damping statistics.
+    """
+    t0 = time.perf_counter()
+    cid = payload["case_id"]
+    try:
+        from ..export.hdf5 import write_result
+        from ..virtual_test.chain import run_test
+        from ..virtual_test.config import load_test
+        spec = load_test(payload["test"], payload["overrides"])
+        result = run_test(spec)
+        path = case_path(out_dir, cid)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        write_result(result, path)
+        return {"case_id": cid, "status": "done", "error": "",
+                "modes": mode_values(result.summary),
+                "elapsed_s": time.perf_counter() - t0}
+    except Exception as exc:                     # a failing case must not stop the campaign
+        msg = f"{type(exc).__name__}: {exc}".replace("\n", " ")
+        tb = traceback.extract_tb(exc.__traceback__)
+        where = f" [{Path(tb[-1].filename).name}:{tb[-1].lineno}]" if tb else ""
+        return {"case_id": cid, "status": "failed", "error": msg + where, "modes": {},
+                "elapsed_s": time.perf_counter() - t0}
