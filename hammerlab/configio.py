@@ -65,6 +65,19 @@ def load_yaml(path: str | Path) -> dict:
     return data
 
 
+def resolve_named(name_or_path: str, folder: Path, pattern: str, what: str, key: str) -> Path:
+    """A config given by name (a file ``<name>.yaml`` in ``folder``) or by path."""
+    p = Path(name_or_path)
+    if p.suffix in (".yaml", ".yml") or p.exists():
+        return p
+    cand = Path(folder) / f"{name_or_path}.yaml"
+    if cand.exists():
+        return cand
+    known = sorted(x.stem for x in Path(folder).glob(pattern))
+    raise InputError(f"no {what} of that name in {folder}; known: {', '.join(known)}",
+                     key=key, value=name_or_path)
+
+
 def deep_merge(base: dict, override: dict) -> dict:
     """Return ``base`` updated by ``override`` recursively (mappings merge, the rest replaces)."""
     out = copy.deepcopy(base)

@@ -26,7 +26,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..configio import Section, deep_merge, load_yaml
+from ..configio import Section, deep_merge, load_yaml, resolve_named
 from ..errors import InputError
 from .distributions import parse_distribution
 
@@ -85,15 +85,7 @@ def overrides_for(params: dict) -> dict:
 
 
 def resolve_campaign_path(name_or_path: str) -> Path:
-    p = Path(name_or_path)
-    if p.suffix in (".yaml", ".yml") or p.exists():
-        return p
-    cand = CAMPAIGNS_DIR / f"{name_or_path}.yaml"
-    if cand.exists():
-        return cand
-    known = sorted(x.stem for x in CAMPAIGNS_DIR.glob("*.yaml"))
-    raise InputError(f"no campaign of that name in {CAMPAIGNS_DIR}; known: {', '.join(known)}",
-                     key="FILE", value=name_or_path)
+    return resolve_named(name_or_path, CAMPAIGNS_DIR, "*.yaml", "campaign", "FILE")
 
 
 def _check_path(sec: Section, key: str, path) -> str:

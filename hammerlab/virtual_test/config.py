@@ -13,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..configio import Section, deep_merge, load_yaml
+from ..configio import Section, deep_merge, load_yaml, resolve_named
 from ..errors import InputError
 from ..structure.config import DIRECTIONS
 
@@ -111,15 +111,7 @@ class TestSpec:
 
 def resolve_test_path(name_or_path: str) -> Path:
     """A test name from configs/tests/ (``test3``) or a path to a YAML file."""
-    p = Path(name_or_path)
-    if p.suffix in (".yaml", ".yml") or p.exists():
-        return p
-    cand = TESTS_DIR / f"{name_or_path}.yaml"
-    if cand.exists():
-        return cand
-    known = sorted(x.stem for x in TESTS_DIR.glob("test*.yaml"))
-    raise InputError(f"no test of that name in {TESTS_DIR}; known: {', '.join(known)}",
-                     key="TEST", value=name_or_path)
+    return resolve_named(name_or_path, TESTS_DIR, "test*.yaml", "test", "TEST")
 
 
 PATH_KEYS = ("stage", "table")
