@@ -222,3 +222,21 @@ def test_modal_frf_equals_direct_inversion():
     np.testing.assert_allclose(acc, -(2 * np.pi * f) ** 2 * H, rtol=1e-12)
     mob = point_frf(m, "table_corner", [0, 0, 1], "y_stator_top", [0, 0, 1], f, "mobility")
     np.testing.assert_allclose(mob, 1j * 2 * np.pi * f * H, rtol=1e-12)
+
+
+def test_stage_takes_bearing_stiffness_from_the_film_solver():
+    """configs/stage.film.yaml extends the default stage and asks the Reynolds solver for
+    each bearing's stiffness at its equilibrium gap: the springs carry exactly that."""
+    from pathlib import Path
+    from hammerlab.bearing import equilibrium_stiffness
+    root = Path(__file__).resolve().parents[1] / "configs"
+    st = load_stage(root / "stage.film.yaml")
+    base = load_stage(root / "stage.yaml")
+    assert len(st.bearings) == len(base.bearings) == 28
+    for kind in ("air_foot", "coarse_vertical", "coarse_horizontal"):
+        want = equilibrium_stiffness(root / "bearings" / f"{kind}.yaml")["stiffness_n_per_m"]
+        got = {b.stiffness_n_per_m for b in st.bearings if b.kind == kind}
+        assert got == {pytest.approx(want, rel=1e-12)} or got == {want}
+    f0 = modes(assemble(base)).frequency_hz
+    f1 = modes(assemble(st)).frequency_hz
+    assert np.max(np.abs(f1 - f0) / f0) > 0.05

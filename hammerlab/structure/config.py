@@ -6,7 +6,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..configio import Section, load_yaml
+from ..configio import Section, deep_merge, load_yaml
 from ..errors import InputError
 from .. import units
 from . import inertia
@@ -92,6 +92,36 @@ def _points_list(sec: Section, key: str) -> np.ndarray:
     return arr
 
 
+def _extended(data: dict, path: Path, depth: int = 0) -> dict:
+    """A stage file may ``extends: other.yaml`` and override parts of it (merged mappings)."""
+    base = data.get("extends")
+    if base is None:
+        return data
+    if not isinstance(base, str) or depth > 4:
+        raise InputError("extends must name one stage file (and not loop)", file=str(path),
+                         key="extends", value=base)
+    base_path = (path.parent / base).resolve()
+    rest = {k: v for k, v in data.items() if k != "extends"}
+    return deep_merge(_extended(load_yaml(base_path), base_path, depth + 1), rest)
+
+
+def _bearing_stiffness(sec: Section, stage_path: Path) -> float:
+    """``stiffness: 75 N/um``, or ``stiffness: {solver: bearings/air_foot.yaml}``: the
+    film solver's stiffness per sliding spring at the bearing's equilibrium gap (eq. (5)
+    of Bao & Mao 2016), the path relative to the stage file."""
+    v = sec.data.get("stiffness")
+    if not isinstance(v, dict):
+        return sec.quantity("stiffness", "stiffness", positive=True)
+    s = sec.section("stiffness")
+    rel = s.string("solver")
+    s.finish()
+    cfg = (stage_path.parent / rel).resolve()
+    if not cfg.exists():
+        raise s.error("solver", "bearing config not found", rel)
+    from ..bearing import equilibrium_stiffness
+    return float(equilibrium_stiffness(cfg)["stiffness_n_per_m"])
+
+
 def _ring(sec: Section) -> np.ndarray:
     """Points equally spaced on a horizontal circle: ``ring: {center, radius, count, start}``."""
     c = sec.quantity("center", "length", shape=(3,))
@@ -109,6 +139,7 @@ def load_stage(path: str | Path | None = None, data: dict | None = None,
     path = Path(path) if path is not None else DEFAULT_STAGE
     if data is None:
         data = load_yaml(path)
+    data = _extended(data, path)
     root = Section(data, str(path))
     name = root.string("name")
     source = root.string("source", "")
@@ -163,7 +194,7 @@ def load_stage(path: str | Path | None = None, data: dict | None = None,
     bsec = root.section("bearings")
     for kind, _ in bsec.items():
         s = bsec.section(kind)
-        k = s.quantity("stiffness", "stiffness", positive=True)
+        k = _bearing_stiffness(s, path)
         zeta = s.number("damping_ratio", lo=0.0, hi=1.0)
         s.string("description", "")
         for pad in s.sections("pads"):
