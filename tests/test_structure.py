@@ -235,8 +235,8 @@ def test_stage_takes_bearing_stiffness_from_the_film_solver():
     assert len(st.bearings) == len(base.bearings) == 28
     for kind in ("air_foot", "coarse_vertical", "coarse_horizontal"):
         want = equilibrium_stiffness(root / "bearings" / f"{kind}.yaml")["stiffness_n_per_m"]
-        got = {b.stiffness_n_per_m for b in st.bearings if b.kind == kind}
-        assert got == {pytest.approx(want, rel=1e-12)} or got == {want}
+        got = [b.stiffness_n_per_m for b in st.bearings if b.kind == kind]
+        assert got and all(g == pytest.approx(want, rel=1e-12) for g in got)
     f0 = modes(assemble(base)).frequency_hz
     f1 = modes(assemble(st)).frequency_hz
     assert np.max(np.abs(f1 - f0) / f0) > 0.05
