@@ -98,7 +98,14 @@ def plot_force(result, path: Path) -> Path:
     f = run.frf.frequency_hz
     gff = run.frf.Gff
     ref = gff[1]
-    a2.plot(f[1:], 10 * np.log10(np.maximum(gff[1:], 1e-30) / ref), lw=0.8)
+    a2.plot(f[1:], 10 * np.log10(np.maximum(gff[1:], 1e-30) / ref), lw=0.8,
+            label="measured (exponential-windowed)")
+    from ..excitation.hammer import half_sine_spectrum
+    T = run.hits[i].pulse_duration_s
+    F = np.abs(half_sine_spectrum(1.0, T, f)) ** 2
+    a2.plot(f[1:], 10 * np.log10(np.maximum(F[1:], 1e-30) / F[1]), lw=0.8, ls="--",
+            color="0.4", label=f"half-sine, T = {T * 1e3:.2f} ms (closed form)")
+    a2.legend(loc="lower left", fontsize=8)
     a2.set_xlabel("frequency [Hz]")
     a2.set_ylabel("force autospectrum [dB re first line]")
     a2.set_ylim(-60, 5)
