@@ -1,0 +1,170 @@
+"""One evaluation of the calibration objective: parameters -> stage -> modes -> residuals.
+
+Pairing follows the labelling rule of docs/modal-labels.md exactly: the same
+`comparison.table.match` as ``hammerlab modes --compare`` (Hungarian assignment on relative
+frequency error plus a shape penalty). The residual vector is
+
+* one relative frequency error (f_model - f_table) / f_table per table row (an unmatched
+  row counts UNMATCHED_RESIDUAL);
+* one shape residual per row: SHAPE_PENALTY when the partner's label disagrees;
+* one label-margin residual per row: a hinge that grows as the partner's shape approaches
+  a labelling boundary (dominant motion about to flip to one the row does not name, a
+  mixed mode's runner-up share nearing the MIXED_RATIO tie, the dominant body about to
+  change), so the optimum never sits on a boundary where a 1 % change swaps the label;
+* one spacing residual per row: a hinge when another model mode lies within
+  SPACING_MARGIN of the partner (near a crossing the shapes of the two veer and swap).
+
+Frequency errors are only ever reported together with the shape verdict of the same pair.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..comparison.table import SHAPE_PENALTY, match, shape_agrees
+from ..structure.config import load_stage
+from ..structure.modal import MIXED_RATIO, Modes, modes
+from ..structure.model import DOF_NAMES, assemble
+
+UNMATCHED_RESIDUAL = 0.5     # a missing partner costs like a 50 % error
+LABEL_MARGIN = 0.15          # relative share lead below which the label margin hinge acts
+LABEL_WEIGHT = 0.05          # a label exactly on its boundary costs like a 5 % error
+SPACING_MARGIN = 0.01        # relative gap to the nearest other mode below which ...
+SPACING_WEIGHT = 0.02        # ... a hinge of up to 2 % error-equivalent acts
+
+
+@dataclass(frozen=True)
+class Pair:
+    """One table row and its model partner (index into all modes, None if unmatched)."""
+
+    row: int
+    table_hz: float
+    shape: tuple
+    mode: int | None
+    model_hz: float | None
+    error: float | None        # relative (f_model - f_table) / f_table
+    shape_ok: bool | None
+    label: str | None
+    label_margin: float | None
+    spacing: float | None
+
+
+@dataclass(frozen=True)
+class Evaluation:
+    values: tuple
+    modes: Modes
+    pairs: tuple
+    residuals: np.ndarray
+
+    @property
+    def cost(self) -> float:
+        return float(np.sum(self.residuals ** 2))
+
+    @property
+    def n_matched(self) -> int:
+        return sum(p.mode is not None for p in self.pairs)
+
+    @property
+    def n_shape_ok(self) -> int:
+        return sum(bool(p.shape_ok) for p in self.pairs)
+
+    def errors_pct(self) -> np.ndarray:
+        return np.array([np.nan if p.error is None else 100 * p.error for p in self.pairs])
+
+
+def label_margin(m: Modes, r: int, table_shape: tuple) -> float:
+    """How far mode r's label is from changing its agreement with ``table_shape``.
+
+    Positive: agrees, with that relative lead of the deciding share over the share that
+    would replace it; negative: disagrees. See docs/modal-labels.md for the rule.
+    """
+    ke = m.kinetic_energy[:, r].reshape(-1, 6)
+    body_sh = ke.sum(axis=1)
+    border = np.argsort(body_sh)[::-1]
+    b = int(border[0])
+    s = ke[b]
+    order = np.argsort(s)[::-1]
+    top = s[order[0]]
+    if top <= 0:
+        return -1.0
+    names = [DOF_NAMES[i] for i in order]
+    lab = m.labels[r]
+    if not shape_agrees(table_shape, lab.motions()):
+        return -1.0
+    if names[0] in table_shape:
+        worst = max((s[i] for i, n in zip(order, names) if n not in table_shape), default=0.0)
+        margin = 1.0 - worst / top
+        # the mode counts as agreeing also if mixed with an agreeing runner-up, so the lead
+        # over the best non-agreeing share is what matters
+    else:  # agrees as a mixed mode through its runner-up
+        ratio = s[order[1]] / top
+        third = s[order[2]] / top if names[2] not in table_shape else 0.0
+        margin = min((ratio - MIXED_RATIO) / MIXED_RATIO, ratio - third)
+    if len(border) > 1:
+        b2 = int(border[1])
+        s2 = ke[b2]
+        if DOF_NAMES[int(np.argmax(s2))] not in table_shape:
+            margin = min(margin, 1.0 - body_sh[b2] / body_sh[b])
+    return float(margin)
+
+
+def pair_modes(m: Modes, table) -> list[Pair]:
+    """Pair model modes with table rows by the documented rule (`comparison.table.match`)."""
+    elastic = [i for i in range(m.n_modes) if not m.rigid[i]]
+    f = m.frequency_hz
+    matches = match(table, f[elastic], [m.labels[i].motions() for i in elastic])
+    fe = f[elastic]
+    out = []
+    for mt in matches:
+        t = mt.table
+        if mt.index is None:
+            out.append(Pair(t.row, t.experiment_hz, t.shape, None, None, None, None, None,
+                            None, None))
+            continue
+        r = elastic[mt.index]
+        others = np.delete(fe, mt.index)
+        gap = float(np.min(np.abs(others - f[r])) / f[r]) if len(others) else 1.0
+        out.append(Pair(t.row, t.experiment_hz, t.shape, r, float(f[r]),
+                        (f[r] - t.experiment_hz) / t.experiment_hz, bool(mt.shape_ok),
+                        m.labels[r].text(), label_margin(m, r, t.shape), gap))
+    return out
+
+
+def residuals(pairs) -> np.ndarray:
+    freq, shape, lab, gap = [], [], [], []
+    for p in pairs:
+        if p.mode is None:
+            freq.append(UNMATCHED_RESIDUAL)
+            shape.append(SHAPE_PENALTY)
+            lab.append(LABEL_WEIGHT)
+            gap.append(0.0)
+            continue
+        freq.append(p.error)
+        shape.append(0.0 if p.shape_ok else SHAPE_PENALTY)
+        lab.append(LABEL_WEIGHT * max(0.0, (LABEL_MARGIN - p.label_margin) / LABEL_MARGIN)
+                   if p.shape_ok else LABEL_WEIGHT)
+        gap.append(SPACING_WEIGHT * max(0.0, (SPACING_MARGIN - p.spacing) / SPACING_MARGIN))
+    return np.array(freq + shape + lab + gap, float)
+
+
+class Problem:
+    """Stage file + mapping + parameter set + table: evaluate parameter values (SI)."""
+
+    def __init__(self, stage_path, stage_data: dict, params, table):
+        self.stage_path = str(stage_path)
+        self.stage_data = stage_data
+        self.params = params
+        self.table = tuple(table)
+        self.n_evaluations = 0
+
+    def modes(self, values) -> Modes:
+        data = self.params.apply(self.stage_data, values)
+        self.n_evaluations += 1
+        return modes(assemble(load_stage(self.stage_path, data=data)))
+
+    def evaluate(self, values) -> Evaluation:
+        m = self.modes(values)
+        pairs = pair_modes(m, self.table)
+        return Evaluation(tuple(float(v) for v in values), m, tuple(pairs), residuals(pairs))

@@ -1,0 +1,95 @@
+"""`hammerlab calibrate`: update the stage model against the measured modal table."""
+
+from __future__ import annotations
+
+import shlex
+import sys
+from pathlib import Path
+
+import click
+
+from .options import CONFIG
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+@click.command()
+@CONFIG
+@click.option("--table", "table_path", type=click.Path(dir_okay=False), default=None,
+              help="Modal table YAML [default: configs/modal_table.yaml].")
+@click.option("--params", "params_path", type=click.Path(dir_okay=False), default=None,
+              help="Parameter file: free parameters, bounds with units "
+                   "[default: configs/calibration.yaml].")
+@click.option("--out", "out_path", type=click.Path(dir_okay=False), default=None,
+              help="Calibrated stage file to write [default: configs/stage.calibrated.yaml].")
+@click.option("--seed", type=int, default=2016, show_default=True,
+              help="Seed of the random starts (same seed, same result).")
+@click.option("--starts", type=click.IntRange(1, 200), default=8, show_default=True,
+              help="Number of local least-squares starts (the first is the stage's own values).")
+@click.option("--report-dir", type=click.Path(file_okay=False), default="results/calibration",
+              show_default=True, help="Folder for calibration.md/.json and the PNG plots.")
+@click.option("--tests-dir", type=click.Path(file_okay=False), default=None,
+              help="Virtual test configs used to judge unlisted modes [default: configs/tests].")
+def calibrate(config_path, table_path, params_path, out_path, seed, starts, report_dir,
+              tests_dir):
+    """Fit the free parameters of the stage to the modal table (frequency and shape),
+    with random starts, sensitivities, identifiability and linearised uncertainty."""
+    from ..calibration.fit import calibrate as run_fit
+    from ..calibration.objective import Problem
+    from ..calibration.parameters import load_parameters
+    from ..calibration.report import calibrated_stage_text, summary, write_all
+    from ..calibration.visibility import load_tests, unlisted_modes
+    from ..comparison.table import DEFAULT_TABLE, load_table
+    from ..configio import load_yaml
+    from ..structure.config import DEFAULT_STAGE, load_stage
+
+    stage_path = Path(config_path) if config_path else DEFAULT_STAGE
+    table_path = Path(table_path) if table_path else DEFAULT_TABLE
+    params_path = Path(params_path) if params_path else ROOT / "configs" / "calibration.yaml"
+    out_path = Path(out_path) if out_path else ROOT / "configs" / "stage.calibrated.yaml"
+    tests_dir = Path(tests_dir) if tests_dir else ROOT / "configs" / "tests"
+    stage_data = load_yaml(stage_path)
+    load_stage(stage_path, data=stage_data)            # the source file must be valid itself
+    params = load_parameters(params_path, stage_data)
+    table = load_table(table_path)
+    problem = Problem(stage_path, stage_data, params, table)
+    cal = run_fit(problem, n_starts=starts, seed=seed)
+    data_after = params.apply(stage_data, cal.after.values)
+    data_after["name"] = f"{stage_data.get('name', 'stage')} (calibrated)"
+    load_stage(out_path, data=data_after)
+    matched = {p.mode for p in cal.after.pairs if p.mode is not None}
+    unlisted = unlisted_modes(cal.after.modes, matched, load_tests(tests_dir))
+
+    def rel(p):
+        try:
+            return str(Path(p).resolve().relative_to(Path.cwd()))
+        except ValueError:
+            return str(p)
+
+    command = "hammerlab " + " ".join(shlex.quote(a) for a in sys.argv[1:]) \
+        if sys.argv and Path(sys.argv[0]).name == "hammerlab" else \
+        f"hammerlab calibrate --config {rel(stage_path)} --table {rel(table_path)} " \
+        f"--params {rel(params_path)} --out {rel(out_path)} --seed {seed} --starts {starts} " \
+        f"--report-dir {report_dir}"
+    out_path.parent.mkdir(parents=True, exist_ok=True)
+    out_path.write_text(calibrated_stage_text(cal, data_after, command=command,
+                                              stage_path=rel(stage_path), table_path=rel(table_path),
+                                              params_path=rel(params_path)), encoding="utf-8")
+    files = write_all(cal, unlisted, report_dir, command=command)
+    b, a = summary(cal.before), summary(cal.after)
+    for tag, s in (("before", b), ("after", a)):
+        click.echo(f"{tag:6s}: matched {s['matched']}/{s['rows']}, shapes {s['shapes_agree']}/"
+                   f"{s['rows']}, |error| mean {s['mean_abs_error_pct']:.2f} %, max "
+                   f"{s['max_abs_error_pct']:.2f} %, objective {s['objective']:.4g}")
+    n_id = int(cal.identifiability.identified.sum())
+    click.echo(f"identified {n_id}/{len(params)} parameters; condition "
+               f"{cal.identifiability.condition:.3g}; robustness (+-1 %): "
+               f"{'ok' if cal.robustness.ok else f'{len(cal.robustness.violations)} violations'}; "
+               f"unlisted modes 60-1100 Hz: {len(unlisted)} "
+               f"({sum(1 for u in unlisted if u.visible_in)} visible)")
+    click.echo(f"wrote {rel(out_path)} and " + ", ".join(rel(f) for f in files) +
+               f" ({cal.runtime_s:.1f} s)")
+
+
+def register(cli_group) -> None:
+    cli_group.add_command(calibrate)
