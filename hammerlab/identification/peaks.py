@@ -5,7 +5,8 @@ at 80 Hz is three lines wide at -3 dB), and some modes overlap (896/912/937 Hz).
 mode off the highest line is therefore not enough. `pick_peaks`:
 
 1. builds a mode indicator from all channels and finds its peaks with
-   `scipy.signal.find_peaks` on its dB value with a prominence criterion. The default
+   `find_peaks_prominence` (the definition of `scipy.signal.find_peaks`) on its dB value
+   with a prominence criterion. The default
    indicator is the quadrature sum ``sum_c |Im H_c(f)|`` (quadrature peak picking, Ewins
    2000, sec. 4.3): for lightly damped real modes the imaginary part of an accelerance is
    the resonant part alone (the other modes add a nearly real background), and its peak
@@ -50,10 +51,10 @@ from dataclasses import dataclass
 
 import numpy as np
 from scipy.optimize import least_squares
-from scipy.signal import find_peaks
 
 from ..errors import InputError
 from ..frf.windows import correct_exponential_damping
+from .prominence import find_peaks_prominence
 
 __all__ = [
     "Peak",
@@ -350,7 +351,7 @@ def pick_peaks(frequency_hz, H, coherence, *, f_min_hz: float, f_max_hz: float,
     f_min_hz, f_max_hz:
         Band in which peaks are kept, Hz.
     prominence_db:
-        Minimum prominence of a peak of the indicator in dB (`scipy.signal.find_peaks`).
+        Minimum prominence of a peak of the indicator in dB (`find_peaks_prominence`).
     min_coherence:
         Minimum (``|H_c|^2``-weighted) coherence at the peak line.
     exp_window_tau_s:
@@ -397,10 +398,10 @@ def pick_peaks(frequency_hz, H, coherence, *, f_min_hz: float, f_max_hz: float,
     if not top > 0:
         return []
     level_db = 20 * np.log10(np.maximum(picking, top * 10 ** (-dynamic_range_db / 20)))
-    idx, props = find_peaks(level_db, prominence=prominence_db)
+    idx, prominences = find_peaks_prominence(level_db, prominence_db)
 
     picked = []
-    for k, prom in zip(idx, props["prominences"]):
+    for k, prom in zip(idx, prominences):
         if not (f_min_hz <= f[k] <= f_max_hz):
             continue
         coh = _peak_coherence(Hc, coherence, k)

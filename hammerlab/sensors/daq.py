@@ -19,10 +19,10 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy import signal as _signal
 
 from hammerlab.errors import InputError
 from hammerlab.poleres import PoleResidue
+from hammerlab.sensors.elliptic import ellip_analog_zpk, ellipord_analog
 
 __all__ = ["SAMPLE_RATE_PER_BANDWIDTH", "DAQ", "DEFAULT_DAQ", "antialias_order",
            "antialias_stopband_design_db", "antialias_filter", "quantize", "white_noise",
@@ -117,8 +117,8 @@ DEFAULT_DAQ = DAQ(bandwidth_hz=1600.0, resolution_hz=0.5)
 
 def antialias_order(daq: DAQ) -> int:
     """Minimum elliptic order meeting ripple and stopband attenuation by fs/2 (ellipord)."""
-    n, _ = _signal.ellipord(2 * np.pi * daq.bandwidth_hz, 2 * np.pi * daq.nyquist_hz,
-                            daq.antialias_ripple_db, daq.antialias_stopband_db, analog=True)
+    n = ellipord_analog(2 * np.pi * daq.bandwidth_hz, 2 * np.pi * daq.nyquist_hz,
+                        daq.antialias_ripple_db, daq.antialias_stopband_db)
     return int(n)
 
 
@@ -134,7 +134,7 @@ def antialias_stopband_design_db(daq: DAQ) -> float:
     wp, ws = 2 * np.pi * daq.bandwidth_hz, 2 * np.pi * daq.nyquist_hz
 
     def fits(rs):
-        return _signal.ellipord(wp, ws, daq.antialias_ripple_db, rs, analog=True)[0] <= n
+        return ellipord_analog(wp, ws, daq.antialias_ripple_db, rs) <= n
 
     lo, hi = daq.antialias_stopband_db, daq.antialias_stopband_db + 100.0
     if fits(hi):
@@ -155,9 +155,8 @@ def antialias_filter(daq: DAQ) -> PoleResidue:
     (odd: rolls off at infinity, no direct term) and the slack of the integer order buys
     a design attenuation of about 104 dB (`antialias_stopband_design_db`).
     """
-    z, p, k = _signal.ellip(antialias_order(daq), daq.antialias_ripple_db,
-                            antialias_stopband_design_db(daq), 2 * np.pi * daq.bandwidth_hz,
-                            btype="low", analog=True, output="zpk")
+    z, p, k = ellip_analog_zpk(antialias_order(daq), daq.antialias_ripple_db,
+                               antialias_stopband_design_db(daq), 2 * np.pi * daq.bandwidth_hz)
     return PoleResidue.from_zpk(z, p, k)
 
 
