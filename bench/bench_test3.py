@@ -119,25 +119,33 @@ def main(argv=None):
 
     if not args.no_cli:
         with tempfile.TemporaryDirectory() as out:
-            walls = []
-            for _ in range(3):
+            def wall(env):
                 t = time.perf_counter()
                 p = subprocess.run(["hammerlab", "run", "test3", "--out", out],
-                                   capture_output=True, text=True)
-                walls.append(time.perf_counter() - t)
+                                   capture_output=True, text=True, env=env)
                 if p.returncode != 0:
-                    print(p.stderr)
-                    return 1
+                    raise SystemExit(p.stderr)
+                return time.perf_counter() - t
+            fork_env = dict(os.environ)
+            fork_env.pop("HAMMERLAB_NO_FORK", None)
+            serial_env = dict(fork_env, HAMMERLAB_NO_FORK="1")
+            forked, serial = [], []
+            for _ in range(3):  # alternate, so both see the same machine load
+                forked.append(wall(fork_env))
+                serial.append(wall(serial_env))
             t = time.perf_counter()
-            subprocess.run([sys.executable, "-c", "import numpy, scipy.signal, matplotlib"],
-                           check=True)
+            subprocess.run([sys.executable, "-c", "import numpy, scipy.linalg, scipy.optimize, "
+                            "matplotlib.figure, h5py"], check=True)
             t_imports = time.perf_counter() - t
         peak = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024
-        print(f"hammerlab run test3 (process start to files written), 3 runs: "
-              + ", ".join(f"{w:.2f} s" for w in walls) + "  (target < 2 s)")
-        print(f"  of which a bare 'import numpy, scipy.signal, matplotlib' process: "
+        print("hammerlab run test3, process start to files written (target < 2 s):")
+        print("  plots in a forked child: " + ", ".join(f"{w:.2f} s" for w in forked))
+        print("  plots in the process   : " + ", ".join(f"{w:.2f} s" for w in serial))
+        print(f"  best forked / best serial: {min(forked) / min(serial):.2f}")
+        print(f"  a bare process importing numpy, scipy.linalg/optimize, matplotlib, h5py: "
               f"{t_imports:.2f} s")
         print(f"  peak memory of the command: {peak:.0f} MiB  (target < 1024 MiB)")
+        print(f"  load average while measuring: {os.getloadavg()[0]:.2f} (2 cores)")
     return 0
 
 

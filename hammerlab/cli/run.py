@@ -35,21 +35,52 @@ def _overrides(runs, hits, seed, config_path) -> dict:
     return o
 
 
-def write_outputs(result, folder: Path, plots: bool = True) -> list[Path]:
-    """Write every output of a test into ``folder`` (which must exist and be empty)."""
+def _plots(result, folder: Path) -> list[Path]:
     from ..comparison.table import load_table
+    from ..export.plots import plot_force, plot_frf
+    return [plot_frf(result, folder / "frf.png", load_table(result.spec.table_path)),
+            plot_force(result, folder / "force.png")]
+
+
+def write_outputs(result, folder: Path, plots: bool = True) -> list[Path]:
+    """Write every output of a test into ``folder`` (which must exist and be empty).
+
+    On POSIX the PNGs are drawn in a forked child while this process writes the CSV and
+    HDF5 files (both cores busy; the files do not depend on each other). Setting
+    HAMMERLAB_NO_FORK=1 draws them in this process instead (bench/bench_test3.py compares).
+    """
+    from ..errors import HammerlabError
+    from ..export.hdf5 import write_result
     from ..export.tables import write_tables
-    files = write_tables(result, folder)
-    if plots:
-        from ..export.plots import plot_force, plot_frf
-        files.append(plot_frf(result, folder / "frf.png", load_table(result.spec.table_path)))
-        files.append(plot_force(result, folder / "force.png"))
+    child = None
+    files: list[Path] = []
+    if plots and hasattr(os, "fork") and not os.environ.get("HAMMERLAB_NO_FORK"):
+        sys.stdout.flush()
+        sys.stderr.flush()
+        child = os.fork()
+        if child == 0:  # the plotting child: draw, then leave without running atexit hooks
+            code = 0
+            try:
+                _plots(result, folder)
+            except BaseException:  # report in the parent's terms, then exit non-zero
+                import traceback
+                traceback.print_exc()
+                code = 1
+            finally:
+                sys.stderr.flush()
+                os._exit(code)
+    elif plots:
+        files += _plots(result, folder)
     try:
-        from ..export.hdf5 import write_result
-    except ImportError:
-        write_result = None
-    if write_result is not None:
+        files += write_tables(result, folder)
         files.append(write_result(result, folder / f"{result.spec.name}.h5"))
+    finally:
+        if child:
+            _, status = os.waitpid(child, 0)
+    if child:
+        if status != 0:
+            raise HammerlabError(f"drawing the plots of {result.spec.name} failed (see above)")
+        files += [folder / "frf.png", folder / "force.png"]
     return files
 
 
