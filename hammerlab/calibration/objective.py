@@ -97,7 +97,11 @@ def label_margin(m: Modes, r: int, table_shape: tuple) -> float:
         worst = max((s[i] for i, n in zip(order, names) if n not in table_shape), default=0.0)
         margin = 1.0 - worst / top
         # the mode counts as agreeing also if mixed with an agreeing runner-up, so the lead
-        # over the best non-agreeing share is what matters
+        # over the best non-agreeing share is what matters; but a runner-up near the
+        # MIXED_RATIO tie toggles the label between mixed and not (a label change the
+        # robustness check counts), so keep away from that tie too
+        ratio = s[order[1]] / top
+        margin = min(margin, abs(ratio - MIXED_RATIO) / MIXED_RATIO)
     else:  # agrees as a mixed mode through its runner-up
         ratio = s[order[1]] / top
         third = s[order[2]] / top if names[2] not in table_shape else 0.0
