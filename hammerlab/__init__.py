@@ -4,9 +4,11 @@ The package is laid out along the data's journey through an impact test, each st
 importing only the ones before it:
 
 structure (model, modes, analytic FRF) -> excitation (hammer) -> sensors (accelerometer,
-DAQ) -> records (simulated hits, trigger, hit quality) -> frf (windows, H1/H2) ->
-identification (peaks, damping) -> comparison (modal table) -> export (CSV, HDF5, UFF,
-plots) -> campaigns (batches) -> cli.
+DAQ) -> frf (windows, H1/H2) -> identification (peaks, damping) -> comparison (modal
+table) -> virtual_test (the records of every hit, trigger, hit quality, and the whole
+chain) -> export (CSV, HDF5, UFF, plots) -> campaigns (batches) -> cli.
+
+`poleres` (the exact linear-system engine) serves structure, sensors and the records.
 
 `bearing` (gas-film solver) feeds stiffness into `structure`; `calibration` wraps
 `structure` and `comparison`.
