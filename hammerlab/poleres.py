@@ -36,6 +36,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from hammerlab.arrays import readonly as _readonly
+
 from hammerlab.errors import HammerlabError, InputError
 
 __all__ = ["PoleResidue", "pulse_response"]
@@ -48,11 +50,6 @@ POLE_COINCIDENCE_RTOL = 1e-9
 # formula against the O(|lambda -+ i Omega| T) error of the limit formula.
 RESONANT_LIMIT_RTOL = 1.5e-8
 
-
-def _readonly(a: np.ndarray) -> np.ndarray:
-    a = np.array(a, copy=True)
-    a.setflags(write=False)
-    return a
 
 
 @dataclass(frozen=True)

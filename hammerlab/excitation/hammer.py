@@ -32,6 +32,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from hammerlab import units
+from hammerlab.arrays import readonly
 from hammerlab.errors import InputError
 
 __all__ = [
@@ -338,9 +339,7 @@ class HitDraws:
     def __post_init__(self):
         for name in ("amplitude_n", "t_offset_s", "duration_s", "position_offset_m",
                      "is_double", "is_overload_hit"):
-            a = np.array(getattr(self, name), copy=True)
-            a.setflags(write=False)
-            object.__setattr__(self, name, a)
+            object.__setattr__(self, name, readonly(getattr(self, name)))
 
     @property
     def n_hits(self) -> int:

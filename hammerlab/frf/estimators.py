@@ -32,6 +32,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..arrays import readonly as _readonly
+
 from ..errors import InputError
 
 __all__ = [
@@ -45,11 +47,6 @@ __all__ = [
 LMS_BANDWIDTH_FACTOR = 2.56
 """Testlab's ratio of sampling frequency to analysis bandwidth."""
 
-
-def _readonly(a) -> np.ndarray:
-    a = np.array(a, copy=True)
-    a.setflags(write=False)
-    return a
 
 
 @dataclass(frozen=True)
