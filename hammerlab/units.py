@@ -245,8 +245,10 @@ def parse(value, quantity: str):
     if isinstance(value, bool):
         raise UnitError("expected a number with a unit, not a boolean")
     if isinstance(value, (int, float)):
-        if dimensionless:
+        if dimensionless and quantity != "angle":
             return float(value)
+        if quantity == "angle":
+            raise UnitError(f"an angle needs a unit (write e.g. '{value} deg' or '{value} rad')")
         raise UnitError(f"a {quantity.replace('_', ' ')} needs a unit "
                         f"(write e.g. '{value} {SI_UNIT[quantity]}')")
     if isinstance(value, (list, tuple)) and value:
@@ -282,6 +284,8 @@ def parse(value, quantity: str):
             arr = None
             num = float(m.group("num"))
             unit = m.group("unit")
+    if unit == "" and quantity == "angle":
+        raise UnitError(f"an angle needs a unit (write e.g. '{text} deg')")
     if unit == "" and not dimensionless:
         raise UnitError(f"a {quantity.replace('_', ' ')} needs a unit "
                         f"(e.g. '{SI_UNIT[quantity]}')")

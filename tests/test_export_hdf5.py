@@ -195,9 +195,12 @@ def test_every_dataset_has_unit_and_quantity(h5file):
             if ds.dtype.names:
                 cu = list(ds.attrs["column_units"])
                 assert len(cu) == len(ds.dtype.names), ds.name
+                tri = set(filter(None, str(ds.attrs.get("tristate_bool_columns", ""))
+                                 .split(",")))
                 for c, u in zip(ds.dtype.names, cu):
                     kind = ds.dtype[c]
-                    text = h5py.check_string_dtype(kind) is not None or kind == np.bool_
+                    text = (h5py.check_string_dtype(kind) is not None or kind == np.bool_
+                            or c in tri)
                     assert (u == "") == text, (ds.name, c, u)
             elif h5py.check_string_dtype(ds.dtype) is not None or ds.dtype == np.bool_:
                 assert unit == "", ds.name
@@ -242,7 +245,8 @@ def _written_layout(path):
             paths.add(name)
             paths |= {f"{name}@{a}" for a in obj.attrs
                       if not (isinstance(obj, h5py.Dataset) and
-                              a in META | {"column_units", "nullable_columns"})}
+                              a in META | {"column_units", "nullable_columns",
+                                           "tristate_bool_columns"})}
             if isinstance(obj, h5py.Dataset) and obj.dtype.names:
                 columns[name] = list(obj.dtype.names)
     return paths, columns

@@ -192,9 +192,31 @@ def test_mode_above_nyquist_does_not_fold_back(tmp_path):
     assert all(abs(r["peak_hz_mean"] - alias) > 20 for r in res.summary)
 
 
-def _chain3():
-    spec = load_test("test3", overrides={"acquisition": {"runs": 1, "hits_per_run": 5}})
+def _chain3(tip="rubber"):
+    spec = load_test("test3", overrides={"acquisition": {"runs": 1, "hits_per_run": 5},
+                                         "hammer": {"tip": tip}})
     return spec, build_chain(spec)
+
+
+@pytest.mark.parametrize("tip", ["rubber", "plastic", "metal"])
+def test_double_hit_detection_ignores_filter_ringing_of_every_tip(tip):
+    """Short pulses make the anti-alias filter ring by up to 44 % of the peak: no single
+    hit may be taken for a double, and every rebound of the configured range is caught."""
+    from dataclasses import replace
+    spec, chain = _chain3(tip)
+    rng = np.random.default_rng(11)
+    fs, n = chain.daq.sample_rate_hz, chain.daq.n_samples
+    for p_double, expect in ((0.0, False), (1.0, True)):
+        sc = replace(_scatter(spec), double_hit_probability=p_double, overload_probability=0.0)
+        d = draw_hits(rng, 40, sc, chain.hammer, chain.tip)
+        b = simulate_batch(chain, d, spec.acquisition.pretrigger_s, n)
+        flags = detect_double_hit(b.force_v / chain.force_v_per_n, fs,
+                                  spec.acquisition.pretrigger_s,
+                                  spec.processing.double_hit_threshold)
+        assert np.all(flags == expect)
+    res = run_test(load_test("test3", overrides={"acquisition": {"runs": 1, "hits_per_run": 5},
+                                                 "hammer": {"tip": tip}}))
+    assert int(res.runs[0].accepted.sum()) == 5
 
 
 def test_injected_double_hits_and_overloads_are_always_caught():
@@ -251,6 +273,14 @@ def _cli(*args, cwd=ROOT):
     return subprocess.run(["hammerlab", *args], capture_output=True, text=True, cwd=cwd)
 
 
+def test_cli_run_refuses_to_replace_a_file(tmp_path):
+    (tmp_path / "test3").write_text("not a results folder")
+    p = _cli("run", "test3", "--runs", "1", "--hits", "2", "--out", str(tmp_path))
+    assert p.returncode == 2 and "--out" in p.stderr and "Traceback" not in p.stderr
+    assert (tmp_path / "test3").read_text() == "not a results folder"
+    assert sorted(x.name for x in tmp_path.iterdir()) == ["test3"]
+
+
 def test_cli_run_end_to_end(tmp_path):
     p = _cli("run", "test3", "--runs", "2", "--hits", "5", "--out", str(tmp_path),
              "--format", "json")
@@ -283,6 +313,15 @@ def test_cli_run_end_to_end(tmp_path):
     ({"acquisition": {"resolution": "0.3 Hz"}}, "acquisition.resolution", "0.3 Hz"),
     ({"acquisition": {"trigger_level": "900 N"}}, "acquisition.trigger_level", "900 N"),
     ({"acquisition": {"bandwidth": "1600"}}, "acquisition.bandwidth", "1600"),
+    ({"hammer": {"tip": "wood"}}, "hammer.tip", "wood"),
+    ({"hammer": {"double_hit_delay": "[8, 2] ms"}}, "hammer.double_hit_delay", "[8, 2] ms"),
+    ({"hammer": {"double_hit_ratio": "[0.1, 1.5]"}}, "hammer.double_hit_ratio", "[0.1, 1.5]"),
+    ({"acquisition": {"pretrigger": "100 ms"}}, "processing.force_window", "50 ms"),
+    ({"processing": {"min_frequency": "1200 Hz", "max_frequency": "1100 Hz"}},
+     "processing.min_frequency", "1200 Hz"),
+    ({"table_rows": [99]}, "table_rows", "99"),
+    ({"sensor": {"model": "CA-YD-117", "transverse_angle": 30}}, "sensor.transverse_angle", "30"),
+    ({"pose": {"x": "2 m"}}, "pose.x", "2000 mm"),
 ])
 def test_bad_test_configs_exit_2_and_write_nothing(tmp_path, edit, key, value):
     base = yaml.safe_load((TESTS_DIR / "test3.yaml").read_text())

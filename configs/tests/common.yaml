@@ -41,8 +41,8 @@ acquisition:
   max_hits_per_run: 60          # [chosen] give up a run after this many hits
 
 noise:
-  force: 0.01 N                 # [chosen] rms floor of the force channel (~22 uV at 2.25 mV/N)
-  response: 0.003 m/s^2         # [chosen] rms floor of the response channel over the 1600 Hz band
+  force: 0.01 N                 # [chosen] rms floor of the force channel (~22 uV at 2.25 mV/N), white to Nyquist
+  response: 0.003 m/s^2         # [chosen] rms floor of the response channel, white to Nyquist (0-2048 Hz)
 
 processing:
   force_window: 50 ms           # [chosen] from record start: pretrigger + pulse + 40 ms, so the
@@ -54,4 +54,5 @@ processing:
   max_frequency: 1100 Hz        # [chosen] above the table's last mode
   prominence_db: 3              # [chosen] a peak must stand 3 dB above its surroundings
   min_coherence: 0.9            # [chosen] peaks with poorer coherence are not trusted
-  double_hit_threshold: 0.05    # [chosen] a second force peak above 5 % of the first rejects the hit
+  double_hit_threshold: 0.075   # [chosen] a second (smoothed) force lobe above 7.5 % of the first rejects
+                                #   the hit: above the filter ringing of every tip, below the 10 % rebounds

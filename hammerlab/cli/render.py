@@ -16,7 +16,7 @@ def _cell(v) -> str:
     if isinstance(v, float):
         if math.isnan(v):
             return "-"
-        return f"{v:.4g}" if abs(v) < 1e-2 and v != 0 else f"{v:.2f}"
+        return f"{v:.4g}" if abs(v) < 1 and v != 0 else f"{v:.2f}"
     return str(v)
 
 

@@ -17,7 +17,8 @@ SUMMARY_COLUMNS = [("channel", "channel"), ("peak_hz_mean", "peak [Hz]"),
                    ("peak_hz_std", "std [Hz]"), ("damping_ratio_mean", "damping [-]"),
                    ("n_runs", "runs"), ("table_row", "row"),
                    ("table_experiment_hz", "paper exp [Hz]"),
-                   ("error_pct", "error vs exp [%]"), ("model_mode_hz", "model [Hz]"),
+                   ("error_pct", "error vs exp [%]"), ("shape_agrees", "shape ok"),
+                   ("model_mode_hz", "model [Hz]"),
                    ("model_error_hz", "peak-model [Hz]"), ("model_mode_label", "model mode")]
 
 
@@ -84,6 +85,12 @@ def write_outputs(result, folder: Path, plots: bool = True) -> list[Path]:
     return files
 
 
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
 def replace_folder(tmp: Path, final: Path) -> None:
     """Put ``tmp`` at ``final`` as a whole: the old folder goes only once the new is in place."""
     old = None
@@ -131,6 +138,11 @@ def run(tests, run_all, runs, hits, seed, out_dir, config_path, no_plots, fmt):
     from ..virtual_test.chain import build_chain
     chains = [build_chain(s) for s in specs]
     out_root = Path(out_dir)
+    for spec in specs:
+        final = out_root / spec.name
+        if final.exists() and not final.is_dir():
+            raise InputError("exists and is not a results folder (not replaced)",
+                             key="--out", value=str(final))
     out_root.mkdir(parents=True, exist_ok=True)
     all_rows = []
     for spec, chain in zip(specs, chains):
@@ -139,6 +151,7 @@ def run(tests, run_all, runs, hits, seed, out_dir, config_path, no_plots, fmt):
                        f"({hits_done - acc} rejected) in {dt:.2f} s", err=True)
         result = run_test(spec, progress=progress, chain=chain)
         tmp = Path(tempfile.mkdtemp(prefix=f".{spec.name}.tmp-", dir=out_root))
+        os.chmod(tmp, 0o777 & ~_umask())  # mkdtemp makes it 0700; results are for review
         try:
             write_outputs(result, tmp, plots=not no_plots)
             final = out_root / spec.name

@@ -211,11 +211,13 @@ def _table(group, name, rows, quantity: str, *, columns=None, kinds=None,
     nullable = [c for c in columns if any(r.get(c) is None for r in rows)]
     if not columns:                      # an empty table of unknown columns
         columns, kinds = ["row"], {"row": "int"}
-    dtype = np.dtype([(c, _KIND_DTYPE[kinds[c]]) for c in columns])
+    # a bool column with gaps is stored as int8: 1 true, 0 false, -1 none
+    tri = [c for c in nullable if kinds[c] == "bool"]
+    dtype = np.dtype([(c, np.int8 if c in tri else _KIND_DTYPE[kinds[c]]) for c in columns])
     data = np.zeros(len(rows), dtype=dtype)
     for c in columns:
         vals = [r.get(c) for r in rows]
-        fill = _KIND_FILL[kinds[c]]
+        fill = -1 if c in tri else _KIND_FILL[kinds[c]]
         data[c] = [fill if v is None else v for v in vals] if rows else []
     ds = group.create_dataset(name, data=data)
     ds.attrs["unit"] = "per column, see column_units"
@@ -223,6 +225,7 @@ def _table(group, name, rows, quantity: str, *, columns=None, kinds=None,
     ds.attrs["column_units"] = _strings(_column_unit(c, kinds[c], units or {})
                                         for c in columns)
     ds.attrs["nullable_columns"] = ",".join(nullable)
+    ds.attrs["tristate_bool_columns"] = ",".join(tri)
     return ds
 
 
@@ -239,6 +242,7 @@ def _is_fill(v) -> bool:
 def _read_table(ds) -> tuple:
     data = ds[()]
     nullable = set(filter(None, str(ds.attrs.get("nullable_columns", "")).split(",")))
+    tri = set(filter(None, str(ds.attrs.get("tristate_bool_columns", "")).split(",")))
     names = data.dtype.names or ()
     if names == ("row",) and len(data) == 0:
         return ()
@@ -255,7 +259,9 @@ def _read_table(ds) -> tuple:
                 v = int(v)
             elif isinstance(v, np.floating):
                 v = float(v)
-            if c in nullable and _is_fill(v):
+            if c in tri:
+                v = None if v == -1 else bool(v)
+            elif c in nullable and _is_fill(v):
                 v = None
             row[c] = v
         out.append(row)
@@ -486,9 +492,9 @@ def _write_section(sec, result) -> None:
     _set_attrs(avg, {"n_runs": len(result.runs), "reference": spec.excitation.dof_id,
                      "channels": dof_ids})
     _dataset(avg, "frequency_hz", result.frequency_hz, "Hz", "spectral lines")
-    _dataset(avg, "H1", H1, "(m/s^2)/N", "accelerance H1, mean over the runs")
-    _dataset(avg, "H2", H2, "(m/s^2)/N", "accelerance H2, mean over the runs")
-    _dataset(avg, "coherence", coh, "1", "ordinary coherence, mean over the runs")
+    _dataset(avg, "H1", H1, "(m/s^2)/N", "accelerance H1, all runs pooled (their averaged spectra averaged again)")
+    _dataset(avg, "H2", H2, "(m/s^2)/N", "accelerance H2, all runs pooled")
+    _dataset(avg, "coherence", coh, "1", "ordinary coherence of all runs pooled")
     runs = sec.create_group("runs")
     for run in result.runs:
         _write_run(runs.create_group(f"run_{run.run:02d}"), run, result, dof_ids)

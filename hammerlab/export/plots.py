@@ -6,7 +6,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .tables import model_accelerance
+from .tables import expected_h1
 
 
 def _figure(width_in: float, height_in: float):
@@ -30,13 +30,14 @@ def plot_frf(result, path: Path, table=None) -> Path:
     axes = fig.subplots(3, 1, sharex=True, gridspec_kw={"height_ratios": [3, 1.4, 1.2]})
     ax_m, ax_p, ax_c = axes
     colors = _CYCLE
+    expected = expected_h1(result, f)
     for c, ch in enumerate(spec.responses):
         col = colors[c % len(colors)]
-        model = model_accelerance(result, c, f)
+        model = expected[c]
         ax_m.semilogy(f[1:], np.abs(H1[c, 1:]), color=col, lw=1.0,
-                      label=f"H1 {ch.dof_id} / {spec.excitation.dof_id} (mean of {len(result.runs)} runs)")
+                      label=f"H1 {ch.dof_id} / {spec.excitation.dof_id} ({len(result.runs)} runs pooled)")
         ax_m.semilogy(f[1:], np.abs(model[1:]), color="0.4", lw=0.8, ls="--",
-                      label="model accelerance (exact)")
+                      label="model, noise-free test (exact chain: sensor, 5 % transverse, window)")
         ax_p.plot(f, np.degrees(np.angle(H1[c])), color=col, lw=0.8)
         ax_c.plot(f, coh[c], color=col, lw=0.8)
     rows = [r for r in result.summary]

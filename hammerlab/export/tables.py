@@ -13,7 +13,7 @@ from ..structure.modal import point_frf
 SUMMARY_COLUMNS = [
     "test", "channel", "reference", "peak_hz_mean", "peak_hz_std", "damping_ratio_mean",
     "damping_ratio_std", "n_runs", "table_row", "table_experiment_hz", "table_simulation_hz",
-    "error_pct", "error_sim_pct", "model_mode", "model_mode_hz", "model_error_hz",
+    "error_pct", "error_sim_pct", "shape_agrees", "model_mode", "model_mode_hz", "model_error_hz",
     "model_damping_ratio", "model_mode_label",
 ]
 
@@ -32,12 +32,27 @@ def model_accelerance(result, channel: int, frequency_hz) -> np.ndarray:
                      frequency_hz, "accelerance")
 
 
+def expected_h1(result, frequency_hz) -> np.ndarray:
+    """What a noise-free test would read ((m/s^2)/N, channels x lines): the exact analog
+    chain (structure with sensor mass, 5 % transverse pick-up, sensor and charge amplifier;
+    the anti-alias filter cancels) at s = i w + 1/tau, the exponential window's pole shift."""
+    from ..virtual_test.chain import build_chain
+    chain = build_chain(result.spec)
+    tau = result.spec.processing.exponential_tau_s
+    s = 2j * np.pi * np.asarray(frequency_hz, float) + (1.0 / tau if tau else 0.0)
+    G = chain.response_sys(s)[:, 0] / chain.force_sys(s)[None, :]
+    return G * chain.force_v_per_n / chain.response_v_per_ms2
+
+
 def frf_columns(result) -> dict:
-    """Run-averaged H1, H2 and coherence per channel, and the model's exact accelerance."""
+    """Pooled H1, H2 and coherence per channel; the noise-free expectation of H1 (exact
+    chain with window, `expected_h1`); and the structure's accelerance along the sensor
+    axis alone (no sensor dynamics, transverse pick-up or window: `model_axis_*`)."""
     f = result.frequency_hz
     H1, H2, coh = result.mean_frf()
     cols = {"frequency_hz": f}
     multi = len(result.spec.responses) > 1
+    expected = expected_h1(result, f)
     for c, ch in enumerate(result.spec.responses):
         p = f"{ch.dof_id} " if multi else ""
         model = model_accelerance(result, c, f)
@@ -47,8 +62,10 @@ def frf_columns(result) -> dict:
         cols[f"{p}h1_phase_deg"] = np.degrees(np.angle(H1[c]))
         cols[f"{p}h2_magnitude_ms2_per_n"] = np.abs(H2[c])
         cols[f"{p}coherence"] = coh[c]
-        cols[f"{p}model_magnitude_ms2_per_n"] = np.abs(model)
-        cols[f"{p}model_phase_deg"] = np.degrees(np.angle(model))
+        cols[f"{p}expected_h1_magnitude_ms2_per_n"] = np.abs(expected[c])
+        cols[f"{p}expected_h1_phase_deg"] = np.degrees(np.angle(expected[c]))
+        cols[f"{p}model_axis_magnitude_ms2_per_n"] = np.abs(model)
+        cols[f"{p}model_axis_phase_deg"] = np.degrees(np.angle(model))
     return cols
 
 

@@ -11,11 +11,12 @@ folding back.
 from __future__ import annotations
 
 import time
+import zlib
 from dataclasses import dataclass, replace
 
 import numpy as np
 
-from ..comparison.table import load_table, match
+from ..comparison.table import load_table, match, shape_agrees
 from ..errors import HammerlabError
 from ..excitation.hammer import ENDEVCO_2302_10, Hammer, HitScatter, draw_hits
 from ..frf.estimators import h1_h2
@@ -91,8 +92,14 @@ def _stage_with_sensors(spec: TestSpec) -> Stage:
     if spec.stage_overrides:
         from ..configio import deep_merge, load_yaml
         data = deep_merge(load_yaml(spec.stage_path), spec.stage_overrides)
-    stage = load_stage(spec.stage_path, data=data, pose_override=spec.pose_m,
-                       motors_override=spec.motors)
+    from ..errors import InputError
+    try:
+        stage = load_stage(spec.stage_path, data=data, pose_override=spec.pose_m,
+                           motors_override=spec.motors)
+    except InputError as exc:
+        if exc.key and exc.key.startswith("pose.") and exc.key[5:] in spec.pose_m:
+            raise InputError(exc.message, file=spec.file, key=exc.key, value=exc.value) from None
+        raise
     for ch in (spec.excitation, *spec.responses):
         if ch.point not in stage.points:
             from ..errors import InputError
@@ -248,26 +255,37 @@ def _adc(volts: np.ndarray, range_v: float, bits: int) -> tuple[np.ndarray, np.n
     return q, over
 
 
+DIP_LEVEL = 0.05     # the contact has ended once the smoothed force falls below this x peak
+SMOOTH_SAMPLES = 3   # boxcar over 3 samples (first zero at fs/3 = 0.85 x bandwidth)
+
+
 def detect_double_hit(force_n: np.ndarray, fs: float, pretrigger_s: float,
                       threshold: float) -> np.ndarray:
-    """True where a second force peak above ``threshold`` x the first follows the pulse.
+    """True where a second force lobe above ``threshold`` x the first follows the pulse.
 
-    After the main pulse's peak, the force must fall below ``threshold`` x peak (the end
-    of the contact); any later sample above ``threshold`` x peak within 50 ms is a rebound.
+    The force is first smoothed over SMOOTH_SAMPLES samples: a short (plastic or metal tip)
+    pulse makes the anti-alias filter ring near the band edge by up to 44 % of the peak,
+    which the boxcar (first zero at 0.85 x bandwidth) takes down to about 6 %, while a
+    rebound lobe keeps its level. After the smoothed peak, once the force falls below
+    DIP_LEVEL x peak (the contact has ended), any later smoothed sample above ``threshold``
+    x peak within 50 ms is a rebound. With threshold 0.075: single hits of the rubber,
+    plastic and metal tips peak after the dip at <= 0.027, 0.054, 0.063; 10 % rebounds
+    at >= 0.094, 0.083, 0.119 (measured on 60 hits each).
     """
-    n = force_n.shape[-1]
-    k_peak = np.argmax(force_n, axis=-1)
-    peak = force_n[np.arange(force_n.shape[0]), k_peak]
-    out = np.zeros(force_n.shape[0], bool)
+    x = np.asarray(force_n, float)
+    kernel = np.ones(SMOOTH_SAMPLES) / SMOOTH_SAMPLES
+    n = x.shape[-1]
+    out = np.zeros(x.shape[0], bool)
     horizon = int(0.05 * fs)
-    for h in range(force_n.shape[0]):
-        seg = force_n[h, k_peak[h]:min(n, k_peak[h] + horizon)]
-        lim = threshold * peak[h]
-        below = np.flatnonzero(seg < lim)
+    for h in range(x.shape[0]):
+        xs = np.convolve(x[h], kernel, mode="same")
+        k = int(np.argmax(xs))
+        peak = xs[k]
+        seg = xs[k:min(n, k + horizon)]
+        below = np.flatnonzero(seg < DIP_LEVEL * peak)
         if below.size == 0:
             continue
-        rest = seg[below[0]:]
-        out[h] = bool(np.any(rest > 2 * lim))
+        out[h] = bool(np.any(seg[below[0]:] > threshold * peak))
     return out
 
 
@@ -354,7 +372,8 @@ def run_test(spec: TestSpec, progress=None, chain: Chain | None = None) -> TestR
     t_start = time.perf_counter()
     if chain is None or chain.spec is not spec:
         chain = build_chain(spec)
-    ss = np.random.SeedSequence(spec.seed)
+    # each test its own stream (the same seed in two tests must not give the same hits)
+    ss = np.random.SeedSequence([spec.seed, zlib.crc32(spec.name.encode())])
     rng_range, *rng_runs = [np.random.default_rng(s) for s in ss.spawn(1 + spec.acquisition.runs)]
     ranges = autorange(chain, rng_range)
     fs = chain.daq.sample_rate_hz
@@ -406,6 +425,8 @@ def summarise(result: TestResult, table) -> list[dict]:
             j = int(elastic[np.argmin(d)]) if elastic.size else None
             near = j is not None and d.min() <= max(MODEL_MATCH_HZ,
                                                     MODEL_MATCH_REL * g.frequency_hz_mean)
+            agrees = (shape_agrees(mt.table.shape, m.labels[j].motions())
+                      if (mt is not None and near) else None)
             rows.append({
                 "test": spec.name, "channel": ch.dof_id, "reference": spec.excitation.dof_id,
                 "peak_hz_mean": g.frequency_hz_mean, "peak_hz_std": g.frequency_hz_std,
@@ -416,6 +437,7 @@ def summarise(result: TestResult, table) -> list[dict]:
                 "table_simulation_hz": mt.table.simulation_hz if mt else None,
                 "error_pct": mt.error_pct if mt else None,
                 "error_sim_pct": mt.error_sim_pct if mt else None,
+                "shape_agrees": agrees,
                 "model_mode": (j + 1) if near else None,
                 "model_mode_hz": float(m.frequency_hz[j]) if near else None,
                 "model_error_hz": float(g.frequency_hz_mean - m.frequency_hz[j]) if near else None,

@@ -115,6 +115,7 @@ def resolve_test_path(name_or_path: str) -> Path:
 
 
 PATH_KEYS = ("stage", "table")
+FORCE_SETTLE_S = 0.010   # the anti-alias filter rings to 1e-3 of the peak 10 ms after a pulse
 
 
 def load_merged(path: Path, _depth: int = 0) -> dict:
@@ -188,6 +189,13 @@ def load_test(name_or_path: str, overrides: dict | None = None) -> TestSpec:
     rows = root.raw("table_rows", None)
     if rows is not None and not (isinstance(rows, list) and all(isinstance(r, int) for r in rows)):
         raise root.error("table_rows", "expected a list of table row numbers", rows)
+    if rows is not None:
+        from ..comparison.table import load_table
+        known = [t.row for t in load_table(table_path)]
+        bad = [r for r in rows if r not in known]
+        if bad:
+            raise root.error("table_rows", f"no such row in {table_path.name}; rows are "
+                                           f"{known[0]}-{known[-1]}", bad)
 
     h = root.section("hammer")
     hammer = HammerSpec(
@@ -210,6 +218,17 @@ def load_test(name_or_path: str, overrides: dict | None = None) -> TestSpec:
     h.finish()
     if hammer.force_n > hammer.range_n:
         raise h.error("force", "nominal force above the hammer's range", h.data["force"])
+    from ..excitation.hammer import ENDEVCO_2302_10
+    tips = [t.name for t in ENDEVCO_2302_10.tips]
+    if hammer.tip not in tips:
+        raise h.error("tip", f"unknown tip; known: {', '.join(tips)}", hammer.tip)
+    lo_d, hi_d = hammer.double_hit_delay_s
+    if lo_d > hi_d:
+        raise h.error("double_hit_delay", "lower end above upper end", h.data["double_hit_delay"])
+    lo_r, hi_r = hammer.double_hit_ratio
+    if lo_r > hi_r or hi_r > 1.0:
+        raise h.error("double_hit_ratio", "must be [min, max] with min <= max <= 1 "
+                      "(a rebound is weaker than the hit)", h.data["double_hit_ratio"])
 
     s = root.section("sensor")
     from ..sensors.accelerometer import SENSORS
@@ -244,9 +263,13 @@ def load_test(name_or_path: str, overrides: dict | None = None) -> TestSpec:
     if acq.trigger_level_n <= 0:
         raise a.error("trigger_level", "must be above zero (a trigger needs a rising force)",
                       a.data["trigger_level"])
-    if acq.trigger_level_n >= min(hammer.range_n, hammer.force_n * (1 - 2 * hammer.force_cv)):
-        raise a.error("trigger_level", f"impossible: not reached by a nominal hit of "
-                                       f"{hammer.force_n:g} N", a.data["trigger_level"])
+    import math
+    sigma = math.sqrt(math.log1p(hammer.force_cv ** 2))
+    weakest = hammer.force_n * math.exp(-sigma * sigma / 2 - 3 * sigma)  # lognormal, -3 sigma
+    if acq.trigger_level_n >= min(hammer.range_n, weakest):
+        raise a.error("trigger_level", f"impossible: above the weakest hits "
+                                       f"({weakest:.3g} N, 3 sigma below the nominal "
+                                       f"{hammer.force_n:g} N)", a.data["trigger_level"])
     if acq.pretrigger_s >= 0.5 * record_s:
         raise a.error("pretrigger", f"must be shorter than half the {record_s:g} s record",
                       a.data["pretrigger"])
@@ -276,8 +299,15 @@ def load_test(name_or_path: str, overrides: dict | None = None) -> TestSpec:
     if proc.f_max_hz > bw:
         raise p.error("max_frequency", f"above the acquisition bandwidth {bw:g} Hz",
                       p.data["max_frequency"])
-    if proc.force_window_s + acq.pretrigger_s * 0 >= record_s:
-        raise p.error("force_window", "longer than the record", p.data["force_window"])
+    if proc.force_window_s + proc.force_taper_s >= record_s:
+        raise p.error("force_window", "with its taper, longer than the record",
+                      p.data["force_window"])
+    if proc.force_window_s < acq.pretrigger_s + FORCE_SETTLE_S:
+        raise p.error("force_window", f"must cover the pretrigger ({acq.pretrigger_s * 1e3:g} ms) "
+                                      f"+ the pulse and the anti-alias filter's settling "
+                                      f"({FORCE_SETTLE_S * 1e3:g} ms)", p.data["force_window"])
+    if proc.f_min_hz >= proc.f_max_hz:
+        raise p.error("min_frequency", "must be below max_frequency", p.data["min_frequency"])
     p.finish()
     root.finish()
     return TestSpec(name, desc, str(path), stage_path, table_path, seed, pose, motors,

@@ -67,8 +67,16 @@ class TestResult:
         return self.runs[0].frf.frequency_hz
 
     def mean_frf(self):
-        """H1 and coherence averaged over the runs (the paper averaged its 4 repetitions)."""
-        H1 = np.mean([r.frf.H1 for r in self.runs], axis=0)
-        H2 = np.mean([r.frf.H2 for r in self.runs], axis=0)
-        coh = np.mean([r.frf.coherence for r in self.runs], axis=0)
+        """H1, H2 and coherence of all the runs' accepted hits pooled (the paper averaged
+        its 4 repetitions): the runs' averaged spectra, weighted by their hit counts, are
+        averaged again, and the estimators and the coherence are formed from those."""
+        w = np.array([r.frf.n_averages for r in self.runs], float)
+        w = w / w.sum()
+        Gff = np.tensordot(w, np.array([r.frf.Gff for r in self.runs]), axes=1)
+        Gyy = np.tensordot(w, np.array([r.frf.Gyy for r in self.runs]), axes=1)
+        Gfy = np.tensordot(w, np.array([r.frf.Gfy for r in self.runs]), axes=1)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            H1 = Gfy / Gff[None, :]
+            H2 = Gyy / np.conj(Gfy)
+            coh = np.clip(np.abs(Gfy) ** 2 / (Gff[None, :] * Gyy), 0.0, 1.0)
         return H1, H2, coh
