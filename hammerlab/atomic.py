@@ -8,10 +8,12 @@ import tempfile
 from pathlib import Path
 
 
-def _umask_mode() -> int:
+def umask_mode(base: int = 0o666) -> int:
+    """``base`` permissions less the process umask (what open() or mkdir() would give);
+    0o666 for files, 0o777 for folders."""
     mask = os.umask(0)
     os.umask(mask)
-    return 0o666 & ~mask
+    return base & ~mask
 
 
 @contextlib.contextmanager
@@ -30,7 +32,7 @@ def atomic_path(final: str | os.PathLike):
             os.fsync(fd)
         finally:
             os.close(fd)
-        os.chmod(tmp, _umask_mode())
+        os.chmod(tmp, umask_mode())
         os.replace(tmp, final)
     except BaseException:
         with contextlib.suppress(FileNotFoundError):

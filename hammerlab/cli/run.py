@@ -10,6 +10,7 @@ from pathlib import Path
 
 import click
 
+from ..atomic import umask_mode
 from .options import FORMAT
 from .render import emit, to_json
 
@@ -85,12 +86,6 @@ def write_outputs(result, folder: Path, plots: bool = True) -> list[Path]:
     return files
 
 
-def _umask() -> int:
-    mask = os.umask(0)
-    os.umask(mask)
-    return mask
-
-
 def replace_folder(tmp: Path, final: Path) -> None:
     """Put ``tmp`` at ``final`` as a whole: the old folder goes only once the new is in place."""
     old = None
@@ -151,7 +146,7 @@ def run(tests, run_all, runs, hits, seed, out_dir, config_path, no_plots, fmt):
                        f"({hits_done - acc} rejected) in {dt:.2f} s", err=True)
         result = run_test(spec, progress=progress, chain=chain)
         tmp = Path(tempfile.mkdtemp(prefix=f".{spec.name}.tmp-", dir=out_root))
-        os.chmod(tmp, 0o777 & ~_umask())  # mkdtemp makes it 0700; results are for review
+        os.chmod(tmp, umask_mode(0o777))  # mkdtemp makes it 0700; results are for review
         try:
             write_outputs(result, tmp, plots=not no_plots)
             final = out_root / spec.name
