@@ -47,7 +47,7 @@ MAX_DEPTH = 32
 COMMAND_LINE = "command line"
 #: names that become folder names (`Section.name`)
 MAX_NAME = 100
-NAME = re.compile(rf"[A-Za-z0-9][A-Za-z0-9._+-]{{0,{MAX_NAME - 1}}}")
+NAME = re.compile(rf"(?=.{{1,{MAX_NAME}}}$)[^\W_](?:(?:\w|[ .+()-])*(?:\w|[.+()-]))?")
 
 # kind -> (folder inside the shipped configs, glob of the shipped files of that kind)
 KINDS: dict[str, tuple[str, str]] = {
@@ -373,6 +373,24 @@ def load_tree(path: str | Path, kind: str, _chain: tuple = ()) -> Tree:
     return deep_merge(load_tree(base_path, kind, chain), data)
 
 
+def extends_bases(path: str | Path, kind: str) -> set[str]:
+    """The real paths of the files ``path`` extends, directly or through its bases (for
+    telling, of two values that disagree, which one a more derived file wrote)."""
+    out: set[str] = set()
+    path = Path(path)
+    for _ in range(8):
+        try:
+            base = load_yaml(path).get("extends")
+            if base is None:
+                break
+            path = resolve_config(base, kind, base_dir=path.parent, file=str(path),
+                                  key="extends")
+        except (InputError, OSError):
+            break
+        out.add(os.path.realpath(path))
+    return out
+
+
 # ----------------------------------------------------------------------------- sections
 def _join(path: str, key) -> str:
     if isinstance(key, int):
@@ -499,12 +517,13 @@ class Section:
 
     def name(self, key: str, default=_MISSING) -> str:
         """A name that becomes a file or folder name (a test's results folder, a campaign's
-        folder): letters, digits and ``._+-``, starting with a letter or digit, at most
-        `MAX_NAME` characters; so no separator, no ``..``, never absolute or empty."""
+        folder): letters, digits, spaces and ``._+-()``, starting with a letter or digit,
+        not ending in a space, at most `MAX_NAME` characters; so no separator, never
+        ``..``, absolute or empty."""
         v = self.string(key, default)
         if not NAME.fullmatch(v):
-            raise self.error(key, f"a name must be 1-{MAX_NAME} letters, digits or ._+- "
-                                  f"starting with a letter or digit (it names a folder)", v)
+            raise self.error(key, f"a name is 1-{MAX_NAME} letters, digits, spaces or ._+-(), "
+                                  f"first a letter or digit (it names a folder)", v)
         return v
 
     def boolean(self, key: str, default=_MISSING) -> bool:

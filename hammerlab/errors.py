@@ -19,7 +19,10 @@ from __future__ import annotations
 import reprlib
 
 #: an error line echoes at most about this many characters of the bad value
-VALUE_ECHO_CHARS = 120
+VALUE_ECHO_CHARS = 64
+#: a whole error line (file, key path, message, echo) is cut to about this many characters;
+#: the message is shortened, never the file or the key path
+LINE_CHARS = 220
 
 
 def short_repr(value, limit: int = VALUE_ECHO_CHARS) -> str:
@@ -91,7 +94,11 @@ class InputError(HammerlabError, ValueError):
             where.append(self.key)
         head = ": ".join(where)
         val = f" (got {short_repr(self.value)})" if self.has_value else ""
-        return f"{head}: {self.message}{val}" if head else f"{self.message}{val}"
+        message = self.message
+        room = max(LINE_CHARS - len(head) - len(val) - 2, 48)
+        if len(message) > room:
+            message = message[:room - 3] + "..."
+        return f"{head}: {message}{val}" if head else f"{message}{val}"
 
 
 class ConvergenceError(HammerlabError):

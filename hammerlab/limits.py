@@ -53,6 +53,11 @@ BOUNDS: dict[str, tuple[float, float]] = {
     "angle": (-10 * math.pi, 10 * math.pi),
     "gap": (0.05e-6, 1e-3),                # m: an air film, 50 nm .. 1 mm
     "pressure": (1.0, 1e8),                # Pa: absolute, up to 1000 bar
+    "viscosity": (1e-7, 1e-2),             # Pa s: any gas (air 1.8e-5) .. a thin oil
+    "gas_constant": (10.0, 1e4),           # J/(kg K): xenon 63 .. hydrogen 4124
+    "temperature": (1.0, 2000.0),          # K
+    "gap_step": (1e-9, 1e-5),              # m: a film solve's gap increment
+    "analysis_frequency": (1e-3, 1e6),     # Hz: a film's squeeze frequencies
 }
 
 #: bytes one cell of a film grid takes in the sparse LU (fill included), measured on the

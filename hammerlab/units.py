@@ -25,7 +25,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .errors import UnitError
+from .errors import UnitError, short_repr
+
+
+def _q(text) -> str:
+    """A unit expression quoted in an error message, shortened (a 4 MB value stays one line)."""
+    return short_repr(str(text), 40)
 
 __all__ = ["UnitError", "Unit", "DIMENSIONS", "SI_UNIT", "NUMBER", "NUMBER_UNIT",
            "parse_unit", "parse", "split_quantity", "fmt"]
@@ -143,7 +148,7 @@ def _lookup(name: str) -> Unit:
     if len(name) > 1 and name[0] in _PREFIX and name[1:] in _UNITS:
         f, d = _UNITS[name[1:]]
         return Unit(_PREFIX[name[0]] * f, d)
-    raise UnitError(f"unknown unit '{name}'")
+    raise UnitError(f"unknown unit {_q(name)}")
 
 
 def _mul(a: Unit, b: Unit, sign: int = 1) -> Unit:
@@ -166,7 +171,7 @@ def parse_unit(text: str) -> Unit:
     while pos < len(text):
         m = _TOKEN.match(text, pos)
         if not m or m.end() == pos:
-            raise UnitError(f"cannot read unit '{text}'")
+            raise UnitError(f"cannot read unit {_q(text)}")
         pos = m.end()
         kind = m.lastgroup
         tokens.append((kind, m.group(kind)))
@@ -188,13 +193,13 @@ def parse_unit(text: str) -> Unit:
             advance()
             u = expr()
             if peek() != ("op", ")"):
-                raise UnitError(f"unbalanced parentheses in unit '{text}'")
+                raise UnitError(f"unbalanced parentheses in unit {_q(text)}")
             advance()
         elif kind == "num" and val == "1":
             advance()
             u = Unit(1.0, _dim())
         else:
-            raise UnitError(f"cannot read unit '{text}'")
+            raise UnitError(f"cannot read unit {_q(text)}")
         if peek() == ("op", "^"):
             advance()
             sign = 1
@@ -203,11 +208,11 @@ def parse_unit(text: str) -> Unit:
                 sign = -1
             kind, val = peek()
             if kind != "num":
-                raise UnitError(f"bad exponent in unit '{text}'")
+                raise UnitError(f"bad exponent in unit {_q(text)}")
             advance()
             u = _pow(u, sign * float(val))
         elif peek()[0] == "num":  # m2, s-2 are not accepted: say so clearly
-            raise UnitError(f"write powers with ^ in unit '{text}' (e.g. m^2)")
+            raise UnitError(f"write powers with ^ in unit {_q(text)} (e.g. m^2)")
         return u
 
     def expr() -> Unit:
@@ -227,7 +232,7 @@ def parse_unit(text: str) -> Unit:
 
     u = expr()
     if peek()[0] != "end":
-        raise UnitError(f"cannot read unit '{text}'")
+        raise UnitError(f"cannot read unit {_q(text)}")
     return u
 
 
@@ -242,7 +247,7 @@ _MATRIX = re.compile(r"^\s*\[(?P<body>\s*\[.*\]\s*)\]\s*(?P<unit>.*?)\s*$")
 
 def _finite(x: float, text) -> float:
     if not math.isfinite(x):
-        raise UnitError(f"'{text}' is not a finite number")
+        raise UnitError(f"{_q(text)} is not a finite number")
     return x
 
 
@@ -257,7 +262,7 @@ def split_quantity(value) -> tuple[float, str]:
         raise UnitError(f"expected a number with a unit, got a {type(value).__name__}")
     m = NUMBER_UNIT.match(value)
     if not m:
-        raise UnitError(f"cannot read '{value}' as a number with a unit")
+        raise UnitError(f"cannot read {_q(value)} as a number with a unit")
     unit = m.group("unit")
     if unit:
         parse_unit(unit)
@@ -278,7 +283,7 @@ def _factor_for(u: Unit, quantity: str, text: str) -> float:
         return u.factor * cycle
     hint = " (the power of rad differs: angles count as a dimension here)" \
         if got[:-1] == want[:-1] else ""
-    raise UnitError(f"'{text}' is not {_a(quantity)} "
+    raise UnitError(f"{_q(text)} is not {_a(quantity)} "
                     f"(expected a unit like {SI_UNIT.get(quantity, '?')}){hint}")
 
 
@@ -317,13 +322,13 @@ def parse(value, quantity: str):
         body = m.group("body")
         rows = _ROW.findall(body)
         if _ROW.sub("", body).replace(",", "").strip():
-            raise UnitError(f"cannot read the numbers in '{text}' (rows of numbers expected)")
+            raise UnitError(f"cannot read the numbers in {_q(text)} (rows of numbers expected)")
         try:
             cells = [[float(x) for x in r.split(",")] for r in rows]
         except ValueError as exc:
-            raise UnitError(f"cannot read the numbers in '{text}'") from exc
+            raise UnitError(f"cannot read the numbers in {_q(text)}") from exc
         if len({len(c) for c in cells}) != 1:
-            raise UnitError(f"rows of different lengths in '{text}'")
+            raise UnitError(f"rows of different lengths in {_q(text)}")
         arr = np.array(cells, dtype=float)
         unit = m.group("unit")
     else:
@@ -333,12 +338,12 @@ def parse(value, quantity: str):
             try:
                 arr = np.array([float(p) for p in parts], dtype=float)
             except ValueError as exc:
-                raise UnitError(f"cannot read the numbers in '{text}'") from exc
+                raise UnitError(f"cannot read the numbers in {_q(text)}") from exc
             unit = m.group("unit")
         else:
             m = NUMBER_UNIT.match(text)
             if not m:
-                raise UnitError(f"cannot read '{text}' as a number with a unit")
+                raise UnitError(f"cannot read {_q(text)} as a number with a unit")
             arr = None
             num = float(m.group("num"))
             unit = m.group("unit")
@@ -352,7 +357,7 @@ def parse(value, quantity: str):
             return _finite(num * factor, text)
         out = arr * factor
     if not np.all(np.isfinite(out)):
-        raise UnitError(f"'{text}' has a value that is not a finite number")
+        raise UnitError(f"{_q(text)} has a value that is not a finite number")
     return out
 
 

@@ -35,10 +35,16 @@ def _gas(sec: Section) -> Gas:
                         f"({ambient:g} Pa); supply pressures are absolute",
                         sec.data["supply_pressure"])
     gas = Gas(ambient_pa=ambient, supply_pa=supply,
-              viscosity_pa_s=sec.quantity("viscosity", "viscosity", 1.81e-5, positive=True),
-              temperature_k=sec.quantity("temperature", "temperature", 293.15, positive=True),
+              viscosity_pa_s=sec.quantity("viscosity", "viscosity", 1.81e-5, positive=True,
+                                          lo=BOUNDS["viscosity"][0],
+                                          hi=BOUNDS["viscosity"][1]),
+              temperature_k=sec.quantity("temperature", "temperature", 293.15, positive=True,
+                                         lo=BOUNDS["temperature"][0],
+                                         hi=BOUNDS["temperature"][1]),
               gas_constant_j_per_kg_k=sec.quantity("gas_constant", "gas_constant", 287.05,
-                                                   positive=True),
+                                                   positive=True,
+                                                   lo=BOUNDS["gas_constant"][0],
+                                                   hi=BOUNDS["gas_constant"][1]),
               gamma=sec.number("gamma", 1.4, lo=1.0001, hi=2.0))
     sec.finish()
     return gas
@@ -106,16 +112,20 @@ def _geometry(kind: str, sec: Section, grid: Section, ambient: float):
 
 def _preload(sec: Section, ambient: float) -> float:
     if sec.has("force"):
-        f = sec.quantity("force", "force", nonnegative=True)
+        f = sec.quantity("force", "force", nonnegative=True, hi=BOUNDS["force"][1])
     else:
         p_vac = sec.quantity("vacuum_pressure", "pressure", positive=True, lo=_P[0], hi=_P[1])
         if p_vac >= ambient:
             raise sec.error("vacuum_pressure", "must be below the ambient pressure "
                             "(vacuum pressures are absolute)", sec.data["vacuum_pressure"])
         if sec.has("vacuum_radius"):
-            area = np.pi * sec.quantity("vacuum_radius", "length", positive=True, lo=_SIZE[0], hi=_SIZE[1]) ** 2
+            area = np.pi * sec.quantity("vacuum_radius", "length", positive=True,
+                                        lo=_SIZE[0], hi=_SIZE[1]) ** 2
+        elif not sec.has("vacuum_area"):
+            raise sec.error("vacuum_radius", "missing required key (or give vacuum_area)")
         else:
-            area = sec.quantity("vacuum_area", "area", positive=True)
+            area = sec.quantity("vacuum_area", "area", positive=True,
+                                hi=BOUNDS["size"][1] ** 2)
         f = (ambient - p_vac) * area
     sec.finish()
     return f
@@ -174,22 +184,27 @@ def load_bearing(path: str | Path) -> Bearing:
 
     ld = root.section("load", None)
     if ld.has("supported_mass"):
-        weight = ld.quantity("supported_mass", "mass", nonnegative=True) * STANDARD_GRAVITY
+        weight = ld.quantity("supported_mass", "mass", nonnegative=True,
+                             hi=BOUNDS["mass"][1]) * STANDARD_GRAVITY
     else:
-        weight = ld.quantity("supported_weight", "force", 0.0, nonnegative=True)
+        weight = ld.quantity("supported_weight", "force", 0.0, nonnegative=True,
+                             hi=BOUNDS["force"][1])
     preload = _preload(ld.section("preload"), gas.ambient_pa) if ld.has("preload") else 0.0
     ld.finish()
 
     an = root.section("analysis", None)
     gaps = parse_gaps(an.raw("gaps", "[4, 6, 8, 10, 12, 15, 20] um"), "analysis.gaps",
                       file=path, key="analysis.gaps")
-    step = an.quantity("gap_step", "length", 0.05e-6, positive=True)
-    search = an.quantity("gap_search", "length", np.array([1e-6, 60e-6]), shape=(2,))
+    step = an.quantity("gap_step", "length", 0.05e-6, positive=True,
+                       lo=BOUNDS["gap_step"][0], hi=BOUNDS["gap_step"][1])
+    search = an.quantity("gap_search", "length", np.array([1e-6, 60e-6]), shape=(2,),
+                         lo=BOUNDS["gap"][0], hi=BOUNDS["gap"][1])
     if not 0 < search[0] < search[1]:
         raise an.error("gap_search", "expected [smallest, largest] with 0 < smallest < largest",
                        an.data.get("gap_search"))
     freqs = an.quantity("frequencies", "frequency", np.array([100.0, 1000.0]), shape=(None,),
-                        positive=True)
+                        positive=True, lo=BOUNDS["analysis_frequency"][0],
+                        hi=BOUNDS["analysis_frequency"][1])
     tilt = an.quantity("tilt", "angle", 10e-6, positive=True)
     tilt_step = an.quantity("tilt_step", "angle", 1e-6, positive=True)
     an.finish()
@@ -212,8 +227,9 @@ def _dynamics(sec: Section) -> Dynamics:
     raw = sec.raw("frequencies", None)
     if isinstance(raw, dict):
         fs = sec.section("frequencies")
-        lo = fs.quantity("from", "frequency", 1.0, positive=True)
-        hi = fs.quantity("to", "frequency", 2000.0, positive=True)
+        _AF = BOUNDS["analysis_frequency"]
+        lo = fs.quantity("from", "frequency", 1.0, positive=True, lo=_AF[0], hi=_AF[1])
+        hi = fs.quantity("to", "frequency", 2000.0, positive=True, lo=_AF[0], hi=_AF[1])
         count = fs.number("count", 50, lo=1, hi=2000, integer=True)
         fs.finish()
         if hi < lo:
@@ -222,7 +238,8 @@ def _dynamics(sec: Section) -> Dynamics:
     elif raw is None:
         freqs = DEFAULT_DYNAMIC_FREQUENCIES_HZ
     else:
-        arr = sec.quantity("frequencies", "frequency", shape=(None,), nonnegative=True)
+        arr = sec.quantity("frequencies", "frequency", shape=(None,), nonnegative=True,
+                           hi=BOUNDS["analysis_frequency"][1])
         freqs = tuple(float(f) for f in np.atleast_1d(arr))
     feed = sec.quantity("feed_volume", "volume", 0.0, nonnegative=True)
     n = sec.number("pocket_polytropic_exponent", 1.0, lo=1.0, hi=2.0)

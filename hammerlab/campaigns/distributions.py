@@ -125,7 +125,13 @@ def parse_distribution(spec, *, file: str, key: str) -> Distribution:
         raw = spec["std"]
         try:
             x, u = split_quantity(raw)
-            std = loc * x / 100.0 if (u == "%" and unit != "%") else _in_unit(raw, unit)
+        except ValueError as exc:
+            raise bad(str(exc), "std", raw) from None
+        if u == "%" and unit != "%" and loc == 0:
+            raise bad("a std in % of a zero mean is zero; give the std with a unit",
+                      loc_key, spec[loc_key])
+        try:
+            std = abs(loc) * x / 100.0 if (u == "%" and unit != "%") else _in_unit(raw, unit)
         except ValueError as exc:
             raise bad(str(exc), "std", raw) from None
         if not (std > 0 and math.isfinite(std)):

@@ -154,6 +154,9 @@ def _read_study(sec: Section, default_name: str, file: str):
                 # a value error of a draw is that key's
                 loc = next((x for x in ("mean", "low", "median") if isinstance(v, dict)
                             and x in v), None)
+                # a normal whose spread outweighs its mean makes implausible draws by its std
+                if dist.kind == "normal" and dist.params["std"] > abs(dist.params["mean"]):
+                    loc = "std"
                 origin[k] = ps.path + "." + k + (f".{loc}" if loc and dist.kind != "choice"
                                                   else "")
             rng = np.random.default_rng(seed)

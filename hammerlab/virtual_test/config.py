@@ -8,12 +8,13 @@ value carries its unit; errors name the test file and the key path.
 
 from __future__ import annotations
 
+import os
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
-from ..configio import COMMAND_LINE, Section, Tree, deep_merge, load_tree, plain, \
+from ..configio import COMMAND_LINE, extends_bases, Section, Tree, deep_merge, load_tree, plain, \
     resolve_config, shipped, shipped_names
 from ..errors import InputError
 from ..limits import BOUNDS as B, MAX_SEED, check_job, estimate_test_job
@@ -352,6 +353,15 @@ def spec_from_tree(path: Path, data: Tree, stage_settings: tuple = (), *,
         raise a.error("pretrigger", f"must be shorter than half the {record_s:g} s record",
                       a.data["pretrigger"])
     if acq.max_hits_per_run < acq.hits_per_run:
+        # of two values from different files, the one a more derived file (or an override)
+        # wrote is named: it is the one just changed
+        bases = extends_bases(path, "test")
+        src_max = a.source("max_hits_per_run")
+        if src_max and src_max != a.source("hits_per_run") \
+                and os.path.realpath(src_max) in bases:
+            raise a.error("hits_per_run", f"must not exceed max_hits_per_run "
+                          f"({acq.max_hits_per_run}, set in {src_max})",
+                          a.data["hits_per_run"])
         raise a.error("max_hits_per_run", f"must be at least hits_per_run "
                       f"({acq.hits_per_run}{_set_in(a, 'hits_per_run', a, 'max_hits_per_run')})",
                       a.data["max_hits_per_run"])
