@@ -81,6 +81,7 @@ def main(argv=None):
     ap.add_argument("--lsim-hits", type=int, default=8, help="hits timed with lsim")
     ap.add_argument("--oversample", type=int, default=8)
     ap.add_argument("--no-cli", action="store_true")
+    ap.add_argument("--repeats", type=int, default=5, help="interleaved CLI repeats")
     args = ap.parse_args(argv)
 
     spec = load_test("test3")
@@ -119,32 +120,35 @@ def main(argv=None):
           f"(lsim's own time-grid error)")
 
     if not args.no_cli:
+        import statistics
+        # issue 15's yardstick: a bare process importing the libraries a run needs
+        import_line = "import numpy, scipy.linalg, h5py, matplotlib.pyplot"
         with tempfile.TemporaryDirectory() as out:
-            def wall(env):
+            def wall(cmd, env=None):
                 t = time.perf_counter()
-                p = subprocess.run(["hammerlab", "run", "test3", "--out", out],
-                                   capture_output=True, text=True, env=env)
+                p = subprocess.run(cmd, capture_output=True, text=True, env=env)
                 if p.returncode != 0:
                     raise SystemExit(p.stderr)
                 return time.perf_counter() - t
+            run_cmd = ["hammerlab", "run", "test3", "--out", out, "--force"]
             fork_env = dict(os.environ)
             fork_env.pop("HAMMERLAB_NO_FORK", None)
             serial_env = dict(fork_env, HAMMERLAB_NO_FORK="1")
-            forked, serial = [], []
-            for _ in range(3):  # alternate, so both see the same machine load
-                forked.append(wall(fork_env))
-                serial.append(wall(serial_env))
-            t = time.perf_counter()
-            subprocess.run([sys.executable, "-c", "import numpy, scipy.linalg, scipy.optimize, "
-                            "matplotlib.figure, h5py"], check=True)
-            t_imports = time.perf_counter() - t
+            forked, serial, imports = [], [], []
+            wall(run_cmd, fork_env)                  # warm the file cache and .pyc files
+            for _ in range(args.repeats):  # interleaved, so all see the same machine load
+                imports.append(wall([sys.executable, "-c", import_line]))
+                forked.append(wall(run_cmd, fork_env))
+                serial.append(wall(run_cmd, serial_env))
         peak = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024
-        print("hammerlab run test3, process start to files written (target < 2 s):")
-        print("  plots in a forked child: " + ", ".join(f"{w:.2f} s" for w in forked))
-        print("  plots in the process   : " + ", ".join(f"{w:.2f} s" for w in serial))
-        print(f"  best forked / best serial: {min(forked) / min(serial):.2f}")
-        print(f"  a bare process importing numpy, scipy.linalg/optimize, matplotlib, h5py: "
-              f"{t_imports:.2f} s")
+        med = statistics.median
+        print(f"hammerlab run test3, process start to files written ({args.repeats} "
+              f"interleaved repeats, medians):")
+        print(f"  python -c '{import_line}': {med(imports):.2f} s")
+        print(f"  run, plots in a pre-forked child: {med(forked):.2f} s = "
+              f"{med(forked) / med(imports):.2f} x the import line  (target <= 1.6 x)")
+        print(f"  run, plots in the process       : {med(serial):.2f} s = "
+              f"{med(serial) / med(imports):.2f} x")
         print(f"  peak memory of the command: {peak:.0f} MiB  (target < 1024 MiB)")
         print(f"  load average while measuring: {os.getloadavg()[0]:.2f} (2 cores)")
     return 0

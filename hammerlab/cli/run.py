@@ -47,46 +47,38 @@ def _plots(result, folder: Path, unwrapped_phase: bool = False) -> list[Path]:
 
 
 def write_outputs(result, folder: Path, plots: bool = True,
-                  unwrapped_phase: bool = False) -> list[Path]:
+                  unwrapped_phase: bool = False, worker=None) -> list[Path]:
     """Write every output of a test into ``folder`` (which must exist and be empty).
 
-    On POSIX the PNGs are drawn in a forked child while this process writes the CSV and
-    HDF5 files (both cores busy; the files do not depend on each other). Setting
-    HAMMERLAB_NO_FORK=1 draws them in this process instead (bench/bench_test3.py compares).
+    On POSIX the PNGs are drawn by a forked child (`plotworker`; ``worker`` one already
+    started, else one is forked here) while this process writes the CSV and HDF5 files
+    (both cores busy; the files do not depend on each other). Setting HAMMERLAB_NO_FORK=1
+    draws them in this process instead (bench/bench_test3.py compares).
     """
     from ..errors import HammerlabError
     from ..export.hdf5 import write_result
     from ..export.tables import write_tables
-    child = None
+    from .plotworker import PlotWorker
     files: list[Path] = []
-    if plots and hasattr(os, "fork") and not os.environ.get("HAMMERLAB_NO_FORK"):
-        sys.stdout.flush()
-        sys.stderr.flush()
-        child = os.fork()
-        if child == 0:  # the plotting child: draw, then leave without running atexit hooks
-            code = 0
-            try:
-                _plots(result, folder, unwrapped_phase)
-            except BaseException as exc:  # report in the parent's terms, then exit non-zero
-                from ..outputs import is_disk_full
-                if is_disk_full(exc):
-                    code = CHILD_DISK_FULL
-                else:
-                    import traceback
-                    traceback.print_exc()
-                    code = 1
-            finally:
-                sys.stderr.flush()
-                os._exit(code)
-    elif plots:
+    if not plots:
+        if worker is not None:
+            worker.cancel()
+        worker = None
+    elif worker is None:
+        worker = PlotWorker.start()
+    if worker is not None and not worker.submit(result, folder, unwrapped_phase):
+        worker.wait()
+        worker = None
+    if plots and worker is None:
         files += _plots(result, folder, unwrapped_phase)
+    status = 0
     try:
         files += write_tables(result, folder)
         files.append(write_result(result, folder / f"{result.spec.name}.h5"))
     finally:
-        if child:
-            _, status = os.waitpid(child, 0)
-    if child:
+        if worker is not None:
+            status = worker.wait()
+    if worker is not None:
         if os.WIFEXITED(status) and os.WEXITSTATUS(status) == CHILD_DISK_FULL:
             raise OSError(errno.ENOSPC, "No space left on device", str(folder))
         if status != 0:
@@ -97,7 +89,7 @@ def write_outputs(result, folder: Path, plots: bool = True,
     return files
 
 
-CHILD_DISK_FULL = 3          # exit code of the plotting child when the disk filled up
+from .plotworker import CHILD_DISK_FULL  # noqa: E402  (exit code: the disk filled up)
 OUTPUT_NAMES = {"summary.csv", "frf.csv", "hits.csv", "frf.png", "force.png",
                 "stabilization.png"}
 
@@ -189,18 +181,26 @@ def run(tests, run_all, runs, hits, seed, out_dir, config_path, no_plots, phase,
 def _run_all(specs, chains, out_root, carry, no_plots, phase, fmt) -> list:
     from .. import outputs
     from ..virtual_test.chain import run_test
+    from .plotworker import PlotWorker
     all_rows = []
     for spec, chain in zip(specs, chains):
         def progress(r, n, acc, hits_done, dt, why, name=spec.name):
             rejected = f"{hits_done - acc} rejected: {why}" if why else "none rejected"
             click.echo(f"{name} run {r}/{n}: {acc} hits accepted of {hits_done} "
                        f"({rejected}) in {dt:.2f} s", err=True)
-        result = run_test(spec, progress=progress, chain=chain)
+        # the plotting child starts now: its imports overlap the simulation
+        worker = None if no_plots else PlotWorker.start()
+        try:
+            result = run_test(spec, progress=progress, chain=chain)
+        except BaseException:
+            if worker is not None:
+                worker.cancel()
+            raise
         final = out_root / spec.name
         tmp = outputs.new_temp(out_root, spec.name)
         try:
             write_outputs(result, tmp, plots=not no_plots,
-                          unwrapped_phase=phase == "unwrapped")
+                          unwrapped_phase=phase == "unwrapped", worker=worker)
             outputs.write_manifest(tmp, {"test": spec.name})
             outputs.commit(tmp, final, carry[spec.name])
         except BaseException as exc:

@@ -100,8 +100,13 @@ def draw_frf(view: FRFView, channels=None, *, unwrapped_phase: bool = False,
 
     chans = list(range(len(view.channels))) if channels is None else list(channels)
     f = view.frequency_hz
-    fig = Figure(figsize=(width_in, height_in), dpi=dpi, layout="constrained")
+    fig = Figure(figsize=(width_in, height_in), dpi=dpi)
     FigureCanvasAgg(fig)
+    # fixed margins in inches (a constrained layout measures every text first: about
+    # half the drawing time): tick labels left, title and table-row labels on top
+    fig.subplots_adjust(left=0.85 / width_in, right=1 - 0.2 / width_in,
+                        bottom=0.55 / height_in, top=1 - 0.85 / height_in,
+                        hspace=0.25 / (height_in / 3.0))
     ax_m, ax_p, ax_c = fig.subplots(3, 1, sharex=True, height_ratios=[3, 1.4, 1.2])
     x_hi = float(f[-1])
     band = usable_force(view.gff)

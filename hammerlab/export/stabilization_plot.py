@@ -74,7 +74,10 @@ def plot_stabilization(identification, path, *, title: str | None = None) -> Pat
     FigureCanvasAgg(fig)
     ax = fig.add_subplot(1, 1, 1)
     draw_stabilization(ax, identification, title=title)
-    fig.tight_layout()
+    # fixed margins in inches (tight_layout measures every text first): order axis left,
+    # mode indicator axis right, the selected modes' labels and the title on top
+    fig.subplots_adjust(left=0.7 / 11, right=1 - 0.85 / 11, bottom=0.55 / 6.5,
+                        top=1 - 0.85 / 6.5)
     path = Path(path)
     fig.savefig(path, dpi=110)
     return path

@@ -50,7 +50,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import least_squares
 
 from ..errors import invalid
 from ..frf.windows import correct_exponential_damping
@@ -270,6 +269,7 @@ def fit_modes(frequency_hz, H, lines, initial_frequency_hz, initial_damping_rati
     lower[0::2], upper[0::2] = -max_shift_hz / df, max_shift_hz / df
     lower[1::2] = np.log(_ZETA_BOUNDS[0] / z0)
     upper[1::2] = np.log(_ZETA_BOUNDS[1] / z0)
+    from scipy.optimize import least_squares
     result = least_squares(residual, x0, bounds=(lower, upper), x_scale=1.0,
                            xtol=1e-12, ftol=1e-12, gtol=1e-12)
     if not return_residual:

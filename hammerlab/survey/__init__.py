@@ -6,11 +6,19 @@ measured shapes with their rigid fits and labels, MAC against the model.
 (docs/survey.md). Writers live in `hammerlab.export` (``survey_*`` modules).
 """
 
-from .config import METHODS, SurveySpec, is_survey_config, load_survey
-from .geometry import Geometry, GeometryPoint, load_geometry, observability
-from .result import SurveyModeRow, SurveyResult
-from .runner import run_survey
+import importlib
 
-__all__ = ["METHODS", "SurveySpec", "is_survey_config", "load_survey", "Geometry",
-           "GeometryPoint", "load_geometry", "observability", "SurveyModeRow",
-           "SurveyResult", "run_survey"]
+# the names below load their module on first use (PEP 562): `hammerlab run test3` asks
+# `config.is_survey_config` and needs none of the survey's other modules
+_WHERE = {"METHODS": "config", "SurveySpec": "config", "is_survey_config": "config",
+          "load_survey": "config", "Geometry": "geometry", "GeometryPoint": "geometry",
+          "load_geometry": "geometry", "observability": "geometry",
+          "SurveyModeRow": "result", "SurveyResult": "result", "run_survey": "runner"}
+
+__all__ = list(_WHERE)
+
+
+def __getattr__(name):
+    if name in _WHERE:
+        return getattr(importlib.import_module(f".{_WHERE[name]}", __name__), name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

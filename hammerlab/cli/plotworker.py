@@ -1,0 +1,119 @@
+"""The plotting child of `hammerlab run`: forked before the test runs, so that importing
+matplotlib and loading its fonts (about a third of a second) overlap the simulation on
+the other core instead of following it.
+
+The child waits on a pipe for its one job (the pickled result, the folder, the phase
+option), draws the PNGs and exits; the parent writes the CSV and HDF5 files meanwhile.
+A parent that closes the pipe without a job (an error before the plots, no plots wanted)
+makes the child leave at once; a parent that dies does the same (end of file). Where
+fork is missing, or HAMMERLAB_NO_FORK=1 is set, the plots are drawn in the calling
+process (`bench/bench_test3.py` compares both).
+"""
+
+from __future__ import annotations
+
+import os
+import pickle
+import sys
+
+#: exit code of the plotting child when the disk filled up
+CHILD_DISK_FULL = 3
+
+
+def _warm() -> None:
+    """Import the plotting stack and render one text, so fonts are loaded before the job."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    from ..export import frfplot, plots, stabilization_plot  # noqa: F401
+    fig = Figure(figsize=(1, 1), dpi=20)
+    FigureCanvasAgg(fig)
+    fig.text(0.5, 0.5, "Hz")
+    fig.canvas.draw()
+
+
+def _read_all(fd: int) -> bytes:
+    chunks = []
+    while True:
+        b = os.read(fd, 1 << 20)
+        if not b:
+            return b"".join(chunks)
+        chunks.append(b)
+
+
+def _child(fd: int) -> None:
+    code = 0
+    try:
+        try:
+            _warm()
+        except Exception:       # drawn without the warm-up; a real failure shows below
+            pass
+        data = _read_all(fd)
+        if data:
+            from .run import _plots
+            result, folder, unwrapped = pickle.loads(data)
+            _plots(result, folder, unwrapped)
+    except BaseException as exc:  # report in the parent's terms, then exit non-zero
+        from ..outputs import is_disk_full
+        if is_disk_full(exc):
+            code = CHILD_DISK_FULL
+        else:
+            import traceback
+            traceback.print_exc()
+            code = 1
+    finally:
+        sys.stderr.flush()
+        os._exit(code)
+
+
+class PlotWorker:
+    """A forked plotting child waiting for one job (`start`, then `submit` or `cancel`)."""
+
+    def __init__(self, pid: int, fd: int):
+        self.pid, self._fd = pid, fd
+
+    @classmethod
+    def start(cls) -> "PlotWorker | None":
+        if not hasattr(os, "fork") or os.environ.get("HAMMERLAB_NO_FORK"):
+            return None
+        sys.stdout.flush()
+        sys.stderr.flush()
+        r, w = os.pipe()
+        pid = os.fork()
+        if pid == 0:
+            os.close(w)
+            _child(r)
+        os.close(r)
+        os.set_inheritable(w, False)
+        return cls(pid, w)
+
+    def submit(self, result, folder, unwrapped_phase: bool) -> bool:
+        """Hand the job to the child; False if the child is gone (the caller draws)."""
+        data = memoryview(pickle.dumps((result, folder, unwrapped_phase), protocol=5))
+        try:
+            while data:
+                n = os.write(self._fd, data)
+                data = data[n:]
+            return True
+        except BrokenPipeError:
+            return False
+        finally:
+            self._close()
+
+    def cancel(self) -> None:
+        """No job: the child leaves; reaped here."""
+        self._close()
+        self.wait()
+
+    def wait(self) -> int:
+        """The child's exit status (`os.waitpid`), once."""
+        if self.pid is None:
+            return 0
+        _, status = os.waitpid(self.pid, 0)
+        self.pid = None
+        return status
+
+    def _close(self) -> None:
+        if self._fd is not None:
+            os.close(self._fd)
+            self._fd = None
