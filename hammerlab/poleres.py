@@ -282,17 +282,20 @@ _DECAY_CACHE_ENTRIES = 16
 
 
 def _decay_powers(lam: np.ndarray, dt: float, m: int) -> np.ndarray:
-    """``exp(lam[:, None] * (arange(m) * dt))``, (n, m), computed once per (poles, dt)
-    and sliced (read-only, bit for bit what the expression gives)."""
+    """``exp(lam[:, None] * (arange(m) * dt))`` as one real (2n, m) array, real parts over
+    imaginary parts: ``Re(c @ z) = [Re c, -Im c] @ [Re z; Im z]`` takes half the
+    multiplications of the complex product. Computed once per (poles, dt), sliced,
+    read-only."""
     key = (lam.tobytes(), float(dt))
     z = _DECAY_CACHE.get(key)
     if z is None or z.shape[1] < m:
-        z = _readonly(np.exp(lam[:, None] * (np.arange(m) * dt)[None, :]))
+        zc = np.exp(lam[:, None] * (np.arange(m) * dt)[None, :])
+        z = _readonly(np.concatenate([zc.real, zc.imag], axis=0))
         _DECAY_CACHE.pop(key, None)
         while len(_DECAY_CACHE) >= _DECAY_CACHE_ENTRIES:
             _DECAY_CACHE.pop(next(iter(_DECAY_CACHE)))
         _DECAY_CACHE[key] = z
-    return z[:, :m]
+    return z if z.shape[1] == m else z[:, :m]
 
 
 def pulse_response(sys: PoleResidue, fs, n_samples, t0_s, amplitude, duration_s) -> np.ndarray:
@@ -410,11 +413,14 @@ def pulse_response(sys: PoleResidue, fs, n_samples, t0_s, amplitude, duration_s)
                 eps = np.where(lam.imag >= 0, 1.0, -1.0)[None, :]
                 I_T = np.where(near, 0.5j * eps * T[:, None], I_T)
             coef = A[:, None] * I_T * np.exp(lam[None, :] * delta[:, None])  # (P, n)
-            m_max = int(n_samples - start[keep].min())
-            z_pow = _decay_powers(lam, dt, m_max)                            # (n, M)
+            # all n_samples columns (the cached array whole, contiguous: a sliced one
+            # costs BLAS a copy); each pulse uses the first n_samples - start of them
+            m_max = n_samples
+            z_pow = _decay_powers(lam, dt, m_max)                            # (2n, M)
             rows = np.flatnonzero(keep)
-            big = (res[:, None, :] * coef[None, rows, :]).reshape(-1, lam.size) @ z_pow
-            big = big.real.reshape(res.shape[0], rows.size, m_max)
+            c = (res[:, None, :] * coef[None, rows, :]).reshape(-1, lam.size)
+            big = np.concatenate([c.real, -c.imag], axis=1) @ z_pow          # Re(c @ z)
+            big = big.reshape(res.shape[0], rows.size, m_max)
             for q, p in enumerate(rows):
                 m = n_samples - start[p]
                 out[:, hit_idx[p], start[p]:] += big[:, q, :m]
