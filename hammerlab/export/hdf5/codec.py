@@ -56,7 +56,10 @@ def dataset(group, name, data, unit: str, quantity: str, **attrs):
     kw = {}
     if data.size > COMPRESS_ABOVE and data.dtype.kind in "fc":
         chunks = (1,) + data.shape[1:] if data.ndim > 1 else True
-        kw = dict(compression="gzip", compression_opts=1, shuffle=True, chunks=chunks)
+        # gzip level 1 without the byte shuffle, by measurement on test3 (bench note in
+        # docs/hdf5-layout.md): the ADC-quantised records repeat whole 8-byte patterns,
+        # which the shuffle breaks up (9.6 MB with it, 7.1 MB without, same time)
+        kw = dict(compression="gzip", compression_opts=1, shuffle=False, chunks=chunks)
     if data.size and data.ndim and data.dtype.kind != "O":
         kw["fletcher32"] = True               # HDF5's own checksum (needs chunks)
         kw.setdefault("chunks", True)
