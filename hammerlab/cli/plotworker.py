@@ -2,8 +2,8 @@
 matplotlib and loading its fonts (about a third of a second) overlap the simulation on
 the other core instead of following it.
 
-The child waits on a pipe for its one job (the pickled result, the folder, the phase
-option), draws the PNGs and exits; the parent writes the CSV and HDF5 files meanwhile.
+The child waits on a pipe for its one job (a module-level drawing function and its
+arguments, pickled), draws the PNGs and exits; the parent writes the CSV and HDF5 files meanwhile.
 A parent that closes the pipe without a job (an error before the plots, no plots wanted)
 makes the child leave at once; a parent that dies does the same (end of file). Where
 fork is missing, or HAMMERLAB_NO_FORK=1 is set, the plots are drawn in the calling
@@ -50,9 +50,8 @@ def _child(fd: int) -> None:
             pass
         data = _read_all(fd)
         if data:
-            from .run import _plots
-            result, folder, unwrapped = pickle.loads(data)
-            _plots(result, folder, unwrapped)
+            draw, args = pickle.loads(data)
+            draw(*args)
     except BaseException as exc:  # report in the parent's terms, then exit non-zero
         from ..outputs import is_disk_full
         if is_disk_full(exc):
@@ -87,9 +86,10 @@ class PlotWorker:
         os.set_inheritable(w, False)
         return cls(pid, w)
 
-    def submit(self, result, folder, unwrapped_phase: bool) -> bool:
-        """Hand the job to the child; False if the child is gone (the caller draws)."""
-        data = memoryview(pickle.dumps((result, folder, unwrapped_phase), protocol=5))
+    def submit(self, draw, args: tuple) -> bool:
+        """Hand the job ``draw(*args)`` to the child; False if the child is gone (the
+        caller draws)."""
+        data = memoryview(pickle.dumps((draw, args), protocol=5))
         try:
             while data:
                 n = os.write(self._fd, data)
@@ -117,3 +117,36 @@ class PlotWorker:
         if self._fd is not None:
             os.close(self._fd)
             self._fd = None
+
+
+def write_beside_plots(draw, args: tuple, write, pngs, *, plots: bool, name: str,
+                       worker: PlotWorker | None = None) -> list:
+    """``write()`` (the tables and files of a result) while ``draw(*args)`` draws its PNGs
+    in a plotting child (``worker``, or one forked here); in this process where there is
+    no fork. Returns the paths written: ``write()``'s, then ``draw``'s (``pngs``, the
+    paths the child writes)."""
+    from ..errors import HammerlabError
+    if not plots:
+        if worker is not None:
+            worker.cancel()
+        return list(write())
+    if worker is None:
+        worker = PlotWorker.start()
+    if worker is not None and not worker.submit(draw, args):
+        worker.wait()
+        worker = None
+    drawn = list(draw(*args)) if worker is None else []
+    status = 0
+    try:
+        files = list(write())
+    finally:
+        if worker is not None:
+            status = worker.wait()
+    if worker is not None:
+        if os.WIFEXITED(status) and os.WEXITSTATUS(status) == CHILD_DISK_FULL:
+            import errno
+            raise OSError(errno.ENOSPC, "No space left on device", name)
+        if status != 0:
+            raise HammerlabError(f"drawing the plots of {name} failed (see above)")
+        drawn = list(pngs)
+    return files + drawn

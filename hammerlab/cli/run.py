@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import errno
-import os
 import shutil
 import sys
 from pathlib import Path
@@ -55,41 +53,19 @@ def write_outputs(result, folder: Path, plots: bool = True,
     (both cores busy; the files do not depend on each other). Setting HAMMERLAB_NO_FORK=1
     draws them in this process instead (bench/bench_test3.py compares).
     """
-    from ..errors import HammerlabError
     from ..export.hdf5 import write_result
     from ..export.tables import write_tables
-    from .plotworker import PlotWorker
-    files: list[Path] = []
-    if not plots:
-        if worker is not None:
-            worker.cancel()
-        worker = None
-    elif worker is None:
-        worker = PlotWorker.start()
-    if worker is not None and not worker.submit(result, folder, unwrapped_phase):
-        worker.wait()
-        worker = None
-    if plots and worker is None:
-        files += _plots(result, folder, unwrapped_phase)
-    status = 0
-    try:
-        files += write_tables(result, folder)
-        files.append(write_result(result, folder / f"{result.spec.name}.h5"))
-    finally:
-        if worker is not None:
-            status = worker.wait()
-    if worker is not None:
-        if os.WIFEXITED(status) and os.WEXITSTATUS(status) == CHILD_DISK_FULL:
-            raise OSError(errno.ENOSPC, "No space left on device", str(folder))
-        if status != 0:
-            raise HammerlabError(f"drawing the plots of {result.spec.name} failed (see above)")
-        files += [folder / "frf.png", folder / "force.png"]
-        if result.identification is not None:
-            files.append(folder / "stabilization.png")
-    return files
+    from .plotworker import write_beside_plots
+
+    def write():
+        return write_tables(result, folder) + [
+            write_result(result, folder / f"{result.spec.name}.h5")]
+    pngs = [folder / "frf.png", folder / "force.png"] + (
+        [folder / "stabilization.png"] if result.identification is not None else [])
+    return write_beside_plots(_plots, (result, folder, unwrapped_phase), write, pngs,
+                              plots=plots, name=result.spec.name, worker=worker)
 
 
-from .plotworker import CHILD_DISK_FULL  # noqa: E402  (exit code: the disk filled up)
 OUTPUT_NAMES = {"summary.csv", "frf.csv", "hits.csv", "frf.png", "force.png",
                 "stabilization.png"}
 

@@ -10,8 +10,6 @@ accelerometer, ``consistency.csv``.
 
 from __future__ import annotations
 
-import errno
-import os
 import shutil
 import sys
 from pathlib import Path
@@ -28,7 +26,6 @@ SURVEY_OUTPUTS = {"modes.csv", "consistency.csv", "mac.png", "automac.png", "sha
 TABLE_COLUMNS = ("mode", "frequency_hz", "frequency_hz_std", "damping_ratio", "mpc", "label",
                  "fit_residual", "model_mode_hz", "mac", "label_agrees", "table_row",
                  "error_pct", "shape_agrees")
-CHILD_DISK_FULL = 3
 
 
 def _plots(result, folder: Path) -> list[Path]:
@@ -56,50 +53,19 @@ def _plots(result, folder: Path) -> list[Path]:
 def write_survey_outputs(result, folder: Path, plots: bool = True) -> list[Path]:
     """Every output of a survey into ``folder`` (existing, empty). The PNGs are drawn in a
     forked child while this process writes the tables, the HDF5 file and the UFF (from
-    the HDF5 file), as `hammerlab run` does."""
-    from ..errors import HammerlabError
+    the HDF5 file), as `hammerlab run` does (`plotworker`)."""
     from ..export.hdf5.survey import write_survey
     from ..export.survey_tables import write_survey_tables
     from ..export.survey_uff import write_survey_uff
-    child = None
-    files: list[Path] = []
-    if plots and hasattr(os, "fork") and not os.environ.get("HAMMERLAB_NO_FORK"):
-        sys.stdout.flush()
-        sys.stderr.flush()
-        child = os.fork()
-        if child == 0:
-            code = 0
-            try:
-                _plots(result, folder)
-            except BaseException as exc:
-                from ..outputs import is_disk_full
-                if is_disk_full(exc):
-                    code = CHILD_DISK_FULL
-                else:
-                    import traceback
-                    traceback.print_exc()
-                    code = 1
-            finally:
-                sys.stderr.flush()
-                os._exit(code)
-    elif plots:
-        files += _plots(result, folder)
-    try:
-        files += write_survey_tables(result, folder)
+    from .plotworker import write_beside_plots
+
+    def write():
+        files = list(write_survey_tables(result, folder))
         h5 = write_survey(result, folder / f"{result.spec.name}.h5")
-        files.append(h5)
-        files.append(write_survey_uff(h5, folder / f"{result.spec.name}.uff"))
-    finally:
-        if child:
-            _, status = os.waitpid(child, 0)
-    if child:
-        if os.WIFEXITED(status) and os.WEXITSTATUS(status) == CHILD_DISK_FULL:
-            raise OSError(errno.ENOSPC, "No space left on device", str(folder))
-        if status != 0:
-            raise HammerlabError(f"drawing the plots of {result.spec.name} failed (see above)")
-        files += [folder / n for n in ("mac.png", "automac.png", "shapes.png",
-                                       "stabilization.png")]
-    return files
+        return files + [h5, write_survey_uff(h5, folder / f"{result.spec.name}.uff")]
+    pngs = [folder / n for n in ("mac.png", "automac.png", "shapes.png", "stabilization.png")]
+    return write_beside_plots(_plots, (result, folder), write, pngs, plots=plots,
+                              name=result.spec.name)
 
 
 def _output_bytes(spec) -> float:

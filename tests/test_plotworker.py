@@ -1,0 +1,71 @@
+"""The plotting child of `hammerlab run` and `run survey` (cli/plotworker.py): the PNGs
+it draws are the ones the process itself draws, a worker without a job leaves at once,
+and a failed drawing is reported, not lost."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import pytest
+
+from hammerlab.cli.plotworker import PlotWorker, write_beside_plots
+from hammerlab.errors import HammerlabError
+
+pytestmark = pytest.mark.skipif(not hasattr(os, "fork"), reason="needs os.fork")
+
+
+def draw_text(path: str, text: str) -> list:
+    """A module-level drawing job (pickled by reference into the child)."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+    fig = Figure(figsize=(2, 1), dpi=50)
+    FigureCanvasAgg(fig)
+    fig.text(0.1, 0.5, text)
+    fig.savefig(path)
+    return [Path(path)]
+
+
+def draw_fails(path: str) -> list:
+    raise RuntimeError("a drawing that fails")
+
+
+def test_the_child_draws_what_the_process_draws(tmp_path, monkeypatch):
+    a, b = tmp_path / "child.png", tmp_path / "here.png"
+    files = write_beside_plots(draw_text, (str(a), "12.5 Hz"),
+                               lambda: [tmp_path / "table.csv"], [a], plots=True,
+                               name="t")
+    assert files == [tmp_path / "table.csv", a]
+    monkeypatch.setenv("HAMMERLAB_NO_FORK", "1")
+    assert PlotWorker.start() is None
+    write_beside_plots(draw_text, (str(b), "12.5 Hz"), lambda: [], [b], plots=True,
+                       name="t")
+    assert a.read_bytes() == b.read_bytes() and a.stat().st_size > 100
+
+
+def test_a_worker_without_a_job_leaves_and_is_reaped():
+    w = PlotWorker.start()
+    pid = w.pid
+    w.cancel()
+    with pytest.raises(ChildProcessError):
+        os.waitpid(pid, os.WNOHANG)          # reaped: no zombie left behind
+
+
+def test_a_failed_drawing_is_an_error_after_the_files_are_written(tmp_path, capfd):
+    written = []
+    with pytest.raises(HammerlabError, match="drawing the plots of t failed"):
+        write_beside_plots(draw_fails, (str(tmp_path / "x.png"),),
+                           lambda: written.append(1) or [], [], plots=True, name="t")
+    assert written == [1]
+    assert "a drawing that fails" in capfd.readouterr().err
+
+
+def test_no_plots_cancels_a_started_worker(tmp_path):
+    w = PlotWorker.start()
+    pid = w.pid
+    files = write_beside_plots(draw_text, (str(tmp_path / "x.png"), "x"),
+                               lambda: [tmp_path / "a.csv"], [], plots=False, name="t",
+                               worker=w)
+    assert files == [tmp_path / "a.csv"] and not (tmp_path / "x.png").exists()
+    with pytest.raises(ChildProcessError):
+        os.waitpid(pid, os.WNOHANG)
