@@ -241,14 +241,16 @@ HEADERS = {"channel": "channel", "table_row": "row", "n_runs": "runs", "mpc": "M
            "model_mode_label": "model mode (body, motion, KE share)"}
 
 
-def _html_table(rows, columns) -> str:
-    """A table with readable headers (units in brackets) and numbers rounded to what the
+def _html_table(rows, columns, headers=None) -> str:
+    """A table with readable headers (units in brackets; ``headers`` override the column
+    names, the run report's `HEADERS` by default) and numbers rounded to what the
     run-to-run scatter supports (`formatting.display_rows`), in a box that scrolls sideways
     by itself, so the page never does."""
     if not rows:
         return "<p><em>no rows</em></p>"
     cols = [c for c in columns if c in rows[0]]
-    head = "".join(f"<th>{html.escape(h)}</th>" for h in display_headers(cols, HEADERS))
+    head = "".join(f"<th>{html.escape(h)}</th>"
+                   for h in display_headers(cols, HEADERS if headers is None else headers))
     body = "\n".join("<tr>" + "".join(f"<td>{html.escape(v)}</td>" for v in cells) + "</tr>"
                      for cells in display_rows(rows, cols))
     return f'<div class="table">\n<table>\n<tr>{head}</tr>\n{body}\n</table>\n</div>'

@@ -27,7 +27,6 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from .formatting import display_headers, display_rows
 from .stabilization_plot import plot_stabilization
 from .survey_plots import (DISPLAY_FRACTION, plot_mac, plot_shapes, point_motion,
                            view_from_stored)
@@ -147,13 +146,8 @@ _SCRIPT = """
 
 
 def _table(rows, columns) -> str:
-    if not rows:
-        return "<p><em>no rows</em></p>"
-    cols = [c for c in columns if c in rows[0]]
-    head = "".join(f"<th>{html.escape(h)}</th>" for h in display_headers(cols, HEADERS))
-    body = "\n".join("<tr>" + "".join(f"<td>{html.escape(v)}</td>" for v in cells) + "</tr>"
-                     for cells in display_rows(rows, cols))
-    return f'<div class="table">\n<table>\n<tr>{head}</tr>\n{body}\n</table>\n</div>'
+    from .report import _html_table
+    return _html_table(rows, columns, HEADERS)
 
 
 def _settings(s) -> list[tuple[str, str]]:

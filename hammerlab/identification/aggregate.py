@@ -58,6 +58,15 @@ def _gate(f_a, s_a, f_b, s_b):
     return np.maximum(PAIR_SIGMAS * s, PAIR_REL * 0.5 * (f_a + f_b))
 
 
+def _min_runs(min_runs: int | None, n: int) -> int:
+    """Fewest runs a mode must be found in: half of the ``n`` runs by default."""
+    if min_runs is None:
+        min_runs = int(np.ceil(n / 2))
+    if not 1 <= min_runs <= n:
+        raise ValueError(f"{min_runs=} must be within 1..{n}")
+    return min_runs
+
+
 def combine_runs(identifications, *, min_runs: int | None = None) -> list[ModeStatistics]:
     """Pair the modes of several runs and average them (module doc).
 
@@ -76,10 +85,7 @@ def combine_runs(identifications, *, min_runs: int | None = None) -> list[ModeSt
     if not ids:
         return []
     n = len(ids)
-    if min_runs is None:
-        min_runs = int(np.ceil(n / 2))
-    if not 1 <= min_runs <= n:
-        raise ValueError(f"{min_runs=} must be within 1..{n}")
+    min_runs = _min_runs(min_runs, n)
     groups: list[dict] = []
     for run, idf in enumerate(ids):
         f, s = idf.frequency_hz, idf.frequency_hz_std
@@ -129,10 +135,7 @@ def combine_refined_runs(identifications, *, min_runs: int | None = None
     if not ids:
         return []
     n = len(ids)
-    if min_runs is None:
-        min_runs = int(np.ceil(n / 2))
-    if not 1 <= min_runs <= n:
-        raise ValueError(f"{min_runs=} must be within 1..{n}")
+    min_runs = _min_runs(min_runs, n)
     groups: dict = {}
     for run, idf in enumerate(ids):
         if np.any(idf.reference_mode < 0):

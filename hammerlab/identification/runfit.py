@@ -38,10 +38,9 @@ from .lsfd import complexity, lsfd, mpc, mpd_deg
 from .polymax import pole_to_modal
 from .refine import fit_problem, laplace_variable, refine_poles, stacked_columns
 from .selection import ZETA_MAX
-from .variance import (fit_line_step, h1_variance, smoothed_variance,
-                       window_noise_correlation)
-from .wideband import (MERGE_REL, RESOLVE_SIGMAS, VARIANCE_SMOOTHING_LINES, Identification,
-                       IdentificationSettings, _as_frf_matrix, mode_indicator)
+from .variance import fit_line_step, window_noise_correlation
+from .wideband import (MERGE_REL, RESOLVE_SIGMAS, Identification, IdentificationSettings,
+                       _as_frf_matrix, line_variance, mode_indicator)
 
 __all__ = ["refine_run", "background_columns", "RUN_ITERATIONS"]
 
@@ -117,18 +116,7 @@ def refine_run(reference, frequency_hz, H, *, variance=None, coherence=None,
                          f"reference {reference.indicator_frequency_hz.size}")
     Hb = H[:, :, lines]
     tau = st.exp_window_tau_s
-    if variance is not None:
-        V = np.broadcast_to(np.asarray(variance, dtype=float), H.shape)[:, :, lines]
-        weighting = "variance"
-    elif coherence is not None:
-        if n_averages is None:
-            raise ValueError("coherence needs n_averages")
-        coh = np.broadcast_to(np.asarray(coherence, dtype=float), H.shape)[:, :, lines]
-        V = smoothed_variance(h1_variance(Hb, coh, n_averages), Hb, VARIANCE_SMOOTHING_LINES)
-        weighting = "coherence"
-    else:
-        V = None
-        weighting = "unit"
+    V, weighting = line_variance(H, lines, variance, coherence, n_averages)
     lam0 = np.asarray(reference.modal_pole_rad_s, dtype=complex)
     background = np.asarray(reference.background_pole_rad_s, dtype=complex)
     if columns is None:

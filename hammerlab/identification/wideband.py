@@ -567,6 +567,23 @@ def _lift_db(f, lam, shp, background, tau, lower, upper, which):
     return out
 
 
+def line_variance(H, lines, variance=None, coherence=None, n_averages=None):
+    """(V, weighting) of the fit: the FRF variance on the band's ``lines`` as given, or
+    from the coherence and the number of averages (`variance.h1_variance`, smoothed over
+    `VARIANCE_SMOOTHING_LINES`), or None (unit weights)."""
+    if variance is not None:
+        return np.broadcast_to(np.asarray(variance, dtype=float), H.shape)[:, :, lines], \
+            "variance"
+    if coherence is not None:
+        if n_averages is None:
+            raise ValueError("coherence needs n_averages")
+        Hb = H[:, :, lines]
+        coh = np.broadcast_to(np.asarray(coherence, dtype=float), H.shape)[:, :, lines]
+        return smoothed_variance(h1_variance(Hb, coh, n_averages), Hb,
+                                 VARIANCE_SMOOTHING_LINES), "coherence"
+    return None, "unit"
+
+
 def identify(frequency_hz, H, *, variance=None, coherence=None, n_averages=None,
              band_hz=None, max_order: int = 60, min_order: int = 1,
              exp_window_tau_s: float | None = None, lower_residual: bool = True,
@@ -627,18 +644,7 @@ def _identify(frequency_hz, H, variance, coherence, n_averages, band_hz, max_ord
     f = f_all[lines]
     Hb = H[:, :, lines]
     n_out, n_ref, _ = Hb.shape
-    if variance is not None:
-        V = np.broadcast_to(np.asarray(variance, dtype=float), H.shape)[:, :, lines]
-        weighting = "variance"
-    elif coherence is not None:
-        if n_averages is None:
-            raise ValueError("coherence needs n_averages")
-        coh = np.broadcast_to(np.asarray(coherence, dtype=float), H.shape)[:, :, lines]
-        V = smoothed_variance(h1_variance(Hb, coh, n_averages), Hb, VARIANCE_SMOOTHING_LINES)
-        weighting = "coherence"
-    else:
-        V = None
-        weighting = "unit"
+    V, weighting = line_variance(H, lines, variance, coherence, n_averages)
     W = None if V is None else weights_from_variance(np.mean(V, axis=1))
     # 2-5: poles over orders, window, stabilization, selection
     est = plscf(f, Hb, W, max_order=max_order, min_order=min_order)

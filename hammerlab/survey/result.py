@@ -11,13 +11,13 @@ modes the survey could see, the table rows, and per identified mode one `SurveyM
 
 from __future__ import annotations
 
-import dataclasses
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
 import numpy as np
 
 from ..arrays import readonly
+from ..rows import TableRow, column as _col
 
 if TYPE_CHECKING:
     from ..identification.testwide import TestIdentification
@@ -29,35 +29,8 @@ __all__ = ["SurveyModeRow", "MeasurementRow", "ConsistencyRow", "TableSummary",
            "SurveyResult"]
 
 
-def _col(unit: str, header: str, kind: str):
-    """Field metadata of a table column: SI unit ("" for text and booleans), a readable
-    header with the unit, and the value kind (float, int, bool, str)."""
-    return field(metadata={"unit": unit, "header": header, "kind": kind})
-
-
-class _Columns:
-    @classmethod
-    def columns(cls) -> tuple[str, ...]:
-        return tuple(f.name for f in dataclasses.fields(cls))
-
-    @classmethod
-    def units(cls) -> dict[str, str]:
-        return {f.name: f.metadata["unit"] for f in dataclasses.fields(cls)}
-
-    @classmethod
-    def headers(cls) -> dict[str, str]:
-        return {f.name: f.metadata["header"] for f in dataclasses.fields(cls)}
-
-    @classmethod
-    def kinds(cls) -> dict[str, str]:
-        return {f.name: f.metadata["kind"] for f in dataclasses.fields(cls)}
-
-    def as_dict(self) -> dict:
-        return {k: getattr(self, k) for k in self.columns()}
-
-
 @dataclass(frozen=True)
-class SurveyModeRow(_Columns):
+class SurveyModeRow(TableRow):
     """One identified mode of the survey: frequency, damping and MPC over the runs, the
     label of its measured shape, its model partner (by MAC and frequency) and its row of
     the paper's table (by frequency and the measured shape)."""
@@ -90,7 +63,7 @@ class SurveyModeRow(_Columns):
 
 
 @dataclass(frozen=True)
-class MeasurementRow(_Columns):
+class MeasurementRow(TableRow):
     """One measurement of the survey: its excitation, responses, ranges and hits."""
 
     index: int = _col("1", "measurement", "int")
@@ -105,7 +78,7 @@ class MeasurementRow(_Columns):
 
 
 @dataclass(frozen=True)
-class ConsistencyRow(_Columns):
+class ConsistencyRow(TableRow):
     """Roving accelerometer: one model mode as each sensor set's structure has it."""
 
     model_mode: int = _col("1", "model mode", "int")

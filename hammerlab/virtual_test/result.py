@@ -12,12 +12,13 @@ the JSON output and the HTML report).
 from __future__ import annotations
 
 import dataclasses
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import numpy as np
 
 from ..arrays import readonly
+from ..rows import TableRow, column as _col
 
 if TYPE_CHECKING:
     from ..comparison.table import TableMode
@@ -55,14 +56,8 @@ class HitRow:
         return d
 
 
-def _col(unit: str, header: str, kind: str):
-    """Field metadata of a table column: SI unit ("" for text and booleans), a readable
-    header with the unit, and the value kind (float, int, bool, str)."""
-    return field(metadata={"unit": unit, "header": header, "kind": kind})
-
-
 @dataclass(frozen=True)
-class SummaryRow:
+class SummaryRow(TableRow):
     """One mode seen across the runs of a test: mean and std over runs, its partner in the
     paper's table and its partner among the model's own modes (None where there is none).
 
@@ -91,25 +86,6 @@ class SummaryRow:
     model_mode_label: str | None = _col("", "model mode label", "str")
     method: str = _col("", "method", "str")
     mpc: float | None = _col("1", "MPC [-]", "float")
-
-    @classmethod
-    def columns(cls) -> tuple[str, ...]:
-        return tuple(f.name for f in dataclasses.fields(cls))
-
-    @classmethod
-    def units(cls) -> dict[str, str]:
-        return {f.name: f.metadata["unit"] for f in dataclasses.fields(cls)}
-
-    @classmethod
-    def headers(cls) -> dict[str, str]:
-        return {f.name: f.metadata["header"] for f in dataclasses.fields(cls)}
-
-    @classmethod
-    def kinds(cls) -> dict[str, str]:
-        return {f.name: f.metadata["kind"] for f in dataclasses.fields(cls)}
-
-    def as_dict(self) -> dict:
-        return {k: getattr(self, k) for k in self.columns()}
 
 
 @dataclass(frozen=True)
