@@ -241,6 +241,16 @@ HEADERS = {"channel": "channel", "table_row": "row", "n_runs": "runs", "mpc": "M
            "model_mode_label": "model mode (body, motion, KE share)"}
 
 
+#: the style every review page shares (the run, index and survey pages)
+PAGE_STYLE = """body { font-family: sans-serif; margin: 1.5em; max-width: 1150px; }
+table { border-collapse: collapse; margin: 0.5em 0 1.5em; font-size: 0.85em; }
+div.table { max-width: 100%; overflow-x: auto; }
+th, td { border: 1px solid #bbb; padding: 2px 6px; text-align: left; }
+th { background: #eee; }
+img { max-width: 100%; border: 1px solid #ddd; }
+figure { margin: 1em 0; }"""
+
+
 def _html_table(rows, columns, headers=None) -> str:
     """A table with readable headers (units in brackets; ``headers`` override the column
     names, the run report's `HEADERS` by default) and numbers rounded to what the
@@ -291,13 +301,7 @@ def _page(d, images) -> str:
 <html lang="en"><head><meta charset="utf-8">
 <title>{html.escape(d['test'])}: hammerlab review</title>
 <style>
-body {{ font-family: sans-serif; margin: 1.5em; max-width: 1150px; }}
-table {{ border-collapse: collapse; margin: 0.5em 0 1.5em; font-size: 0.85em; }}
-div.table {{ max-width: 100%; overflow-x: auto; }}
-th, td {{ border: 1px solid #bbb; padding: 2px 6px; text-align: left; }}
-th {{ background: #eee; }}
-img {{ max-width: 100%; border: 1px solid #ddd; }}
-figure {{ margin: 1em 0; }}
+{PAGE_STYLE}
 pre {{ background: #f6f6f6; padding: 0.5em; font-size: 0.8em; overflow-x: auto; }}
 </style></head><body>
 <h1>{html.escape(d['test'])}: impact-test review</h1>

@@ -27,6 +27,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 
+from .report import PAGE_STYLE, _html_table
 from .stabilization_plot import plot_stabilization
 from .survey_plots import (DISPLAY_FRACTION, plot_mac, plot_shapes, point_motion,
                            view_from_stored)
@@ -146,7 +147,6 @@ _SCRIPT = """
 
 
 def _table(rows, columns) -> str:
-    from .report import _html_table
     return _html_table(rows, columns, HEADERS)
 
 
@@ -211,13 +211,7 @@ def _page(s, images, anim) -> str:
 <html lang="en"><head><meta charset="utf-8">
 <title>{html.escape(str(a['survey']))}: hammerlab survey review</title>
 <style>
-body {{ font-family: sans-serif; margin: 1.5em; max-width: 1150px; }}
-table {{ border-collapse: collapse; margin: 0.5em 0 1.5em; font-size: 0.85em; }}
-div.table {{ max-width: 100%; overflow-x: auto; }}
-th, td {{ border: 1px solid #bbb; padding: 2px 6px; text-align: left; }}
-th {{ background: #eee; }}
-img {{ max-width: 100%; border: 1px solid #ddd; }}
-figure {{ margin: 1em 0; }}
+{PAGE_STYLE}
 div.anims {{ display: flex; flex-wrap: wrap; gap: 0.5em; }}
 figure.anim {{ margin: 0; width: {w}px; font-size: 0.75em; }}
 svg.mode-animation {{ border: 1px solid #ddd; background: #fcfcfc; }}
