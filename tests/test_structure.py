@@ -204,6 +204,30 @@ def test_mass_normalised_shapes_and_strain_energy_damping():
     assert m.damping_ratio[i_rz] == pytest.approx(0.02, rel=1e-9)
 
 
+@pytest.mark.parametrize("motors, pose", [("servo", {"x": 0.0, "y": 0.0}),
+                                          ("servo", {"x": 0.1, "y": -0.05}),
+                                          ("free", {"x": -0.15, "y": 0.08})])
+def test_strain_energy_damping_is_the_dense_triple_product(motors, pose):
+    """The modal strain energy per element from its non-zero block only (the fix of the
+    O(n_dof^4) modal solve, bench/bench_growth.py) equals phi^T K_e phi over all DOFs, and
+    the modes' damping equals the one from the dense products (rounding only)."""
+    from hammerlab.structure.modal import element_strain_energy
+    a = assemble(load_stage(motors_override=motors), pose)
+    m = modes(a)
+    Phi = m.shapes
+    num = np.zeros(m.n_modes)
+    den = np.zeros(m.n_modes)
+    for e in a.elements:
+        dense = np.einsum("ir,ij,jr->r", Phi, e.K, Phi)
+        np.testing.assert_allclose(element_strain_energy(e.K, Phi), dense, rtol=1e-12,
+                                   atol=1e-12 * np.max(np.abs(dense)))
+        num += e.damping_ratio * dense
+        den += dense
+    ok = (den > 0) & ~m.rigid
+    np.testing.assert_allclose(m.damping_ratio[ok], num[ok] / den[ok], rtol=1e-12)
+    assert np.all(m.damping_ratio[~ok] == 0)
+
+
 def test_modal_frf_equals_direct_inversion():
     """Independent check: modal superposition vs (K - w^2 M + i w C)^-1 with the model's C."""
     st = load_stage()

@@ -122,7 +122,7 @@ def modes(assembly: Assembly) -> Modes:
     num = np.zeros(len(f))
     den = np.zeros(len(f))
     for e in assembly.elements:
-        u = np.einsum("ir,ij,jr->r", Phi, e.K, Phi)
+        u = element_strain_energy(e.K, Phi)
         num += e.damping_ratio * u
         den += u
     ok = (den > 0) & ~rigid
@@ -130,6 +130,17 @@ def modes(assembly: Assembly) -> Modes:
     ke = kinetic_energy_shares(M, Phi)
     labels = tuple(label_from_energy(assembly, ke[:, r]) for r in range(len(f)))
     return Modes(assembly, f, zeta, Phi, ke, labels, rigid)
+
+
+def element_strain_energy(K_e: np.ndarray, Phi: np.ndarray) -> np.ndarray:
+    """``phi_r^T K_e phi_r`` per column of ``Phi`` (twice the strain energy of each shape
+    in one element). An element couples the coordinates of at most two bodies, so only
+    its non-zero rows and columns enter: O(n_dof^2) to find them, O(12^2 n_modes) for the
+    product, instead of the O(n_dof^2 n_modes) of the dense triple product, which summed
+    over the O(n_dof) elements made the modal solve O(n_dof^4) (bench/bench_growth.py)."""
+    live = np.flatnonzero(np.any(K_e != 0.0, axis=0) | np.any(K_e != 0.0, axis=1))
+    sub = Phi[live]
+    return np.einsum("ir,ij,jr->r", sub, K_e[np.ix_(live, live)], sub)
 
 
 def dynamic_modes(assembly: Assembly) -> Modes:
