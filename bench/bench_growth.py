@@ -25,6 +25,13 @@ joined to the next by a 6-DOF elastic joint, written as a stage YAML in a tempor
 folder and read by the project's own `structure.config.load_stage`; it carries test 3's
 two points (``y_stator_top`` on the second block, ``y_slider_top`` on the last one), so
 the channels are the same as the shipped test's.
+
+Each point records the wall time and the process's user and system CPU time. On the
+shared 2-core machine the wall time also holds the waits for the CPU and the kernel's
+page faults; the user CPU time is the arithmetic alone. A curve is flagged "FASTER THAN
+EXPECTED" when its user CPU time grows faster than the expected order, and "wall FASTER
+THAN EXPECTED, user CPU not" when only the wall time does (docs/performance.md, "Cost
+curves", says where that comes from).
 """
 
 from __future__ import annotations
@@ -309,6 +316,7 @@ def plot(results, out: Path, title: str) -> None:
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    from matplotlib.ticker import NullFormatter
     n = len(results)
     cols = 3
     rows = math.ceil(n / cols)
@@ -325,6 +333,7 @@ def plot(results, out: Path, title: str) -> None:
         ax.set_ylabel("time of one test (s)" if r["model"] != "cubic" else "build time (s)")
         ax.set_title(f"wall slope {r['slope']:.2f} (tail {r['tail']:.2f}), "
                      f"expected {r['exp_slope']:.2f}", fontsize=8)
+        ax.xaxis.set_minor_formatter(NullFormatter())   # 2x10^1 3x10^1 ... overlap
         ax.grid(True, which="both", alpha=0.3)
         ax.legend(fontsize=6.5)
     for ax in list(axes.flat)[n:]:
