@@ -12,6 +12,7 @@ in a `configio.Tree` which file the value came from.
 
 from __future__ import annotations
 
+import functools
 import re
 
 import yaml
@@ -54,11 +55,31 @@ def split_unit_list(value: str):
     m = _UNIT_LIST.match(value)
     if not m:
         return None
-    try:
-        nums = yaml.safe_load(m.group("body"))
-    except yaml.YAMLError:
+    nums = _load_list(m.group("body"))
+    if nums is _UNREADABLE:
         return None
-    return nums, m.group("unit")
+    return _copy_nested(nums), m.group("unit")
+
+
+_UNREADABLE = object()
+
+
+@functools.lru_cache(maxsize=256)
+def _load_list(body: str):
+    """YAML of a list body, memoised (a calibration rewrites the same few lists thousands
+    of times); callers get a copy (`_copy_nested`), never the cached lists."""
+    try:
+        return yaml.safe_load(body)
+    except yaml.YAMLError:
+        return _UNREADABLE
+
+
+def _copy_nested(x):
+    if isinstance(x, list):
+        return [_copy_nested(e) for e in x]
+    if isinstance(x, dict):
+        return {k: _copy_nested(v) for k, v in x.items()}
+    return x
 
 
 def split_scalar(value):

@@ -19,6 +19,7 @@ the campaign sweeps and the calibration key paths use too.
 
 from __future__ import annotations
 
+import functools
 import math
 import re
 from dataclasses import dataclass
@@ -159,8 +160,12 @@ def _pow(a: Unit, p: float) -> Unit:
     return Unit(a.factor ** p, tuple(x * p for x in a.dim))
 
 
+@functools.lru_cache(maxsize=1024)
 def parse_unit(text: str) -> Unit:
-    """Parse a unit expression such as ``N/um``, ``kg m^2``, ``pC/(m/s^2)``, ``N s/m``."""
+    """Parse a unit expression such as ``N/um``, ``kg m^2``, ``pC/(m/s^2)``, ``N s/m``.
+
+    Memoised (a `Unit` is immutable; a refused text raises every time): a stage file names
+    the same few units dozens of times, and a calibration reads it thousands of times."""
     tokens = []
     pos = 0
     text = text.strip()

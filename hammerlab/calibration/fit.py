@@ -207,7 +207,10 @@ def calibrate(problem: Problem, *, n_starts: int = 8, seed: int = 0, max_nfev: i
     t0 = time.perf_counter()
     tell = progress or (lambda done, total, what: None)
     P = problem.params.parameters
-    before = problem.evaluate(problem.params.start())
+    # the evaluations the result reports come from the plain path (a full stage build, its
+    # `Stage.config` the parameter values'); the search may use the cached one, whose
+    # modes are the same to the last bit (`calibration.fast`)
+    before = problem.evaluate(problem.params.start(), plain=True)
     rng = np.random.default_rng(seed)
     u_start = np.array([p.to_u(p.start) for p in P])
     starts_u = [u_start] + [rng.uniform(0.0, 1.0, len(P)) for _ in range(max(n_starts, 1) - 1)]
@@ -215,7 +218,7 @@ def calibrate(problem: Problem, *, n_starts: int = 8, seed: int = 0, max_nfev: i
     for u0 in starts_u:
         res = _local(problem, u0, max_nfev, xtol)
         values = tuple(p.from_u(x) for p, x in zip(P, res.x))
-        ev = problem.evaluate(values)
+        ev = problem.evaluate(values, plain=True)
         err = np.abs(ev.errors_pct())
         starts.append(Start(u0, values, ev.cost, ev.n_matched, ev.n_shape_ok,
                             float(np.nanmax(err)) if ev.n_matched else np.nan,

@@ -19,6 +19,7 @@ Frequency errors are only ever reported together with the shape verdict of the s
 
 from __future__ import annotations
 
+import os
 from dataclasses import dataclass
 
 import numpy as np
@@ -161,22 +162,51 @@ def residuals(pairs) -> np.ndarray:
     return np.array(freq + shape + lab + gap, float)
 
 
-class Problem:
-    """Stage file + mapping + parameter set + table: evaluate parameter values (SI)."""
+#: set (to anything but "" or 0) to evaluate by the plain path only (the baseline of
+#: bench/bench_calibrate.py): every evaluation rebuilds the stage from the YAML
+PLAIN_ENV = "HAMMERLAB_CALIBRATE_PLAIN"
 
-    def __init__(self, stage_path, stage_data: dict, params, table):
+
+def _plain_default() -> bool:
+    return os.environ.get(PLAIN_ENV, "").strip() not in ("", "0")
+
+
+class Problem:
+    """Stage file + mapping + parameter set + table: evaluate parameter values (SI).
+
+    ``fast`` (default: on, unless the environment sets ``HAMMERLAB_CALIBRATE_PLAIN``) lets
+    `calibration.fast.StageCache` reuse the loaded stage and its geometry across
+    evaluations that differ only in stiffness parameters; the modes are the plain path's
+    to the last bit. ``plain=True`` on `modes`/`evaluate` forces the plain path.
+    """
+
+    def __init__(self, stage_path, stage_data: dict, params, table, *, fast: bool | None = None):
         self.stage_path = str(stage_path)
         self.stage_data = stage_data
         self.params = params
         self.table = tuple(table)
         self.n_evaluations = 0
+        self.fast = (not _plain_default()) if fast is None else bool(fast)
+        self._cache = None
 
-    def modes(self, values) -> Modes:
+    @property
+    def cache(self):
+        """The `fast.StageCache` (made at the first fast evaluation), or None."""
+        if self._cache is None and self.fast:
+            from .fast import StageCache
+            self._cache = StageCache(self)
+        return self._cache
+
+    def modes(self, values, *, plain: bool = False) -> Modes:
+        if self.fast and not plain:
+            asm = self.cache.assembly(values)
+            self.n_evaluations += 1
+            return modes(asm)
         data = self.params.apply(self.stage_data, values)
         self.n_evaluations += 1
         return modes(assemble(load_stage(self.stage_path, data=data)))
 
-    def evaluate(self, values) -> Evaluation:
-        m = self.modes(values)
+    def evaluate(self, values, *, plain: bool = False) -> Evaluation:
+        m = self.modes(values, plain=plain)
         pairs = pair_modes(m, self.table)
         return Evaluation(tuple(float(v) for v in values), m, tuple(pairs), residuals(pairs))

@@ -288,50 +288,80 @@ def _rows(stage: Stage, pose_m: dict, a: str, b: str, p: np.ndarray, dirs):
     return np.array(rows)
 
 
-def sliding_spring_stiffness(stage: Stage, pose_m: dict, s: SlidingSpring) -> np.ndarray:
-    """K of one sliding spring at the pose: k G^T G, G from the current application point."""
+def _spring_rows(stage: Stage, pose_m: dict, s: SlidingSpring) -> np.ndarray:
+    """G (1 x n_dof) of one sliding spring at the pose, from its current application point."""
     p = s.at_m + stage.offset_m(s.carrier, pose_m)
-    G = _rows(stage, pose_m, s.stator, s.slider, p, [s.normal])
-    return s.stiffness_n_per_m * G.T @ G
+    return _rows(stage, pose_m, s.stator, s.slider, p, [s.normal])
 
 
-def joint_stiffness(stage: Stage, pose_m: dict, j: Joint) -> np.ndarray:
+def _joint_rows(stage: Stage, pose_m: dict, j: Joint) -> tuple:
+    """The rows of a joint's six stiffness terms: three translational G (1 x n_dof, relative
+    displacement along global x, y, z at the joint) and three rotational g (n_dof,)."""
     p = j.at_m + stage.offset_m(j.carrier, pose_m)
     eye = np.eye(3)
     n = stage.n_dof
-    K = np.zeros((n, n))
     sa, sb = _dof_slice(stage, j.a), _dof_slice(stage, j.b)
+    trans = tuple(_rows(stage, pose_m, j.a, j.b, p, [eye[k]]) for k in range(3))
+    rot = []
+    for k in range(3):
+        g = np.zeros(n)
+        if sb:
+            g[sb.start + 3 + k] += 1.0
+        if sa:
+            g[sa.start + 3 + k] -= 1.0
+        rot.append(g)
+    return trans + tuple(rot)
+
+
+def sliding_spring_stiffness(stage: Stage, pose_m: dict, s: SlidingSpring,
+                             G: np.ndarray | None = None) -> np.ndarray:
+    """K of one sliding spring at the pose: k G^T G, G from the current application point
+    (``G``: the rows `_spring_rows` gives, when already known)."""
+    if G is None:
+        G = _spring_rows(stage, pose_m, s)
+    return s.stiffness_n_per_m * G.T @ G
+
+
+def joint_stiffness(stage: Stage, pose_m: dict, j: Joint, rows: tuple | None = None
+                    ) -> np.ndarray:
+    """K of one joint: sum over its non-zero terms of k G^T G (``rows``: `_joint_rows`)."""
+    if rows is None:
+        rows = _joint_rows(stage, pose_m, j)
+    n = stage.n_dof
+    K = np.zeros((n, n))
     for k in range(3):
         if j.stiffness[k] != 0.0:
-            G = _rows(stage, pose_m, j.a, j.b, p, [eye[k]])
+            G = rows[k]
             K += j.stiffness[k] * G.T @ G
     for k in range(3):
         kr = j.stiffness[3 + k]
         if kr != 0.0:
-            g = np.zeros(n)
-            if sb:
-                g[sb.start + 3 + k] += 1.0
-            if sa:
-                g[sa.start + 3 + k] -= 1.0
+            g = rows[3 + k]
             K += kr * np.outer(g, g)
     return K
 
 
-def assemble(stage: Stage, pose_m: dict | None = None) -> Assembly:
-    """Assemble M and K (SI) of ``stage`` at ``pose_m`` (default: the stage's pose).
+@dataclass(frozen=True)
+class Geometry:
+    """What assembling a stage at a pose needs besides its stiffness values: the pose, M
+    and the rows G of every sliding spring and joint (`stage_geometry`).
 
-    M is block diagonal, one 6x6 spatial inertia per body about its reference point,
-    including added point masses. K sums the sliding springs (with the lever arms of the
-    pose) and the joints; motors contribute only when ``stage.motors == 'servo'``.
+    It holds for every stage that differs from the one it was made of only in the
+    stiffness values of its sliding springs and joints (``stiffness_n_per_m``,
+    ``Joint.stiffness``): a calibration varying stiffnesses reuses it across evaluations
+    (`assemble(..., geometry=)`), with K the same to the last bit as a full assembly.
     """
-    pose = dict(stage.pose_m if pose_m is None else pose_m)
-    for ax in stage.pose_axes:
-        v = pose.get(ax.name, 0.0)
-        lo, hi = ax.travel_m
-        if not lo <= v <= hi:
-            from ..errors import invalid
-            raise invalid(f"pose {ax.name} outside the travel "
-                          f"[{lo * 1e3:g}, {hi * 1e3:g}] mm", value=f"{v * 1e3:g} mm")
+
+    pose_m: dict
+    M: np.ndarray
+    spring_rows: tuple           # per bearing: G (1 x n_dof)
+    joint_rows: tuple            # per joint: 3 translational G (1 x n_dof), 3 rotational g
+
+    def __post_init__(self):
+        object.__setattr__(self, "M", readonly(self.M))
+
+
+def _mass_matrix(stage: Stage, pose: dict) -> np.ndarray:
     n = stage.n_dof
     M = np.zeros((n, n))
     for i, b in enumerate(stage.bodies):
@@ -345,20 +375,59 @@ def assemble(stage: Stage, pose_m: dict | None = None) -> Assembly:
         pm = point_mass(am.mass_kg, stage.point_position_m(am.point, pose))
         M[6 * i:6 * i + 6, 6 * i:6 * i + 6] += spatial_inertia(
             pm, stage.reference_m(pt.body, pose))
+    return 0.5 * (M + M.T)
+
+
+def _check_pose(stage: Stage, pose: dict) -> None:
+    for ax in stage.pose_axes:
+        v = pose.get(ax.name, 0.0)
+        lo, hi = ax.travel_m
+        if not lo <= v <= hi:
+            from ..errors import invalid
+            raise invalid(f"pose {ax.name} outside the travel "
+                          f"[{lo * 1e3:g}, {hi * 1e3:g}] mm", value=f"{v * 1e3:g} mm")
+
+
+def stage_geometry(stage: Stage, pose_m: dict | None = None) -> Geometry:
+    """M and the element rows of ``stage`` at ``pose_m`` (default: the stage's pose)."""
+    pose = dict(stage.pose_m if pose_m is None else pose_m)
+    _check_pose(stage, pose)
+    return Geometry(pose, _mass_matrix(stage, pose),
+                    tuple(_spring_rows(stage, pose, s) for s in stage.bearings),
+                    tuple(_joint_rows(stage, pose, j) for j in stage.joints))
+
+
+def assemble(stage: Stage, pose_m: dict | None = None, *,
+             geometry: Geometry | None = None) -> Assembly:
+    """Assemble M and K (SI) of ``stage`` at ``pose_m`` (default: the stage's pose).
+
+    M is block diagonal, one 6x6 spatial inertia per body about its reference point,
+    including added point masses. K sums the sliding springs (with the lever arms of the
+    pose) and the joints; motors contribute only when ``stage.motors == 'servo'``.
+
+    ``geometry`` (`stage_geometry` of a stage that differs from ``stage`` only in stiffness
+    values, at the same pose) skips M and the lever arms; the result is the same.
+    """
+    if geometry is None:
+        geometry = stage_geometry(stage, pose_m)
+    elif pose_m is not None and dict(pose_m) != geometry.pose_m:
+        raise ValueError("the geometry was made at another pose")
+    pose = dict(geometry.pose_m)
+    n = stage.n_dof
     elements = []
-    for s in stage.bearings:
+    for s, G in zip(stage.bearings, geometry.spring_rows):
         elements.append(Element(s.name, s.kind, s.damping_ratio,
-                                sliding_spring_stiffness(stage, pose, s), s.dynamic))
-    for j in stage.joints:
+                                sliding_spring_stiffness(stage, pose, s, G), s.dynamic))
+    for j, rows in zip(stage.joints, geometry.joint_rows):
         if j.role == "motor" and stage.motors == "free":
             continue
-        elements.append(Element(j.name, j.kind, j.damping_ratio, joint_stiffness(stage, pose, j)))
+        elements.append(Element(j.name, j.kind, j.damping_ratio,
+                                joint_stiffness(stage, pose, j, rows)))
     K = np.zeros((n, n))
     for e in elements:
         K += e.K
     K = 0.5 * (K + K.T)
-    M = 0.5 * (M + M.T)
-    return Assembly(stage, pose, M, K, tuple(elements))
+    return Assembly(stage, pose, geometry.M, K, tuple(elements))
 
 
 def point_row(stage: Stage, pose_m: dict, point: str, direction) -> np.ndarray:
