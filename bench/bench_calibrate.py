@@ -7,9 +7,9 @@ whole default calibration, each against the old code path measured in the same r
 
 Baseline ("old"): the plain evaluation (`Problem(fast=False)`, what
 HAMMERLAB_CALIBRATE_PLAIN=1 selects: every evaluation writes the values into a copy of the
-stage mapping, loads and validates the stage, assembles and solves it) with the two memo
-caches this issue added bypassed (`units.parse_unit` and keypath's unit-list YAML), i.e.
-the pre-issue code path. "New": the default (`calibration.fast.StageCache` and the caches).
+stage mapping, loads and validates the stage, assembles and solves it) with the three memo
+caches this issue added bypassed (`units.parse_unit`, `units.parse` of a text, keypath's
+unit-list YAML), i.e. the pre-issue code path. "New": the default (`calibration.fast.StageCache` and the caches).
 
 1. Objective evaluation: the points a least-squares iteration evaluates (a base point and
    its 16 finite-difference neighbours, u + 1e-4, at 3 seeded random points of the unit
@@ -49,14 +49,15 @@ from hammerlab.configio import load_yaml  # noqa: E402
 @contextlib.contextmanager
 def old_path():
     """The pre-issue code path: plain evaluations, no memo caches."""
-    saved = (units.parse_unit, keypath._load_list, os.environ.get(PLAIN_ENV))
+    saved = (units.parse_unit, keypath._load_list, os.environ.get(PLAIN_ENV), units._parse_text)
     units.parse_unit = units.parse_unit.__wrapped__
     keypath._load_list = keypath._load_list.__wrapped__
+    units._parse_text = units._parse_text.__wrapped__
     os.environ[PLAIN_ENV] = "1"
     try:
         yield
     finally:
-        units.parse_unit, keypath._load_list = saved[0], saved[1]
+        units.parse_unit, keypath._load_list, units._parse_text = saved[0], saved[1], saved[3]
         if saved[2] is None:
             os.environ.pop(PLAIN_ENV, None)
         else:
@@ -89,9 +90,9 @@ def bench_objective(stage, params_path, repeat):
             ctx = old_path() if name == "old" else contextlib.nullcontext()
             with ctx:
                 prob = Problem(stage, data, params, table)   # fresh: no template carried over
-                t0 = time.perf_counter()
+                t0 = time.process_time()
                 evs[name] = [prob.evaluate(x) for x in pts]
-                best[name] = min(best[name], (time.perf_counter() - t0) / len(pts))
+                best[name] = min(best[name], (time.process_time() - t0) / len(pts))
                 if name == "new":
                     stats = prob.cache.stats()
     same = all(np.array_equal(a.residuals, b.residuals)
@@ -104,7 +105,7 @@ def bench_objective(stage, params_path, repeat):
                           / np.maximum(np.abs(a.modes.damping_ratio), 1e-300)))
              for a, b in zip(evs["old"], evs["new"]))
     print(f"objective evaluation ({len(pts)} points: 3 x (base + {len(params)} FD neighbours), "
-          f"best of {repeat}):")
+          f"best of {repeat}, CPU time):")
     print(f"  old {1e3 * best['old']:.2f} ms/eval, new {1e3 * best['new']:.2f} ms/eval, "
           f"ratio {best['old'] / best['new']:.2f}x")
     print(f"  new path: {stats['stiffness_parameters']} stiffness parameters set on a cached "
@@ -118,7 +119,7 @@ def bench_objective(stage, params_path, repeat):
 def run_cli(args, folder):
     from hammerlab.cli import main
     out = io.StringIO()
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     with contextlib.redirect_stdout(out), contextlib.redirect_stderr(out):
         try:
             main(args + ["--out", str(folder / "stage.calibrated.yaml"),
@@ -126,7 +127,7 @@ def run_cli(args, folder):
         except SystemExit as exc:
             if exc.code:
                 raise RuntimeError(out.getvalue()) from None
-    return time.perf_counter() - t0, out.getvalue()
+    return (time.perf_counter() - t0, time.process_time() - c0), out.getvalue()
 
 
 def bench_whole(stage, params_path, starts, seed):
@@ -144,8 +145,7 @@ def bench_whole(stage, params_path, starts, seed):
         ja, jb = (json.loads((tmp / k / "calibration.json").read_text()) for k in ("old", "new"))
         sa, sb = ((tmp / k / "stage.calibrated.yaml").read_text().splitlines()
                   for k in ("old", "new"))
-    for j in (ja, jb):
-        j.pop("runtime_s")
+    rt_old, rt_new = ja.pop("runtime_s"), jb.pop("runtime_s")
     same_json = ja == jb
     skip = ("# made:", "# command:")          # the time, and the two report folders
     same_stage = [l for l in sa if not l.startswith(skip)] == \
@@ -153,8 +153,10 @@ def bench_whole(stage, params_path, starts, seed):
     va = np.array([p["result"] for p in ja["parameters"]])
     vb = np.array([p["result"] for p in jb["parameters"]])
     print(f"whole calibrate (hammerlab {' '.join(args)}), in process:")
-    print(f"  old {t_old:.1f} s, new {t_new:.1f} s, ratio {t_old / t_new:.2f}x; "
-          f"{jb['n_evaluations']} evaluations (old {ja['n_evaluations']})")
+    print(f"  wall: old {t_old[0]:.1f} s, new {t_new[0]:.1f} s, ratio {t_old[0] / t_new[0]:.2f}x; "
+          f"CPU: old {t_old[1]:.1f} s, new {t_new[1]:.1f} s, ratio {t_old[1] / t_new[1]:.2f}x")
+    print(f"  {jb['n_evaluations']} objective evaluations (old {ja['n_evaluations']}); "
+          f"fit alone (calibration.json runtime_s): old {rt_old:.1f} s, new {rt_new:.1f} s")
     print(f"  fitted parameters: max relative difference "
           f"{float(np.max(np.abs(va - vb) / np.abs(va))):.1e}; objective old "
           f"{ja['after']['objective']:.10g}, new {jb['after']['objective']:.10g}")

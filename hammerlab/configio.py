@@ -461,6 +461,17 @@ class Section:
             out = units.parse(v, quantity)
         except units.UnitError as exc:
             raise self.error(key, str(exc), v) from None
+        if shape is None and isinstance(out, float):      # the common case, without numpy
+            unit = units.SI_UNIT.get(quantity, "")
+            if positive and out <= 0:
+                raise self.error(key, "must be positive", v)
+            if nonnegative and out < 0:
+                raise self.error(key, "must not be negative", v)
+            if lo is not None and out < lo:
+                raise self.error(key, f"below the plausible range (at least {lo:g} {unit})", v)
+            if hi is not None and out > hi:
+                raise self.error(key, f"above the plausible range (at most {hi:g} {unit})", v)
+            return out
         arr = np.asarray(out)
         if shape is not None:
             if arr.ndim == 0 or (shape[-1] is not None and arr.shape[-1] != shape[-1]) \

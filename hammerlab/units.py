@@ -300,6 +300,9 @@ def _a(quantity: str) -> str:
 def parse(value, quantity: str):
     """Return ``value`` (a string with a unit) in SI units, checked to be a ``quantity``.
 
+    A text is read once per (text, quantity) and remembered (a stage file is read thousands
+    of times by a calibration); arrays are returned as fresh copies, refusals never kept.
+
     Scalars give a float, ``[a, b, c] unit`` gives a 1-D array and ``[[..], [..]] unit``
     a 2-D array. Dimensionless quantities may be given as plain numbers. Non-finite
     numbers (NaN, infinity, or an SI value that overflows) are refused.
@@ -321,7 +324,13 @@ def parse(value, quantity: str):
         return np.array([parse(v, quantity) for v in value], dtype=float)
     if not isinstance(value, str):
         raise UnitError(f"expected a number with a unit, got a {type(value).__name__}")
-    text = value
+    out = _parse_text(value, quantity)
+    return out.copy() if isinstance(out, np.ndarray) else out
+
+
+def _parse_text(text: str, quantity: str):
+    """`parse` of a text (memoised below: callers get copies of arrays)."""
+    dimensionless = DIMENSIONS[quantity] == _dim()
     m = _MATRIX.match(text)
     if m:
         body = m.group("body")
@@ -364,6 +373,9 @@ def parse(value, quantity: str):
     if not np.all(np.isfinite(out)):
         raise UnitError(f"{_q(text)} has a value that is not a finite number")
     return out
+
+
+_parse_text = functools.lru_cache(maxsize=4096)(_parse_text)
 
 
 def fmt(value_si: float, unit: str, digits: int = 6) -> str:

@@ -86,9 +86,12 @@ def match(table, frequency_hz, motions=None, *, reference: str = "experiment",
     cost = rel.copy()
     ok_shape = np.ones_like(rel, dtype=bool)
     if motions is not None:
-        for i, t in enumerate(table):
-            for j, mo in enumerate(motions):
-                ok_shape[i, j] = shape_agrees(t.shape, mo)
+        columns = {}        # candidates share a few distinct motion tuples
+        for j, mo in enumerate(motions):
+            mo = tuple(mo)
+            if mo not in columns:
+                columns[mo] = [shape_agrees(t.shape, mo) for t in table]
+            ok_shape[:, j] = columns[mo]
         cost = cost + SHAPE_PENALTY * ~ok_shape
     big = 1e6
     cost = np.where(rel <= max_rel_error, cost, big)

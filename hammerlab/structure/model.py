@@ -301,7 +301,8 @@ def _joint_rows(stage: Stage, pose_m: dict, j: Joint) -> tuple:
     eye = np.eye(3)
     n = stage.n_dof
     sa, sb = _dof_slice(stage, j.a), _dof_slice(stage, j.b)
-    trans = tuple(_rows(stage, pose_m, j.a, j.b, p, [eye[k]]) for k in range(3))
+    G3 = _rows(stage, pose_m, j.a, j.b, p, eye)     # row k: along axis k, as on its own
+    trans = tuple(G3[k:k + 1] for k in range(3))
     rot = []
     for k in range(3):
         g = np.zeros(n)
