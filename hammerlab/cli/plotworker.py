@@ -26,9 +26,11 @@ def _warm() -> None:
     from matplotlib.figure import Figure
 
     from ..export import frfplot, plots, stabilization_plot  # noqa: F401
-    fig = Figure(figsize=(1, 1), dpi=20)
+    fig = Figure(figsize=(2, 2), dpi=20)
     FigureCanvasAgg(fig)
-    fig.text(0.5, 0.5, "Hz")
+    ax = fig.add_subplot(1, 1, 1)
+    ax.semilogy([1.0, 2.0], [1e-3, 1.0])       # log ticks: mathtext's parser primed
+    ax.set_title("Hz")
     fig.canvas.draw()
 
 
