@@ -113,6 +113,11 @@ def identify(h5file, method, band, max_order, out_dir, fmt):
     from ..export.tables import write_rows
     from .. import outputs
     stored = read_result(h5file)
+    if stored.store == "summary":
+        from ..errors import InputError
+        raise InputError("a file of store mode summary holds no FRFs to identify (a "
+                         "campaign with store: frf or full keeps them)", file=str(h5file),
+                         key="/@store", value="summary")
     sec = stored.section_attrs
     default = (float(sec.get("min_frequency_hz", 20.0)), float(sec.get("max_frequency_hz",
                                                                         sec["bandwidth_hz"])))

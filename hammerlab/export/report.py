@@ -31,6 +31,7 @@ from matplotlib.figure import Figure
 
 from .formatting import display_headers, display_rows
 from .frfplot import FRFView, draw_frf
+from .hdf5.checker import store_mode
 from .hdf5.codec import read_table
 from .hdf5.reader import read_identification
 from .stabilization_plot import plot_stabilization
@@ -58,21 +59,34 @@ def _load(path: Path) -> dict:
         runs = []
         for key in sorted(sec["runs"]):
             g = sec["runs"][key]
+            hits = _table(g["hits"])
+            t = g["time"] if "time" in g else None
+            fr = g["frf"] if "frf" in g else None
+
+            def get(grp, k):
+                return grp[k][()] if grp is not None and k in grp else None
+            if t is not None and "accepted" in t:
+                accepted = t["accepted"][()].astype(bool)
+                reason = list(t["reject_reason"].asstr()[()])
+            else:                               # a summary file: from the hit table
+                accepted = np.array([bool(h["accepted"]) for h in hits], bool)
+                reason = [str(h.get("reason") or "") for h in hits]
             runs.append({
                 "name": key, "run": int(g.attrs["run"]),
-                "force": g["time/force"][()], "time_s": g["time/time_s"][()],
-                "accepted": g["time/accepted"][()].astype(bool),
-                "reason": list(g["time/reject_reason"].asstr()[()]),
-                "fs": float(g["time"].attrs["sample_rate_hz"]),
-                "pretrigger_s": float(g["time"].attrs["pretrigger_s"]),
-                "window_force": g["frf/window_force"][()],
-                "f": g["frf/frequency_hz"][()], "H1": g["frf/H1"][()],
-                "coherence": g["frf/coherence"][()], "Gff": g["frf/Gff"][()],
-                "n_averages": int(g["frf"].attrs["n_averages"]),
-                "peaks": _table(g["peaks"]), "hits": _table(g["hits"]),
+                "force": get(t, "force"), "time_s": get(t, "time_s"),
+                "accepted": accepted, "reason": reason,
+                "fs": float(t.attrs["sample_rate_hz"]) if t is not None
+                else float(sec.attrs["sample_rate_hz"]),
+                "pretrigger_s": float(sec.attrs["pretrigger_s"]),
+                "window_force": get(fr, "window_force"),
+                "f": get(fr, "frequency_hz"), "H1": get(fr, "H1"),
+                "coherence": get(fr, "coherence"), "Gff": get(fr, "Gff"),
+                "n_averages": int(fr.attrs["n_averages"]) if fr is not None
+                else int(g.attrs.get("n_accepted", 0)),
+                "peaks": _table(g["peaks"]), "hits": hits,
             })
         return {
-            "file": path, "root": {k: f.attrs[k] for k in f.attrs},
+            "file": path, "root": {k: f.attrs[k] for k in f.attrs}, "store": store_mode(f),
             "test": name, "sec": {k: sec.attrs[k] for k in sec.attrs},
             "channels": [c for c in _table(sec["channels"]) if c["role"] == "response"],
             "paper": _table(sec["paper_table"]), "summary": _table(sec["summary"]),
@@ -80,7 +94,8 @@ def _load(path: Path) -> dict:
             "outside": _table(sec["outside_band"]) if "outside_band" in sec else [],
             "identification": read_identification(sec["identification"])
             if "identification" in sec else None,
-            "avg": {k: sec["average"][k][()] for k in sec["average"]},
+            "avg": {k: sec["average"][k][()] for k in sec["average"]}
+            if "average" in sec else {},
             "runs": runs,
         }
 
@@ -274,7 +289,10 @@ def _settings(d) -> list[tuple[str, str]]:
         ("runs", ", ".join(f"{r_['name']}: {int(r_['accepted'].sum())}/{r_['accepted'].size} "
                            f"hits accepted" for r_ in d["runs"])),
         ("file", f"{Path(d['file']).name}: {r['format']}, hammerlab {r['hammerlab_version']}, "
-                 f"seed {r['seed']}, written {r['created_utc']}"),
+                 f"seed {r['seed']}, written {r['created_utc']}"
+                 + {"full": "", "frf": "; store frf: no time records, so no force figure",
+                    "summary": "; store summary: tables only, no FRF figures"
+                    }.get(d["store"], f"; store {d['store']}")),
     ]
 
 
@@ -335,19 +353,20 @@ def write_report(h5_path, out_dir, unwrapped_phase: bool = False) -> list[Path]:
     out = Path(tempfile.mkdtemp(prefix=f".{final.name}.tmp-{os.getpid()}-", dir=final.parent))
     try:
         images = []
-        for k, ch in enumerate(d["channels"]):
+        for k, ch in enumerate(d["channels"] if d["avg"] else ()):   # none in a summary file
             p = out / f"frf_ch{k + 1:02d}.png"
             _frf_figure(d, k, unwrapped_phase).savefig(p)
             images.append((p, f"H1, phase and coherence {ch['dof_id']} / "
                               f"{d['sec']['excitation_dof_id']}, runs and average"))
-        p = out / "force.png"
-        _force_figure(d).savefig(p)
-        images.append((p, "force pulses and spectra of every hit"))
+        if all(r["force"] is not None for r in d["runs"]):    # time records: a full file
+            p = out / "force.png"
+            _force_figure(d).savefig(p)
+            images.append((p, "force pulses and spectra of every hit"))
         p = out / "hits.png"
         _hits_figure(d).savefig(p)
         images.append((p, "hit acceptance"))
         if d["identification"] is not None and hasattr(d["identification"], "diagram"):
-            p = out / "stabilization.png"
+            p = out / "stabilization.png"   # (images[1]: after the first FRF, if any)
             plot_stabilization(d["identification"].diagram, p,
                                title=f"{d['test']}: stabilization diagram of the pooled FRF")
             images.insert(1, (p, "stabilization diagram (pLSCF over model orders) of the "

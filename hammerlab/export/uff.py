@@ -471,7 +471,10 @@ def _written_time() -> datetime:
 def _function_sets(stored, runs: bool):
     """(version, ID line 2, spectra and FRFs by name, pooled?) per exported set: the run
     average first (version 0; its Gff, Gyy, Gfy pooled from the runs with `pool`), then
-    each run (version = run number) if ``runs``."""
+    each run (version = run number) if ``runs``. A file of store mode ``summary`` holds no
+    FRFs: no sets (the universal file then has the geometry and the model modes only)."""
+    if stored.store == "summary" or not stored.average:
+        return []
     avg = dict(stored.average)
     n_avg = sum(r.frf.n_averages for r in stored.runs)
     if not all(k in avg for k in ("Gff", "Gyy", "Gfy")):   # files before the average held them

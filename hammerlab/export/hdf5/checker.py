@@ -20,11 +20,18 @@ from ... import __version__
 from ...errors import InputError
 from .codec import (ATTRS_DIGEST_ATTR, DIGEST_ATTR, attributes_digest, content_digest,
                     file_digest)
-from .layout import (FORMAT, FORMAT_NAME, FORMAT_VERSION, REQUIRED_MODEL, REQUIRED_ROOT_ATTRS,
-                     REQUIRED_RUN, REQUIRED_SECTION, REQUIRED_SECTION_ATTRS, USERBLOCK_MAGIC,
-                     USERBLOCK_SIZE)
+from .layout import (DERIVED_H2_ATTR, FORMAT, FORMAT_NAME, FORMAT_VERSION, REQUIRED_MODEL,
+                     REQUIRED_ROOT_ATTRS, REQUIRED_SECTION_ATTRS, STORE_ATTR, STORE_MODES,
+                     TIME_RECORDS, USERBLOCK_MAGIC, USERBLOCK_SIZE, required_run,
+                     required_section)
 
-__all__ = ["check_file", "verify"]
+__all__ = ["check_file", "verify", "store_mode"]
+
+
+def store_mode(f) -> str:
+    """The store mode of an open file (its root attribute ``store``; ``full`` without)."""
+    v = f.attrs.get(STORE_ATTR, "full")
+    return v.decode() if isinstance(v, bytes) else str(v)
 
 
 def check_file(path, verify_content: bool = True) -> Path:
@@ -124,15 +131,33 @@ def _missing(group, names) -> str | None:
     return None
 
 
+def _required(group, names, store: str) -> list:
+    """``names`` less an H2 the group of a reduced file derives from its spectra."""
+    if store != "full" and DERIVED_H2_ATTR in group.attrs:
+        return [n for n in names if n.rsplit("/", 1)[-1] != "H2"]
+    return list(names)
+
+
 def _complete(f, file: str) -> None:
-    """Every object the readers use is there, and the YAML attributes are plain YAML."""
+    """Every object the readers use is there (what the file's store mode keeps), and the
+    YAML attributes are plain YAML."""
     for a in REQUIRED_ROOT_ATTRS:
         if a not in f.attrs:
             raise InputError("incomplete hammerlab-impact file: missing attribute",
                              file=file, key=f"/@{a}")
+    store = store_mode(f)
+    if store not in STORE_MODES:
+        raise InputError(f"unknown store mode; expected one of {', '.join(STORE_MODES)}",
+                         file=file, key=f"/@{STORE_ATTR}", value=store)
     gone = _missing(f["model"], REQUIRED_MODEL)
     sec = f["sections"][next(iter(f["sections"]))]
-    gone = gone or _missing(sec, REQUIRED_SECTION)
+    need = required_section(store)
+    if "average" in sec:
+        need = [n for n in need if not n.startswith("average/")] + \
+            ["average/" + n for n in _required(sec["average"],
+                                               [x[8:] for x in need if x.startswith("average/")],
+                                               store)]
+    gone = gone or _missing(sec, need)
     if gone is None:
         for a in REQUIRED_SECTION_ATTRS:
             if a not in sec.attrs:
@@ -143,7 +168,18 @@ def _complete(f, file: str) -> None:
         if not len(runs):
             gone = f"{runs.name}/run_01"
         for r in runs:
-            gone = gone or _missing(runs[r], REQUIRED_RUN)
+            rg = runs[r]
+            names = required_run(store)
+            if "frf" in rg:
+                names = [n for n in names if not n.startswith("frf/")] + \
+                    ["frf/" + n for n in _required(rg["frf"], [x[4:] for x in names
+                                                              if x.startswith("frf/")], store)]
+            gone = gone or _missing(rg, names)
+            if store != "full" and gone is None:
+                extra = next((n for n in TIME_RECORDS if n in rg), None)
+                if extra:
+                    raise InputError(f"holds time records although its store mode is "
+                                     f"{store}", file=file, key=f"{rg.name}/{extra}")
     if gone:
         raise InputError("incomplete hammerlab-impact file: missing", file=file, key=gone)
     for a in ("config_yaml", "stage_yaml"):

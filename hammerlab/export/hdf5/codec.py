@@ -15,13 +15,15 @@ checks both (`checker.verify`), so a flipped byte is reported as a corrupt file.
 
 from __future__ import annotations
 
+import contextlib
+import contextvars
 import hashlib
 
 import h5py
 import numpy as np
 
 __all__ = ["STR", "FILL_INT", "COMPRESS_ABOVE", "DIGEST_ATTR", "ATTRS_DIGEST_ATTR",
-           "attr_value", "set_attrs", "dataset", "strings", "column_unit", "value_kind",
+           "attr_value", "set_attrs", "compression", "dataset", "strings", "column_unit", "value_kind",
            "write_table", "read_table", "py", "attrs_dict", "content_digest",
            "attributes_digest", "file_digest"]
 
@@ -31,6 +33,22 @@ ATTRS_DIGEST_ATTR = "attributes_sha256"
 STR = h5py.string_dtype("utf-8")
 FILL_INT = -1
 COMPRESS_ABOVE = 1 << 16     # arrays above this many values are stored gzip-compressed
+#: (arrays above this many values are compressed, gzip level) of the file being written
+_COMPRESSION = contextvars.ContextVar("hammerlab_hdf5_compression",
+                                      default=(COMPRESS_ABOVE, 1, "fc"))
+
+
+@contextlib.contextmanager
+def compression(above: int, level: int = 1, kinds: str = "fc"):
+    """Within the block, `dataset` compresses arrays of more than ``above`` values whose
+    dtype kind is in ``kinds`` (default float and complex) with gzip ``level`` (+ shuffle);
+    level 0 stores them uncompressed. A context variable: threads writing other files at
+    the same time keep their own."""
+    token = _COMPRESSION.set((int(above), int(level), str(kinds)))
+    try:
+        yield
+    finally:
+        _COMPRESSION.reset(token)
 
 
 def attr_value(v):
@@ -54,9 +72,10 @@ def dataset(group, name, data, unit: str, quantity: str, **attrs):
     if data.dtype.kind == "U":
         data = data.astype(STR)
     kw = {}
-    if data.size > COMPRESS_ABOVE and data.dtype.kind in "fc":
+    above, level, kinds = _COMPRESSION.get()
+    if level > 0 and data.size > above and data.dtype.kind in kinds:
         chunks = (1,) + data.shape[1:] if data.ndim > 1 else True
-        kw = dict(compression="gzip", compression_opts=1, shuffle=True, chunks=chunks)
+        kw = dict(compression="gzip", compression_opts=level, shuffle=True, chunks=chunks)
     if data.size and data.ndim and data.dtype.kind != "O":
         kw["fletcher32"] = True               # HDF5's own checksum (needs chunks)
         kw.setdefault("chunks", True)

@@ -6,7 +6,8 @@ from __future__ import annotations
 import h5py
 import numpy as np
 
-from .checker import check_file
+from .checker import check_file, store_mode
+from .codec import read_table
 
 __all__ = ["describe"]
 
@@ -51,9 +52,15 @@ def _settings_lines(f, name: str) -> list[str]:
     counts = []
     reasons: dict = {}
     for r in sorted(runs):
-        acc = runs[r]["time/accepted"][()]
+        if "time/accepted" in runs[r]:
+            acc = runs[r]["time/accepted"][()]
+            whys = runs[r]["time/reject_reason"].asstr()[()]
+        else:                                   # a summary file: the hit table says it
+            hits = read_table(runs[r]["hits"])
+            acc = np.array([bool(h["accepted"]) for h in hits], bool)
+            whys = [str(h.get("reason") or "") for h in hits]
         counts.append(f"{int(acc.sum())}/{acc.size}")
-        for why in runs[r]["time/reject_reason"].asstr()[()]:
+        for why in whys:
             if why:
                 reasons[why] = reasons.get(why, 0) + 1
     why = ", ".join(f"{v} {k.replace('; ', ' + ')}" for k, v in sorted(reasons.items()))
@@ -62,6 +69,12 @@ def _settings_lines(f, name: str) -> list[str]:
                  f"rejected: {why}")
     lines.append(f"  seed {a['seed']}, written by hammerlab {a['hammerlab_version']} "
                  f"at {a['created_utc']}")
+    store = store_mode(f)
+    if store != "full":
+        lines.append(f"  store {store}: " + ("no time records or windows (FRFs, spectra, "
+                                             "identification and tables kept)"
+                                             if store == "frf" else
+                                             "the model and the tables only (no FRFs)"))
     return lines
 
 

@@ -20,7 +20,8 @@ attribute names end in their unit (``sample_rate_hz``, ``pretrigger_s``).
 from __future__ import annotations
 
 __all__ = ["USERBLOCK_SIZE", "USERBLOCK_MAGIC", "FORMAT_NAME", "FORMAT_VERSION", "FORMAT", "H1_RECIPE", "REQUIRED_ROOT_ATTRS",
-           "REQUIRED_MODEL", "REQUIRED_SECTION", "REQUIRED_SECTION_ATTRS", "REQUIRED_RUN"]
+           "REQUIRED_MODEL", "REQUIRED_SECTION", "REQUIRED_SECTION_ATTRS", "REQUIRED_RUN",
+           "STORE_ATTR", "STORE_MODES", "DERIVED_H2_ATTR", "DERIVED_H2_TEXT", "TIME_RECORDS", "required_section", "required_run"]
 
 #: the file starts with a user block (HDF5 ignores it) holding the SHA-256 of the rest of
 #: the file, so that corruption is found before the HDF5 library parses anything
@@ -58,3 +59,35 @@ REQUIRED_RUN = ("time/time_s", "time/force", "time/response", "time/accepted",
                 "time/reject_reason", "frf/frequency_hz", "frf/H1", "frf/H2", "frf/coherence",
                 "frf/Gff", "frf/Gyy", "frf/Gfy", "frf/window_force", "frf/window_response",
                 "peaks", "hits")
+
+
+#: the root attribute naming what a file keeps (files without it are ``full``)
+STORE_ATTR = "store"
+#: ``full``: everything above (what `hammerlab run` writes); ``frf``: no time records
+#: (``time/time_s``, ``time/force``, ``time/response``) and no windows, everything else;
+#: ``summary``: the model, the section's tables (summary, comparison, ...) and each run's
+#: ``peaks`` and ``hits`` tables, no spectra, FRFs or identification (docs/hdf5-layout.md)
+STORE_MODES = ("full", "frf", "summary")
+#: what only a full file holds in each run group
+TIME_RECORDS = ("time/time_s", "time/force", "time/response", "frf/window_force",
+                "frf/window_response")
+#: a reduced file leaves H2 out where it is exactly the stored spectra's (the group then
+#: carries this attribute; the reader recomputes it bit for bit)
+DERIVED_H2_ATTR = "H2_derived"
+DERIVED_H2_TEXT = ("H2 = Gyy / conj(Gfy) of the stored spectra, bit for bit "
+                   "(hammerlab.frf.estimators.estimate_from_spectra); not stored")
+_AVERAGE = tuple(x for x in REQUIRED_SECTION if x.startswith("average/"))
+
+
+def required_section(store: str) -> tuple:
+    """What a section must hold in a file of the store mode ``store``."""
+    return tuple(x for x in REQUIRED_SECTION if store != "summary" or x not in _AVERAGE)
+
+
+def required_run(store: str) -> tuple:
+    """What each ``runs/run_NN`` must hold in a file of the store mode ``store``."""
+    if store == "full":
+        return REQUIRED_RUN
+    if store == "frf":
+        return tuple(x for x in REQUIRED_RUN if x not in TIME_RECORDS)
+    return ("peaks", "hits")

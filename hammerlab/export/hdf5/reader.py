@@ -10,25 +10,30 @@ import numpy as np
 import yaml
 
 from ...frf.estimators import FRFEstimate
-from .checker import check_file
+from .checker import check_file, store_mode
 from .codec import attrs_dict, read_table
+from .layout import DERIVED_H2_ATTR
 
 __all__ = ["StoredRun", "StoredResult", "read_result", "read_identification"]
 
 
 @dataclass(frozen=True)
 class StoredRun:
-    """One run as stored: records, windows, FRF estimate, peaks, hit table."""
+    """One run as stored: records, windows, FRF estimate, peaks, hit table.
+
+    A file of store mode ``frf`` has no records and windows (None here); one of mode
+    ``summary`` has no FRF either (``frf`` None; ``accepted`` and ``reject_reason`` then
+    come from the hit table)."""
 
     run: int
-    force_n: np.ndarray            # hits x samples, N
-    response_ms2: np.ndarray       # hits x channels x samples, m/s^2
+    force_n: np.ndarray | None     # hits x samples, N
+    response_ms2: np.ndarray | None  # hits x channels x samples, m/s^2
     accepted: np.ndarray           # bool per hit
     reject_reason: tuple           # str per hit ("" if accepted)
-    time_s: np.ndarray             # samples, s from the record start
-    window_force: np.ndarray
-    window_response: np.ndarray
-    frf: FRFEstimate               # the run's H1, H2, coherence and spectral densities
+    time_s: np.ndarray | None      # samples, s from the record start
+    window_force: np.ndarray | None
+    window_response: np.ndarray | None
+    frf: FRFEstimate | None        # the run's H1, H2, coherence and spectral densities
     peaks: tuple                   # per channel: tuple of dicts (Peak fields)
     hits: tuple                    # dicts, HitRow.as_dict()
     attrs: dict
@@ -52,6 +57,7 @@ class StoredResult:
     summary: tuple                 # dicts
     comparison: tuple              # dicts
     identification: object = None  # `read_identification` of the section, None without
+    store: str = "full"            # what the file keeps: full, frf or summary
 
 
 def read_result(path) -> StoredResult:
@@ -76,29 +82,39 @@ def read_result(path) -> StoredResult:
             model[k] = read_table(g[k])
         test = next(iter(f["sections"]))
         sec = f["sections"][test]
-        avg = {k: sec["average"][k][()] for k in sec["average"]}
+        store = store_mode(f)
+        avg = _average(sec["average"]) if "average" in sec else {}
         runs = []
         for name in sorted(sec["runs"]):
             rg = sec["runs"][name]
-            t, fr = rg["time"], rg["frf"]
+            hits = read_table(rg["hits"])
             peaks_rows = read_table(rg["peaks"])
-            n_ch = fr["H1"].shape[0]
+            t = rg["time"] if "time" in rg else None
+            fr = rg["frf"] if "frf" in rg else None
+            n_ch = fr["H1"].shape[0] if fr is not None else len(sec.attrs["response_dof_ids"])
             peaks = tuple(tuple({k: v for k, v in r.items()
                                  if k not in ("channel_index", "channel")}
                                 for r in peaks_rows if r["channel_index"] == c)
                           for c in range(n_ch))
+
+            def get(g, k):
+                return g[k][()] if g is not None and k in g else None
+            if t is not None and "accepted" in t:
+                accepted = t["accepted"][()]
+                reasons = tuple(t["reject_reason"].asstr()[()])
+            else:
+                accepted = np.array([bool(h["accepted"]) for h in hits], bool)
+                reasons = tuple(str(h.get("reason") or "") for h in hits)
             runs.append(StoredRun(
-                run=int(rg.attrs["run"]), force_n=t["force"][()],
-                response_ms2=t["response"][()], accepted=t["accepted"][()],
-                reject_reason=tuple(t["reject_reason"].asstr()[()]), time_s=t["time_s"][()],
-                window_force=fr["window_force"][()], window_response=fr["window_response"][()],
-                frf=FRFEstimate(frequency_hz=fr["frequency_hz"][()], H1=fr["H1"][()],
-                                H2=fr["H2"][()], coherence=fr["coherence"][()],
-                                Gff=fr["Gff"][()], Gyy=fr["Gyy"][()], Gfy=fr["Gfy"][()],
-                                n_averages=int(fr.attrs["n_averages"])),
-                peaks=peaks,
-                hits=read_table(rg["hits"]),
-                attrs={**attrs_dict(rg), "time": attrs_dict(t), "frf": attrs_dict(fr)}))
+                run=int(rg.attrs["run"]), force_n=get(t, "force"),
+                response_ms2=get(t, "response"), accepted=accepted,
+                reject_reason=reasons, time_s=get(t, "time_s"),
+                window_force=get(fr, "window_force"),
+                window_response=get(fr, "window_response"),
+                frf=_estimate(fr) if fr is not None else None,
+                peaks=peaks, hits=hits,
+                attrs={**attrs_dict(rg), **({"time": attrs_dict(t)} if t is not None else {}),
+                       **({"frf": attrs_dict(fr)} if fr is not None else {})}))
         return StoredResult(
             path=p, attrs=attrs, config=yaml.safe_load(attrs["config_yaml"]),
             stage_config=yaml.safe_load(attrs["stage_yaml"]), model=model, test=test,
@@ -106,7 +122,30 @@ def read_result(path) -> StoredResult:
             paper_table=read_table(sec["paper_table"]), average=avg, runs=tuple(runs),
             summary=read_table(sec["summary"]), comparison=read_table(sec["comparison"]),
             identification=read_identification(sec["identification"])
-            if "identification" in sec else None)
+            if "identification" in sec else None, store=store)
+
+
+def _h2(g) -> np.ndarray:
+    """A group's H2: stored, or (a reduced file) recomputed from its spectra bit for bit
+    as the writer checked it would be."""
+    if "H2" in g or DERIVED_H2_ATTR not in g.attrs:
+        return g["H2"][()]
+    from ...frf.estimators import estimate_from_spectra
+    return estimate_from_spectra(g["frequency_hz"][()], g["Gff"][()], g["Gyy"][()],
+                                 g["Gfy"][()], 1).H2
+
+
+def _average(g) -> dict:
+    out = {k: g[k][()] for k in g}
+    if "H2" not in out and "Gyy" in out:
+        out["H2"] = _h2(g)
+    return out
+
+
+def _estimate(fr) -> FRFEstimate:
+    return FRFEstimate(frequency_hz=fr["frequency_hz"][()], H1=fr["H1"][()], H2=_h2(fr),
+                       coherence=fr["coherence"][()], Gff=fr["Gff"][()], Gyy=fr["Gyy"][()],
+                       Gfy=fr["Gfy"][()], n_averages=int(fr.attrs["n_averages"]))
 
 
 def _arrays(g) -> dict:

@@ -27,14 +27,29 @@ from ...virtual_test.result import SummaryRow, TestResult
 from ..uff import direction_code, point_nodes
 from ...configio import plain, portable_ref
 from ...errors import InputError
-from .codec import (ATTRS_DIGEST_ATTR, attributes_digest, dataset, file_digest, set_attrs,
-                    strings, write_table)
-from .layout import FORMAT, H1_RECIPE, USERBLOCK_MAGIC, USERBLOCK_SIZE
+from .codec import (ATTRS_DIGEST_ATTR, COMPRESS_ABOVE, attributes_digest, compression,
+                    dataset, file_digest, set_attrs, strings, write_table)
+from .layout import (DERIVED_H2_ATTR, DERIVED_H2_TEXT, FORMAT, H1_RECIPE, STORE_ATTR,
+                     STORE_MODES, USERBLOCK_MAGIC, USERBLOCK_SIZE)
 
-__all__ = ["write_result"]
+__all__ = ["write_result", "STORE_COMPRESSION"]
+
+#: (compress arrays above this many values, gzip level) per store mode. A full file keeps
+#: its large time records compressed and its FRFs plain (fast to read); the reduced files
+#: of a campaign compress every numeric array above 256 values: gzip with shuffle saves 14 % on
+#: the complex FRFs, 20-25 % on the real spectra and 95 % on frequency axes, and levels
+#: above 1 save under 0.5 % more for 1.5-3x the time (measured on test3, docs/campaigns.md)
+STORE_COMPRESSION = {"full": (COMPRESS_ABOVE, 1, "fc"), "frf": (256, 1, "fciu"),
+                     "summary": (256, 1, "fciu")}
+#: the oldest HDF5 file format a file may use, per store mode. A full file stays readable by
+#: any HDF5; the reduced files use the 1.10 format (HDF5 >= 1.10, 2016; h5py >= 2.7), whose
+#: compact object headers and chunk indexes take about 60 % less than the 1.8 ones: the
+#: metadata of the ~300 small datasets of a test3 file was a third of a frf file.
+STORE_LIBVER = {"full": "earliest", "frf": "v110", "summary": "v110"}
 
 
-def write_result(result: TestResult, path) -> Path:
+def write_result(result: TestResult, path, store: str = "full",
+                 compress: tuple | None = None) -> Path:
     """Write a `TestResult` to an HDF5 file (format `FORMAT`, see docs/hdf5-layout.md).
 
     Parameters
@@ -45,19 +60,30 @@ def write_result(result: TestResult, path) -> Path:
         The file to write; its folder is created if needed. An existing file there is
         replaced atomically once the new one is complete.
 
+    store:
+        What the file keeps (`layout.STORE_MODES`, recorded as the root attribute
+        ``store``): ``full`` everything; ``frf`` all but the time records and windows;
+        ``summary`` the model and the tables only (docs/hdf5-layout.md, "Store modes").
+    compress:
+        ``(above, level)``: gzip level for float arrays of more than ``above`` values
+        (default `STORE_COMPRESSION` of the mode; level 0: none).
+
     Returns
     -------
     Path
         The path written.
     """
+    if store not in STORE_MODES:
+        raise ValueError(f"store must be one of {', '.join(STORE_MODES)}, not {store!r}")
     path = Path(path)
-    with atomic_path(path) as tmp:
-        with h5py.File(tmp, "w", libver=("earliest", "latest"),
+    with atomic_path(path) as tmp, compression(*(compress or STORE_COMPRESSION[store])):
+        with h5py.File(tmp, "w", libver=(STORE_LIBVER[store], "latest"),
                        userblock_size=USERBLOCK_SIZE) as f:
             _write_root(f, result)
+            f.attrs[STORE_ATTR] = store
             _write_model(f.create_group("model"), result)
             sec = f.create_group("sections").create_group(result.spec.name)
-            _write_section(sec, result)
+            _write_section(sec, result, store)
             f.attrs[ATTRS_DIGEST_ATTR] = attributes_digest(f)
         seal(tmp)
     return path
@@ -231,7 +257,7 @@ def _write_summary(sec, name: str, rows, quantity: str) -> None:
                 units=SummaryRow.units())
 
 
-def _write_section(sec, result: TestResult) -> None:
+def _write_section(sec, result: TestResult, store: str = "full") -> None:
     spec = result.spec
     set_attrs(sec, _section_attrs(result))
     dof_ids = [c.dof_id for c in spec.responses]
@@ -267,6 +293,13 @@ def _write_section(sec, result: TestResult) -> None:
                 columns=["channel_index", "channel", "frequency_hz", "coherence"],
                 kinds={"channel_index": "int", "channel": "str", "frequency_hz": "float",
                        "coherence": "float"}, units={"coherence": "1"})
+    if store == "summary":              # the tables and each run's peaks and hits only
+        runs = sec.create_group("runs")
+        for run in result.runs:
+            g = runs.create_group(f"run_{run.run:02d}")
+            _run_attrs(g, run)
+            _write_run_tables(g, run, dof_ids)
+        return
     av = result.average
     avg = sec.create_group("average")
     set_attrs(avg, {"n_runs": len(result.runs), "reference": spec.excitation.dof_id,
@@ -274,7 +307,7 @@ def _write_section(sec, result: TestResult) -> None:
     dataset(avg, "frequency_hz", av.frequency_hz, "Hz", "spectral lines")
     dataset(avg, "H1", av.H1, "(m/s^2)/N",
             "accelerance H1, all runs pooled (their averaged spectra averaged again)")
-    dataset(avg, "H2", av.H2, "(m/s^2)/N", "accelerance H2, all runs pooled")
+    _write_h2(avg, av, "accelerance H2, all runs pooled", store)
     dataset(avg, "coherence", av.coherence, "1", "ordinary coherence of all runs pooled")
     dataset(avg, "Gff", av.Gff, "N^2/Hz", "force auto spectral density, all runs pooled")
     dataset(avg, "Gyy", av.Gyy, "(m/s^2)^2/Hz",
@@ -282,7 +315,7 @@ def _write_section(sec, result: TestResult) -> None:
     dataset(avg, "Gfy", av.Gfy, "N (m/s^2)/Hz", "cross spectral densities, all runs pooled")
     runs = sec.create_group("runs")
     for run in result.runs:
-        _write_run(runs.create_group(f"run_{run.run:02d}"), run, result, dof_ids)
+        _write_run(runs.create_group(f"run_{run.run:02d}"), run, result, dof_ids, store)
     _write_identification(sec.create_group("identification"), result, dof_ids)
 
 
@@ -360,25 +393,50 @@ def _write_identification(g, result: TestResult, dof_ids) -> None:
         _modes_datasets(rg.create_group(f"run_{run.run:02d}"), idf)
 
 
-def _write_run(g, run, result: TestResult, dof_ids) -> None:
+def _run_attrs(g, run) -> None:
+    set_attrs(g, {"run": int(run.run), "n_hits": int(len(run.hits)),
+                  "n_accepted": int(np.sum(run.accepted))})
+
+
+def _write_h2(g, est, quantity: str, store: str) -> None:
+    """H2, or, in a reduced file, the note that it is left out because the stored spectra
+    give it back bit for bit (``Gyy / conj(Gfy)``, `estimate_from_spectra`): checked here,
+    so a file never relies on a recomputation that would differ."""
+    if store != "full" and _h2_derivable(est):
+        g.attrs[DERIVED_H2_ATTR] = DERIVED_H2_TEXT
+        return
+    dataset(g, "H2", est.H2, "(m/s^2)/N", quantity)
+
+
+def _h2_derivable(est) -> bool:
+    from ...frf.estimators import estimate_from_spectra
+    again = estimate_from_spectra(est.frequency_hz, est.Gff, est.Gyy, est.Gfy,
+                                  est.n_averages).H2
+    want = np.asarray(est.H2)
+    return again.dtype == want.dtype and again.shape == want.shape and \
+        again.tobytes() == want.tobytes()
+
+
+def _write_run(g, run, result: TestResult, dof_ids, store: str = "full") -> None:
+    time_records = store == "full"
     spec = result.spec
     fs = float(result.sample_rate_hz)
     ref = spec.excitation.dof_id
-    set_attrs(g, {"run": int(run.run), "n_hits": int(len(run.hits)),
-                  "n_accepted": int(np.sum(run.accepted))})
+    _run_attrs(g, run)
     t = g.create_group("time")
     set_attrs(t, {"sample_rate_hz": fs, "pretrigger_s": float(spec.acquisition.pretrigger_s),
                   "trigger_level_n": float(spec.acquisition.trigger_level_n)})
     n = run.force_n.shape[-1]
-    dataset(t, "time_s", np.arange(n) / fs, "s",
-            "time from the record start (trigger at pretrigger_s)")
-    dataset(t, "force", run.force_n, "N", "hammer force, hits x samples (every hit)",
-            channel=ref, transducer=result.hammer.name,
-            sensitivity_v_per_n=float(result.force_v_per_n))
-    dataset(t, "response", run.response_ms2, "m/s^2",
-            "acceleration, hits x channels x samples (every hit)",
-            channels=dof_ids, transducer=result.sensor.model,
-            sensitivity_v_per_ms2=float(result.response_v_per_ms2))
+    if time_records:
+        dataset(t, "time_s", np.arange(n) / fs, "s",
+                "time from the record start (trigger at pretrigger_s)")
+        dataset(t, "force", run.force_n, "N", "hammer force, hits x samples (every hit)",
+                channel=ref, transducer=result.hammer.name,
+                sensitivity_v_per_n=float(result.force_v_per_n))
+        dataset(t, "response", run.response_ms2, "m/s^2",
+                "acceleration, hits x channels x samples (every hit)",
+                channels=dof_ids, transducer=result.sensor.model,
+                sensitivity_v_per_ms2=float(result.response_v_per_ms2))
     dataset(t, "accepted", np.asarray(run.accepted, bool), "", "hit accepted into the average")
     dataset(t, "reject_reason", strings(h.reason for h in run.hits), "",
             "why a hit was rejected ('' if accepted)")
@@ -388,16 +446,27 @@ def _write_run(g, run, result: TestResult, dof_ids) -> None:
                    "n_averages": int(est.n_averages),
                    "bandwidth_hz": float(spec.acquisition.bandwidth_hz),
                    "reference": ref, "channels": dof_ids})
-    dataset(fg, "frequency_hz", est.frequency_hz, "Hz", "spectral lines 0..bandwidth")
+    avg = g.parent.parent.get("average")
+    if store != "full" and avg is not None and \
+            np.array_equal(avg["frequency_hz"][()], est.frequency_hz):
+        fg["frequency_hz"] = avg["frequency_hz"]    # a hard link: the same lines, stored once
+    else:
+        dataset(fg, "frequency_hz", est.frequency_hz, "Hz", "spectral lines 0..bandwidth")
     dataset(fg, "H1", est.H1, "(m/s^2)/N", "accelerance H1 = Gfy/Gff, channels x lines")
-    dataset(fg, "H2", est.H2, "(m/s^2)/N", "accelerance H2 = Gyy/Gyf, channels x lines")
+    _write_h2(fg, est, "accelerance H2 = Gyy/Gyf, channels x lines", store)
     dataset(fg, "coherence", est.coherence, "1", "ordinary coherence, channels x lines")
     dataset(fg, "Gff", est.Gff, "N^2/Hz", "force auto spectral density, one-sided")
     dataset(fg, "Gyy", est.Gyy, "(m/s^2)^2/Hz", "response auto spectral densities, one-sided")
     dataset(fg, "Gfy", est.Gfy, "N (m/s^2)/Hz", "cross spectral densities <conj(F) Y>, one-sided")
-    dataset(fg, "window_force", run.window_force, "1", "window applied to the force records")
-    dataset(fg, "window_response", run.window_response, "1",
-            "window applied to the response records")
+    if time_records:
+        dataset(fg, "window_force", run.window_force, "1",
+                "window applied to the force records")
+        dataset(fg, "window_response", run.window_response, "1",
+                "window applied to the response records")
+    _write_run_tables(g, run, dof_ids)
+
+
+def _write_run_tables(g, run, dof_ids) -> None:
     peak_fields = dataclasses.fields(Peak)
     rows = []
     for c, peaks in enumerate(run.peaks):
