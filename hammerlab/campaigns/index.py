@@ -128,7 +128,7 @@ def write_plan(out_dir: Path, campaign) -> None:
     """``DIR/campaign.json``: the campaign's cases and parameters (for the report)."""
     plan = {"name": campaign.name, "description": campaign.description,
             "file": campaign.file, "table": campaign.table_path,
-            "swept": list(campaign.swept),
+            "swept": list(campaign.swept), "store": campaign.store,
             "cases": [{"case_id": c.case_id, "study": c.study, "test": c.test,
                        "params": c.params, "overrides": c.overrides} for c in campaign.cases]}
     atomic_write_text(out_dir / PLAN_JSON, json.dumps(plan, indent=1, sort_keys=True) + "\n")

@@ -25,8 +25,12 @@ from .worker import case_path, run_case
 
 IN_FLIGHT_PER_WORKER = 2
 CSV_REFRESH_S = 2.0
-#: about what one case's HDF5 file takes (test3 with its time records: 9 MB)
-CASE_BYTES = 10e6
+#: what one case's HDF5 file takes per store mode, for the free-space check before a
+#: campaign starts: measured on test3 (4 runs x 20 hits; bench/bench_campaign.py prints
+#: MB per case) full 9.8 MB, frf 0.95 MB, summary 0.10 MB, plus ~25 % margin
+CASE_BYTES = {"full": 12e6, "frf": 1.2e6, "summary": 0.15e6}
+#: a file of a mode keeps all that the modes after it keep
+_STORE_RANK = {"full": 2, "frf": 1, "summary": 0}
 
 
 @dataclass
@@ -43,11 +47,15 @@ def default_out_dir(campaign) -> Path:
     return Path("results") / "campaigns" / campaign.name
 
 
-def complete_ids(out_dir: Path) -> set:
-    """Cases already finished: a 'done' record and its HDF5 file present."""
+def complete_ids(out_dir: Path, store: str = "full") -> set:
+    """Cases already finished: a 'done' record and its HDF5 file present, stored in a mode
+    that keeps at least what ``store`` asks for (a record without a mode is from before
+    modes: ``full``). A campaign resumed with ``store: full`` reruns its ``frf`` cases."""
     recs = read_records(out_dir / INDEX_JSONL)
+    want = _STORE_RANK.get(store, 2)
     return {cid for cid, r in recs.items()
-            if r["status"] == "done" and case_path(out_dir, cid).exists()}
+            if r["status"] == "done" and _STORE_RANK.get(r.get("store", "full"), -1) >= want
+            and case_path(out_dir, cid).exists()}
 
 
 def prepare_out_dir(out_dir: Path, resume: bool, force: bool) -> None:
@@ -210,7 +218,8 @@ def run_campaign(campaign, out_dir: str | Path | None = None, workers: int | Non
     if workers < 1:
         raise InputError("must be at least 1", key="--workers", value=workers)
     from .. import outputs
-    outputs.prepare_root(out_dir, CASE_BYTES * len(campaign.cases))
+    store = getattr(campaign, "store", "frf")
+    outputs.prepare_root(out_dir, CASE_BYTES.get(store, CASE_BYTES["full"]) * len(campaign.cases))
     for name in ("cases", INDEX_JSONL, INDEX_CSV, PLAN_JSON, ".lock"):
         if (out_dir / name).is_symlink():
             raise InputError("is a symbolic link; hammerlab does not write through links in "
@@ -243,8 +252,10 @@ def _run_locked(campaign, out_dir, workers, scheduler, resume, force, progress_s
         tmp.unlink(missing_ok=True)             # a worker killed while writing its file
     write_plan(out_dir, campaign)
     table = load_table(campaign.table_path or None)
-    done_ids = complete_ids(out_dir) if resume else set()
-    todo = [c.payload() for c in campaign.cases if c.case_id not in done_ids]
+    store = getattr(campaign, "store", "frf")
+    done_ids = complete_ids(out_dir, store) if resume else set()
+    todo = [{**c.payload(), "store": store} for c in campaign.cases
+            if c.case_id not in done_ids]
     records = read_records(out_dir / INDEX_JSONL)
     writer = IndexWriter(out_dir / INDEX_JSONL)
     csv_path = out_dir / INDEX_CSV

@@ -15,6 +15,11 @@ config (``sensor.model``, ``acquisition.hits_per_run``, ``pose.x``, ``seed``) or
 `TestSpec` is built and its stage must load, every error naming the campaign file and the
 key that set the value. A case's id is the first 12 hex digits of the SHA-256 of the
 canonical JSON of its test name and settings (`case_id`), so a rerun finds it.
+
+``store: full | frf | summary`` (top level, default ``frf``) says what each case's HDF5
+file keeps (`hammerlab.export.hdf5.layout.STORE_MODES`, docs/hdf5-layout.md): ``frf`` all
+but the time records (~1 MB per test3 case instead of ~10 MB), ``summary`` the tables only.
+It is no part of the case id: the same case stored differently is the same case.
 """
 
 from __future__ import annotations
@@ -37,6 +42,8 @@ from .distributions import parse_distribution
 CAMPAIGNS_DIR = shipped("campaign")
 STAGE_PREFIX = "stage."
 ID_LENGTH = 12
+#: what a campaign's case files keep unless its ``store:`` says otherwise
+DEFAULT_STORE = "frf"
 
 
 @dataclass(frozen=True)
@@ -65,6 +72,7 @@ class Campaign:
     swept: tuple                         # all swept key paths, in order of appearance
     table_path: str = ""
     studies: tuple = field(default=())   # study names
+    store: str = DEFAULT_STORE           # what each case file keeps (STORE_MODES)
 
 
 def case_id(test: str, overrides: dict) -> str:
@@ -232,6 +240,8 @@ def load_campaign(name_or_path: str | Path, validate: bool = True) -> Campaign:
     root = Section(load_yaml(path), file)
     name = root.name("name", path.stem)
     desc = root.string("description", "")
+    from ..export.hdf5.layout import STORE_MODES
+    store = root.string("store", DEFAULT_STORE, choices=STORE_MODES)
     if root.has("studies"):
         study_secs = root.sections("studies")
         if not study_secs:
@@ -283,4 +293,5 @@ def load_campaign(name_or_path: str | Path, validate: bool = True) -> Campaign:
     root.finish()
     if not cases:
         raise root.error(None, "the campaign has no cases")
-    return Campaign(name, desc, file, tuple(cases), tuple(swept), table_path, tuple(studies))
+    return Campaign(name, desc, file, tuple(cases), tuple(swept), table_path, tuple(studies),
+                    store)

@@ -8,12 +8,14 @@ numbers of a case are the same serially, on local workers or on a Dask cluster.
 from __future__ import annotations
 
 import ctypes
+import dataclasses
 import math
 import os
 import signal
 import threading
 import time
 import traceback
+from collections import OrderedDict
 from pathlib import Path
 
 #: set by the runner for its worker processes: the pid of the campaign process
@@ -109,29 +111,55 @@ def nominal_model(test: str):
     return _NOMINAL[test]
 
 
+#: chains kept per worker process (`chain_for`): distinct stage/sensor/DAQ configs
+CHAIN_CACHE_SIZE = 8
+_CHAINS: "OrderedDict[str, object]" = OrderedDict()
+
+
+def chain_for(spec):
+    """The case's chain (model, modes, transfer functions, DAQ), built once per distinct
+    `spec.chain_key` in this process and reused (with the case's own spec) by every case
+    that differs only in seed, hits, noise or processing. Least recently used first out."""
+    from ..virtual_test.chain import build_chain
+    from .spec import chain_key
+    key = chain_key(spec)
+    chain = _CHAINS.get(key)
+    if chain is None:
+        chain = build_chain(spec)
+        _CHAINS[key] = chain
+        while len(_CHAINS) > CHAIN_CACHE_SIZE:
+            _CHAINS.popitem(last=False)
+    else:
+        _CHAINS.move_to_end(key)
+    return chain if chain.spec is spec else dataclasses.replace(chain, spec=spec)
+
+
 def run_case(payload: dict, out_dir: str) -> dict:
     """Run one case and write ``DIR/cases/<case_id>.h5``; never raises.
 
-    Returns ``{"case_id", "status": "done"|"failed", "error", "modes", "elapsed_s"}``:
-    ``modes`` maps table row (as text) -> picked frequency/damping statistics.
+    ``payload["store"]`` (default ``frf``, docs/campaigns.md) says what the file keeps.
+    Nothing is plotted. Returns ``{"case_id", "status": "done"|"failed", "error", "modes",
+    "store", "elapsed_s"}``: ``modes`` maps table row (as text) -> picked frequency/damping
+    statistics.
     """
     t0 = time.perf_counter()
     cid = payload["case_id"]
+    store = payload.get("store", "frf")
     try:
         from ..export.hdf5 import write_result
         from ..virtual_test.chain import run_test
         from ..virtual_test.config import load_test
         spec = load_test(payload["test"], payload["overrides"])
-        result = run_test(spec, nominal=nominal_model(payload["test"]))
+        result = run_test(spec, nominal=nominal_model(payload["test"]), chain=chain_for(spec))
         path = case_path(out_dir, cid)
         path.parent.mkdir(parents=True, exist_ok=True)
-        write_result(result, path)
+        write_result(result, path, store=store)
         return {"case_id": cid, "status": "done", "error": "",
-                "modes": mode_values(result.summary),
+                "modes": mode_values(result.summary), "store": store,
                 "elapsed_s": time.perf_counter() - t0}
     except Exception as exc:                     # a failing case must not stop the campaign
         msg = f"{type(exc).__name__}: {exc}".replace("\n", " ")
         tb = traceback.extract_tb(exc.__traceback__)
         where = f" [{Path(tb[-1].filename).name}:{tb[-1].lineno}]" if tb else ""
         return {"case_id": cid, "status": "failed", "error": msg + where, "modes": {},
-                "elapsed_s": time.perf_counter() - t0}
+                "store": store, "elapsed_s": time.perf_counter() - t0}
