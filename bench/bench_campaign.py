@@ -1,14 +1,26 @@
-"""Campaign throughput: serial vs local workers, and the runner's peak memory.
+"""Campaign throughput, storage and scaling: serial vs 2 local workers vs a Dask cluster.
 
-    python bench/bench_campaign.py                  # 50 test3 cases (4 x 20 hits), serial + 2 workers
-    python bench/bench_campaign.py --cases 1000     # 1,000 cases on 2 workers (about 6-8 min)
+    python bench/bench_campaign.py                         # 100 cases, store full and frf, + Dask
+    python bench/bench_campaign.py --cases 200 --reps 2    # interleaved twice, medians
+    python bench/bench_campaign.py --store frf --no-dask   # one mode, local only
 
-Cases are test3 with ``repeats: N`` (seeds 1..N). Each mode runs in a fresh child process
-so that the runner's peak RSS (``resource.getrusage(RUSAGE_SELF).ru_maxrss``) is its own:
-in the parallel mode the runner only schedules and indexes, so its peak should be flat in
-the number of cases. The ratio printed is the speed-up over the serial run of the same
-run; the target is >= 80 % of linear (speed-up >= 1.6 on 2 workers). The two runs' index
-files are compared: they must be identical.
+Cases are test3 as the paper runs it (4 runs x 20 hits) with a random campaign: the
+vertical coarse-bearing stiffness drawn (normal, 10 %) and a new seed per case, so every
+case has its own stage (no two share a chain: the worst case for the workers' chain
+cache). Each run is a fresh child process, so that the runner's peak RSS
+(``ru_maxrss``) and CPU are its own.
+
+For every store mode (``--store``, the first is the baseline) the bench runs the campaign
+serially (``--workers 1``, in the runner's process) and on 2 local workers, and with
+``--dask`` on a Dask ``LocalCluster`` of 1 and of 2 single-threaded worker processes
+(the last store mode; the cluster's start is not timed). The runs are interleaved (serial,
+2 workers, next mode, ..., Dask 1, Dask 2; ``--reps`` times over), because the machine may
+be shared: a neighbour's load then slows the runs compared alike. Printed per run:
+cases/min, CPU s per case (the case thread's CPU, from index.jsonl), the runner's own CPU
+and peak RSS, MB per case file, and the time a 10,000-case campaign would take at that
+rate (an extrapolation: no 10k campaign is run); then ratios against the baseline and the
+scaling efficiency (speed-up from 1 to 2 workers / 2; target >= 90 %). The index files of
+serial, local and Dask runs of a mode are compared: they must be identical.
 """
 
 from __future__ import annotations
@@ -18,6 +30,7 @@ import json
 import os
 import resource
 import shutil
+import statistics
 import subprocess
 import sys
 import tempfile
@@ -26,85 +39,153 @@ from pathlib import Path
 
 CAMPAIGN = """
 name: bench
-description: "benchmark: test3 repeated with seeds 1..{n}"
+description: "benchmark: test3 random campaign of {n} cases"
+store: {store}
 tests: [test3]
 {set}
 sweep:
-  repeats: {n}
+  random:
+    draws: {n}
+    seed: 15
+    parameters:
+      stage.bearings.coarse_vertical.stiffness: {{distribution: normal, mean: 75 N/um, std: 10 %}}
+      seed: {{distribution: uniform, low: 1, high: 1000000, integer: true}}
 """
+TARGET_CASES = 10_000
 
 
-def child(file: str, out: str, workers: int) -> None:
+def child(file: str, out: str, workers: int, dask: bool) -> None:
     from hammerlab.campaigns import load_campaign, run_campaign
     t0 = time.perf_counter()
     camp = load_campaign(file)
     t_load = time.perf_counter() - t0
-    res = run_campaign(camp, out, workers=workers, progress_stream=open("/dev/null", "w"))
+    cpu0 = resource.getrusage(resource.RUSAGE_SELF)
+    null = open(os.devnull, "w")
+    if dask:
+        from distributed import LocalCluster
+        with LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                          dashboard_address=None) as cluster:
+            res = run_campaign(camp, out, scheduler=cluster.scheduler_address,
+                               progress_stream=null)
+    else:
+        res = run_campaign(camp, out, workers=workers, progress_stream=null)
+    cpu1 = resource.getrusage(resource.RUSAGE_SELF)
     print(json.dumps({"cases": res.total, "done": res.done, "failed": res.failed,
                       "load_s": t_load, "run_s": res.elapsed_s,
-                      "peak_rss_mib": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
-                      }))
+                      "runner_cpu_s": (cpu1.ru_utime + cpu1.ru_stime)
+                      - (cpu0.ru_utime + cpu0.ru_stime),
+                      "peak_rss_mib": cpu1.ru_maxrss / 1024}))
 
 
-def run_mode(file: Path, out: Path, workers: int) -> dict:
-    cmd = [sys.executable, __file__, "--child", str(file), str(out), str(workers)]
+def run_mode(file: Path, out: Path, workers: int, dask: bool = False) -> dict:
+    cmd = [sys.executable, __file__, "--child", str(file), str(out), str(workers),
+           "dask" if dask else "local"]
     # one BLAS thread everywhere: the serial baseline uses one core, as each worker does
     env = {**os.environ, "OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1",
            "MKL_NUM_THREADS": "1"}
-    t0 = time.perf_counter()
-    res = subprocess.run(cmd, capture_output=True, text=True, check=True, env=env)
+    load0 = os.getloadavg()[0]
+    res = subprocess.run(cmd, capture_output=True, text=True, env=env)
+    if res.returncode != 0:
+        raise SystemExit(f"bench child failed ({' '.join(cmd)}):\n{res.stderr[-3000:]}")
     d = json.loads(res.stdout.strip().splitlines()[-1])
-    d["wall_s"] = time.perf_counter() - t0
     recs = [json.loads(x) for x in (out / "index.jsonl").read_text().splitlines() if x]
-    d["case_s"] = sum(r["elapsed_s"] for r in recs) / max(1, len(recs))
+    d["case_cpu_s"] = sum(r.get("cpu_s", 0.0) for r in recs) / max(1, len(recs))
+    d["case_wall_s"] = sum(r["elapsed_s"] for r in recs) / max(1, len(recs))
+    files = list((out / "cases").glob("*.h5"))
+    d["mb_per_case"] = sum(f.stat().st_size for f in files) / max(1, len(files)) / 1e6
     d["cases_per_min"] = d["cases"] / d["run_s"] * 60
+    d["target_min"] = TARGET_CASES / d["cases_per_min"]
+    d["load_before"] = load0
+    d["csv"] = (out / "index.csv").read_text()
+    shutil.rmtree(out / "cases", ignore_errors=True)     # keep the disk free between runs
     return d
+
+
+def _median(rows: list, key: str) -> float:
+    return statistics.median(r[key] for r in rows)
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--cases", type=int, default=50)
-    ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--cases", type=int, default=100)
+    ap.add_argument("--store", default="full,frf",
+                    help="comma-separated store modes; the first is the baseline")
     ap.add_argument("--hits", type=int, default=None,
                     help="hits per run (default: test3's 20); runs stay at 4")
-    ap.add_argument("--serial", action=argparse.BooleanOptionalAction, default=None,
-                    help="also run serially (default: only when --cases <= 100)")
+    ap.add_argument("--reps", type=int, default=1, help="interleaved repetitions (medians)")
+    ap.add_argument("--dask", action=argparse.BooleanOptionalAction, default=True,
+                    help="also run on a Dask LocalCluster of 1 and 2 workers")
     ap.add_argument("--keep", default=None, help="keep the campaign folders here")
-    ap.add_argument("--child", nargs=3, help=argparse.SUPPRESS)
+    ap.add_argument("--child", nargs=4, help=argparse.SUPPRESS)
     a = ap.parse_args()
     if a.child:
-        child(a.child[0], a.child[1], int(a.child[2]))
+        child(a.child[0], a.child[1], int(a.child[2]), a.child[3] == "dask")
         return
-    serial = a.serial if a.serial is not None else a.cases <= 100
+    stores = [s.strip() for s in a.store.split(",") if s.strip()]
     tmp = Path(a.keep) if a.keep else Path(tempfile.mkdtemp(prefix="bench_campaign_"))
     tmp.mkdir(parents=True, exist_ok=True)
+    plan = []                                      # (label, store, workers, dask)
+    for s in stores:
+        plan += [(f"{s} serial", s, 1, False), (f"{s} 2 workers", s, 2, False)]
+    if a.dask:
+        s = stores[-1]
+        plan += [(f"{s} dask 1", s, 1, True), (f"{s} dask 2", s, 2, True)]
+    rows: dict = {label: [] for label, *_ in plan}
     try:
-        file = tmp / "bench.yaml"
         set_ = f"set: {{acquisition.hits_per_run: {a.hits}}}" if a.hits else ""
-        file.write_text(CAMPAIGN.format(n=a.cases, set=set_))
-        rows = {}
-        if serial:
-            rows["serial"] = run_mode(file, tmp / "serial", 1)
-        rows[f"{a.workers} workers"] = run_mode(file, tmp / "parallel", a.workers)
-        print(f"campaign of {a.cases} test3 cases (4 runs x {a.hits or 20} hits); load average "
-              f"before: {os.getloadavg()[0]:.2f} (other users of the cores slow the workers)")
-        print(f"{'mode':>10} {'cases':>6} {'run (s)':>8} {'cases/min':>10} "
-              f"{'runner peak RSS (MiB)':>22} {'validate (s)':>12} {'s per case':>10}")
-        for k, d in rows.items():
-            print(f"{k:>10} {d['cases']:>6} {d['run_s']:>8.1f} {d['cases_per_min']:>10.1f} "
-                  f"{d['peak_rss_mib']:>22.0f} "
-                  f"{d['load_s']:>12.2f} {d['case_s']:>10.3f}")
-        if serial:
-            s, p = rows["serial"], rows[f"{a.workers} workers"]
-            speed = s["run_s"] / p["run_s"]
-            print(f"speed-up {speed:.2f} on {a.workers} workers = {speed / a.workers:.0%} of "
-                  f"linear (target >= 80 %)")
-            same = (tmp / "serial" / "index.csv").read_text() == \
-                   (tmp / "parallel" / "index.csv").read_text()
-            print(f"serial and parallel index.csv identical: {same}")
-        for k, d in rows.items():
-            if d["failed"]:
-                print(f"WARNING: {d['failed']} failed cases in mode {k}")
+        files = {}
+        for s in stores:
+            files[s] = tmp / f"bench_{s}.yaml"
+            files[s].write_text(CAMPAIGN.format(n=a.cases, set=set_, store=s))
+        for rep in range(a.reps):
+            for label, s, w, dask in plan:
+                out = tmp / f"{label.replace(' ', '_')}_{rep}"
+                rows[label].append(run_mode(files[s], out, w, dask))
+                d = rows[label][-1]
+                print(f"  rep {rep + 1} {label}: {d['cases_per_min']:.1f} cases/min "
+                      f"(load before {d['load_before']:.2f})", flush=True)
+        hits = a.hits or 20
+        print(f"\ncampaign of {a.cases} random test3 cases (4 runs x {hits} hits), "
+              f"{a.reps} interleaved rep(s), medians; {os.cpu_count()} cores; 10k-case "
+              f"times are extrapolated from these rates")
+        head = (f"{'run':>16} {'cases/min':>9} {'CPU s/case':>10} {'wall s/case':>11} "
+                f"{'runner CPU s':>12} {'runner RSS MiB':>14} {'MB/case':>8} "
+                f"{'10k cases (min)':>15} {'validate s':>10}")
+        print(head)
+        med = {}
+        for label in rows:
+            r = rows[label]
+            med[label] = {k: _median(r, k) for k in
+                          ("cases_per_min", "case_cpu_s", "case_wall_s", "runner_cpu_s",
+                           "peak_rss_mib", "mb_per_case", "target_min", "load_s", "run_s")}
+            m = med[label]
+            print(f"{label:>16} {m['cases_per_min']:>9.1f} {m['case_cpu_s']:>10.3f} "
+                  f"{m['case_wall_s']:>11.3f} {m['runner_cpu_s']:>12.1f} "
+                  f"{m['peak_rss_mib']:>14.0f} {m['mb_per_case']:>8.3f} "
+                  f"{m['target_min']:>15.1f} {m['load_s']:>10.1f}")
+        base = med[f"{stores[0]} 2 workers"]
+        print(f"\nratios vs the baseline ({stores[0]}, 2 workers):")
+        for s in stores:
+            m = med[f"{s} 2 workers"]
+            print(f"  {s:>8}: cases/min x{m['cases_per_min'] / base['cases_per_min']:.2f}, "
+                  f"CPU s/case x{m['case_cpu_s'] / base['case_cpu_s']:.2f}, "
+                  f"MB/case x{m['mb_per_case'] / base['mb_per_case']:.3f}, "
+                  f"10k campaign {m['target_min']:.1f} min (target <= 30)")
+        print("\nscaling 1 -> 2 workers (speed-up / 2; target >= 90 %):")
+        for s in stores:
+            sp = med[f"{s} serial"]["run_s"] / med[f"{s} 2 workers"]["run_s"]
+            print(f"  {s:>8} local: speed-up {sp:.2f} = {sp / 2:.0%} of linear")
+        if a.dask:
+            s = stores[-1]
+            sp = med[f"{s} dask 1"]["run_s"] / med[f"{s} dask 2"]["run_s"]
+            print(f"  {s:>8} dask LocalCluster: speed-up {sp:.2f} = {sp / 2:.0%} of linear")
+        for s in stores:
+            runs = [lab for lab in rows if lab.startswith(s + " ")]
+            csvs = {r["csv"] for lab in runs for r in rows[lab]}
+            print(f"  {s}: index.csv identical over {', '.join(runs)}: {len(csvs) == 1}")
+        for label, rs in rows.items():
+            if any(r["failed"] for r in rs):
+                print(f"WARNING: failed cases in {label}")
     finally:
         if not a.keep:
             shutil.rmtree(tmp, ignore_errors=True)

@@ -237,3 +237,23 @@ def _write(tmp_path, name, store) -> Path:
     p = tmp_path / name
     p.write_text(CAMPAIGN.format(store=store))
     return p
+
+
+def test_incremental_index_table_equals_the_full_rewrite(tmp_path):
+    """The runner formats each row once (`IndexTable`); its text must be `csv_text`'s."""
+    from hammerlab.campaigns.index import IndexTable, csv_text
+    from hammerlab.comparison.table import load_table
+    camp = load_campaign(_write(tmp_path, "d.yaml", ""))
+    table = load_table(camp.table_path or None)
+    a, b = camp.cases[0].case_id, camp.cases[1].case_id
+    recs = {b: {"case_id": b, "status": "failed", "error": "ValueError: x", "modes": {}}}
+    t = IndexTable(camp.cases, recs, camp.swept, table)
+    assert t.text() == csv_text(camp.cases, recs, camp.swept, table)
+    for rec in ({"case_id": a, "status": "done", "error": "",
+                 "modes": {"2": {"hz_mean": 86.123456789, "hz_std": None,
+                                 "damping_ratio_mean": 0.01, "damping_ratio_std": 0.5}}},
+                {"case_id": b, "status": "done", "error": "", "modes": {}}):
+        t.update(rec)
+        recs[rec["case_id"]] = rec
+        assert t.text() == csv_text(camp.cases, recs, camp.swept, table)
+    assert "86.123456789" in t.text() and "pending" not in t.text()

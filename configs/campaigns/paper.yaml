@@ -4,6 +4,11 @@
 # About 150 cases of ~0.7-1 s each: 1-2 minutes on two cores.
 name: paper
 description: "Bao & Mao (2016) tests 1-7 as printed, repeated, and a bearing-stiffness / sensor Monte Carlo"
+# What each case's HDF5 file keeps (docs/campaigns.md, "Storage"): frf (the default for
+# campaigns) keeps the FRFs, coherence, spectra, hit tables and identification but no time
+# records, ~0.95 MB per test3 case of 4 x 20 hits; full adds the time records (~9.8 MB,
+# what `hammerlab run` writes); summary keeps the summary and peak tables only (~0.1 MB).
+store: frf
 studies:
   # the programme as printed: the 7 tests with the paper's 4 runs x 20 hits; 3 operators'
   # sessions each (seeds 1..3: new hit scatter and noise), to see the session-to-session spread

@@ -2,6 +2,11 @@
 # workers): short tests (1 run of 3 hits instead of the paper's 4 x 20) of test 3.
 name: smoke
 description: "test 3, short runs: sensor x stage position grid, and a bearing-stiffness Monte Carlo"
+# What each case's HDF5 file keeps (docs/campaigns.md, "Storage"): frf (the default for
+# campaigns) keeps the FRFs, coherence, spectra, hit tables and identification but no time
+# records, ~0.95 MB per test3 case of 4 x 20 hits; full adds the time records (~9.8 MB,
+# what `hammerlab run` writes); summary keeps the summary and peak tables only (~0.1 MB).
+store: frf
 studies:
   - name: sensor_position
     tests: [test3]

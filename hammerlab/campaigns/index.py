@@ -103,25 +103,54 @@ def _cell(v) -> str:
     return str(v)
 
 
+def _row_text(c, rec, swept, table) -> str:
+    buf = io.StringIO()
+    row = [c.case_id, c.study, c.test, *[_cell(c.params.get(k)) for k in swept]]
+    if rec is None:
+        row += ["pending", ""]
+        modes = {}
+    else:
+        row += [rec["status"], rec.get("error", "")]
+        modes = rec.get("modes", {})
+    for t in table:
+        m = modes.get(str(t.row), {})
+        row += [_cell(m.get(s)) for s in STATS]
+    csv.writer(buf, lineterminator="\n").writerow(row)
+    return buf.getvalue()
+
+
+def _header_text(swept, table) -> str:
+    buf = io.StringIO()
+    csv.writer(buf, lineterminator="\n").writerow(csv_columns(swept, table))
+    return buf.getvalue()
+
+
 def csv_text(cases, records: dict, swept, table) -> str:
     """The index table, one row per planned case (plan order)."""
-    buf = io.StringIO()
-    w = csv.writer(buf, lineterminator="\n")
-    w.writerow(csv_columns(swept, table))
-    for c in cases:
-        rec = records.get(c.case_id)
-        row = [c.case_id, c.study, c.test, *[_cell(c.params.get(k)) for k in swept]]
-        if rec is None:
-            row += ["pending", ""]
-            modes = {}
-        else:
-            row += [rec["status"], rec.get("error", "")]
-            modes = rec.get("modes", {})
-        for t in table:
-            m = modes.get(str(t.row), {})
-            row += [_cell(m.get(s)) for s in STATS]
-        w.writerow(row)
-    return buf.getvalue()
+    return _header_text(swept, table) + "".join(
+        _row_text(c, records.get(c.case_id), swept, table) for c in cases)
+
+
+class IndexTable:
+    """`csv_text` kept up to date record by record: each case's row is formatted when its
+    record arrives, so rewriting the table costs a join, not a pass over every record
+    (the runner's CPU stays small next to its workers' at 10,000 cases), and only the
+    rows are kept, not the records."""
+
+    def __init__(self, cases, records: dict, swept, table):
+        self.swept, self.table = tuple(swept), tuple(table)
+        self.header = _header_text(swept, table)
+        self.cases = {c.case_id: c for c in cases}
+        self.order = {c.case_id: i for i, c in enumerate(cases)}
+        self.lines = [_row_text(c, records.get(c.case_id), swept, table) for c in cases]
+
+    def update(self, rec: dict) -> None:
+        i = self.order.get(rec["case_id"])
+        if i is not None:
+            self.lines[i] = _row_text(self.cases[rec["case_id"]], rec, self.swept, self.table)
+
+    def text(self) -> str:
+        return self.header + "".join(self.lines)
 
 
 def write_plan(out_dir: Path, campaign) -> None:

@@ -19,8 +19,8 @@ from pathlib import Path
 
 from ..comparison.table import load_table
 from ..errors import InputError
-from .index import (INDEX_CSV, INDEX_JSONL, PLAN_JSON, IndexWriter, atomic_write_text,
-                    csv_text, read_records, write_plan)
+from .index import (INDEX_CSV, INDEX_JSONL, PLAN_JSON, IndexTable, IndexWriter,
+                    atomic_write_text, read_records, write_plan)
 from .worker import case_path, run_case
 
 IN_FLIGHT_PER_WORKER = 2
@@ -256,12 +256,18 @@ def _run_locked(campaign, out_dir, workers, scheduler, resume, force, progress_s
     done_ids = complete_ids(out_dir, store) if resume else set()
     todo = [{**c.payload(), "store": store} for c in campaign.cases
             if c.case_id not in done_ids]
-    records = read_records(out_dir / INDEX_JSONL)
+    index = IndexTable(campaign.cases, read_records(out_dir / INDEX_JSONL), campaign.swept,
+                       table)
     writer = IndexWriter(out_dir / INDEX_JSONL)
     csv_path = out_dir / INDEX_CSV
+    interval = [CSV_REFRESH_S]
 
     def refresh_csv():
-        atomic_write_text(csv_path, csv_text(campaign.cases, records, campaign.swept, table))
+        # at most every CSV_REFRESH_S, and never more than ~5 % of the runner's time (a
+        # 10,000-case table is ~7 MB to write and fsync)
+        t = time.perf_counter()
+        atomic_write_text(csv_path, index.text())
+        interval[0] = max(CSV_REFRESH_S, 20 * (time.perf_counter() - t))
 
     prog = Progress(campaign.name, len(todo), progress_stream)
     done = failed = 0
@@ -277,11 +283,11 @@ def _run_locked(campaign, out_dir, workers, scheduler, resume, force, progress_s
         refresh_csv()
         for res in stream:
             writer.append(res)                       # durable before it is counted
-            records[res["case_id"]] = res
+            index.update(res)
             done += res["status"] == "done"
             failed += res["status"] == "failed"
             prog.update(res["status"])
-            if time.perf_counter() - last_csv >= CSV_REFRESH_S:
+            if time.perf_counter() - last_csv >= interval[0]:
                 refresh_csv()
                 last_csv = time.perf_counter()
     finally:

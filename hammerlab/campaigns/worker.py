@@ -142,7 +142,7 @@ def run_case(payload: dict, out_dir: str) -> dict:
     "store", "elapsed_s"}``: ``modes`` maps table row (as text) -> picked frequency/damping
     statistics.
     """
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.thread_time()
     cid = payload["case_id"]
     store = payload.get("store", "frf")
     try:
@@ -156,10 +156,11 @@ def run_case(payload: dict, out_dir: str) -> dict:
         write_result(result, path, store=store)
         return {"case_id": cid, "status": "done", "error": "",
                 "modes": mode_values(result.summary), "store": store,
-                "elapsed_s": time.perf_counter() - t0}
+                "elapsed_s": time.perf_counter() - t0, "cpu_s": time.thread_time() - c0}
     except Exception as exc:                     # a failing case must not stop the campaign
         msg = f"{type(exc).__name__}: {exc}".replace("\n", " ")
         tb = traceback.extract_tb(exc.__traceback__)
         where = f" [{Path(tb[-1].filename).name}:{tb[-1].lineno}]" if tb else ""
         return {"case_id": cid, "status": "failed", "error": msg + where, "modes": {},
-                "store": store, "elapsed_s": time.perf_counter() - t0}
+                "store": store, "elapsed_s": time.perf_counter() - t0,
+                "cpu_s": time.thread_time() - c0}

@@ -23,7 +23,7 @@ import h5py
 import numpy as np
 
 __all__ = ["STR", "FILL_INT", "COMPRESS_ABOVE", "DIGEST_ATTR", "ATTRS_DIGEST_ATTR",
-           "attr_value", "set_attrs", "compression", "dataset", "strings", "column_unit", "value_kind",
+           "attr_value", "set_attrs", "put_attr", "logging_attributes", "compression", "dataset", "strings", "column_unit", "value_kind",
            "write_table", "read_table", "py", "attrs_dict", "content_digest",
            "attributes_digest", "file_digest"]
 
@@ -61,9 +61,42 @@ def attr_value(v):
     return v
 
 
+#: while a writer logs (`logging_attributes`): object name -> attribute -> its digest bytes
+_ATTR_LOG = contextvars.ContextVar("hammerlab_hdf5_attribute_log", default=None)
+
+
+def put_attr(obj, key: str, value) -> None:
+    """``obj.attrs[key] = value``, noted in the attribute log if one is open."""
+    obj.attrs[key] = value
+    log = _ATTR_LOG.get()
+    if log is not None:
+        log.setdefault(obj.name, {})[key] = _attr_bytes(_as_read(value))
+
+
+def _as_read(v):
+    """What h5py hands back for an attribute written as ``v``: str for a string, else
+    the numpy array (scalar) of the value, strings arrays as object arrays of str."""
+    if isinstance(v, (str, bytes)):
+        return str(v) if isinstance(v, str) else v
+    return np.asarray(v)
+
+
+@contextlib.contextmanager
+def logging_attributes():
+    """Within the block, `put_attr` (hence `set_attrs`, `dataset`, `write_table`) notes
+    the digest bytes of every attribute it writes, so that `attributes_digest` of the file
+    written need not read them all back (a third of a reduced file's write time)."""
+    log: dict = {}
+    token = _ATTR_LOG.set(log)
+    try:
+        yield log
+    finally:
+        _ATTR_LOG.reset(token)
+
+
 def set_attrs(obj, attrs: dict) -> None:
     for k, v in attrs.items():
-        obj.attrs[k] = attr_value(v)
+        put_attr(obj, k, attr_value(v))
 
 
 def dataset(group, name, data, unit: str, quantity: str, **attrs):
@@ -80,9 +113,9 @@ def dataset(group, name, data, unit: str, quantity: str, **attrs):
         kw["fletcher32"] = True               # HDF5's own checksum (needs chunks)
         kw.setdefault("chunks", True)
     ds = group.create_dataset(name, data=data, **kw)
-    ds.attrs[DIGEST_ATTR] = content_digest(data)
-    ds.attrs["unit"] = unit
-    ds.attrs["quantity"] = quantity
+    put_attr(ds, DIGEST_ATTR, content_digest(data))
+    put_attr(ds, "unit", unit)
+    put_attr(ds, "quantity", quantity)
     set_attrs(ds, attrs)
     return ds
 
@@ -161,13 +194,15 @@ def write_table(group, name, rows, quantity: str, *, columns=None, kinds=None,
         data[c] = [fill if v is None else v for v in vals] if rows else []
     kw = {"fletcher32": True, "chunks": True} if len(data) else {}
     ds = group.create_dataset(name, data=data, **kw)
-    ds.attrs[DIGEST_ATTR] = content_digest(data)
-    ds.attrs["unit"] = "per column, see column_units"
-    ds.attrs["quantity"] = quantity
-    ds.attrs["column_units"] = strings(column_unit(c, kinds[c], units or {}) for c in columns)
-    ds.attrs["nullable_columns"] = ",".join(nullable)
-    ds.attrs["integer_columns"] = ",".join(c for c in as_float if kinds[c] == "int")
-    ds.attrs["tristate_bool_columns"] = ",".join(c for c in as_float if kinds[c] == "bool")
+    put_attr(ds, DIGEST_ATTR, content_digest(data))
+    put_attr(ds, "unit", "per column, see column_units")
+    put_attr(ds, "quantity", quantity)
+    put_attr(ds, "column_units", strings(column_unit(c, kinds[c], units or {})
+                                         for c in columns))
+    put_attr(ds, "nullable_columns", ",".join(nullable))
+    put_attr(ds, "integer_columns", ",".join(c for c in as_float if kinds[c] == "int"))
+    put_attr(ds, "tristate_bool_columns",
+             ",".join(c for c in as_float if kinds[c] == "bool"))
     return ds
 
 
@@ -256,9 +291,13 @@ def _attr_bytes(v) -> bytes:
     return b"a" + h.digest()
 
 
-def attributes_digest(f) -> str:
+def attributes_digest(f, log: dict | None = None) -> str:
     """SHA-256 over every attribute of every object of an open file (names sorted), except
-    the digest attributes themselves (which the dataset digests cover)."""
+    the digest attributes themselves (which the dataset digests cover).
+
+    ``log`` (from `logging_attributes` around the writing of ``f``) gives the attributes
+    of the objects it names without reading them back; any object it does not name is
+    read. The digest is the same either way (a reader recomputes it by reading)."""
     h = hashlib.sha256()
 
     def add(name, obj):
@@ -267,8 +306,20 @@ def attributes_digest(f) -> str:
                 continue
             h.update(name.encode() + b"@" + k.encode() + b"=" + _attr_bytes(obj.attrs[k]) + b"\n")
 
-    add("/", f)
-    f.visititems(add)
+    if log is None:
+        add("/", f)
+        f.visititems(add)
+        return h.hexdigest()
+    names: list = []
+    f.visit(names.append)
+    for name in ["/"] + names:
+        logged = log.get(name if name == "/" else "/" + name)
+        if logged is None:
+            add(name, f[name])
+            continue
+        for k in sorted(logged):
+            if k != ATTRS_DIGEST_ATTR:
+                h.update(name.encode() + b"@" + k.encode() + b"=" + logged[k] + b"\n")
     return h.hexdigest()
 
 

@@ -28,7 +28,8 @@ from ..uff import direction_code, point_nodes
 from ...configio import plain, portable_ref
 from ...errors import InputError
 from .codec import (ATTRS_DIGEST_ATTR, COMPRESS_ABOVE, attributes_digest, compression,
-                    dataset, file_digest, set_attrs, strings, write_table)
+                    dataset, file_digest, logging_attributes, put_attr, set_attrs, strings,
+                    write_table)
 from .layout import (DERIVED_H2_ATTR, DERIVED_H2_TEXT, FORMAT, H1_RECIPE, STORE_ATTR,
                      STORE_MODES, USERBLOCK_MAGIC, USERBLOCK_SIZE)
 
@@ -76,15 +77,19 @@ def write_result(result: TestResult, path, store: str = "full",
     if store not in STORE_MODES:
         raise ValueError(f"store must be one of {', '.join(STORE_MODES)}, not {store!r}")
     path = Path(path)
-    with atomic_path(path) as tmp, compression(*(compress or STORE_COMPRESSION[store])):
+    with atomic_path(path) as tmp, compression(*(compress or STORE_COMPRESSION[store])), \
+            logging_attributes() as log:
         with h5py.File(tmp, "w", libver=(STORE_LIBVER[store], "latest"),
                        userblock_size=USERBLOCK_SIZE) as f:
             _write_root(f, result)
-            f.attrs[STORE_ATTR] = store
+            put_attr(f, STORE_ATTR, store)
             _write_model(f.create_group("model"), result)
             sec = f.create_group("sections").create_group(result.spec.name)
             _write_section(sec, result, store)
-            f.attrs[ATTRS_DIGEST_ATTR] = attributes_digest(f)
+            # a full file reads its attributes back for the digest (as it always did); a
+            # reduced one digests what it logged while writing (tests check both agree)
+            f.attrs[ATTRS_DIGEST_ATTR] = attributes_digest(f, None if store == "full"
+                                                           else log)
         seal(tmp)
     return path
 
@@ -403,7 +408,7 @@ def _write_h2(g, est, quantity: str, store: str) -> None:
     give it back bit for bit (``Gyy / conj(Gfy)``, `estimate_from_spectra`): checked here,
     so a file never relies on a recomputation that would differ."""
     if store != "full" and _h2_derivable(est):
-        g.attrs[DERIVED_H2_ATTR] = DERIVED_H2_TEXT
+        put_attr(g, DERIVED_H2_ATTR, DERIVED_H2_TEXT)
         return
     dataset(g, "H2", est.H2, "(m/s^2)/N", quantity)
 
