@@ -131,16 +131,24 @@ def _write_root(f, result: TestResult) -> None:
         "created_utc": created,
         "seed": int(spec.seed),
         "test": spec.name,
-        "config_yaml": yaml.safe_dump(config, sort_keys=False, allow_unicode=True),
+        "config_yaml": _yaml_text(config),
         "config_file": portable_ref(spec.file, "test", base),
-        "stage_yaml": yaml.safe_dump(_plain(result.stage.config), sort_keys=False,
-                                     allow_unicode=True),
+        "stage_yaml": _yaml_text(_plain(result.stage.config)),
         "stage_file": config["stage"],
         "rerun": ("write stage_yaml to stage.yaml and config_yaml to test.yaml with its "
                   "'stage:' key pointing at that file, then: hammerlab run test.yaml"),
         # a wall time differs run to run: not recorded for a reproducible build
         "elapsed_s": 0.0 if reproducible else float(result.elapsed_s),
     })
+
+
+#: libyaml's emitter with the safe representer: the text of `yaml.safe_dump` (the same
+#: representer and settings; identical on the shipped configs) in a fifth of the time
+_DUMPER = getattr(yaml, "CSafeDumper", yaml.SafeDumper)
+
+
+def _yaml_text(data) -> str:
+    return yaml.dump(data, Dumper=_DUMPER, sort_keys=False, allow_unicode=True)
 
 
 def _plain(data):
