@@ -142,8 +142,9 @@ def main() -> None:
                 out = tmp / f"{label.replace(' ', '_')}_{rep}"
                 rows[label].append(run_mode(files[s], out, w, dask))
                 d = rows[label][-1]
-                print(f"  rep {rep + 1} {label}: {d['cases_per_min']:.1f} cases/min "
-                      f"(load before {d['load_before']:.2f})", flush=True)
+                print(f"  rep {rep + 1} {label}: {d['cases_per_min']:.1f} cases/min, "
+                      f"{d['case_cpu_s']:.3f} CPU s/case (load average before "
+                      f"{d['load_before']:.2f})", flush=True)
         hits = a.hits or 20
         print(f"\ncampaign of {a.cases} random test3 cases (4 runs x {hits} hits), "
               f"{a.reps} interleaved rep(s), medians; {os.cpu_count()} cores; 10k-case "
@@ -170,15 +171,27 @@ def main() -> None:
             print(f"  {s:>8}: cases/min x{m['cases_per_min'] / base['cases_per_min']:.2f}, "
                   f"CPU s/case x{m['case_cpu_s'] / base['case_cpu_s']:.2f}, "
                   f"MB/case x{m['mb_per_case'] / base['mb_per_case']:.3f}, "
-                  f"10k campaign {m['target_min']:.1f} min (target <= 30)")
-        print("\nscaling 1 -> 2 workers (speed-up / 2; target >= 90 %):")
+                  f"10k campaign {m['target_min']:.1f} min at this rate (target <= 30)")
+        print("\n10k cases on 2 cores of their own, from the CPU per case (what a shared "
+              "machine's wall times cannot show; + the runner's CPU per case, + validation):")
         for s in stores:
-            sp = med[f"{s} serial"]["run_s"] / med[f"{s} 2 workers"]["run_s"]
-            print(f"  {s:>8} local: speed-up {sp:.2f} = {sp / 2:.0%} of linear")
+            m = med[f"{s} 2 workers"]
+            per = m["case_cpu_s"] + m["runner_cpu_s"] / a.cases
+            est = (per * TARGET_CASES / 2 + m["load_s"] / a.cases * TARGET_CASES) / 60
+            print(f"  {s:>8}: {m['case_cpu_s']:.3f} s/case in the workers + "
+                  f"{m['runner_cpu_s'] / a.cases * 1e3:.1f} ms/case in the runner, "
+                  f"validation {m['load_s'] / a.cases * 1e3:.1f} ms/case: {est:.1f} min")
+        print("\nscaling 1 -> 2 workers (speed-up / 2; target >= 90 %), from the medians "
+              "and from the best (least disturbed) run of each:")
+        pairs = [(f"{s} local", f"{s} serial", f"{s} 2 workers") for s in stores]
         if a.dask:
             s = stores[-1]
-            sp = med[f"{s} dask 1"]["run_s"] / med[f"{s} dask 2"]["run_s"]
-            print(f"  {s:>8} dask LocalCluster: speed-up {sp:.2f} = {sp / 2:.0%} of linear")
+            pairs.append((f"{s} dask LocalCluster", f"{s} dask 1", f"{s} dask 2"))
+        for name, one, two in pairs:
+            sp = med[one]["run_s"] / med[two]["run_s"]
+            best = min(r["run_s"] for r in rows[one]) / min(r["run_s"] for r in rows[two])
+            print(f"  {name:>22}: median speed-up {sp:.2f} = {sp / 2:.0%} of linear; "
+                  f"best {best:.2f} = {best / 2:.0%}")
         for s in stores:
             runs = [lab for lab in rows if lab.startswith(s + " ")]
             csvs = {r["csv"] for lab in runs for r in rows[lab]}

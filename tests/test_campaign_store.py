@@ -257,3 +257,28 @@ def test_incremental_index_table_equals_the_full_rewrite(tmp_path):
         recs[rec["case_id"]] = rec
         assert t.text() == csv_text(camp.cases, recs, camp.swept, table)
     assert "86.123456789" in t.text() and "pending" not in t.text()
+
+
+def test_a_campaign_case_draws_nothing(tmp_path):
+    """A worker's case runs the test and writes its file: no plotting library is even
+    imported (a plot per case would cost more than the case), no image is written."""
+    code = ("import sys\n"
+            "from hammerlab.campaigns.worker import run_case\n"
+            "r = run_case({'case_id': 'x', 'test': 'test3', 'store': 'frf', 'overrides': "
+            "{'acquisition.runs': 1, 'acquisition.hits_per_run': 2}}, sys.argv[1])\n"
+            "assert r['status'] == 'done', r\n"
+            "print(sorted(m for m in sys.modules if m.startswith('matplotlib')))\n")
+    res = subprocess.run([sys.executable, "-c", code, str(tmp_path)], capture_output=True,
+                         text=True)
+    assert res.returncode == 0, res.stderr
+    assert res.stdout.strip() == "[]"
+    assert [p.name for p in tmp_path.rglob("*") if p.is_file()] == ["x.h5"]
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="glibc mallopt")
+def test_workers_fix_their_malloc_thresholds():
+    """`tune_malloc` (run by every case) sets glibc's thresholds once per process; a case's
+    numbers do not depend on it (the serial/local/Dask comparisons of test_campaigns.py
+    run with it)."""
+    assert worker.tune_malloc() is True
+    assert worker.tune_malloc() is True and len(worker._MALLOC_TUNED) == 1
