@@ -171,8 +171,8 @@ def run_case(payload: dict, out_dir: str) -> dict:
 
     ``payload["store"]`` (default ``frf``, docs/campaigns.md) says what the file keeps.
     Nothing is plotted. Returns ``{"case_id", "status": "done"|"failed", "error", "modes",
-    "store", "elapsed_s"}``: ``modes`` maps table row (as text) -> picked frequency/damping
-    statistics.
+    "store", "elapsed_s", "cpu_s"}``: ``modes`` maps table row (as text) -> picked
+    frequency/damping statistics; ``cpu_s`` is the CPU time of the case's thread.
     """
     tune_malloc()
     t0, c0 = time.perf_counter(), time.thread_time()

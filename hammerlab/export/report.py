@@ -31,7 +31,6 @@ from matplotlib.figure import Figure
 
 from .formatting import display_headers, display_rows
 from .frfplot import FRFView, draw_frf
-from .hdf5.checker import store_mode
 from .hdf5.codec import read_table
 from .hdf5.reader import read_identification
 from .stabilization_plot import plot_stabilization
@@ -46,6 +45,12 @@ DPI = 110
 def _table(ds) -> list[dict]:
     """A table dataset as dict rows, read by the one table codec of the layout."""
     return list(read_table(ds))
+
+
+def _store_mode(f) -> str:
+    """The file's store mode (root attribute ``store``; ``full`` without, as the checker)."""
+    v = f.attrs.get("store", "full")
+    return v.decode() if isinstance(v, bytes) else str(v)
 
 
 def _str_list(v) -> list[str]:
@@ -86,7 +91,7 @@ def _load(path: Path) -> dict:
                 "peaks": _table(g["peaks"]), "hits": hits,
             })
         return {
-            "file": path, "root": {k: f.attrs[k] for k in f.attrs}, "store": store_mode(f),
+            "file": path, "root": {k: f.attrs[k] for k in f.attrs}, "store": _store_mode(f),
             "test": name, "sec": {k: sec.attrs[k] for k in sec.attrs},
             "channels": [c for c in _table(sec["channels"]) if c["role"] == "response"],
             "paper": _table(sec["paper_table"]), "summary": _table(sec["summary"]),
