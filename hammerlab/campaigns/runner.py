@@ -19,14 +19,18 @@ from pathlib import Path
 
 from ..comparison.table import load_table
 from ..errors import InputError
-from .index import (INDEX_CSV, INDEX_JSONL, PLAN_JSON, IndexWriter, atomic_write_text,
-                    csv_text, read_records, write_plan)
+from .index import (INDEX_CSV, INDEX_JSONL, PLAN_JSON, IndexTable, IndexWriter,
+                    atomic_write_text, read_records, write_plan)
 from .worker import case_path, run_case
 
 IN_FLIGHT_PER_WORKER = 2
 CSV_REFRESH_S = 2.0
-#: about what one case's HDF5 file takes (test3 with its time records: 9 MB)
-CASE_BYTES = 10e6
+#: what one case's HDF5 file takes per store mode, for the free-space check before a
+#: campaign starts: measured on test3 (4 runs x 20 hits; bench/bench_campaign.py prints
+#: MB per case) full 9.8 MB, frf 0.95 MB, summary 0.10 MB, plus ~25 % margin
+CASE_BYTES = {"full": 12e6, "frf": 1.2e6, "summary": 0.15e6}
+#: a file of a mode keeps all that the modes after it keep
+_STORE_RANK = {"full": 2, "frf": 1, "summary": 0}
 
 
 @dataclass
@@ -43,11 +47,15 @@ def default_out_dir(campaign) -> Path:
     return Path("results") / "campaigns" / campaign.name
 
 
-def complete_ids(out_dir: Path) -> set:
-    """Cases already finished: a 'done' record and its HDF5 file present."""
+def complete_ids(out_dir: Path, store: str = "full") -> set:
+    """Cases already finished: a 'done' record and its HDF5 file present, stored in a mode
+    that keeps at least what ``store`` asks for (a record without a mode is from before
+    modes: ``full``). A campaign resumed with ``store: full`` reruns its ``frf`` cases."""
     recs = read_records(out_dir / INDEX_JSONL)
+    want = _STORE_RANK.get(store, 2)
     return {cid for cid, r in recs.items()
-            if r["status"] == "done" and case_path(out_dir, cid).exists()}
+            if r["status"] == "done" and _STORE_RANK.get(r.get("store", "full"), -1) >= want
+            and case_path(out_dir, cid).exists()}
 
 
 def prepare_out_dir(out_dir: Path, resume: bool, force: bool) -> None:
@@ -210,7 +218,8 @@ def run_campaign(campaign, out_dir: str | Path | None = None, workers: int | Non
     if workers < 1:
         raise InputError("must be at least 1", key="--workers", value=workers)
     from .. import outputs
-    outputs.prepare_root(out_dir, CASE_BYTES * len(campaign.cases))
+    store = getattr(campaign, "store", "frf")
+    outputs.prepare_root(out_dir, CASE_BYTES.get(store, CASE_BYTES["full"]) * len(campaign.cases))
     for name in ("cases", INDEX_JSONL, INDEX_CSV, PLAN_JSON, ".lock"):
         if (out_dir / name).is_symlink():
             raise InputError("is a symbolic link; hammerlab does not write through links in "
@@ -243,14 +252,22 @@ def _run_locked(campaign, out_dir, workers, scheduler, resume, force, progress_s
         tmp.unlink(missing_ok=True)             # a worker killed while writing its file
     write_plan(out_dir, campaign)
     table = load_table(campaign.table_path or None)
-    done_ids = complete_ids(out_dir) if resume else set()
-    todo = [c.payload() for c in campaign.cases if c.case_id not in done_ids]
-    records = read_records(out_dir / INDEX_JSONL)
+    store = getattr(campaign, "store", "frf")
+    done_ids = complete_ids(out_dir, store) if resume else set()
+    todo = [{**c.payload(), "store": store} for c in campaign.cases
+            if c.case_id not in done_ids]
+    index = IndexTable(campaign.cases, read_records(out_dir / INDEX_JSONL), campaign.swept,
+                       table)
     writer = IndexWriter(out_dir / INDEX_JSONL)
     csv_path = out_dir / INDEX_CSV
+    interval = [CSV_REFRESH_S]
 
     def refresh_csv():
-        atomic_write_text(csv_path, csv_text(campaign.cases, records, campaign.swept, table))
+        # at most every CSV_REFRESH_S, and never more than ~5 % of the runner's time (a
+        # 10,000-case table is ~7 MB to write and fsync)
+        t = time.perf_counter()
+        atomic_write_text(csv_path, index.text())
+        interval[0] = max(CSV_REFRESH_S, 20 * (time.perf_counter() - t))
 
     prog = Progress(campaign.name, len(todo), progress_stream)
     done = failed = 0
@@ -266,11 +283,11 @@ def _run_locked(campaign, out_dir, workers, scheduler, resume, force, progress_s
         refresh_csv()
         for res in stream:
             writer.append(res)                       # durable before it is counted
-            records[res["case_id"]] = res
+            index.update(res)
             done += res["status"] == "done"
             failed += res["status"] == "failed"
             prog.update(res["status"])
-            if time.perf_counter() - last_csv >= CSV_REFRESH_S:
+            if time.perf_counter() - last_csv >= interval[0]:
                 refresh_csv()
                 last_csv = time.perf_counter()
     finally:

@@ -8,12 +8,14 @@ numbers of a case are the same serially, on local workers or on a Dask cluster.
 from __future__ import annotations
 
 import ctypes
+import dataclasses
 import math
 import os
 import signal
 import threading
 import time
 import traceback
+from collections import OrderedDict
 from pathlib import Path
 
 #: set by the runner for its worker processes: the pid of the campaign process
@@ -109,29 +111,89 @@ def nominal_model(test: str):
     return _NOMINAL[test]
 
 
+_M_TRIM_THRESHOLD, _M_MMAP_THRESHOLD = -1, -3      # glibc mallopt parameters
+#: heap glibc keeps before returning it to the OS, and the size above which an array gets
+#: its own mapping, in a process that runs campaign cases (`tune_malloc`)
+MALLOC_TRIM_BYTES = 64 << 20
+MALLOC_MMAP_BYTES = 32 << 20
+_MALLOC_TUNED: list = []
+
+
+def tune_malloc() -> bool:
+    """Fixed, large malloc thresholds for a process that runs cases (once per process).
+
+    A case allocates and frees arrays of 0.1-10 MB (records, spectra, the identification's
+    matrices) thousands of times. With glibc's default thresholds (mmap 128 kB, adapted
+    upwards only as mapped blocks are freed; trim 128 kB) many of them are mapped afresh or
+    trimmed and their pages faulted in again; a Dask nanny's
+    ``MALLOC_TRIM_THRESHOLD_=65536`` even fixes the mmap threshold at 128 kB. Measured on
+    test3 (bench_campaign.py, CPU per case): 0.42 s in a local worker, 0.55-0.60 s in a
+    Dask worker, 0.37 s in either with the thresholds at 32 MB (mmap) and 64 MB (trim). A
+    worker then keeps at most 64 MB of freed heap. Linux/glibc only; returns whether set."""
+    if _MALLOC_TUNED:
+        return _MALLOC_TUNED[0]
+    ok = False
+    try:
+        libc = ctypes.CDLL(None, use_errno=True)
+        ok = bool(libc.mallopt(_M_MMAP_THRESHOLD, MALLOC_MMAP_BYTES)) and \
+            bool(libc.mallopt(_M_TRIM_THRESHOLD, MALLOC_TRIM_BYTES))
+    except (OSError, AttributeError):
+        ok = False
+    _MALLOC_TUNED.append(ok)
+    return ok
+
+
+#: chains kept per worker process (`chain_for`): distinct stage/sensor/DAQ configs
+CHAIN_CACHE_SIZE = 8
+_CHAINS: "OrderedDict[str, object]" = OrderedDict()
+
+
+def chain_for(spec):
+    """The case's chain (model, modes, transfer functions, DAQ), built once per distinct
+    `spec.chain_key` in this process and reused (with the case's own spec) by every case
+    that differs only in seed, hits, noise or processing. Least recently used first out."""
+    from ..virtual_test.chain import build_chain
+    from .spec import chain_key
+    key = chain_key(spec)
+    chain = _CHAINS.get(key)
+    if chain is None:
+        chain = build_chain(spec)
+        _CHAINS[key] = chain
+        while len(_CHAINS) > CHAIN_CACHE_SIZE:
+            _CHAINS.popitem(last=False)
+    else:
+        _CHAINS.move_to_end(key)
+    return chain if chain.spec is spec else dataclasses.replace(chain, spec=spec)
+
+
 def run_case(payload: dict, out_dir: str) -> dict:
     """Run one case and write ``DIR/cases/<case_id>.h5``; never raises.
 
-    Returns ``{"case_id", "status": "done"|"failed", "error", "modes", "elapsed_s"}``:
-    ``modes`` maps table row (as text) -> picked frequency/damping statistics.
+    ``payload["store"]`` (default ``frf``, docs/campaigns.md) says what the file keeps.
+    Nothing is plotted. Returns ``{"case_id", "status": "done"|"failed", "error", "modes",
+    "store", "elapsed_s", "cpu_s"}``: ``modes`` maps table row (as text) -> picked
+    frequency/damping statistics; ``cpu_s`` is the CPU time of the case's thread.
     """
-    t0 = time.perf_counter()
+    tune_malloc()
+    t0, c0 = time.perf_counter(), time.thread_time()
     cid = payload["case_id"]
+    store = payload.get("store", "frf")
     try:
         from ..export.hdf5 import write_result
         from ..virtual_test.chain import run_test
         from ..virtual_test.config import load_test
         spec = load_test(payload["test"], payload["overrides"])
-        result = run_test(spec, nominal=nominal_model(payload["test"]))
+        result = run_test(spec, nominal=nominal_model(payload["test"]), chain=chain_for(spec))
         path = case_path(out_dir, cid)
         path.parent.mkdir(parents=True, exist_ok=True)
-        write_result(result, path)
+        write_result(result, path, store=store)
         return {"case_id": cid, "status": "done", "error": "",
-                "modes": mode_values(result.summary),
-                "elapsed_s": time.perf_counter() - t0}
+                "modes": mode_values(result.summary), "store": store,
+                "elapsed_s": time.perf_counter() - t0, "cpu_s": time.thread_time() - c0}
     except Exception as exc:                     # a failing case must not stop the campaign
         msg = f"{type(exc).__name__}: {exc}".replace("\n", " ")
         tb = traceback.extract_tb(exc.__traceback__)
         where = f" [{Path(tb[-1].filename).name}:{tb[-1].lineno}]" if tb else ""
         return {"case_id": cid, "status": "failed", "error": msg + where, "modes": {},
-                "elapsed_s": time.perf_counter() - t0}
+                "store": store, "elapsed_s": time.perf_counter() - t0,
+                "cpu_s": time.thread_time() - c0}
