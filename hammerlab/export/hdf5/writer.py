@@ -444,6 +444,7 @@ def _write_run(g, run, result: TestResult, dof_ids, store: str = "full") -> None
         dataset(t, "time_s", np.arange(n) / fs, "s",
                 "time from the record start (trigger at pretrigger_s)")
         dataset(t, "force", run.force_n, "N", "hammer force, hits x samples (every hit)",
+                shuffle=False,
                 channel=ref, transducer=result.hammer.name,
                 sensitivity_v_per_n=float(result.force_v_per_n))
         dataset(t, "response", run.response_ms2, "m/s^2",
