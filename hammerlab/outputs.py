@@ -37,7 +37,7 @@ from .limits import human_bytes
 
 __all__ = ["MANIFEST", "KNOWN_OUTPUTS", "prepare_root", "check_target", "clean_stale",
            "new_temp", "write_manifest", "commit", "disk_full_error", "is_disk_full",
-           "exchange", "undo_root"]
+           "exchange", "undo_root", "pid_alive"]
 
 MANIFEST = ".hammerlab-manifest.json"
 #: what a results folder of `hammerlab run` holds when it has no manifest (older versions)
@@ -197,7 +197,8 @@ def check_target(out: Path, name: str, force: bool, new_names: set[str]) -> list
     return extra                       # moved by `commit` (a link moves as a link)
 
 
-def _alive(pid: int) -> bool:
+def pid_alive(pid: int) -> bool:
+    """True while a process ``pid`` exists (ours or another user's)."""
     try:
         os.kill(pid, 0)
     except ProcessLookupError:
@@ -213,7 +214,7 @@ def clean_stale(out: Path, name: str) -> None:
         m = _TEMP.match(p.name)
         if not m or m.group("name") != name or int(m.group("pid")) == os.getpid():
             continue
-        if not _alive(int(m.group("pid"))) and not p.is_symlink():
+        if not pid_alive(int(m.group("pid"))) and not p.is_symlink():
             shutil.rmtree(p, ignore_errors=True)
 
 

@@ -18,6 +18,8 @@ import traceback
 from collections import OrderedDict
 from pathlib import Path
 
+from ..outputs import pid_alive
+
 #: set by the runner for its worker processes: the pid of the campaign process
 PARENT_ENV = "HAMMERLAB_CAMPAIGN_PARENT"
 WATCH_INTERVAL_S = 0.5
@@ -33,21 +35,11 @@ def _die_with_parent_signal() -> None:
         pass
 
 
-def _alive(pid: int) -> bool:
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return False
-    except PermissionError:
-        return True
-    return True
-
-
 def watch_parent(parent_pid: int) -> None:
     """Worker initializer: exit within `WATCH_INTERVAL_S` once the campaign process is gone
     (a kill -9 of the campaign leaves no worker behind)."""
     def watch():
-        while _alive(parent_pid) and os.getppid() != 1:
+        while pid_alive(parent_pid) and os.getppid() != 1:
             time.sleep(WATCH_INTERVAL_S)
         os._exit(3)
     threading.Thread(target=watch, name="hammerlab-parent-watch", daemon=True).start()
