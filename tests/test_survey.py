@@ -539,6 +539,31 @@ def test_cli_errors_name_the_file_and_key(block_dir, tmp_path, capsys):
         assert all(w in err for w in words), err
 
 
+def test_inspect_lists_a_survey_file_with_units_and_refuses_a_damaged_one(pair_outputs,
+                                                                          tmp_path, capsys):
+    from hammerlab.cli import main
+    folder, _ = pair_outputs
+    h5 = folder / "pair.h5"
+    with pytest.raises(SystemExit) as exc:
+        main(["inspect", str(h5)])
+    out = capsys.readouterr().out
+    assert exc.value.code in (0, None), out
+    with h5py.File(h5, "r") as f:
+        n_dofs = len(f["survey/dofs"])
+        n_lines = f["survey/frf/H1"].shape[-1]
+    assert "hammerlab-survey/1" in out and f"{n_dofs} measured DOFs" in out
+    h1 = next(line for line in out.splitlines() if line.strip().startswith("H1 "))
+    assert "(m/s^2)/N" in h1 and str(n_lines) in h1
+    bad = tmp_path / "bad.h5"
+    data = bytearray(h5.read_bytes())
+    data[len(data) // 2] ^= 0xFF                      # one flipped byte in the middle
+    bad.write_bytes(bytes(data))
+    with pytest.raises(SystemExit) as exc:
+        main(["inspect", str(bad)])
+    err = capsys.readouterr().err
+    assert exc.value.code == 2 and len(err.strip().splitlines()) == 1 and "bad.h5" in err
+
+
 # ----------------------------------------------------------------------------- report
 @pytest.fixture(scope="module")
 def survey_page(pair_outputs):

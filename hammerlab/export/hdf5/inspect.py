@@ -78,17 +78,51 @@ def _settings_lines(f, name: str) -> list[str]:
     return lines
 
 
+def _is_survey(path) -> bool:
+    """A readable HDF5 file whose root says it is a modal survey (`hdf5.survey`)."""
+    try:
+        with h5py.File(path, "r") as f:
+            fmt = f.attrs.get("format")
+    except (OSError, ValueError):
+        return False                     # the checker names what is wrong with it
+    fmt = fmt.decode() if isinstance(fmt, bytes) else fmt
+    from .survey import SURVEY_FORMAT_NAME
+    return isinstance(fmt, str) and fmt.startswith(SURVEY_FORMAT_NAME + "/")
+
+
+def _survey_lines(f) -> list[str]:
+    """The key settings of a survey file."""
+    a, s = f.attrs, f["survey"].attrs
+    refs = ", ".join(str(x) for x in np.atleast_1d(s["references"]))
+    n_dofs = len(f["survey/dofs"]) if "survey/dofs" in f else "?"
+    return [f"survey {a['survey']}: {a['description']}",
+            f"  {s['method']}: {n_dofs} measured DOFs ({s['outputs']}) x references {refs}, "
+            f"{int(s['runs'])} runs x "
+            f"{int(s['hits_per_point'])} hits per point; {s['sensor_model']}, "
+            f"{float(s['sensor_mass_kg']) * 1e3:g} g",
+            f"  band {float(s['min_frequency_hz']):g}-{float(s['max_frequency_hz']):g} Hz of "
+            f"{float(s['bandwidth_hz']):g} Hz, df {float(s['resolution_hz']):g} Hz, "
+            f"seed {a['seed']}; stage {a['stage_file']}"]
+
+
 def describe(path, all_runs: bool = False) -> list[str]:
     """Lines for `hammerlab inspect`: key settings, then the tree with shapes and units.
 
     Runs after the first are collapsed to one line unless ``all_runs``.
     """
-    p = check_file(path)
+    if _is_survey(path):
+        from .survey import check_survey_file
+        p = check_survey_file(path)
+    else:
+        p = check_file(path)
     rows: list[tuple[str, str, str, str, str]] = []
 
     with h5py.File(p, "r") as f:
-        name = next(iter(f["sections"]))
-        head = [f"{p}  ({f.attrs['format']})"] + _settings_lines(f, name) + ["", "tree"]
+        if "survey" in f and "sections" not in f:
+            head = [f"{p}  ({f.attrs['format']})"] + _survey_lines(f) + ["", "tree"]
+        else:
+            name = next(iter(f["sections"]))
+            head = [f"{p}  ({f.attrs['format']})"] + _settings_lines(f, name) + ["", "tree"]
 
         def walk(g, depth):
             for k in g:
