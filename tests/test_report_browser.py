@@ -28,6 +28,10 @@ def report_page(tmp_path_factory):
     return tmp / "rep" / "index.html"
 
 
+#: columns of counts and indices, which carry no unit
+INDEX_COLUMNS = ("row", "runs", "mode", "model mode", "test mode", "measurement", "sensor set")
+
+
 def assert_reviewable(page, errors, failed):
     c = page_checks(page)
     assert c["scrollWidth"] <= c["clientWidth"], "the page scrolls sideways at 1280 px"
@@ -41,7 +45,7 @@ def assert_reviewable(page, errors, failed):
     for heads, rows in zip(c["headers"], cells):
         for j, h in enumerate(heads):
             numeric = [r[j] for r in rows if j < len(r) and NUMBER.match(r[j])]
-            if numeric and h not in ("row", "runs", "model mode"):    # counts and indices
+            if numeric and h not in INDEX_COLUMNS:
                 assert re.search(r"\[[^\]]+\]", h), f"column '{h}' holds numbers but no unit"
 
 
@@ -55,6 +59,10 @@ def test_single_test_report_in_a_browser(browser, report_page):  # noqa: F811
 def index_page(tmp_path_factory):
     tmp = tmp_path_factory.mktemp("index")
     res = CliRunner().invoke(cli, ["run", "test1", "test3", "--runs", "1", "--hits", "3",
+                                   "--no-plots", "--out", str(tmp / "results"),
+                                   "--format", "csv"])
+    assert res.exit_code == 0, res.output
+    res = CliRunner().invoke(cli, ["run", "survey", "--runs", "1", "--hits", "3",
                                    "--no-plots", "--out", str(tmp / "results"),
                                    "--format", "csv"])
     assert res.exit_code == 0, res.output
@@ -78,3 +86,24 @@ def test_cross_test_index_in_a_browser(browser, index_page):  # noqa: F811
     assert any(l.endswith("test1/index.html") for l in links)
     sub, errors2, failed2 = open_page(browser, index_page.parent / "test3" / "index.html")
     assert_reviewable(sub, errors2, failed2)
+    # the modal survey: a Table 2 column from its own shapes, and its page linked
+    col = next(i for i, h in enumerate(heads) if h.startswith("survey survey"))
+    cells = page.evaluate(f"Array.from(document.querySelectorAll('table')[0].rows).slice(1)"
+                          f".map(r => r.cells[{col}].textContent)")
+    import h5py
+    from hammerlab.export.hdf5.codec import read_table
+    with h5py.File(index_page.parent.parent / "survey" / "survey.h5", "r") as f:
+        modes = read_table(f["survey/modes"])
+    by_row = {}
+    for m in modes:
+        if m["table_row"]:
+            by_row.setdefault(int(m["table_row"]), m["frequency_hz"])
+    assert by_row, "the survey matched no table row"
+    for row, text in enumerate(cells, start=1):
+        if row in by_row:
+            assert text.startswith(f"{by_row[row]:.1f}"), (row, text, by_row[row])
+        else:
+            assert text.strip() == "-", (row, text)
+    assert any(l.endswith("survey/index.html") for l in links)
+    sv, errors3, failed3 = open_page(browser, index_page.parent / "survey" / "index.html")
+    assert_reviewable(sv, errors3, failed3)

@@ -58,6 +58,33 @@ def find_results(folder: Path) -> tuple[list[Path], bool]:
     return files, False
 
 
+def find_surveys(folder: Path) -> list[Path]:
+    """The modal-survey files under ``folder`` (``<survey>/<survey>.h5``)."""
+    from .hdf5.survey import is_survey_file
+    return sorted(p for p in Path(folder).glob("*/*.h5")
+                  if p.stem == p.parent.name and is_survey_file(p))
+
+
+def _survey_summary(path: Path) -> dict:
+    """What the index shows of a survey: its settings, and per table row the identified
+    mode the survey's own shapes matched to it (frequency, std over runs, shape agrees)."""
+    with h5py.File(path, "r") as f:
+        sv = f["survey"]
+        modes = read_table(sv["modes"])
+        rows = {}
+        for r in modes:
+            row = r.get("table_row")
+            if row is not None and not (isinstance(row, float) and np.isnan(row)) \
+                    and int(row) > 0:
+                rows.setdefault(int(row), (r["frequency_hz"], r["frequency_hz_std"],
+                                           bool(r["shape_agrees"])))
+        return {"file": path, "name": str(f.attrs["survey"]),
+                "description": str(f.attrs["description"]), "method": str(sv.attrs["method"]),
+                "n_dofs": len(sv["dofs"]), "n_modes": len(modes),
+                "references": ", ".join(str(x) for x in np.atleast_1d(sv.attrs["references"])),
+                "paper": read_table(sv["paper_table"]), "rows": rows}
+
+
 def _summary(path: Path) -> dict:
     with h5py.File(path, "r") as f:
         test = next(iter(f["sections"]))
@@ -86,6 +113,8 @@ def _model_rows(stage_yaml: str, stage_file: str) -> dict:
 def _cell_hz(hz, ref, std=None, shape=None) -> str:
     if hz is None:
         return f"<td class=num>{MISSING}</td>"
+    if std is not None and not np.isfinite(std):   # one run: no spread to show
+        std = None
     err = 100 * (hz - ref) / ref
     bad = abs(err) > 10 or shape is False
     shape_txt = "" if shape is None else (" &#10003;" if shape else " &#10007;")
@@ -126,14 +155,16 @@ def write_index(folder, out_dir=None) -> list[Path]:
     """Write the index page over the results in ``folder`` (module docstring)."""
     folder = Path(folder)
     files, campaign = find_results(folder)
-    if not files:
+    surveys = [] if campaign else find_surveys(folder)
+    if not files and not surveys:
         raise InputError("no hammerlab result files here (expected <test>/<test>.h5 "
                          "folders or a campaign's cases/)", file=str(folder))
     final = Path(out_dir) if out_dir else folder / "report"
     final.parent.mkdir(parents=True, exist_ok=True)
     tmp = Path(tempfile.mkdtemp(prefix=f".{final.name}.tmp-{os.getpid()}-", dir=final.parent))
     try:
-        written = (_campaign_index if campaign else _tests_index)(folder, files, tmp)
+        written = (_campaign_index(folder, files, tmp) if campaign
+                   else _tests_index(folder, files, tmp, surveys))
         final.mkdir(exist_ok=True)
         for p in sorted(tmp.rglob("*"), key=lambda q: len(q.parts)):
             rel = p.relative_to(tmp)
@@ -146,15 +177,22 @@ def write_index(folder, out_dir=None) -> list[Path]:
     return [final / p.relative_to(tmp) for p in written]
 
 
-def _tests_index(folder: Path, files, out: Path) -> list[Path]:
+def _tests_index(folder: Path, files, out: Path, surveys=()) -> list[Path]:
+    from .hdf5.survey import check_survey_file
     from .report import write_report
-    written, summaries = [], []
+    from .survey_report import write_survey_report
+    written, summaries, survey_rows = [], [], []
     for f in files:
         check_file(f)
         s = _summary(f)
         summaries.append(s)
         written += write_report(f, out / s["test"])
-    paper = summaries[0]["paper"]
+    for f in surveys:
+        check_survey_file(f)
+        s = _survey_summary(f)
+        survey_rows.append(s)
+        written += write_survey_report(f, out / s["name"])
+    paper = (summaries or survey_rows)[0]["paper"]
     stages = {}
     for s in summaries:
         stages.setdefault((s["stage_yaml"], s["stage_file"]), []).append(s["test"])
@@ -166,6 +204,8 @@ def _tests_index(folder: Path, files, out: Path) -> list[Path]:
                                 _model_rows(text, ref).items()}))
     for s in summaries:
         columns.append((s["test"], _test_rows(s)))
+    for s in survey_rows:
+        columns.append((f"survey {s['name']}", s["rows"]))
     rows = []
     for s in summaries:
         a = s["attrs"]
@@ -184,16 +224,32 @@ def _tests_index(folder: Path, files, out: Path) -> list[Path]:
         f"src='{html.escape(s['test'])}/frf_ch01.png' alt='FRF of {html.escape(s['test'])}'>"
         f"</a><figcaption>{html.escape(s['test'])}: {html.escape(str(s['attrs']['description']))}"
         f"</figcaption></figure>" for s in summaries)
+    if survey_rows:
+        srows = "\n".join(
+            f"<tr><td><a href='{html.escape(s['name'])}/index.html'>{html.escape(s['name'])}"
+            f"</a></td><td>{html.escape(s['description'])}</td>"
+            f"<td>{html.escape(s['method'])}</td><td class=num>{s['n_dofs']}</td>"
+            f"<td>{html.escape(s['references'])}</td><td class=num>{s['n_modes']}</td></tr>"
+            for s in survey_rows)
+        surveys_html = ("<h2>Modal surveys</h2><div class='table'><table><tr><th>survey</th>"
+                        "<th>what</th><th>method</th><th>measured DOFs [-]</th>"
+                        "<th>references</th><th>modes identified [-]</th></tr>"
+                        + srows + "</table></div>")
+    else:
+        surveys_html = ""
+    if not summaries:
+        tests_table = figs = ""
     page = out / "index.html"
     page.write_text(f"""<!DOCTYPE html>
-<html lang="en"><head><meta charset="utf-8"><title>hammerlab: {len(summaries)} tests</title>
+<html lang="en"><head><meta charset="utf-8"><title>hammerlab: {len(summaries)} tests, {len(survey_rows)} surveys</title>
 <style>{STYLE}</style></head><body>
-<h1>Virtual impact tests: {len(summaries)} tests of {html.escape(folder.name)}</h1>
+<h1>Virtual impact tests: {len(summaries)} tests{f", {len(survey_rows)} modal surveys" if survey_rows else ""} of {html.escape(folder.name)}</h1>
 <h2>Bao &amp; Mao (2016) Table 2, with this model and the virtual tests</h2>
 {_table2(paper, columns)}
-<h2>Tests</h2>
+{"<h2>Tests</h2>" if summaries else ""}
 {tests_table}
 {figs}
+{surveys_html}
 </body></html>
 """, encoding="utf-8")
     return written + [page]
