@@ -354,7 +354,16 @@ def main(argv=None) -> int:
     ap.add_argument("--out", type=Path, default=Path("results/bench/growth.png"))
     ap.add_argument("--curves", default="hits,record,dof,channels",
                     help="comma-separated subset of hits,record,dof,channels")
+    ap.add_argument("--default-malloc", action="store_true",
+                    help="keep glibc's malloc defaults (every hammerlab command and campaign "
+                         "worker tunes it: hammerlab.memory.tune_malloc)")
     args = ap.parse_args(argv)
+    if not args.default_malloc:
+        from hammerlab.memory import tune_malloc
+        tuned = tune_malloc()
+    print("malloc: " + ("tuned as in hammerlab commands (no per-array mappings, "
+                        "hammerlab.memory)" if not args.default_malloc and tuned
+                        else "glibc defaults"))
     repeats = args.repeats or (2 if args.quick else 5)
     p = plan(args.quick)
     wanted = set(args.curves.split(","))

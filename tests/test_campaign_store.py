@@ -280,5 +280,7 @@ def test_workers_fix_their_malloc_thresholds():
     """`tune_malloc` (run by every case) sets glibc's thresholds once per process; a case's
     numbers do not depend on it (the serial/local/Dask comparisons of test_campaigns.py
     run with it)."""
+    from hammerlab import memory
+    assert worker.tune_malloc is memory.tune_malloc       # one setting for CLI and workers
     assert worker.tune_malloc() is True
-    assert worker.tune_malloc() is True and len(worker._MALLOC_TUNED) == 1
+    assert worker.tune_malloc() is True and len(memory._TUNED) == 1

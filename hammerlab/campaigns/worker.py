@@ -18,6 +18,7 @@ import traceback
 from collections import OrderedDict
 from pathlib import Path
 
+from ..memory import tune_malloc
 from ..outputs import pid_alive
 
 #: set by the runner for its worker processes: the pid of the campaign process
@@ -101,38 +102,6 @@ def nominal_model(test: str):
         m = modes(assemble(stage_with_sensors(spec)))
         _NOMINAL[test] = (m, assign_rows(load_table(spec.table_path), m, rows=spec.table_rows))
     return _NOMINAL[test]
-
-
-_M_TRIM_THRESHOLD, _M_MMAP_THRESHOLD = -1, -3      # glibc mallopt parameters
-#: heap glibc keeps before returning it to the OS, and the size above which an array gets
-#: its own mapping, in a process that runs campaign cases (`tune_malloc`)
-MALLOC_TRIM_BYTES = 64 << 20
-MALLOC_MMAP_BYTES = 32 << 20
-_MALLOC_TUNED: list = []
-
-
-def tune_malloc() -> bool:
-    """Fixed, large malloc thresholds for a process that runs cases (once per process).
-
-    A case allocates and frees arrays of 0.1-10 MB (records, spectra, the identification's
-    matrices) thousands of times. With glibc's default thresholds (mmap 128 kB, adapted
-    upwards only as mapped blocks are freed; trim 128 kB) many of them are mapped afresh or
-    trimmed and their pages faulted in again; a Dask nanny's
-    ``MALLOC_TRIM_THRESHOLD_=65536`` even fixes the mmap threshold at 128 kB. Measured on
-    test3 (bench_campaign.py, CPU per case): 0.42 s in a local worker, 0.55-0.60 s in a
-    Dask worker, 0.37 s in either with the thresholds at 32 MB (mmap) and 64 MB (trim). A
-    worker then keeps at most 64 MB of freed heap. Linux/glibc only; returns whether set."""
-    if _MALLOC_TUNED:
-        return _MALLOC_TUNED[0]
-    ok = False
-    try:
-        libc = ctypes.CDLL(None, use_errno=True)
-        ok = bool(libc.mallopt(_M_MMAP_THRESHOLD, MALLOC_MMAP_BYTES)) and \
-            bool(libc.mallopt(_M_TRIM_THRESHOLD, MALLOC_TRIM_BYTES))
-    except (OSError, AttributeError):
-        ok = False
-    _MALLOC_TUNED.append(ok)
-    return ok
 
 
 #: chains kept per worker process (`chain_for`): distinct stage/sensor/DAQ configs
