@@ -34,10 +34,9 @@ def store_mode(f) -> str:
     return v.decode() if isinstance(v, bytes) else str(v)
 
 
-def check_file(path, verify_content: bool = True) -> Path:
-    """Raise `InputError` unless ``path`` is a complete, intact hammerlab-impact HDF5 file
-    of a version this code reads (the checksums are checked unless ``verify_content`` is
-    False)."""
+def open_checks(path, seal: bool = True) -> Path:
+    """``path`` as a Path, after the checks before opening it: it exists, is a file, is
+    HDF5, and (``seal``) its user block's SHA-256 matches the rest of the file."""
     p = Path(path)
     if not p.exists():
         raise InputError("no such file", file=str(p))
@@ -49,12 +48,25 @@ def check_file(path, verify_content: bool = True) -> Path:
         raise InputError(f"cannot read: {exc}", file=str(p)) from None
     if not ok:
         raise InputError("not an HDF5 file", file=str(p))
-    if verify_content:
+    if seal:
         _check_seal(p)
+    return p
+
+
+def root_format(f) -> str | None:
+    """The root's ``format`` attribute as text (None if missing)."""
+    fmt = f.attrs.get("format")
+    return fmt.decode() if isinstance(fmt, bytes) else fmt
+
+
+def check_file(path, verify_content: bool = True) -> Path:
+    """Raise `InputError` unless ``path`` is a complete, intact hammerlab-impact HDF5 file
+    of a version this code reads (the checksums are checked unless ``verify_content`` is
+    False)."""
+    p = open_checks(path, verify_content)
     try:
         with h5py.File(p, "r") as f:
-            fmt = f.attrs.get("format")
-            fmt = fmt.decode() if isinstance(fmt, bytes) else fmt
+            fmt = root_format(f)
             if not isinstance(fmt, str) or not fmt.startswith(FORMAT_NAME + "/"):
                 raise InputError(f"an HDF5 file of another layout; expected the root attribute "
                                  f"format = '{FORMAT}'", file=str(p), key="/@format",

@@ -28,11 +28,11 @@ from ...configio import plain, portable_ref
 from ...errors import InputError
 from ...survey.result import ConsistencyRow, MeasurementRow, SurveyModeRow, SurveyResult
 from ...survey.geometry import local_direction_code
-from .checker import _check_seal, verify
+from .checker import open_checks, root_format, verify
 from .codec import (ATTRS_DIGEST_ATTR, attributes_digest, attrs_dict, dataset, read_table,
                     set_attrs, write_table)
 from .layout import USERBLOCK_SIZE
-from .writer import _creation_time, _modes_datasets, _write_model, seal
+from .writer import _creation_time, _modes_datasets, _write_model, seal, write_diagram
 
 __all__ = ["SURVEY_FORMAT_NAME", "SURVEY_FORMAT", "write_survey", "check_survey_file",
            "read_survey", "StoredSurvey", "survey_uff_nodes", "is_survey_file"]
@@ -302,22 +302,7 @@ def _identification(g, r: SurveyResult) -> None:
                   "band_hz": np.array(s.band_hz, float), "weighting": s.weighting,
                   "exp_window_tau_s": np.nan if s.exp_window_tau_s is None
                   else float(s.exp_window_tau_s), "n_runs": len(ident.runs)})
-    dg = g.create_group("diagram")
-    set_attrs(dg, {"frf": "the pooled FRF matrix of the whole survey",
-                   "indicator_kind": d.indicator_kind})
-    dataset(dg, "pole_order", d.pole_order, "1", "model order of each pole")
-    dataset(dg, "pole_frequency_hz", d.pole_frequency_hz, "Hz",
-            "natural frequency of each pole (window removed)")
-    dataset(dg, "pole_damping_ratio", d.pole_damping_ratio, "1", "damping ratio of each pole")
-    dataset(dg, "pole_stability", d.pole_stability, "1",
-            "stability class against the previous order: 0 new, 1 f, 2 f+d, 3 f+d+vector")
-    dataset(dg, "pole_selected", d.pole_selected, "1",
-            "index of the selected mode the pole's cluster gave, -1 none")
-    dataset(dg, "indicator_frequency_hz", d.indicator_frequency_hz, "Hz",
-            "lines of the mode indicator")
-    dataset(dg, "mode_indicator", d.mode_indicator, "(m/s^2)/N",
-            "sum of |H| or CMIF singular values, curves x lines")
-    _modes_datasets(dg.create_group("modes"), d)
+    write_diagram(g, d, "the pooled FRF matrix of the whole survey")
     mg = g.create_group("modes")
     ms = ident.modes
     dataset(mg, "frequency_hz", np.array([m.frequency_hz for m in ms]), "Hz",
@@ -353,16 +338,10 @@ def is_survey_file(path) -> bool:
 def check_survey_file(path) -> Path:
     """Raise `InputError` unless ``path`` is a complete, intact survey file of a version
     this code reads (seal, layout name and version, required objects, checksums)."""
-    p = Path(path)
-    if not p.is_file():
-        raise InputError("no such file", file=str(p))
-    if not h5py.is_hdf5(p):
-        raise InputError("not an HDF5 file", file=str(p))
-    _check_seal(p)
+    p = open_checks(path)
     try:
         with h5py.File(p, "r") as f:
-            fmt = f.attrs.get("format")
-            fmt = fmt.decode() if isinstance(fmt, bytes) else fmt
+            fmt = root_format(f)
             if not isinstance(fmt, str) or not fmt.startswith(SURVEY_FORMAT_NAME + "/"):
                 raise InputError(f"not a survey file; expected the root attribute format = "
                                  f"'{SURVEY_FORMAT}'", file=str(p), key="/@format", value=fmt)

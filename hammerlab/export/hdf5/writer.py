@@ -332,6 +332,27 @@ def _write_section(sec, result: TestResult, store: str = "full") -> None:
     _write_identification(sec.create_group("identification"), result, dof_ids)
 
 
+def write_diagram(g, d, frf: str) -> None:
+    """The stabilization diagram ``d`` (`Identification.diagram`) as ``g/diagram``: every
+    pole of every order with its class and cluster, the mode indicator and the selected
+    modes; ``frf`` says which FRF it was computed from (the test's and the survey's)."""
+    dg = g.create_group("diagram")
+    set_attrs(dg, {"frf": frf, "indicator_kind": d.indicator_kind})
+    dataset(dg, "pole_order", d.pole_order, "1", "model order of each pole")
+    dataset(dg, "pole_frequency_hz", d.pole_frequency_hz, "Hz",
+            "natural frequency of each pole (window removed)")
+    dataset(dg, "pole_damping_ratio", d.pole_damping_ratio, "1", "damping ratio of each pole")
+    dataset(dg, "pole_stability", d.pole_stability, "1",
+            "stability class against the previous order: 0 new, 1 f, 2 f+d, 3 f+d+vector")
+    dataset(dg, "pole_selected", d.pole_selected, "1",
+            "index of the selected mode the pole's cluster gave, -1 none")
+    dataset(dg, "indicator_frequency_hz", d.indicator_frequency_hz, "Hz",
+            "lines of the mode indicator")
+    dataset(dg, "mode_indicator", d.mode_indicator, "(m/s^2)/N",
+            "sum of |H| (one curve) or CMIF singular values, curves x lines")
+    _modes_datasets(dg.create_group("modes"), d)
+
+
 def _modes_datasets(g, idf) -> None:
     """The selected modes of one `Identification` (units as docs/hdf5-layout.md)."""
     dataset(g, "frequency_hz", idf.frequency_hz, "Hz", "natural frequency (window removed)")
@@ -369,21 +390,7 @@ def _write_identification(g, result: TestResult, dof_ids) -> None:
                   "band_hz": np.array(s.band_hz, float), "weighting": s.weighting,
                   "exp_window_tau_s": np.nan if s.exp_window_tau_s is None
                   else float(s.exp_window_tau_s), "n_runs": len(ident.runs)})
-    dg = g.create_group("diagram")
-    set_attrs(dg, {"frf": "the pooled FRF of all runs", "indicator_kind": d.indicator_kind})
-    dataset(dg, "pole_order", d.pole_order, "1", "model order of each pole")
-    dataset(dg, "pole_frequency_hz", d.pole_frequency_hz, "Hz",
-            "natural frequency of each pole (window removed)")
-    dataset(dg, "pole_damping_ratio", d.pole_damping_ratio, "1", "damping ratio of each pole")
-    dataset(dg, "pole_stability", d.pole_stability, "1",
-            "stability class against the previous order: 0 new, 1 f, 2 f+d, 3 f+d+vector")
-    dataset(dg, "pole_selected", d.pole_selected, "1",
-            "index of the selected mode the pole's cluster gave, -1 none")
-    dataset(dg, "indicator_frequency_hz", d.indicator_frequency_hz, "Hz",
-            "lines of the mode indicator")
-    dataset(dg, "mode_indicator", d.mode_indicator, "(m/s^2)/N",
-            "sum of |H| (one curve) or CMIF singular values, curves x lines")
-    _modes_datasets(dg.create_group("modes"), d)
+    write_diagram(g, d, "the pooled FRF of all runs")
     mg = g.create_group("modes")
     set_attrs(mg, {"paired_over": "runs: each run re-estimates the pooled FRF's model "
                                   "(identification.identify_test); mean and std over them"})
