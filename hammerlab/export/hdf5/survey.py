@@ -32,7 +32,8 @@ from .checker import open_checks, root_format, verify
 from .codec import (ATTRS_DIGEST_ATTR, attributes_digest, attrs_dict, dataset, read_table,
                     set_attrs, write_table)
 from .layout import USERBLOCK_SIZE
-from .writer import _creation_time, _modes_datasets, _write_model, seal, write_diagram
+from .writer import (_creation_time, _modes_datasets, _write_model, seal, write_diagram,
+                     write_mode_statistics)
 
 __all__ = ["SURVEY_FORMAT_NAME", "SURVEY_FORMAT", "write_survey", "check_survey_file",
            "read_survey", "StoredSurvey", "survey_uff_nodes", "is_survey_file"]
@@ -305,17 +306,7 @@ def _identification(g, r: SurveyResult) -> None:
     write_diagram(g, d, "the pooled FRF matrix of the whole survey")
     mg = g.create_group("modes")
     ms = ident.modes
-    dataset(mg, "frequency_hz", np.array([m.frequency_hz for m in ms]), "Hz",
-            "natural frequency, mean over the runs")
-    dataset(mg, "frequency_hz_std", np.array([m.frequency_hz_std for m in ms]), "Hz",
-            "run-to-run standard deviation (ddof 1)")
-    dataset(mg, "damping_ratio", np.array([m.damping_ratio for m in ms]), "1",
-            "damping ratio, mean over the runs")
-    dataset(mg, "damping_ratio_std", np.array([m.damping_ratio_std for m in ms]), "1",
-            "run-to-run standard deviation (ddof 1)")
-    dataset(mg, "n_runs", np.array([m.n_runs for m in ms], np.int64), "1",
-            "runs the mode was found in")
-    dataset(mg, "mpc", np.array([m.mpc for m in ms]), "1", "modal phase collinearity, mean")
+    write_mode_statistics(mg, ms)
     rg = g.create_group("runs")
     for k, idf in enumerate(ident.runs, start=1):
         _modes_datasets(rg.create_group(f"run_{k:02d}"), idf)

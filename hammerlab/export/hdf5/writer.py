@@ -332,6 +332,21 @@ def _write_section(sec, result: TestResult, store: str = "full") -> None:
     _write_identification(sec.create_group("identification"), result, dof_ids)
 
 
+def write_mode_statistics(mg, ms) -> None:
+    """The modes' mean and run-to-run spread (`ModeStatistics`) as datasets of ``mg``."""
+    dataset(mg, "frequency_hz", np.array([m.frequency_hz for m in ms]), "Hz",
+            "natural frequency, mean over the runs")
+    dataset(mg, "frequency_hz_std", np.array([m.frequency_hz_std for m in ms]), "Hz",
+            "run-to-run standard deviation (ddof 1)")
+    dataset(mg, "damping_ratio", np.array([m.damping_ratio for m in ms]), "1",
+            "damping ratio, mean over the runs")
+    dataset(mg, "damping_ratio_std", np.array([m.damping_ratio_std for m in ms]), "1",
+            "run-to-run standard deviation (ddof 1)")
+    dataset(mg, "n_runs", np.array([m.n_runs for m in ms], np.int64), "1",
+            "runs the mode was found in")
+    dataset(mg, "mpc", np.array([m.mpc for m in ms]), "1", "modal phase collinearity, mean")
+
+
 def write_diagram(g, d, frf: str) -> None:
     """The stabilization diagram ``d`` (`Identification.diagram`) as ``g/diagram``: every
     pole of every order with its class and cluster, the mode indicator and the selected
@@ -395,17 +410,7 @@ def _write_identification(g, result: TestResult, dof_ids) -> None:
     set_attrs(mg, {"paired_over": "runs: each run re-estimates the pooled FRF's model "
                                   "(identification.identify_test); mean and std over them"})
     ms = ident.modes
-    dataset(mg, "frequency_hz", np.array([m.frequency_hz for m in ms]), "Hz",
-            "natural frequency, mean over the runs")
-    dataset(mg, "frequency_hz_std", np.array([m.frequency_hz_std for m in ms]), "Hz",
-            "run-to-run standard deviation (ddof 1)")
-    dataset(mg, "damping_ratio", np.array([m.damping_ratio for m in ms]), "1",
-            "damping ratio, mean over the runs")
-    dataset(mg, "damping_ratio_std", np.array([m.damping_ratio_std for m in ms]), "1",
-            "run-to-run standard deviation (ddof 1)")
-    dataset(mg, "n_runs", np.array([m.n_runs for m in ms], np.int64), "1",
-            "runs the mode was found in")
-    dataset(mg, "mpc", np.array([m.mpc for m in ms]), "1", "modal phase collinearity, mean")
+    write_mode_statistics(mg, ms)
     dataset(mg, "shapes", np.array([m.shape for m in ms], complex).reshape(len(ms), -1).T,
             "1", "mean mode shapes at the response channels, channels x modes")
     rg = g.create_group("runs")
