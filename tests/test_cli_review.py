@@ -94,11 +94,15 @@ def test_report_module_reads_the_file_alone():
         elif isinstance(node, ast.ImportFrom):
             if node.level:
                 assert node.level == 1 and node.module in ("hdf5.codec", "hdf5.reader", "frfplot", "formatting",
-                                                      "stabilization_plot"), \
+                                                      "stabilization_plot", "staging"), \
                     f"report imports hammerlab code beyond the HDF5 codec: {node.module}"
                 continue
             mods.add(node.module.split(".")[0])
     assert mods <= REPORT_MAY_IMPORT
+    # the staging folder helper it uses imports nothing of hammerlab
+    staging = ast.parse((ROOT / "hammerlab" / "export" / "staging.py").read_text())
+    assert not any(isinstance(n, ast.ImportFrom) and (n.level or n.module.startswith("hammerlab"))
+                   and n.module != "__future__" for n in ast.walk(staging))
 
 
 def test_export_writes_a_uff_pyuff_reads(h5file, tmp_path):

@@ -17,9 +17,7 @@ case list, and the campaign report's plots where ``hammerlab campaign-report`` m
 from __future__ import annotations
 
 import html
-import os
 import shutil
-import tempfile
 from pathlib import Path
 
 import h5py
@@ -30,6 +28,7 @@ from ..errors import InputError
 from .formatting import MISSING, decimals_for, fmt_fixed
 from .hdf5 import check_file
 from .hdf5.codec import read_table
+from .staging import staged
 
 __all__ = ["find_results", "write_index"]
 
@@ -73,9 +72,8 @@ def _survey_summary(path: Path) -> dict:
         modes = read_table(sv["modes"])
         rows = {}
         for r in modes:
-            row = r.get("table_row")
-            if row is not None and not (isinstance(row, float) and np.isnan(row)) \
-                    and int(row) > 0:
+            row = r.get("table_row")                     # None: no row matched
+            if row is not None:
                 rows.setdefault(int(row), (r["frequency_hz"], r["frequency_hz_std"],
                                            bool(r["shape_agrees"])))
         return {"file": path, "name": str(f.attrs["survey"]),
@@ -160,20 +158,9 @@ def write_index(folder, out_dir=None) -> list[Path]:
         raise InputError("no hammerlab result files here (expected <test>/<test>.h5 "
                          "folders or a campaign's cases/)", file=str(folder))
     final = Path(out_dir) if out_dir else folder / "report"
-    final.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=f".{final.name}.tmp-{os.getpid()}-", dir=final.parent))
-    try:
+    with staged(final) as tmp:
         written = (_campaign_index(folder, files, tmp) if campaign
                    else _tests_index(folder, files, tmp, surveys))
-        final.mkdir(exist_ok=True)
-        for p in sorted(tmp.rglob("*"), key=lambda q: len(q.parts)):
-            rel = p.relative_to(tmp)
-            if p.is_dir():
-                (final / rel).mkdir(exist_ok=True)
-            else:
-                os.replace(p, final / rel)
-    finally:
-        shutil.rmtree(tmp, ignore_errors=True)
     return [final / p.relative_to(tmp) for p in written]
 
 

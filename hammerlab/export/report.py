@@ -19,9 +19,6 @@ display and no global state are touched.
 from __future__ import annotations
 
 import html
-import os
-import shutil
-import tempfile
 from pathlib import Path
 
 import h5py
@@ -34,6 +31,7 @@ from .frfplot import FRFView, draw_frf
 from .hdf5.codec import read_table
 from .hdf5.reader import read_identification
 from .stabilization_plot import plot_stabilization
+from .staging import staged
 
 __all__ = ["write_report"]
 
@@ -358,11 +356,7 @@ def write_report(h5_path, out_dir, unwrapped_phase: bool = False) -> list[Path]:
     """
     d = _load(Path(h5_path))
     final = Path(out_dir)
-    final.parent.mkdir(parents=True, exist_ok=True)
-    # drawn in a temporary folder beside the final one, moved in once all is drawn: a
-    # failure leaves no half report
-    out = Path(tempfile.mkdtemp(prefix=f".{final.name}.tmp-{os.getpid()}-", dir=final.parent))
-    try:
+    with staged(final) as out:                   # a failure leaves no half report
         images = []
         for k, ch in enumerate(d["channels"] if d["avg"] else ()):   # none in a summary file
             p = out / f"frf_ch{k + 1:02d}.png"
@@ -385,9 +379,4 @@ def write_report(h5_path, out_dir, unwrapped_phase: bool = False) -> list[Path]:
         page = out / "index.html"
         page.write_text(_page(d, images), encoding="utf-8")
         written = [p for p, _ in images] + [page]
-        final.mkdir(exist_ok=True)
-        for p in written:
-            os.replace(p, final / p.name)
-    finally:
-        shutil.rmtree(out, ignore_errors=True)
     return [final / p.name for p in written]

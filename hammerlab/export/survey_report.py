@@ -19,9 +19,6 @@ from __future__ import annotations
 
 import html
 import json
-import os
-import shutil
-import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -29,6 +26,7 @@ import yaml
 
 from .report import PAGE_STYLE, _html_table
 from .stabilization_plot import plot_stabilization
+from .staging import staged
 from .survey_plots import (DISPLAY_FRACTION, plot_mac, plot_shapes, point_motion,
                            view_from_stored)
 
@@ -264,9 +262,7 @@ def write_survey_report(h5_path, out_dir) -> list[Path]:
     with h5py.File(s.path, "r") as f:        # the stored diagram, read as the test file's is
         diagram = read_identification(f["survey/identification"]).diagram
     final = Path(out_dir)
-    final.parent.mkdir(parents=True, exist_ok=True)
-    out = Path(tempfile.mkdtemp(prefix=f".{final.name}.tmp-{os.getpid()}-", dir=final.parent))
-    try:
+    with staged(final) as out:                   # a failure leaves no half report
         sv = s.survey
         modes = list(sv["modes"])
         model_no = sv["correlation"]["model_modes"]
@@ -293,9 +289,4 @@ def write_survey_report(h5_path, out_dir) -> list[Path]:
         page = out / "index.html"
         page.write_text(_page(s, images, _animation_data(view)), encoding="utf-8")
         written = [p for p, _ in images] + [page]
-        final.mkdir(exist_ok=True)
-        for p in written:
-            os.replace(p, final / p.name)
-    finally:
-        shutil.rmtree(out, ignore_errors=True)
     return [final / p.name for p in written]
