@@ -9,6 +9,7 @@ fletcher32 guards the numeric chunks too) and every attribute against the root's
 
 from __future__ import annotations
 
+import contextlib
 import os
 from pathlib import Path
 
@@ -59,33 +60,41 @@ def root_format(f) -> str | None:
     return fmt.decode() if isinstance(fmt, bytes) else fmt
 
 
-def check_file(path, verify_content: bool = True) -> Path:
-    """Raise `InputError` unless ``path`` is a complete, intact hammerlab-impact HDF5 file
-    of a version this code reads (the checksums are checked unless ``verify_content`` is
-    False)."""
-    p = open_checks(path, verify_content)
+@contextlib.contextmanager
+def reading(p: Path):
+    """``h5py.File(p, "r")`` for checking: a failure to read the file, or anything in it,
+    is one `InputError` naming the file (an `InputError` raised inside passes as it is)."""
     try:
         with h5py.File(p, "r") as f:
-            fmt = root_format(f)
-            if not isinstance(fmt, str) or not fmt.startswith(FORMAT_NAME + "/"):
-                raise InputError(f"an HDF5 file of another layout; expected the root attribute "
-                                 f"format = '{FORMAT}'", file=str(p), key="/@format",
-                                 value=fmt, has_value=True)
-            version = fmt.split("/", 1)[1]
-            if version != str(FORMAT_VERSION):
-                raise InputError(f"layout version not supported by hammerlab {__version__} "
-                                 f"(reads {FORMAT})", file=str(p), key="/@format", value=fmt)
-            if "sections" not in f or "model" not in f or len(f["sections"]) != 1:
-                raise InputError("incomplete hammerlab-impact file: expected /model and one "
-                                 "/sections/<test>", file=str(p))
-            _complete(f, str(p))
-            if verify_content:
-                verify(f, str(p))
+            yield f
     except InputError:
         raise
     except (OSError, KeyError, ValueError, TypeError, RuntimeError) as exc:
         raise InputError(f"corrupt or unreadable HDF5 file: {str(exc).splitlines()[0]}",
                          file=str(p)) from None
+
+
+def check_file(path, verify_content: bool = True) -> Path:
+    """Raise `InputError` unless ``path`` is a complete, intact hammerlab-impact HDF5 file
+    of a version this code reads (the checksums are checked unless ``verify_content`` is
+    False)."""
+    p = open_checks(path, verify_content)
+    with reading(p) as f:
+        fmt = root_format(f)
+        if not isinstance(fmt, str) or not fmt.startswith(FORMAT_NAME + "/"):
+            raise InputError(f"an HDF5 file of another layout; expected the root attribute "
+                             f"format = '{FORMAT}'", file=str(p), key="/@format",
+                             value=fmt, has_value=True)
+        version = fmt.split("/", 1)[1]
+        if version != str(FORMAT_VERSION):
+            raise InputError(f"layout version not supported by hammerlab {__version__} "
+                             f"(reads {FORMAT})", file=str(p), key="/@format", value=fmt)
+        if "sections" not in f or "model" not in f or len(f["sections"]) != 1:
+            raise InputError("incomplete hammerlab-impact file: expected /model and one "
+                             "/sections/<test>", file=str(p))
+        _complete(f, str(p))
+        if verify_content:
+            verify(f, str(p))
     return p
 
 

@@ -78,18 +78,6 @@ def _settings_lines(f, name: str) -> list[str]:
     return lines
 
 
-def _is_survey(path) -> bool:
-    """A readable HDF5 file whose root says it is a modal survey (`hdf5.survey`)."""
-    try:
-        with h5py.File(path, "r") as f:
-            fmt = f.attrs.get("format")
-    except (OSError, ValueError):
-        return False                     # the checker names what is wrong with it
-    fmt = fmt.decode() if isinstance(fmt, bytes) else fmt
-    from .survey import SURVEY_FORMAT_NAME
-    return isinstance(fmt, str) and fmt.startswith(SURVEY_FORMAT_NAME + "/")
-
-
 def _survey_lines(f) -> list[str]:
     """The key settings of a survey file."""
     a, s = f.attrs, f["survey"].attrs
@@ -110,15 +98,13 @@ def describe(path, all_runs: bool = False) -> list[str]:
 
     Runs after the first are collapsed to one line unless ``all_runs``.
     """
-    if _is_survey(path):
-        from .survey import check_survey_file
-        p = check_survey_file(path)
-    else:
-        p = check_file(path)
+    from .survey import check_survey_file, is_survey_file
+    survey = is_survey_file(path)
+    p = check_survey_file(path) if survey else check_file(path)
     rows: list[tuple[str, str, str, str, str]] = []
 
     with h5py.File(p, "r") as f:
-        if "survey" in f and "sections" not in f:
+        if survey:
             head = [f"{p}  ({f.attrs['format']})"] + _survey_lines(f) + ["", "tree"]
         else:
             name = next(iter(f["sections"]))

@@ -28,7 +28,7 @@ from ...configio import plain, portable_ref
 from ...errors import InputError
 from ...survey.result import ConsistencyRow, MeasurementRow, SurveyModeRow, SurveyResult
 from ...survey.geometry import local_direction_code
-from .checker import open_checks, root_format, verify
+from .checker import open_checks, reading, root_format, verify
 from .codec import (ATTRS_DIGEST_ATTR, attributes_digest, attrs_dict, dataset, read_table,
                     set_attrs, write_table)
 from .layout import USERBLOCK_SIZE
@@ -319,10 +319,9 @@ def is_survey_file(path) -> bool:
         if not h5py.is_hdf5(path):
             return False
         with h5py.File(path, "r") as f:
-            fmt = f.attrs.get("format")
-    except OSError:
+            fmt = root_format(f)
+    except (OSError, ValueError):        # the checker names what is wrong with such a file
         return False
-    fmt = fmt.decode() if isinstance(fmt, bytes) else fmt
     return isinstance(fmt, str) and fmt.startswith(SURVEY_FORMAT_NAME + "/")
 
 
@@ -330,26 +329,20 @@ def check_survey_file(path) -> Path:
     """Raise `InputError` unless ``path`` is a complete, intact survey file of a version
     this code reads (seal, layout name and version, required objects, checksums)."""
     p = open_checks(path)
-    try:
-        with h5py.File(p, "r") as f:
-            fmt = root_format(f)
-            if not isinstance(fmt, str) or not fmt.startswith(SURVEY_FORMAT_NAME + "/"):
-                raise InputError(f"not a survey file; expected the root attribute format = "
-                                 f"'{SURVEY_FORMAT}'", file=str(p), key="/@format", value=fmt)
-            if fmt != SURVEY_FORMAT:
-                raise InputError(f"survey layout version not supported by hammerlab "
-                                 f"{__version__} (reads {SURVEY_FORMAT})", file=str(p),
-                                 key="/@format", value=fmt)
-            for name in REQUIRED:
-                if name not in f:
-                    raise InputError("incomplete survey file: missing", file=str(p),
-                                     key=f"/{name}")
-            verify(f, str(p))
-    except InputError:
-        raise
-    except (OSError, KeyError, ValueError, TypeError, RuntimeError) as exc:
-        raise InputError(f"corrupt or unreadable HDF5 file: {str(exc).splitlines()[0]}",
-                         file=str(p)) from None
+    with reading(p) as f:
+        fmt = root_format(f)
+        if not isinstance(fmt, str) or not fmt.startswith(SURVEY_FORMAT_NAME + "/"):
+            raise InputError(f"not a survey file; expected the root attribute format = "
+                             f"'{SURVEY_FORMAT}'", file=str(p), key="/@format", value=fmt)
+        if fmt != SURVEY_FORMAT:
+            raise InputError(f"survey layout version not supported by hammerlab "
+                             f"{__version__} (reads {SURVEY_FORMAT})", file=str(p),
+                             key="/@format", value=fmt)
+        for name in REQUIRED:
+            if name not in f:
+                raise InputError("incomplete survey file: missing", file=str(p),
+                                 key=f"/{name}")
+        verify(f, str(p))
     return p
 
 
