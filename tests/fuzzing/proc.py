@@ -71,8 +71,9 @@ class Run:
         return [line for line in self.stderr.splitlines() if line.strip()]
 
 
-def _group_members(pgid: int) -> list[int]:
-    out = []
+def _proc_stats():
+    """(pid, fields of /proc/<pid>/stat after the command name) of every live process:
+    fields[0] the state, [1] the parent pid, [2] the process group."""
     for d in os.listdir("/proc"):
         if not d.isdigit():
             continue
@@ -81,10 +82,12 @@ def _group_members(pgid: int) -> list[int]:
                 stat = fh.read()
         except OSError:
             continue
-        fields = stat[stat.rfind(b")") + 2:].split()
-        if int(fields[2]) == pgid and fields[0] != b"Z":
-            out.append(int(d))
-    return out
+        yield int(d), stat[stat.rfind(b")") + 2:].split()
+
+
+def _group_members(pgid: int) -> list[int]:
+    return [pid for pid, fields in _proc_stats()
+            if int(fields[2]) == pgid and fields[0] != b"Z"]
 
 
 def _rss_bytes(pids) -> int:
@@ -175,18 +178,9 @@ def _leftovers(pgid: int) -> tuple:
 def descendants(pid: int) -> list[int]:
     """All live descendants of ``pid`` (children, grandchildren, ...), from /proc."""
     children: dict[int, list[int]] = {}
-    for d in os.listdir("/proc"):
-        if not d.isdigit():
-            continue
-        try:
-            with open(f"/proc/{d}/stat", "rb") as fh:
-                stat = fh.read()
-        except OSError:
-            continue
-        fields = stat[stat.rfind(b")") + 2:].split()
-        if fields[0] == b"Z":
-            continue
-        children.setdefault(int(fields[1]), []).append(int(d))
+    for child, fields in _proc_stats():
+        if fields[0] != b"Z":
+            children.setdefault(int(fields[1]), []).append(child)
     out, todo = [], [pid]
     while todo:
         for c in children.get(todo.pop(), []):
