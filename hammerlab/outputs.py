@@ -37,7 +37,7 @@ from .limits import human_bytes
 
 __all__ = ["MANIFEST", "KNOWN_OUTPUTS", "prepare_root", "check_target", "clean_stale",
            "new_temp", "write_manifest", "commit", "disk_full_error", "is_disk_full",
-           "exchange", "undo_root", "pid_alive"]
+           "exchange", "undo_root", "pid_alive", "write_folder"]
 
 MANIFEST = ".hammerlab-manifest.json"
 #: what a results folder of `hammerlab run` holds when it has no manifest (older versions)
@@ -216,6 +216,27 @@ def clean_stale(out: Path, name: str) -> None:
             continue
         if not pid_alive(int(m.group("pid"))) and not p.is_symlink():
             shutil.rmtree(p, ignore_errors=True)
+
+
+def write_folder(out: Path, name: str, write, meta: dict, carry: list[str] = (),
+                 need_bytes: float | None = None) -> Path:
+    """The whole protocol of one results folder ``OUT/<name>``: ``write(tmp)`` fills a new
+    temporary folder, its manifest lists what was written (with ``meta``), and the folder
+    takes the final name at once (`commit`, moving in ``carry``). On any failure the
+    temporary folder goes and the old results stay; a full disk is one error line
+    (`disk_full_error`, with ``need_bytes``)."""
+    final = Path(out) / name
+    tmp = new_temp(out, name)
+    try:
+        write(tmp)
+        write_manifest(tmp, meta)
+        commit(tmp, final, carry)
+    except BaseException as exc:
+        shutil.rmtree(tmp, ignore_errors=True)
+        if is_disk_full(exc):
+            raise disk_full_error(out, need_bytes) from None
+        raise
+    return final
 
 
 def new_temp(out: Path, name: str) -> Path:

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import shutil
 import sys
 from pathlib import Path
 
@@ -172,18 +171,11 @@ def _run_all(specs, chains, out_root, carry, no_plots, phase, fmt) -> list:
             if worker is not None:
                 worker.cancel()
             raise
-        final = out_root / spec.name
-        tmp = outputs.new_temp(out_root, spec.name)
-        try:
-            write_outputs(result, tmp, plots=not no_plots,
-                          unwrapped_phase=phase == "unwrapped", worker=worker)
-            outputs.write_manifest(tmp, {"test": spec.name})
-            outputs.commit(tmp, final, carry[spec.name])
-        except BaseException as exc:
-            shutil.rmtree(tmp, ignore_errors=True)
-            if outputs.is_disk_full(exc):
-                raise outputs.disk_full_error(out_root, _output_bytes(spec)) from None
-            raise
+        final = outputs.write_folder(
+            out_root, spec.name,
+            lambda tmp: write_outputs(result, tmp, plots=not no_plots,
+                                      unwrapped_phase=phase == "unwrapped", worker=worker),
+            {"test": spec.name}, carry[spec.name], _output_bytes(spec))
         rows = [r.as_dict() for r in result.summary]
         all_rows.extend(rows)
         if fmt == "table":

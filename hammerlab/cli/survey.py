@@ -10,7 +10,6 @@ accelerometer, ``consistency.csv``.
 
 from __future__ import annotations
 
-import shutil
 import sys
 from pathlib import Path
 
@@ -121,17 +120,9 @@ def run_survey_command(name: str, overrides: dict, out_dir: str, no_plots: bool,
             click.echo(f"\n{spec.name}: {text}", err=True)
 
         result = run_survey(spec, progress=progress, stage_progress=stage)
-    final = out_root / spec.name
-    tmp = outputs.new_temp(out_root, spec.name)
-    try:
-        write_survey_outputs(result, tmp, plots=not no_plots)
-        outputs.write_manifest(tmp, {"survey": spec.name})
-        outputs.commit(tmp, final, carry)
-    except BaseException as exc:
-        shutil.rmtree(tmp, ignore_errors=True)
-        if outputs.is_disk_full(exc):
-            raise outputs.disk_full_error(out_root, _output_bytes(spec)) from None
-        raise
+    final = outputs.write_folder(
+        out_root, spec.name, lambda tmp: write_survey_outputs(result, tmp, plots=not no_plots),
+        {"survey": spec.name}, carry, _output_bytes(spec))
     rows = [r.as_dict() for r in result.rows]
     if fmt == "json":
         click.echo(to_json(rows))
