@@ -175,7 +175,7 @@ def simulate_and_estimate(chain) -> list:
     for r, rng in enumerate(rng_runs, start=1):
         force, resp, rows = record_run(chain, r, rng, ranges)
         acc = np.array([row.accepted for row in rows])
-        out.append(h1_h2(force[acc], resp[acc], fs, wf, wr,
+        out.append(h1_h2(force, resp, fs, wf, wr, use=acc,
                          bandwidth_hz=spec.acquisition.bandwidth_hz))
     return out
 

@@ -19,7 +19,7 @@ from .errors import InputError
 __all__ = ["ALLOW_LARGE_ENV", "MAX_JOB_BYTES", "MAX_JOB_SECONDS", "BOUNDS", "allow_large",
            "set_allow_large", "check_job", "human_bytes", "human_seconds",
            "estimate_test_job", "MAX_CAMPAIGN_CASES", "MAX_SEED", "FILM_BYTES_PER_CELL",
-           "FILM_SECONDS_PER_CELL"]
+           "FILM_SECONDS_PER_CELL", "MAX_BATCH_HITS"]
 
 ALLOW_LARGE_ENV = "HAMMERLAB_ALLOW_LARGE"
 #: a job (one virtual test, one film solve, one campaign plan) may take this much memory...
@@ -114,6 +114,11 @@ def check_job(what: str, bytes_: float, seconds: float, *, file, key, value) -> 
 SECONDS_PER_SAMPLE_POLE_ROW = 2e-9
 ESTIMATE_POLE_PAIRS = 48
 HIT_OVERHEAD = 1.15                # rejected hits replaced
+#: hits simulated together (`virtual_test.records.record_run`): a batch's work arrays (the
+#: pulse response of every axis and the noise) stay about 50 MB at 8192 samples, so the
+#: working set grows only with the records kept; 2000 hits in one batch took 1.5 GB and
+#: page faults made the time grow faster than the hits (bench/bench_growth.py)
+MAX_BATCH_HITS = 64
 
 
 def estimate_test_job(n_samples: int, n_responses: int, runs: int, hits_per_run: int,
@@ -122,11 +127,11 @@ def estimate_test_job(n_samples: int, n_responses: int, runs: int, hits_per_run:
 
     Memory: every hit's force and response records are kept (runs x max hits x (1 +
     channels) x samples x 8 B), plus a batch's complex work arrays (3 excitation rows per
-    channel). Time: the closed-form records, 2 ns per sample, pole pair and output row.
+    channel, at most `MAX_BATCH_HITS` hits). Time: the closed-form records, 2 ns per sample, pole pair and output row.
     """
     rows = 3 * n_responses + 1
     kept = float(runs) * max_hits_per_run * (1 + n_responses) * n_samples * 8
-    work = float(hits_per_run) * n_samples * (24 * rows + 16) + ESTIMATE_POLE_PAIRS * n_samples * 16
+    work = float(min(hits_per_run, MAX_BATCH_HITS)) * n_samples * (24 * rows + 16) + ESTIMATE_POLE_PAIRS * n_samples * 16
     seconds = (SECONDS_PER_SAMPLE_POLE_ROW * runs * hits_per_run * HIT_OVERHEAD
                * n_samples * ESTIMATE_POLE_PAIRS * rows)
     return kept + work, seconds

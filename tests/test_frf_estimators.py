@@ -291,3 +291,28 @@ def test_estimate_is_read_only():
 def test_mismatched_records_raise(force_shape, response_shape):
     with pytest.raises(ValueError):
         h1_h2(np.ones(force_shape), np.ones(response_shape), 64.0)
+
+
+def test_blocked_averaging_equals_the_mean_over_all_records(chain_hits, monkeypatch):
+    """h1_h2 sums the spectra SPECTRA_BLOCK_HITS records at a time; with blocks of 7 over
+    50 noisy hits (a partial last block) the spectral densities are the plain means of
+    every hit's |F|^2, |Y|^2 and F* Y, computed here from `spectra` directly."""
+    import hammerlab.frf.estimators as est_mod
+    force, acc, _, _ = chain_hits
+    rng = np.random.default_rng(7)
+    n = 50
+    gain = 1 + 0.1 * rng.standard_normal(n)                  # each hit's own force level
+    f = force[np.newaxis] * gain[:, None]
+    y = acc[np.newaxis] * gain[:, None, None] + 0.05 * rng.standard_normal((n,) + acc.shape)
+    monkeypatch.setattr(est_mod, "SPECTRA_BLOCK_HITS", 7)
+    est = h1_h2(f, y, FS_HZ)
+    freq, F, Y = spectra(f, y, None, None, FS_HZ)
+    k = np.full(freq.size, 2.0)
+    k[0] = k[-1] = 1.0
+    scale = k * FS_HZ / f.shape[1]
+    Gff = scale * np.mean(np.abs(F) ** 2, axis=0)
+    Gfy = scale * np.mean(np.conj(F)[:, None, :] * Y, axis=0)
+    assert est.n_averages == n
+    assert np.allclose(est.Gff, Gff, rtol=1e-12, atol=0)
+    assert np.allclose(est.Gfy, Gfy, rtol=1e-10, atol=1e-12 * np.abs(Gfy).max())
+    assert np.allclose(est.H1, Gfy / Gff, rtol=1e-10, equal_nan=True)

@@ -371,3 +371,58 @@ def test_charge_amplifier_saturation_clips_and_rejects():
         assert np.max(np.abs(run.response_ms2[i])) < limit_ms2
     assert not any("sensor overload" in h.reason for h in run.hits)
     assert int(run.accepted.sum()) == 6
+
+
+def test_runs_longer_than_a_batch_keep_every_hit_in_order(monkeypatch):
+    """Hits are simulated MAX_BATCH_HITS at a time: with a batch of 3, a run of 8 accepted
+    hits takes several batches; every hit's records are filled (no untouched rows), the
+    hits are numbered in order, and the run's H1 averages exactly its accepted hits."""
+    import hammerlab.virtual_test.records as records
+    from hammerlab.frf.estimators import h1_h2
+    from hammerlab.virtual_test.chain import windows
+    monkeypatch.setattr(records, "MAX_BATCH_HITS", 3)
+    spec = load_test("test3", overrides={"acquisition": {"runs": 1, "hits_per_run": 8},
+                                         "hammer": {"double_hit_probability": 0.3}})
+    res = run_test(spec)
+    run = res.runs[0]
+    n_hits = len(run.hits)
+    assert n_hits >= 8 and [h.hit for h in run.hits] == list(range(1, n_hits + 1))
+    assert run.force_n.shape[0] == run.response_ms2.shape[0] == n_hits
+    # every record holds its pulse: the force peak of each row is the row's peak force
+    peaks = np.max(run.force_n, axis=1)
+    assert np.allclose(peaks, [h.peak_force_n for h in run.hits], rtol=0, atol=0)
+    assert np.all(peaks > 0.5 * np.median(peaks))
+    assert np.all(np.std(run.response_ms2, axis=-1) > 0)
+    assert int(run.accepted.sum()) == 8 == run.frf.n_averages
+    wf, wr = windows(spec, run.force_n.shape[1], res.sample_rate_hz)
+    direct = h1_h2(run.force_n[run.accepted], run.response_ms2[run.accepted],
+                   res.sample_rate_hz, wf, wr, bandwidth_hz=spec.acquisition.bandwidth_hz)
+    assert np.allclose(direct.H1, run.frf.H1, rtol=1e-12, atol=0, equal_nan=True)
+
+
+def test_a_run_within_one_batch_draws_as_before(monkeypatch):
+    """Bounding the batch changes nothing for a run of no more hits than a batch: the
+    same draws in the same order, bit for bit."""
+    import hammerlab.virtual_test.records as records
+    o = {"acquisition": {"runs": 1, "hits_per_run": 5}}
+    a = run_test(load_test("test3", overrides=o))
+    monkeypatch.setattr(records, "MAX_BATCH_HITS", 10_000)
+    b = run_test(load_test("test3", overrides=o))
+    assert np.array_equal(a.runs[0].force_n, b.runs[0].force_n)
+    assert np.array_equal(a.runs[0].response_ms2, b.runs[0].response_ms2)
+
+
+def test_fresh_records_switches_numpy_huge_pages_off_only_for_large_blocks():
+    from hammerlab import memory
+    switch = memory._hugepage_switch()
+    if switch is None:
+        pytest.skip("this numpy has no huge-page switch")
+    before = switch(True)
+    try:
+        with memory.fresh_records(memory.HUGE_PAGE_FRESH_BYTES / 2):
+            assert switch(True) is True            # small block: advice kept
+        with memory.fresh_records(memory.HUGE_PAGE_FRESH_BYTES * 2):
+            assert switch(False) is False          # large block: advice off inside
+        assert switch(True) is True                # and restored after
+    finally:
+        switch(before)

@@ -50,6 +50,9 @@ __all__ = [
 
 #: the force autospectrum this far below its first lines ends the usable band, dB
 FORCE_DROP_DB = 20.0
+#: records transformed at a time by `h1_h2` (bounded work arrays: 64 records of 8192
+#: samples are about 20 MB of spectra per channel)
+SPECTRA_BLOCK_HITS = 64
 
 
 @dataclass(frozen=True)
@@ -202,7 +205,7 @@ def limit_bandwidth(estimate: FRFEstimate, bandwidth_hz: float) -> FRFEstimate:
 
 
 def h1_h2(force, response, fs: float, window_force=None, window_response=None,
-          bandwidth_hz: float | None = None) -> FRFEstimate:
+          bandwidth_hz: float | None = None, use=None) -> FRFEstimate:
     """H1, H2 and coherence from the hits of an impact test, linearly averaged.
 
     Parameters
@@ -211,6 +214,10 @@ def h1_h2(force, response, fs: float, window_force=None, window_response=None,
         As for `spectra` (N, response unit, Hz).
     bandwidth_hz:
         If given, keep only the lines up to it (see `limit_bandwidth`, `lms_bandwidth_hz`).
+    use:
+        The records to average (a boolean mask or indices over the hits, e.g. a run's
+        accepted hits); default all. Taken a block at a time, so the records of a long run
+        are never copied whole.
 
     Returns
     -------
@@ -219,13 +226,31 @@ def h1_h2(force, response, fs: float, window_force=None, window_response=None,
         (Bendat & Piersol 2010, ch. 9); lines where a denominator is
         zero hold NaN.
     """
-    frequency_hz, F, Y = spectra(force, response, window_force, window_response, fs)
-    n = np.shape(force)[-1]
+    force, response = _as_records(force, response)
+    take = np.arange(force.shape[0]) if use is None else np.asarray(use)
+    if take.dtype == bool:
+        if take.shape != force.shape[:1]:
+            raise invalid(f"use has {take.shape} flags for {force.shape[0]} records")
+        take = np.flatnonzero(take)
+    n_hits, n = take.size, force.shape[-1]
+    if n_hits == 0:
+        raise invalid("no records to average")
+    # the sums over hits, SPECTRA_BLOCK_HITS records at a time: the spectra of 2000 hits
+    # at once took 1 GB and the kernel's page clearing (sys time) outgrew the arithmetic;
+    # up to one block this is the plain mean
+    Sff = Syy = Sfy = 0.0
+    for i in range(0, n_hits, SPECTRA_BLOCK_HITS):
+        block = take[i:i + SPECTRA_BLOCK_HITS]
+        frequency_hz, F, Y = spectra(force[block], response[block], window_force,
+                                     window_response, fs)
+        Sff = Sff + np.sum(np.abs(F) ** 2, axis=0)
+        Syy = Syy + np.sum(np.abs(Y) ** 2, axis=0)
+        Sfy = Sfy + np.sum(np.conj(F)[:, np.newaxis, :] * Y, axis=0)
     scale = _one_sided_factor(n) * fs / n  # 2/T with T = n/fs
-    Gff = scale * np.mean(np.abs(F) ** 2, axis=0)
-    Gyy = scale * np.mean(np.abs(Y) ** 2, axis=0)
-    Gfy = scale * np.mean(np.conj(F)[:, np.newaxis, :] * Y, axis=0)
-    estimate = estimate_from_spectra(frequency_hz, Gff, Gyy, Gfy, int(F.shape[0]))
+    Gff = scale * (Sff / n_hits)
+    Gyy = scale * (Syy / n_hits)
+    Gfy = scale * (Sfy / n_hits)
+    estimate = estimate_from_spectra(frequency_hz, Gff, Gyy, Gfy, int(n_hits))
     if bandwidth_hz is not None:
         estimate = limit_bandwidth(estimate, bandwidth_hz)
     return estimate

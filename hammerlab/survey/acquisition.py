@@ -209,8 +209,8 @@ def measure(spec: SurveySpec, chain: Chain, mm: Measurement) -> MeasuredSpectra:
     for r, rng in enumerate(rng_runs, start=1):
         force, resp, rows = record_run(chain, r, rng, ranges)
         acc = np.array([row.accepted for row in rows])
-        runs.append(h1_h2(force[acc], resp[acc], fs, wf, wr,
-                          bandwidth_hz=acq.bandwidth_hz))
+        runs.append(h1_h2(force, resp, fs, wf, wr, bandwidth_hz=acq.bandwidth_hz,
+                          use=acc))
         hits.append(tuple(rows))
     return MeasuredSpectra(mm.index, ranges, tuple(runs), tuple(hits),
                            time.process_time() - t0)

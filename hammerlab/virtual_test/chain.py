@@ -322,7 +322,8 @@ def run_test(spec: TestSpec, progress=None, chain: Chain | None = None,
         t_run = time.perf_counter()
         force, resp, rows = record_run(chain, r, rng, ranges)
         acc = np.array([row.accepted for row in rows])
-        est = h1_h2(force[acc], resp[acc], fs, wf, wr, bandwidth_hz=spec.acquisition.bandwidth_hz)
+        est = h1_h2(force, resp, fs, wf, wr, bandwidth_hz=spec.acquisition.bandwidth_hz,
+                    use=acc)
         peaks = run_peaks(spec, est) if p.method == "peaks" else ()
         runs.append(RunResult(r, force, resp, acc, tuple(rows), wf, wr, est, peaks))
         if progress:

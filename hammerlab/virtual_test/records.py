@@ -25,6 +25,8 @@ import numpy as np
 from ..arrays import readonly
 from ..errors import HammerlabError
 from ..excitation.hammer import HitDraws, HitScatter, draw_hits, half_sine_spectrum
+from ..limits import MAX_BATCH_HITS
+from ..memory import fresh_records
 from ..poleres import pulse_response
 from ..sensors import daq as daqmod
 from ..sensors.accelerometer import clip_overload
@@ -152,43 +154,56 @@ def record_run(chain, run: int, rng: np.random.Generator, ranges_v,
     noise_r_v = spec.noise_response_ms2 * chain.response_v_per_ms2
     sensor_limit_v = chain.sensor.max_acceleration_ms2 * chain.response_v_per_ms2
     amplifier_limit_v = chain.amplifier.output_range_v
-    forces, responses, rows = [], [], []
+    # every hit's records go straight into arrays for the most hits a run may take: the
+    # pages past the last hit are never touched, so they cost no memory, and the records
+    # are not copied again at the end
+    rows = []
     accepted = 0
     hit_no = 0
-    while accepted < acq.hits_per_run:
-        need = acq.hits_per_run - accepted
-        if hit_no + need > acq.max_hits_per_run:
-            raise HammerlabError(
-                f"{spec.name} run {run}: only {accepted} of {acq.hits_per_run} hits accepted "
-                f"after {hit_no} hits (max_hits_per_run {acq.max_hits_per_run})")
-        draws = draw_hits(rng, need, scatter, chain.hammer, chain.tip)
-        b = simulate_batch(chain, draws, acq.pretrigger_s, n)
-        f_v = b.force_v + daqmod.white_noise(rng, b.force_v.shape, noise_f_v)
-        r_v = b.response_v + daqmod.white_noise(rng, b.response_v.shape, noise_r_v)
-        # the sensor beyond its rated acceleration, then the amplifier's output saturation
-        r_v, sensor_over = clip_overload(r_v, sensor_limit_v, axis=(-2, -1))
-        r_v, amp_over = clip_overload(r_v, amplifier_limit_v, axis=(-2, -1))
-        f_q, f_over = daqmod.quantize(f_v, f_range, acq.adc_bits)
-        r_q, r_over = daqmod.quantize(r_v, r_range, acq.adc_bits, axis=(-2, -1))
-        force_n = f_q / chain.force_v_per_n
-        resp_ms2 = r_q / chain.response_v_per_ms2
-        double = detect_double_hit(force_n, fs, spec.processing.double_hit_threshold)
-        reasons = reject_reasons({"force overload": f_over, "response overload": r_over,
-                                  "sensor overload": sensor_over,
-                                  "amplifier overload": amp_over, "double hit": double})
-        for i in range(draws.n_hits):
-            hit_no += 1
-            ok = not reasons[i] and accepted < acq.hits_per_run
-            if ok:
-                accepted += 1
-            rows.append(HitRow(run=run, hit=hit_no, accepted=ok, reason="; ".join(reasons[i]),
-                               peak_force_n=float(np.max(force_n[i])),
-                               pulse_duration_s=float(draws.duration_s[i, 0]),
-                               position_offset_m=tuple(float(x) for x in
-                                                       draws.position_offset_m[i]),
-                               injected_double=bool(draws.is_double[i]),
-                               injected_overload=bool(draws.is_overload_hit[i]),
-                               trigger_shift_samples=int(b.trigger_shift[i])))
-            forces.append(force_n[i])
-            responses.append(resp_ms2[i])
-    return np.array(forces), np.array(responses), rows
+    responses = None
+    fresh = acq.hits_per_run * n * (1 + len(spec.responses)) * 8.0     # bytes of records
+    with fresh_records(fresh):
+        forces = np.empty((acq.max_hits_per_run, n))
+        while accepted < acq.hits_per_run:
+            need = acq.hits_per_run - accepted
+            if hit_no + need > acq.max_hits_per_run:
+                raise HammerlabError(
+                    f"{spec.name} run {run}: only {accepted} of {acq.hits_per_run} hits "
+                    f"accepted after {hit_no} hits (max_hits_per_run "
+                    f"{acq.max_hits_per_run})")
+            # at most MAX_BATCH_HITS at a time (bounded work arrays); a run of no more
+            # hits draws exactly as one batch
+            draws = draw_hits(rng, min(need, MAX_BATCH_HITS), scatter, chain.hammer,
+                              chain.tip)
+            b = simulate_batch(chain, draws, acq.pretrigger_s, n)
+            f_v = b.force_v + daqmod.white_noise(rng, b.force_v.shape, noise_f_v)
+            r_v = b.response_v + daqmod.white_noise(rng, b.response_v.shape, noise_r_v)
+            # the sensor beyond its rated acceleration, then the amplifier's saturation
+            r_v, sensor_over = clip_overload(r_v, sensor_limit_v, axis=(-2, -1))
+            r_v, amp_over = clip_overload(r_v, amplifier_limit_v, axis=(-2, -1))
+            f_q, f_over = daqmod.quantize(f_v, f_range, acq.adc_bits)
+            r_q, r_over = daqmod.quantize(r_v, r_range, acq.adc_bits, axis=(-2, -1))
+            got = slice(hit_no, hit_no + draws.n_hits)
+            if responses is None:
+                responses = np.empty((acq.max_hits_per_run,) + r_q.shape[1:])
+            force_n = np.divide(f_q, chain.force_v_per_n, out=forces[got])
+            np.divide(r_q, chain.response_v_per_ms2, out=responses[got])
+            double = detect_double_hit(force_n, fs, spec.processing.double_hit_threshold)
+            reasons = reject_reasons({"force overload": f_over, "response overload": r_over,
+                                      "sensor overload": sensor_over,
+                                      "amplifier overload": amp_over, "double hit": double})
+            for i in range(draws.n_hits):
+                hit_no += 1
+                ok = not reasons[i] and accepted < acq.hits_per_run
+                if ok:
+                    accepted += 1
+                rows.append(HitRow(run=run, hit=hit_no, accepted=ok,
+                                   reason="; ".join(reasons[i]),
+                                   peak_force_n=float(np.max(force_n[i])),
+                                   pulse_duration_s=float(draws.duration_s[i, 0]),
+                                   position_offset_m=tuple(float(x) for x in
+                                                           draws.position_offset_m[i]),
+                                   injected_double=bool(draws.is_double[i]),
+                                   injected_overload=bool(draws.is_overload_hit[i]),
+                                   trigger_shift_samples=int(b.trigger_shift[i])))
+    return forces[:hit_no], responses[:hit_no], rows
