@@ -284,3 +284,41 @@ def test_workers_fix_their_malloc_thresholds():
     assert worker.tune_malloc is memory.tune_malloc       # one setting for CLI and workers
     assert worker.tune_malloc() is True
     assert worker.tune_malloc() is True and len(memory._TUNED) == 1
+
+
+def test_small_datasets_of_reduced_files_are_compact_and_a_flipped_byte_is_caught(files,
+                                                                                  tmp_path):
+    """Reduced files (1.10 format, checksummed object headers) keep their small datasets
+    in the object header (no chunk, no fletcher32); a full file keeps fletcher32 on every
+    numeric dataset. A byte flipped in a compact dataset's values fails the check."""
+    name = "sections/test3/identification/modes/frequency_hz"
+    with h5py.File(files["frf"], "r") as f:
+        layouts = []
+        f.visititems(lambda n, o: layouts.append(o.id.get_create_plist().get_layout())
+                     if isinstance(o, h5py.Dataset) else None)
+        values = f[name][()]
+        assert f[name].id.get_create_plist().get_layout() == h5py.h5d.COMPACT
+    assert layouts.count(h5py.h5d.COMPACT) >= 50
+    with h5py.File(files["full"], "r") as f:
+        assert f[name].id.get_create_plist().get_layout() == h5py.h5d.CHUNKED
+        assert f[name].fletcher32
+    raw = bytearray(files["frf"].read_bytes())
+    at = raw.find(values.tobytes())
+    assert at > 0 and raw.find(values.tobytes(), at + 1) < 0
+    raw[at + 5] ^= 0x01
+    bad = tmp_path / "flipped.h5"
+    bad.write_bytes(bytes(raw))
+    with pytest.raises(InputError, match="corrupt|damaged"):
+        check_file(bad)
+
+
+def test_text_attributes_written_directly_read_back_as_h5py_writes_them(tmp_path):
+    from hammerlab.export.hdf5.codec import put_attr
+    with h5py.File(tmp_path / "a.h5", "w") as f:
+        g = f.create_group("g")
+        for k, v in [("unit", "Hz"), ("unit", "m/s^2"), ("qüantity", "ñandú, 10 µm"),
+                     ("empty", "")]:
+            put_attr(g, k, v)
+        f.attrs["ref"] = "ñandú"
+        assert dict(g.attrs) == {"unit": "m/s^2", "qüantity": "ñandú, 10 µm", "empty": ""}
+        assert g.attrs.get_id("qüantity").get_type() == f.attrs.get_id("ref").get_type()

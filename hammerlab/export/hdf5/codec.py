@@ -23,7 +23,7 @@ import h5py
 import numpy as np
 
 __all__ = ["STR", "FILL_INT", "COMPRESS_ABOVE", "DIGEST_ATTR", "ATTRS_DIGEST_ATTR",
-           "attr_value", "set_attrs", "put_attr", "logging_attributes", "compression", "dataset", "strings", "column_unit", "value_kind",
+           "attr_value", "set_attrs", "compact_datasets", "put_attr", "logging_attributes", "compression", "dataset", "strings", "column_unit", "value_kind",
            "write_table", "read_table", "py", "attrs_dict", "content_digest",
            "attributes_digest", "file_digest"]
 
@@ -51,6 +51,40 @@ def compression(above: int, level: int = 1, kinds: str = "fc"):
         _COMPRESSION.reset(token)
 
 
+#: numeric datasets of at most this many bytes are stored compact (in their object header)
+#: without fletcher32, in a file being written; 0: never (`compact_datasets`)
+_COMPACT = contextvars.ContextVar("hammerlab_hdf5_compact_bytes", default=0)
+
+
+@contextlib.contextmanager
+def compact_datasets(max_bytes: int):
+    """Within the block, uncompressed datasets of at most ``max_bytes`` bytes are written
+    with HDF5's compact layout: their data sit in the dataset's object header instead of a
+    chunk of their own with its index and fletcher32 filter. Only for files whose object
+    headers carry HDF5's own checksum (the 1.10 format, libver ``v110``): a flipped byte
+    there fails the read as fletcher32 would, and the ``sha256`` attribute still covers
+    the content. A test3 frf file has 120 such datasets; writing them compact took 35 %
+    less time than chunked (measured, 135 datasets of 7 values with their attributes)."""
+    token = _COMPACT.set(int(max_bytes))
+    try:
+        yield
+    finally:
+        _COMPACT.reset(token)
+
+
+def _storage(data) -> dict:
+    """The create_dataset keywords of `dataset` and `write_table` for uncompressed
+    ``data``: compact (`compact_datasets`), else chunked with fletcher32; none for an
+    empty array, a scalar or variable-length strings (contiguous)."""
+    if not (data.size and data.ndim) or data.dtype.kind == "O":
+        return {}
+    if 0 < data.nbytes <= _COMPACT.get():
+        dcpl = h5py.h5p.create(h5py.h5p.DATASET_CREATE)
+        dcpl.set_layout(h5py.h5d.COMPACT)
+        return {"dcpl": dcpl}
+    return {"fletcher32": True, "chunks": True}      # HDF5's own checksum (needs chunks)
+
+
 def attr_value(v):
     if isinstance(v, str):
         return v
@@ -65,9 +99,29 @@ def attr_value(v):
 _ATTR_LOG = contextvars.ContextVar("hammerlab_hdf5_attribute_log", default=None)
 
 
+#: the HDF5 type and space of a text attribute as h5py writes one (a variable-length UTF-8
+#: string, scalar), made once
+_TEXT_TYPE = h5py.h5t.py_create(STR, logical=True)
+_SCALAR = h5py.h5s.create(h5py.h5s.SCALAR)
+
+
 def put_attr(obj, key: str, value) -> None:
-    """``obj.attrs[key] = value``, noted in the attribute log if one is open."""
-    obj.attrs[key] = value
+    """``obj.attrs[key] = value``, noted in the attribute log if one is open.
+
+    A text attribute (most of them: units, quantities, digests) is created directly with
+    the type and space h5py would give it (`_TEXT_TYPE`): the same attribute, without
+    h5py's per-call type guessing and temporary name (a third of the cost of each of the
+    ~600 attributes of a test3 frf file). An attribute that already exists is replaced
+    through h5py."""
+    if type(value) is str:
+        try:
+            attr = h5py.h5a.create(obj.id, key.encode("utf-8"), _TEXT_TYPE, _SCALAR)
+        except (OSError, KeyError, ValueError, RuntimeError):   # exists: h5py replaces it
+            obj.attrs[key] = value
+        else:
+            attr.write(np.array(value, dtype=STR))
+    else:
+        obj.attrs[key] = value
     log = _ATTR_LOG.get()
     if log is not None:
         log.setdefault(obj.name, {})[key] = _attr_bytes(_as_read(value))
@@ -110,14 +164,13 @@ def dataset(group, name, data, unit: str, quantity: str, *, shuffle: bool = True
     data = np.asarray(data)
     if data.dtype.kind == "U":
         data = data.astype(STR)
-    kw = {}
     above, level, kinds = _COMPRESSION.get()
     if level > 0 and data.size > above and data.dtype.kind in kinds:
         chunks = (1,) + data.shape[1:] if data.ndim > 1 else True
-        kw = dict(compression="gzip", compression_opts=level, shuffle=shuffle, chunks=chunks)
-    if data.size and data.ndim and data.dtype.kind != "O":
-        kw["fletcher32"] = True               # HDF5's own checksum (needs chunks)
-        kw.setdefault("chunks", True)
+        kw = dict(compression="gzip", compression_opts=level, shuffle=shuffle, chunks=chunks,
+                  fletcher32=True)
+    else:
+        kw = _storage(data)
     ds = group.create_dataset(name, data=data, **kw)
     put_attr(ds, DIGEST_ATTR, content_digest(data))
     put_attr(ds, "unit", unit)
@@ -198,8 +251,7 @@ def write_table(group, name, rows, quantity: str, *, columns=None, kinds=None,
         vals = [r.get(c) for r in rows]
         fill = np.nan if c in as_float else _KIND_FILL[kinds[c]]
         data[c] = [fill if v is None else v for v in vals] if rows else []
-    kw = {"fletcher32": True, "chunks": True} if len(data) else {}
-    ds = group.create_dataset(name, data=data, **kw)
+    ds = group.create_dataset(name, data=data, **_storage(data))
     put_attr(ds, DIGEST_ATTR, content_digest(data))
     put_attr(ds, "unit", "per column, see column_units")
     put_attr(ds, "quantity", quantity)

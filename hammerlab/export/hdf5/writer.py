@@ -27,9 +27,9 @@ from ...virtual_test.result import SummaryRow, TestResult
 from ..uff import direction_code, point_nodes
 from ...configio import plain, portable_ref
 from ...errors import InputError
-from .codec import (ATTRS_DIGEST_ATTR, COMPRESS_ABOVE, attributes_digest, compression,
-                    dataset, file_digest, logging_attributes, put_attr, set_attrs, strings,
-                    write_table)
+from .codec import (ATTRS_DIGEST_ATTR, COMPRESS_ABOVE, attributes_digest, compact_datasets,
+                    compression, dataset, file_digest, logging_attributes, put_attr,
+                    set_attrs, strings, write_table)
 from .layout import (DERIVED_H2_ATTR, DERIVED_H2_TEXT, FORMAT, H1_RECIPE, STORE_ATTR,
                      STORE_MODES, USERBLOCK_MAGIC, USERBLOCK_SIZE)
 
@@ -47,6 +47,9 @@ STORE_COMPRESSION = {"full": (COMPRESS_ABOVE, 1, "fc"), "frf": (256, 1, "fciu"),
 #: compact object headers and chunk indexes take about 60 % less than the 1.8 ones: the
 #: metadata of the ~300 small datasets of a test3 file was a third of a frf file.
 STORE_LIBVER = {"full": "earliest", "frf": "v110", "summary": "v110"}
+#: datasets up to this many bytes are compact (`codec.compact_datasets`) where the format's
+#: object headers are checksummed (1.10); a full file keeps fletcher32 on every one
+STORE_COMPACT_BYTES = {"full": 0, "frf": 4096, "summary": 4096}
 
 
 def write_result(result: TestResult, path, store: str = "full",
@@ -78,7 +81,7 @@ def write_result(result: TestResult, path, store: str = "full",
         raise ValueError(f"store must be one of {', '.join(STORE_MODES)}, not {store!r}")
     path = Path(path)
     with atomic_path(path) as tmp, compression(*(compress or STORE_COMPRESSION[store])), \
-            logging_attributes() as log:
+            compact_datasets(STORE_COMPACT_BYTES[store]), logging_attributes() as log:
         with h5py.File(tmp, "w", libver=(STORE_LIBVER[store], "latest"),
                        userblock_size=USERBLOCK_SIZE) as f:
             _write_root(f, result)
