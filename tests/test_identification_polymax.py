@@ -729,3 +729,22 @@ def test_bad_inputs_are_value_errors():
         h1_variance(H, np.ones(H.shape), 0)
     with pytest.raises(ValueError):
         plscf(f, H, max_order=0)
+
+
+def test_direct_cholesky_gives_scipys_bits_and_refuses_an_indefinite_matrix():
+    from scipy.linalg import cho_factor, cho_solve
+    from hammerlab.identification import cholesky
+    rng = np.random.default_rng(3)
+    A = rng.standard_normal((40, 12))
+    G = A.T @ A
+    b = rng.standard_normal((12, 5))
+    for lower in (False, True):
+        c = cholesky.factor(G, lower=lower)
+        ref = cho_factor(G, lower=lower, check_finite=False)
+        assert np.array_equal(np.triu(c) if not lower else np.tril(c),
+                              np.triu(ref[0]) if not lower else np.tril(ref[0]))
+        assert np.array_equal(cholesky.solve(c, b, lower=lower),
+                              cho_solve(ref, b, check_finite=False))
+    assert np.allclose(G @ cholesky.solve(cholesky.factor(G), b[:, 0]), b[:, 0], rtol=1e-10)
+    with pytest.raises(np.linalg.LinAlgError):
+        cholesky.factor(G - 2 * np.abs(G).max() * np.eye(12))
