@@ -215,8 +215,19 @@ def _half_set(sys: PoleResidue):
     """Poles/residues reduced to one of each conjugate pair, with weights 2 (pairs) or 1.
 
     ``Re(r z + conj(r) conj(z)) = 2 Re(r z)``: halves the work when the system is real.
-    Falls back to the full set (weights 1) if the pairing is not exact.
+    Falls back to the full set (weights 1) if the pairing is not exact. Kept on the
+    (immutable) system: a test hits the same system some 30 times, and the pairing loop
+    was 2 % of a campaign case.
     """
+    cached = sys.__dict__.get("_half_set_cache")
+    if cached is None:
+        cached = tuple(_readonly(np.asarray(a)) for a in _pair_conjugates(sys))
+        object.__setattr__(sys, "_half_set_cache", cached)
+    return cached
+
+
+def _pair_conjugates(sys: PoleResidue):
+    """`_half_set` computed."""
     p, r = sys.poles, sys.residues
     n = p.size
     if n == 0:
@@ -279,6 +290,8 @@ def _as_events(x, name: str) -> np.ndarray:
 #: quarters of the work of a call
 _DECAY_CACHE: dict = {}
 _DECAY_CACHE_ENTRIES = 16
+#: samples per block of the decay table (`_decay_powers`)
+_DECAY_BLOCK = 64
 
 
 def _decay_powers(lam: np.ndarray, dt: float, m: int) -> np.ndarray:
@@ -289,7 +302,13 @@ def _decay_powers(lam: np.ndarray, dt: float, m: int) -> np.ndarray:
     key = (lam.tobytes(), float(dt))
     z = _DECAY_CACHE.get(key)
     if z is None or z.shape[1] < m:
-        zc = np.exp(lam[:, None] * (np.arange(m) * dt)[None, :])
+        # e^{lambda (j B + i) dt} = e^{lambda j B dt} e^{lambda i dt}: two short tables of
+        # exponentials and one product per sample (10 x faster than an exponential per
+        # sample; the two agree to 6e-12, the rounding of the exponent lambda t itself)
+        nb = -(-m // _DECAY_BLOCK)
+        hi = np.exp(lam[:, None] * (np.arange(nb) * (_DECAY_BLOCK * dt))[None, :])
+        lo = np.exp(lam[:, None] * (np.arange(_DECAY_BLOCK) * dt)[None, :])
+        zc = (hi[:, :, None] * lo[:, None, :]).reshape(lam.size, -1)[:, :m]
         z = _readonly(np.concatenate([zc.real, zc.imag], axis=0))
         _DECAY_CACHE.pop(key, None)
         while len(_DECAY_CACHE) >= _DECAY_CACHE_ENTRIES:
