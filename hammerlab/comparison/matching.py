@@ -25,6 +25,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .assignment import linear_sum_assignment
 from .table import MAX_REL_ERROR, Match, match
 
 __all__ = ["RowAssignment", "assign_rows", "partner", "track", "mass_mac",
@@ -107,7 +108,6 @@ def track(modes, nominal, min_mac: float = TRACK_MAC) -> dict:
     """``{mode index: nominal mode index}``: each elastic mode of ``modes`` paired one-to-one
     with an elastic mode of ``nominal`` (same stage topology) by mass-weighted MAC
     (Hungarian on 1 - MAC; pairs below ``min_mac`` left out)."""
-    from scipy.optimize import linear_sum_assignment
     ea = np.flatnonzero(~np.asarray(modes.rigid, bool))
     eb = np.flatnonzero(~np.asarray(nominal.rigid, bool))
     if not ea.size or not eb.size or modes.shapes.shape[0] != nominal.shapes.shape[0]:

@@ -1,6 +1,6 @@
 """The paper's modal table and one-to-one matching of modes or peaks against it.
 
-Matching is an assignment (Hungarian algorithm, `scipy.optimize.linear_sum_assignment`),
+Matching is an assignment (Hungarian algorithm, `assignment.linear_sum_assignment`),
 not nearest-neighbour: each table row gets at most one partner and vice versa. The cost of
 a pair is its relative frequency error, plus SHAPE_PENALTY when shapes are known and
 disagree, so a shape-agreeing partner wins over a slightly closer one of the wrong shape.
@@ -13,10 +13,10 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-from scipy.optimize import linear_sum_assignment
 
 from ..configio import Section, load_yaml, shipped
 from ..structure.model import DOF_NAMES
+from .assignment import linear_sum_assignment
 
 DEFAULT_TABLE = shipped("table", "modal_table")
 SHAPE_PENALTY = 0.5

@@ -38,9 +38,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import linear_sum_assignment
 
 from ..arrays import readonly
+from ..comparison.assignment import linear_sum_assignment
 from ..identification.prominence import find_peaks_prominence
 from ..identification.stabilization import mac
 from ..structure.modal import Modes, frf, kinetic_energy_shares, label_from_energy
