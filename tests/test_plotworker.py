@@ -69,3 +69,46 @@ def test_no_plots_cancels_a_started_worker(tmp_path):
     assert files == [tmp_path / "a.csv"] and not (tmp_path / "x.png").exists()
     with pytest.raises(ChildProcessError):
         os.waitpid(pid, os.WNOHANG)
+
+
+def draw_one(path: str, text: str) -> Path:
+    return draw_text(path, text)[0]
+
+
+def draw_disk_full(path: str) -> Path:
+    import errno
+    raise OSError(errno.ENOSPC, "No space left on device", path)
+
+
+def test_several_figures_are_drawn_side_by_side_as_the_process_draws_them(tmp_path,
+                                                                          monkeypatch):
+    """A `draw_parallel` job: in the child every figure but the first is drawn by a fork
+    of it; the PNGs are byte for byte those drawn one after the other in the process."""
+    from hammerlab.cli.plotworker import draw_parallel
+    forked = [tmp_path / f"f{i}.png" for i in range(3)]
+    jobs = [(draw_one, (str(p), f"{i} Hz")) for i, p in enumerate(forked)]
+    files = write_beside_plots(draw_parallel, (jobs,), lambda: [], forked, plots=True,
+                               name="t")
+    assert files == forked
+    monkeypatch.setenv("HAMMERLAB_NO_FORK", "1")
+    here = [tmp_path / f"h{i}.png" for i in range(3)]
+    jobs = [(draw_one, (str(p), f"{i} Hz")) for i, p in enumerate(here)]
+    assert write_beside_plots(draw_parallel, (jobs,), lambda: [], here, plots=True,
+                              name="t") == here
+    for a, b in zip(forked, here):
+        assert a.read_bytes() == b.read_bytes() and a.stat().st_size > 100
+
+
+def test_a_figure_failing_in_a_fork_is_reported_and_a_full_disk_is_one_error(tmp_path,
+                                                                            capfd):
+    from hammerlab.cli.plotworker import draw_parallel
+    ok = tmp_path / "ok.png"
+    jobs = [(draw_one, (str(ok), "x")), (draw_fails, (str(tmp_path / "x.png"),))]
+    with pytest.raises(HammerlabError, match="drawing the plots of t failed"):
+        write_beside_plots(draw_parallel, (jobs,), lambda: [], [], plots=True, name="t")
+    assert "a drawing that fails" in capfd.readouterr().err
+    assert ok.stat().st_size > 100                   # the other figures were drawn
+    jobs = [(draw_one, (str(ok), "x")), (draw_disk_full, (str(tmp_path / "y.png"),))]
+    with pytest.raises(OSError) as err:
+        write_beside_plots(draw_parallel, (jobs,), lambda: [], [], plots=True, name="t")
+    assert err.value.errno == __import__("errno").ENOSPC

@@ -4,6 +4,8 @@ the other core instead of following it.
 
 The child waits on a pipe for its one job (a module-level drawing function and its
 arguments, pickled), draws the PNGs and exits; the parent writes the CSV and HDF5 files meanwhile.
+A job of several figures (`draw_parallel`) draws each in its own fork of the warmed
+child, so the figures are drawn side by side on both cores.
 A parent that closes the pipe without a job (an error before the plots, no plots wanted)
 makes the child leave at once; a parent that dies does the same (end of file). Where
 fork is missing, or HAMMERLAB_NO_FORK=1 is set, the plots are drawn in the calling
@@ -18,6 +20,69 @@ import sys
 
 #: exit code of the plotting child when the disk filled up
 CHILD_DISK_FULL = 3
+#: set in the plotting child (and its forks): `draw_parallel` may fork there
+_IN_CHILD: list = []
+
+
+class _DrawingFailed(Exception):
+    """A fork of the child failed its figure (it printed why); ``code`` its exit code."""
+
+    def __init__(self, code: int):
+        super().__init__(code)
+        self.code = code
+
+
+def _exit_code(exc: BaseException) -> int:
+    """The child's exit code for a failure, its traceback printed unless already shown."""
+    if isinstance(exc, _DrawingFailed):
+        return exc.code
+    from ..outputs import is_disk_full
+    if is_disk_full(exc):
+        return CHILD_DISK_FULL
+    import traceback
+    traceback.print_exc()
+    return 1
+
+
+def draw_parallel(jobs) -> list:
+    """Draw the figures ``jobs`` (``[(draw, args), ...]``, each ``draw(*args)`` writing one
+    figure and returning its path). In the plotting child every job but the first runs in a fork of
+    it (warm matplotlib, the arguments shared copy-on-write) and nothing is returned (the
+    parent knows the paths: `write_beside_plots`'s ``pngs``); elsewhere the jobs run one
+    after the other and the paths of all are returned, in order."""
+    jobs = list(jobs)
+    if not (_IN_CHILD and hasattr(os, "fork")) or len(jobs) < 2:
+        return [draw(*args) for draw, args in jobs]
+    sys.stdout.flush()
+    sys.stderr.flush()
+    pids = []
+    for draw, args in jobs[1:]:
+        pid = os.fork()
+        if pid == 0:
+            code = 0
+            try:
+                draw(*args)
+            except BaseException as exc:
+                code = _exit_code(exc)
+            finally:
+                sys.stderr.flush()
+                os._exit(code)
+        pids.append(pid)
+    failure = None
+    try:
+        jobs[0][0](*jobs[0][1])
+    except BaseException as exc:
+        failure = exc
+    codes = []
+    for pid in pids:
+        _, status = os.waitpid(pid, 0)
+        codes.append(os.WEXITSTATUS(status) if os.WIFEXITED(status) else 1)
+    if failure is not None:
+        raise failure
+    bad = [c for c in codes if c != 0]
+    if bad:
+        raise _DrawingFailed(CHILD_DISK_FULL if CHILD_DISK_FULL in bad else bad[0])
+    return []
 
 
 def _warm() -> None:
@@ -45,6 +110,7 @@ def _read_all(fd: int) -> bytes:
 
 def _child(fd: int) -> None:
     code = 0
+    _IN_CHILD.append(True)
     try:
         try:
             _warm()
@@ -55,13 +121,7 @@ def _child(fd: int) -> None:
             draw, args = pickle.loads(data)
             draw(*args)
     except BaseException as exc:  # report in the parent's terms, then exit non-zero
-        from ..outputs import is_disk_full
-        if is_disk_full(exc):
-            code = CHILD_DISK_FULL
-        else:
-            import traceback
-            traceback.print_exc()
-            code = 1
+        code = _exit_code(exc)
     finally:
         sys.stderr.flush()
         os._exit(code)

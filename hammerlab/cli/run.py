@@ -31,16 +31,19 @@ def _overrides(runs, hits, seed, config_path) -> dict:
 
 
 def _plots(result, folder: Path, unwrapped_phase: bool = False) -> list[Path]:
+    """The test's figures, side by side in the plotting child (`plotworker.draw_parallel`)."""
+    from functools import partial
+
     from ..export.plots import plot_force, plot_frf
-    out = [plot_frf(result, folder / "frf.png", unwrapped_phase),
-           plot_force(result, folder / "force.png")]
+    from .plotworker import draw_parallel
+    jobs = [(plot_frf, (result, folder / "frf.png", unwrapped_phase)),
+            (plot_force, (result, folder / "force.png"))]
     if result.identification is not None:
         from ..export.stabilization_plot import plot_stabilization
-        out.append(plot_stabilization(result.identification.diagram,
-                                      folder / "stabilization.png",
-                                      title=f"{result.spec.name}: stabilization diagram of the "
-                                            f"pooled FRF"))
-    return out
+        title = f"{result.spec.name}: stabilization diagram of the pooled FRF"
+        jobs.append((partial(plot_stabilization, title=title),
+                     (result.identification.diagram, folder / "stabilization.png")))
+    return draw_parallel(jobs)
 
 
 def write_outputs(result, folder: Path, plots: bool = True,

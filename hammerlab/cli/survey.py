@@ -28,25 +28,30 @@ TABLE_COLUMNS = ("mode", "frequency_hz", "frequency_hz_std", "damping_ratio", "m
 
 
 def _plots(result, folder: Path) -> list[Path]:
+    """The survey's figures, side by side in the plotting child (`plotworker.draw_parallel`)."""
+    from functools import partial
+
     from ..export.stabilization_plot import plot_stabilization
     from ..export.survey_plots import plot_mac, plot_shapes, view_from_result
+    from .plotworker import draw_parallel
     test = [f"{r.mode}: {r.frequency_hz:.1f} Hz" for r in result.rows]
     model = [f"{j + 1}: {result.modes.frequency_hz[j]:.1f} Hz" for j in result.model_band]
     name = result.spec.name
-    return [
-        plot_mac(result.mac, test, model, folder / "mac.png",
-                 title=f"{name}: MAC of the measured shapes against the model's modes "
-                       f"({len(result.outputs)} DOFs)",
+    return draw_parallel([
+        (partial(plot_mac, title=f"{name}: MAC of the measured shapes against the model's "
+                                 f"modes ({len(result.outputs)} DOFs)",
                  xlabel="model mode", ylabel="test mode"),
-        plot_mac(result.automac, test, test, folder / "automac.png",
-                 title=f"{name}: AutoMAC of the measured shapes", xlabel="test mode",
-                 ylabel="test mode"),
-        plot_shapes(view_from_result(result), folder / "shapes.png"),
-        plot_stabilization(result.identification.diagram, folder / "stabilization.png",
-                           title=f"{name}: stabilization diagram of the pooled survey "
-                                 f"({len(result.outputs)} outputs x "
-                                 f"{len(result.references)} references)"),
-    ]
+         (result.mac, test, model, folder / "mac.png")),
+        (partial(plot_mac, title=f"{name}: AutoMAC of the measured shapes",
+                 xlabel="test mode", ylabel="test mode"),
+         (result.automac, test, test, folder / "automac.png")),
+        (plot_shapes, (view_from_result(result), folder / "shapes.png")),
+        (partial(plot_stabilization,
+                 title=f"{name}: stabilization diagram of the pooled survey "
+                       f"({len(result.outputs)} outputs x {len(result.references)} "
+                       f"references)"),
+         (result.identification.diagram, folder / "stabilization.png")),
+    ])
 
 
 def write_survey_outputs(result, folder: Path, plots: bool = True) -> list[Path]:
