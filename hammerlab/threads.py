@@ -15,9 +15,29 @@ this), and restores it afterwards.
 
 from __future__ import annotations
 
+import contextlib
+import os
+
 from threadpoolctl import threadpool_limits
 
 
 def single_thread_blas():
     """Context manager: every loaded BLAS runs on one thread inside the block."""
     return threadpool_limits(limits=1, user_api="blas")
+
+
+@contextlib.contextmanager
+def scoped_environ(values: dict):
+    """Within the block, the environment variables ``values`` (name -> text) are set; the
+    ones before (or their absence) are restored afterwards. For the BLAS thread settings a
+    pool of worker processes is started with."""
+    saved = {k: os.environ.get(k) for k in values}
+    try:
+        os.environ.update(values)
+        yield
+    finally:
+        for k, v in saved.items():
+            if v is None:
+                os.environ.pop(k, None)
+            else:
+                os.environ[k] = v

@@ -147,19 +147,11 @@ def _start_forkserver():
     ctx = mp.get_context("forkserver")
     ctx.set_forkserver_preload(["hammerlab.campaigns.worker", "hammerlab.virtual_test.chain",
                                 "hammerlab.export.hdf5"])
+    from ..threads import scoped_environ
     from .worker import PARENT_ENV
-    saved = {k: os.environ.get(k) for k in (*SINGLE_THREAD_ENV, PARENT_ENV)}
-    try:
-        for k, v in SINGLE_THREAD_ENV.items():
-            os.environ.setdefault(k, v)
-        os.environ[PARENT_ENV] = str(os.getpid())
+    env = {k: os.environ.get(k, v) for k, v in SINGLE_THREAD_ENV.items()}   # a user's wins
+    with scoped_environ({**env, PARENT_ENV: str(os.getpid())}):
         forkserver.ensure_running()
-    finally:
-        for k, v in saved.items():
-            if v is None:
-                os.environ.pop(k, None)
-            else:
-                os.environ[k] = v
     return ctx
 
 

@@ -37,6 +37,7 @@ from ..poleres import PoleResidue
 from ..structure.modal import Modes
 from ..structure.modal import modes as solve_modes
 from ..structure.model import AddedMass, Stage, assemble
+from ..threads import scoped_environ
 from ..virtual_test.chain import (Chain, excitation_rows, instruments, measurement_systems,
                                   response_rows, windows)
 from ..virtual_test.config import ChannelSpec
@@ -262,23 +263,15 @@ def measure_all(spec: SurveySpec, sets, progress=None) -> tuple:
     _WORK.update(spec=spec, sets=sets)
     try:
         ctx = mp.get_context("fork")
-        env = {k: os.environ.get(k) for k in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS")}
-        os.environ.update(OPENBLAS_NUM_THREADS="1", OMP_NUM_THREADS="1")
-        try:
-            with ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as pool_:
-                futures = {pool_.submit(_measure_job, key): key for key in keys}
-                for n, fut in enumerate(as_completed(futures), start=1):
-                    res = fut.result()
-                    out[res.index] = res
-                    s, k = futures[fut]
-                    if progress:
-                        progress(n, total, sets[s].measurements[k], res)
-        finally:
-            for k, v in env.items():
-                if v is None:
-                    os.environ.pop(k, None)
-                else:
-                    os.environ[k] = v
+        with scoped_environ({"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"}), \
+                ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as pool_:
+            futures = {pool_.submit(_measure_job, key): key for key in keys}
+            for n, fut in enumerate(as_completed(futures), start=1):
+                res = fut.result()
+                out[res.index] = res
+                s, k = futures[fut]
+                if progress:
+                    progress(n, total, sets[s].measurements[k], res)
     finally:
         _WORK.clear()
     return tuple(out[i] for i in sorted(out))

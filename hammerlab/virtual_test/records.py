@@ -160,10 +160,10 @@ def record_run(chain, run: int, rng: np.random.Generator, ranges_v,
     rows = []
     accepted = 0
     hit_no = 0
-    responses = None
-    fresh = acq.hits_per_run * n * (1 + len(spec.responses)) * 8.0     # bytes of records
-    with fresh_records(fresh):
+    n_resp = len(spec.responses)
+    with fresh_records(acq.hits_per_run * n * (1 + n_resp) * 8.0):   # bytes of records
         forces = np.empty((acq.max_hits_per_run, n))
+        responses = np.empty((acq.max_hits_per_run, n_resp, n))
         while accepted < acq.hits_per_run:
             need = acq.hits_per_run - accepted
             if hit_no + need > acq.max_hits_per_run:
@@ -184,8 +184,6 @@ def record_run(chain, run: int, rng: np.random.Generator, ranges_v,
             f_q, f_over = daqmod.quantize(f_v, f_range, acq.adc_bits)
             r_q, r_over = daqmod.quantize(r_v, r_range, acq.adc_bits, axis=(-2, -1))
             got = slice(hit_no, hit_no + draws.n_hits)
-            if responses is None:
-                responses = np.empty((acq.max_hits_per_run,) + r_q.shape[1:])
             force_n = np.divide(f_q, chain.force_v_per_n, out=forces[got])
             np.divide(r_q, chain.response_v_per_ms2, out=responses[got])
             double = detect_double_hit(force_n, fs, spec.processing.double_hit_threshold)

@@ -63,7 +63,7 @@ def compact_datasets(max_bytes: int):
     chunk of their own with its index and fletcher32 filter. Only for files whose object
     headers carry HDF5's own checksum (the 1.10 format, libver ``v110``): a flipped byte
     there fails the read as fletcher32 would, and the ``sha256`` attribute still covers
-    the content. A test3 frf file has 120 such datasets; writing them compact took 35 %
+    the content. A test3 frf file has about 90 such datasets; writing them compact took 35 %
     less time than chunked (measured, 135 datasets of 7 values with their attributes)."""
     token = _COMPACT.set(int(max_bytes))
     try:
