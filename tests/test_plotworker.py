@@ -112,3 +112,43 @@ def test_a_figure_failing_in_a_fork_is_reported_and_a_full_disk_is_one_error(tmp
     with pytest.raises(OSError) as err:
         write_beside_plots(draw_parallel, (jobs,), lambda: [], [], plots=True, name="t")
     assert err.value.errno == __import__("errno").ENOSPC
+
+
+def test_the_job_is_handed_over_without_waiting_for_the_child(tmp_path):
+    """A test's job (14 MB pickled) is far more than a pipe holds, and the child takes it
+    only once its imports are done: the files must be written meanwhile, not after. The
+    child is stopped (SIGSTOP) until the parent's `write` runs, which resumes it; a
+    blocking hand-off would hang here instead of reaching `write`."""
+    import signal
+    import numpy as np
+    w = PlotWorker.start()
+    os.kill(w.pid, signal.SIGSTOP)
+    big = np.arange(4_000_000, dtype=float)          # 32 MB of arguments
+    png = tmp_path / "x.png"
+    order = []
+
+    def write():
+        order.append("write")
+        os.kill(w.pid, signal.SIGCONT)
+        return [tmp_path / "a.csv"]
+
+    files = write_beside_plots(draw_text_big, (str(png), "x", big), write, [png],
+                               plots=True, name="t", worker=w)
+    assert order == ["write"] and files == [tmp_path / "a.csv", png]
+    assert png.stat().st_size > 100 and not w.lost
+
+
+def draw_text_big(path: str, text: str, big) -> list:
+    assert big[-1] == 3_999_999.0                  # the whole job arrived
+    return draw_text(path, text)
+
+
+def test_a_child_gone_before_its_job_leaves_the_figures_to_the_process(tmp_path):
+    import signal
+    w = PlotWorker.start()
+    os.kill(w.pid, signal.SIGKILL)
+    os.waitid(os.P_PID, w.pid, os.WEXITED | os.WNOWAIT)    # dead, not yet reaped
+    png = tmp_path / "x.png"
+    files = write_beside_plots(draw_text, (str(png), "x"), lambda: [tmp_path / "a.csv"],
+                               [png], plots=True, name="t", worker=w)
+    assert w.lost and files == [tmp_path / "a.csv", png] and png.stat().st_size > 100

@@ -132,6 +132,9 @@ class PlotWorker:
 
     def __init__(self, pid: int, fd: int):
         self.pid, self._fd = pid, fd
+        self._sender = None
+        #: the child was gone before it took the whole job (the caller draws instead)
+        self.lost = False
 
     @classmethod
     def start(cls) -> "PlotWorker | None":
@@ -148,17 +151,27 @@ class PlotWorker:
         os.set_inheritable(w, False)
         return cls(pid, w)
 
-    def submit(self, draw, args: tuple) -> bool:
-        """Hand the job ``draw(*args)`` to the child; False if the child is gone (the
-        caller draws)."""
+    def submit(self, draw, args: tuple) -> None:
+        """Hand the job ``draw(*args)`` to the child, from a thread of this process.
+
+        The child reads its job only once its own imports are done; a test's pickled
+        result is about 14 MB, far more than a pipe holds, so writing it here would stop
+        this process until then (0.26 s measured on test3). The thread blocks instead
+        (`os.write` releases the GIL) while this process writes its files; `wait` joins
+        it, and `lost` then says whether the child was gone before it took the job."""
+        import threading
         data = memoryview(pickle.dumps((draw, args), protocol=5))
+        self._sender = threading.Thread(target=self._send, args=(data,),
+                                        name="hammerlab-plot-job", daemon=True)
+        self._sender.start()
+
+    def _send(self, data: memoryview) -> None:
         try:
             while data:
                 n = os.write(self._fd, data)
                 data = data[n:]
-            return True
         except BrokenPipeError:
-            return False
+            self.lost = True
         finally:
             self._close()
 
@@ -168,7 +181,10 @@ class PlotWorker:
         self.wait()
 
     def wait(self) -> int:
-        """The child's exit status (`os.waitpid`), once."""
+        """The child's exit status (`os.waitpid`), once; the job's hand-off joined first."""
+        if self._sender is not None:
+            self._sender.join()
+            self._sender = None
         if self.pid is None:
             return 0
         _, status = os.waitpid(self.pid, 0)
@@ -194,9 +210,8 @@ def write_beside_plots(draw, args: tuple, write, pngs, *, plots: bool, name: str
         return list(write())
     if worker is None:
         worker = PlotWorker.start()
-    if worker is not None and not worker.submit(draw, args):
-        worker.wait()
-        worker = None
+    if worker is not None:
+        worker.submit(draw, args)
     drawn = list(draw(*args)) if worker is None else []
     status = 0
     try:
@@ -204,6 +219,8 @@ def write_beside_plots(draw, args: tuple, write, pngs, *, plots: bool, name: str
     finally:
         if worker is not None:
             status = worker.wait()
+    if worker is not None and worker.lost:     # the child died before its job: draw here
+        return files + list(draw(*args))
     if worker is not None:
         if os.WIFEXITED(status) and os.WEXITSTATUS(status) == CHILD_DISK_FULL:
             import errno
