@@ -20,6 +20,12 @@ import os
 
 from threadpoolctl import threadpool_limits
 
+#: the environment that starts a process with one BLAS/OpenMP thread (read when the BLAS
+#: library loads, so it must be set before numpy is imported: `hammerlab.entry`, the
+#: campaign's forkserver)
+SINGLE_THREAD_ENV = {"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1",
+                     "MKL_NUM_THREADS": "1"}
+
 
 def single_thread_blas():
     """Context manager: every loaded BLAS runs on one thread inside the block."""

@@ -135,10 +135,6 @@ def _bounded(submit, payloads, n_workers, out_dir):
 
 
 #: one BLAS/OpenMP thread per worker process (N workers use N cores, as Dask's nanny does)
-SINGLE_THREAD_ENV = {"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1",
-                     "MKL_NUM_THREADS": "1"}
-
-
 def _start_forkserver():
     """A forkserver context whose server (the parent of every worker) has the case
     modules imported and BLAS limited to one thread; the caller's environment is restored."""
@@ -147,7 +143,7 @@ def _start_forkserver():
     ctx = mp.get_context("forkserver")
     ctx.set_forkserver_preload(["hammerlab.campaigns.worker", "hammerlab.virtual_test.chain",
                                 "hammerlab.export.hdf5"])
-    from ..threads import scoped_environ
+    from ..threads import SINGLE_THREAD_ENV, scoped_environ
     from .worker import PARENT_ENV
     env = {k: os.environ.get(k, v) for k, v in SINGLE_THREAD_ENV.items()}   # a user's wins
     with scoped_environ({**env, PARENT_ENV: str(os.getpid())}):
