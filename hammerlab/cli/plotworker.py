@@ -1,13 +1,14 @@
-"""The plotting child of `hammerlab run`: forked before the test runs, so that importing
-matplotlib and loading its fonts (about a third of a second) overlap the simulation on
-the other core instead of following it.
+"""The plotting child of `hammerlab run`: forked as the command starts, so that importing
+matplotlib and loading its fonts (about a third of a second) overlap this process's own
+imports and the simulation on the other core instead of following them.
 
 The child waits on a pipe for its one job (a module-level drawing function and its
 arguments, pickled), draws the PNGs and exits; the parent writes the CSV and HDF5 files meanwhile.
 A job of several figures (`draw_parallel`) draws each in its own fork of the warmed
 child, so the figures are drawn side by side on both cores.
-A parent that closes the pipe without a job (an error before the plots, no plots wanted)
-makes the child leave at once; a parent that dies does the same (end of file). Where
+A parent that has no job for it (an error before the plots, no plots wanted) stops it at
+once (`cancel`); a parent that dies makes it leave at the end of its imports (end of
+file on the pipe). Where
 fork is missing, or HAMMERLAB_NO_FORK=1 is set, the plots are drawn in the calling
 process (`bench/bench_test3.py` compares both).
 """
@@ -176,8 +177,15 @@ class PlotWorker:
             self._close()
 
     def cancel(self) -> None:
-        """No job: the child leaves; reaped here."""
+        """No job: the child is stopped at once (it has written nothing; it may still be
+        importing matplotlib, which a refused input must not wait for) and reaped."""
         self._close()
+        if self.pid is not None and self._sender is None:
+            import signal
+            try:
+                os.kill(self.pid, signal.SIGKILL)
+            except ProcessLookupError:
+                pass
         self.wait()
 
     def wait(self) -> int:

@@ -111,26 +111,49 @@ def run(tests, run_all, runs, hits, seed, out_dir, config_path, no_plots, phase,
     stabilization.png, survey.h5 and survey.uff (docs/survey.md).
     """
     from ..errors import InputError
-    from ..virtual_test.chain import run_test
-    from ..virtual_test.config import load_test, shipped_tests
 
     if config_path is not None:
         from ..configio import resolve_config
         config_path = str(resolve_config(config_path, "stage", key="--config"))
     names = list(tests)
     if run_all:
+        from ..virtual_test.config import shipped_tests
         names += shipped_tests()
     if not names:
         raise click.UsageError("name at least one test (e.g. test3) or use --all")
     overrides = _overrides(runs, hits, seed, config_path)
-    from ..survey.config import is_survey_config
-    surveys = [n for n in names if is_survey_config(n)]
+    # the plotting child of the first test starts before anything else: its imports
+    # (matplotlib) overlap this process's (the configs' and the chain's), on the other core
+    from .plotworker import PlotWorker
+    first_worker = None if no_plots else PlotWorker.start()
+    try:
+        from ..survey.config import is_survey_config
+        surveys = [n for n in names if is_survey_config(n)]
+    except BaseException:
+        if first_worker is not None:
+            first_worker.cancel()
+        raise
     if surveys:                   # a modal survey (configs/tests/survey*.yaml): cli/survey.py
+        if first_worker is not None:
+            first_worker.cancel()
         if len(names) > 1:
             raise InputError("a survey runs on its own (name it alone)", key="TESTS",
                              value=names)
         from .survey import run_survey_command
         return run_survey_command(surveys[0], overrides, out_dir, no_plots, force, fmt)
+    try:
+        _validate_and_run(names, overrides, out_dir, force, no_plots, phase, fmt,
+                          first_worker)
+    except BaseException:
+        if first_worker is not None and first_worker.pid is not None:
+            first_worker.cancel()
+        raise
+
+
+def _validate_and_run(names, overrides, out_dir, force, no_plots, phase, fmt,
+                      first_worker) -> None:
+    from ..errors import InputError
+    from ..virtual_test.config import load_test
     # validate everything before anything runs or is written
     specs = [load_test(n, overrides) for n in names]
     from ..virtual_test.chain import build_chain
@@ -147,7 +170,8 @@ def run(tests, run_all, runs, hits, seed, out_dir, config_path, no_plots, phase,
         carry[spec.name] = outputs.check_target(
             out_root, spec.name, force, OUTPUT_NAMES | {f"{spec.name}.h5", outputs.MANIFEST})
     try:
-        all_rows = _run_all(specs, chains, out_root, carry, no_plots, phase, fmt)
+        all_rows = _run_all(specs, chains, out_root, carry, no_plots, phase, fmt,
+                            first_worker)
     except BaseException:
         outputs.undo_root(out_root)          # a failed first run leaves no empty OUT behind
         raise
@@ -156,18 +180,18 @@ def run(tests, run_all, runs, hits, seed, out_dir, config_path, no_plots, phase,
     sys.stdout.flush()
 
 
-def _run_all(specs, chains, out_root, carry, no_plots, phase, fmt) -> list:
+def _run_all(specs, chains, out_root, carry, no_plots, phase, fmt, first_worker) -> list:
     from .. import outputs
     from ..virtual_test.chain import run_test
     from .plotworker import PlotWorker
     all_rows = []
-    for spec, chain in zip(specs, chains):
+    for i, (spec, chain) in enumerate(zip(specs, chains)):
         def progress(r, n, acc, hits_done, dt, why, name=spec.name):
             rejected = f"{hits_done - acc} rejected: {why}" if why else "none rejected"
             click.echo(f"{name} run {r}/{n}: {acc} hits accepted of {hits_done} "
                        f"({rejected}) in {dt:.2f} s", err=True)
-        # the plotting child starts now: its imports overlap the simulation
-        worker = None if no_plots else PlotWorker.start()
+        # the plotting child of a later test starts now: its imports overlap the simulation
+        worker = first_worker if i == 0 else (None if no_plots else PlotWorker.start())
         try:
             result = run_test(spec, progress=progress, chain=chain)
         except BaseException:
