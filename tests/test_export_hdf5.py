@@ -402,3 +402,19 @@ def test_the_documented_pandas_snippet_works(h5file, result, tmp_path):
             assert row["table_row"] == want.table_row
         assert (np.isnan(row["shape_agrees"]) if want.shape_agrees is None
                 else bool(row["shape_agrees"]) == want.shape_agrees)
+
+
+@pytest.mark.parametrize("store", ["full", "frf", "summary"])
+def test_the_attribute_digest_logged_while_writing_is_the_one_read_back(result, tmp_path,
+                                                                       store):
+    """The writer digests the attributes as it writes them; a reader (`check_file`)
+    recomputes the digest by reading every attribute back. Both must agree in every store
+    mode, and a changed attribute must break the agreement."""
+    import h5py
+    from hammerlab.export.hdf5.codec import ATTRS_DIGEST_ATTR, attributes_digest
+    path = write_result(result, tmp_path / f"{store}.h5", store=store)
+    with h5py.File(path, "r") as f:
+        assert attributes_digest(f) == f.attrs[ATTRS_DIGEST_ATTR]
+    with h5py.File(path, "r+") as f:
+        f["model"].attrs["n_dof"] = 25
+        assert attributes_digest(f) != f.attrs[ATTRS_DIGEST_ATTR]

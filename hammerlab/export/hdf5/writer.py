@@ -89,10 +89,10 @@ def write_result(result: TestResult, path, store: str = "full",
             _write_model(f.create_group("model"), result)
             sec = f.create_group("sections").create_group(result.spec.name)
             _write_section(sec, result, store)
-            # a full file reads its attributes back for the digest (as it always did); a
-            # reduced one digests what it logged while writing (tests check both agree)
-            f.attrs[ATTRS_DIGEST_ATTR] = attributes_digest(f, None if store == "full"
-                                                           else log)
+            # the digest of what was logged while writing, not read back (0.1-0.2 s of a
+            # full test3 file); a reader recomputes it by reading, and
+            # tests/test_export_hdf5.py checks that both agree in every store mode
+            f.attrs[ATTRS_DIGEST_ATTR] = attributes_digest(f, log)
         seal(tmp)
     return path
 
