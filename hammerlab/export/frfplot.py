@@ -18,6 +18,10 @@ draw it with `draw_frf`: |H1| (log) over phase over coherence, Testlab's layout,
   or unwrapped on request.
 
 Matplotlib is used through `matplotlib.figure.Figure` (the Agg canvas), never pyplot.
+Titles are placed with an explicit ``y=1.0`` (where matplotlib's automatic placement puts
+them when no tick labels are on top): without it matplotlib measures every tick label of
+the axes at each draw to look for top labels (the same pixels, measured; hammerlab's
+figures all do this: frf, force and stabilization).
 """
 
 from __future__ import annotations
@@ -92,6 +96,15 @@ def _label_positions(xs, width_hz: float):
     return levels
 
 
+def _vlines(ax, xs, *, color, lw: float, ls, alpha: float = 1.0) -> None:
+    """Full-height vertical lines at ``xs`` (data) as one collection: the picture of one
+    `axvline` each, at a fraction of the drawing time (a Line2D per line and axes was
+    about a tenth of the FRF figure)."""
+    if len(xs):
+        ax.vlines(xs, 0.0, 1.0, transform=ax.get_xaxis_transform(), colors=color,
+                  linewidths=lw, linestyles=ls, alpha=alpha, zorder=1)
+
+
 def draw_frf(view: FRFView, channels=None, *, unwrapped_phase: bool = False,
              width_in: float = 10.0, height_in: float = 8.5, dpi: int = 100):
     """The FRF figure of ``view`` for ``channels`` (indices; all by default)."""
@@ -116,10 +129,10 @@ def draw_frf(view: FRFView, channels=None, *, unwrapped_phase: bool = False,
     ax_m.fill_between([], [], color="0.85",
                       label=f"force > {FORCE_DROP_DB:g} dB below its first lines")
     f_lo, f_hi = view.analysis_band_hz
-    for x in (f_lo, f_hi):
-        if 0 < x < x_hi:
-            for ax in (ax_m, ax_p, ax_c):
-                ax.axvline(x, color="0.3", lw=0.8, ls="--", zorder=1)
+    edges = [x for x in (f_lo, f_hi) if 0 < x < x_hi]
+    if edges:
+        for ax in (ax_m, ax_p, ax_c):
+            _vlines(ax, edges, color="0.3", lw=0.8, ls="--")
     ax_m.plot([], [], color="0.3", lw=0.8, ls="--",
               label=f"analysis band {f_lo:g}-{min(f_hi, x_hi):g} Hz")
     multi = len(chans) > 1
@@ -166,11 +179,13 @@ def draw_frf(view: FRFView, channels=None, *, unwrapped_phase: bool = False,
     if view.table:
         xs = [t[1] for t in view.table]
         levels = _label_positions(xs, 0.025 * x_hi)
+        solid = [any(k in matched for k in chans) for _, _, matched in view.table]
+        for ax in (ax_m, ax_p, ax_c):
+            _vlines(ax, [x for x, s in zip(xs, solid) if s], color="tab:green", lw=0.9,
+                    ls="-", alpha=0.8)
+            _vlines(ax, [x for x, s in zip(xs, solid) if not s], color="tab:green",
+                    lw=0.6, ls=":", alpha=0.55)
         for (row, x, matched), lvl in zip(view.table, levels):
-            solid = any(k in matched for k in chans)
-            for ax in (ax_m, ax_p, ax_c):
-                ax.axvline(x, color="tab:green", lw=0.9 if solid else 0.6,
-                           ls="-" if solid else ":", alpha=0.8 if solid else 0.55, zorder=1)
             ax_m.annotate(str(row), (x, 1.0), xycoords=("data", "axes fraction"),
                           xytext=(0, 2 + 9 * lvl), textcoords="offset points", ha="center",
                           va="bottom", fontsize=8, color="tab:green")
@@ -195,5 +210,5 @@ def draw_frf(view: FRFView, channels=None, *, unwrapped_phase: bool = False,
     for ax in (ax_m, ax_p, ax_c):
         ax.grid(True, which="major", lw=0.3, alpha=0.5)
     ax_m.legend(fontsize=7, loc="lower left", ncol=2, framealpha=0.9)
-    ax_m.set_title(view.title, fontsize=10, pad=32)
+    ax_m.set_title(view.title, fontsize=10, pad=32, y=1.0)   # y given: no title search
     return fig

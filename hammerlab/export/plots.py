@@ -68,7 +68,7 @@ def plot_force(result, path: Path) -> Path:
     a1.set_xlabel("time [ms]")
     a1.set_ylabel("force [N]")
     a1.set_title(f"hit {run.hits[i].hit} of run {run.run}: peak {x[k]:.0f} N, "
-                 f"contact {run.hits[i].pulse_duration_s * 1e3:.2f} ms", fontsize=9)
+                 f"contact {run.hits[i].pulse_duration_s * 1e3:.2f} ms", fontsize=9, y=1.0)
     a1.grid(True, alpha=0.3)
     f = run.frf.frequency_hz
     gff = run.frf.Gff
@@ -85,7 +85,8 @@ def plot_force(result, path: Path) -> Path:
     a2.set_ylabel("force autospectrum [dB re first line]")
     a2.set_ylim(-60, 5)
     a2.axhline(-10, color="0.5", ls=":", lw=0.8)
-    a2.set_title(f"mean force autospectrum, {int(run.accepted.sum())} accepted hits", fontsize=9)
+    a2.set_title(f"mean force autospectrum, {int(run.accepted.sum())} accepted hits", fontsize=9,
+                 y=1.0)            # y given: no title search
     a2.grid(True, alpha=0.3)
     fig.subplots_adjust(left=0.07, right=0.98, top=0.9, bottom=0.13, wspace=0.25)
     fig.savefig(path, dpi=100)

@@ -62,7 +62,7 @@ def draw_stabilization(ax, identification, *, title: str | None = None):
               if s.exp_window_tau_s else "no exponential window")
     ax.set_title(title or f"Stabilization diagram, pLSCF orders {s.min_order}-{s.max_order}, "
                  f"{s.weighting} weighting, {window}; {idf.n_modes} modes selected",
-                 fontsize=9, pad=34)
+                 fontsize=9, pad=34, y=1.0)   # y given: no title search
     return twin
 
 
