@@ -16,6 +16,11 @@ def _figure(width_in: float, height_in: float):
     return fig
 
 
+#: savefig keywords of the figures a run writes: PNG at zlib level 1. Measured on the FRF
+#: figure: 47 instead of 73 ms of encoding for 13 % more bytes (168 instead of 149 kB);
+#: the pixels are the same
+PNG = {"pil_kwargs": {"compress_level": 1}}
+
 _CYCLE = ("#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b")
 
 
@@ -49,7 +54,7 @@ def plot_frf(result, path: Path, unwrapped_phase: bool = False) -> Path:
     """|H1|, phase and coherence of every channel, runs and pooled average, identified
     modes, Table 2 and the usable band (`frfplot.draw_frf`, the report's figure too)."""
     from .frfplot import draw_frf
-    draw_frf(frf_view(result), unwrapped_phase=unwrapped_phase).savefig(path)
+    draw_frf(frf_view(result), unwrapped_phase=unwrapped_phase).savefig(path, **PNG)
     return path
 
 
@@ -89,5 +94,5 @@ def plot_force(result, path: Path) -> Path:
                  y=1.0)            # y given: no title search
     a2.grid(True, alpha=0.3)
     fig.subplots_adjust(left=0.07, right=0.98, top=0.9, bottom=0.13, wspace=0.25)
-    fig.savefig(path, dpi=100)
+    fig.savefig(path, dpi=100, **PNG)
     return path

@@ -79,6 +79,7 @@ def plot_stabilization(identification, path, *, title: str | None = None) -> Pat
     fig.subplots_adjust(left=0.7 / 11, right=1 - 0.85 / 11, bottom=0.55 / 6.5,
                         top=1 - 0.85 / 6.5)
     path = Path(path)
-    fig.savefig(path, dpi=110)
+    from .plots import PNG
+    fig.savefig(path, dpi=110, **PNG)
     return path
 
