@@ -141,3 +141,17 @@ def test_console_script_on_a_bad_file(bad_files):
         err = proc.stderr.strip().splitlines()
         assert len(err) == 1 and str(bad_files[kind]) in err[0], proc.stderr
         assert proc.stdout == ""
+
+
+@pytest.mark.parametrize("method", ["polymax", "peaks"])
+def test_the_frf_figure_names_the_identification_method_of_the_test(tmp_path, method):
+    """The legend's "identified modes (<method>)" is the method the test used, in the
+    figure `run` draws and in the one `report` redraws from the file (both said "peaks"
+    whatever the method was)."""
+    from hammerlab.export.plots import frf_view
+    from hammerlab.export.report import _frf_view, _load
+    result = run_test(load_test("test3", overrides=dict(SMALL,
+                                                        processing={"method": method})))
+    assert frf_view(result).method == method
+    path = write_result(result, tmp_path / "test3.h5")
+    assert _frf_view(_load(path)).method == method

@@ -29,3 +29,15 @@ def test_summary_cells():
     assert got["shape_agrees"] == "no" and got["table_row"] == "-" and got["n_runs"] == "4"
     heads = display_headers(cols)
     assert heads[:4] == ["peak [Hz]", "std [Hz]", "damping [%]", "damping std [%]"]
+
+
+def test_log_axes_label_their_decades_as_plain_text():
+    """The FRF and stabilization figures label a log axis ``10⁻³`` in plain text (no
+    mathtext): every decade gets its exponent, anything else no label."""
+    from hammerlab.export.frfplot import decade_label
+    for e in range(-15, 7):
+        label = decade_label(10.0 ** e)
+        digits = label[2:].translate(str.maketrans("⁻⁰¹²³⁴⁵⁶⁷⁸⁹", "-0123456789"))
+        assert label.startswith("10") and int(digits) == e
+    for y in (2e-3, 0.5, 3.0, 0.0, -1.0, float("nan"), float("inf")):
+        assert decade_label(y) == ""

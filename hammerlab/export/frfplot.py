@@ -96,6 +96,28 @@ def _label_positions(xs, width_hz: float):
     return levels
 
 
+_SUPERSCRIPT = str.maketrans("-0123456789", "\u207b\u2070\u00b9\u00b2\u00b3\u2074\u2075"
+                                            "\u2076\u2077\u2078\u2079")
+
+
+def decade_label(y: float, pos=None) -> str:
+    """``10⁻³`` for a decade (Unicode superscripts, drawn as plain text), "" otherwise.
+
+    matplotlib's default log labels are mathtext (``$10^{-3}$``), which it parses again
+    for every new figure; in the FRF figure that was a tenth of the drawing time. The
+    major ticks of a log axis are decades, so every one gets its label."""
+    if not (y > 0 and np.isfinite(y)):
+        return ""
+    e = int(round(np.log10(y)))
+    return "10" + str(e).translate(_SUPERSCRIPT) if abs(y / 10.0 ** e - 1) < 1e-9 else ""
+
+
+def log_decades(axis) -> None:
+    """Label the decades of a log ``axis`` (an `Axis`) with `decade_label`."""
+    from matplotlib.ticker import FuncFormatter
+    axis.set_major_formatter(FuncFormatter(decade_label))
+
+
 def _vlines(ax, xs, *, color, lw: float, ls, alpha: float = 1.0) -> None:
     """Full-height vertical lines at ``xs`` (data) as one collection: the picture of one
     `axvline` each, at a fraction of the drawing time (a Line2D per line and axes was
@@ -194,6 +216,7 @@ def draw_frf(view: FRFView, channels=None, *, unwrapped_phase: bool = False,
     if mags and any(m.size for m in mags):
         allm = np.concatenate([m for m in mags if m.size])
         ax_m.set_ylim(max(allm.min() / 3, allm.max() * 1e-5), allm.max() * 4)
+    log_decades(ax_m.yaxis)
     ax_m.set_ylabel("|H1| [(m/s^2)/N]")
     if unwrapped_phase:
         ax_p.set_ylabel("phase, unwrapped [deg]")

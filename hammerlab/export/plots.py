@@ -47,7 +47,8 @@ def frf_view(result):
         runs_h1=tuple(r.frf.H1 for r in result.runs), expected_h1=result.expected_h1,
         modes=modes, table=table, analysis_band_hz=(p.f_min_hz, p.f_max_hz),
         min_coherence=p.min_coherence,
-        outside_band=tuple((c, f) for c, f, _ in result.outside_band))
+        outside_band=tuple((c, f) for c, f, _ in result.outside_band),
+        method=p.method)
 
 
 def plot_frf(result, path: Path, unwrapped_phase: bool = False) -> Path:

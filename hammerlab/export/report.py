@@ -126,7 +126,8 @@ def _frf_view(d) -> FRFView:
                           float(sec.get("max_frequency_hz", np.inf))),
         min_coherence=float(sec.get("min_coherence", 0.0)),
         outside_band=tuple((int(r["channel_index"]), float(r["frequency_hz"]))
-                           for r in d["outside"]))
+                           for r in d["outside"]),
+        method=d["identification"].method if d["identification"] is not None else "peaks")
 
 
 def _frf_figure(d, k: int, unwrapped_phase: bool = False) -> Figure:

@@ -52,6 +52,8 @@ def draw_stabilization(ax, identification, *, title: str | None = None):
         name = "sum |H|" if kind == "sum" else f"CMIF singular value {k + 1}"
         twin.semilogy(idf.indicator_frequency_hz, curve, color="k", lw=0.8 if k == 0 else 0.6,
                       alpha=1.0 if k == 0 else 0.6, label=name)
+    from .frfplot import log_decades
+    log_decades(twin.yaxis)
     twin.set_ylabel("Mode indicator [(m/s^2)/N]" if kind == "sum"
                     else "CMIF singular values [(m/s^2)/N]")
     lines, labels = ax.get_legend_handles_labels()
