@@ -4,10 +4,12 @@ Importing `scipy.signal` costs about a third of a second, and the acquisition fr
 (`hammerlab.sensors.daq`) needs only the order estimate and the zero-pole-gain design of
 one analog elliptic low-pass. Both follow the textbook theory of S. J. Orfanidis,
 *Lecture Notes on Elliptic Filter Design* (Rutgers, 2006), with the complete and
-incomplete elliptic integrals and the Jacobi functions of `scipy.special` (cheap to
-import).
+incomplete elliptic integrals and the Jacobi functions of `hammerlab.sensors.ellipfun`
+(numpy and math only: `scipy.special` is not cheap to import, it added about 70 ms to
+the start-up of ``hammerlab run``).
 
-Notation (moduli ``k``; `scipy.special` takes the parameter ``m = k^2``):
+Notation (moduli ``k``; `ellipfun`, like `scipy.special`, takes the parameter ``m = k^2``
+and, where ``1 - m`` would cancel, the complement ``m' = 1 - m`` known to the caller):
 
 * ``K(k)`` complete integral, ``K'(k) = K(k')``, ``k' = sqrt(1 - k^2)``;
 * ripple factors ``eps_p = sqrt(10^(Ap/10) - 1)``, ``eps_s = sqrt(10^(As/10) - 1)``;
@@ -21,7 +23,11 @@ Degree equation (Orfanidis eq. 15)::
 required ``k`` and ``k1``. For a given integer N, `ellip_analog_zpk` keeps ``k1`` (the
 exact ripples) and solves the degree equation for ``k`` through the nome ``q = exp(-pi K'/K)``:
 ``q = q1^(1/N)`` and ``k = 4 sqrt(q) [sum_m q^(m(m+1)) / (1 + 2 sum_m q^(m^2))]^2``
-(Orfanidis eq. 59, the theta-function form of k; Jacobi).
+(Orfanidis eq. 59, the theta-function form of k; Jacobi). For ``m > 1/2`` the same series
+in the complementary nome ``q' = exp(pi^2 / ln q)`` gives ``m'`` directly (then
+``m = 1 - m'``), so both ``m`` and ``m'`` are accurate. The ratios ``K/K'`` are ratios of
+arithmetic-geometric means, ``K(k)/K'(k) = AGM(1, k) / AGM(1, k')`` with
+``k' = sqrt((1 - k)(1 + k))``.
 
 With ``N = 2 L + r`` (``r`` = 0 or 1) and ``u_i = (2 i - 1) / N``, ``i = 1..L``, the
 prototype of passband edge 1 rad/s has (Orfanidis eqs. 40-46)::
@@ -32,7 +38,10 @@ prototype of passband edge 1 rad/s has (Orfanidis eqs. 40-46)::
     v0      = -(j / N) asn(j / eps_p, k1) / K(k1)
 
 The inverse sn of an imaginary argument is real by Jacobi's imaginary transformation
-``sn(j y, k) = j sc(y, k')``: ``v0 = F(atan(1/eps_p), k1') / (N K(k1))``. Complex
+``sn(j y, k) = j sc(y, k')``: ``v0 = F(atan(1/eps_p), k1') / (N K(k1))``, and with
+Carlson's ``F(phi | m) = sin phi R_F(cos^2 phi, 1 - m sin^2 phi, 1)`` and the homogeneity
+of ``R_F``, ``F(atan(1/eps_p), k1') = R_F(eps_p^2, eps_p^2 + k1^2, 1 + eps_p^2)`` (no
+trigonometry, no ``1 - k1'^2``). Complex
 arguments of cd are evaluated by the addition formulas from ``(sn, cn, dn)(x, k)`` and
 ``(sn, cn, dn)(y, k')``. The gain makes ``|H(0)| = 1`` for odd N and
 ``1 / sqrt(1 + eps_p^2)`` for even N (the passband starts at a ripple minimum). All
@@ -41,12 +50,13 @@ roots and the gain are finally scaled to the passband edge ``wp``.
 
 from __future__ import annotations
 
+import functools
 import math
 
 import numpy as np
-from scipy.special import ellipj, ellipk, ellipkinc, ellipkm1
 
 from hammerlab.errors import invalid
+from hammerlab.sensors.ellipfun import agm, carlson_rf, ellipj, ellipk_modulus
 
 __all__ = ["ellipord_analog", "ellip_analog_zpk", "ellipdeg"]
 
@@ -56,10 +66,14 @@ def _ripple_factor(att_db: float) -> float:
     return math.sqrt(math.expm1(math.log(10.0) * abs(att_db) / 10.0))
 
 
+@functools.lru_cache(maxsize=64)
 def _kk_ratio(k: float) -> float:
-    """``K(k) / K'(k)`` (modulus k, 0 < k < 1), accurate for k near 0 or 1."""
-    m = k * k
-    return float(ellipk(m) / ellipkm1(m))
+    """``K(k) / K'(k) = AGM(1, k) / AGM(1, k')`` (modulus k, 0 < k < 1), accurate for k
+    near 0 or 1 (``k' = sqrt((1 - k)(1 + k))``).
+
+    Cached: the bisection of `hammerlab.sensors.daq.antialias_stopband_design_db` asks
+    for the ratio of the same selectivity ``wp/ws`` at each of its ~60 steps."""
+    return agm(1.0, k) / agm(1.0, math.sqrt((1.0 - k) * (1.0 + k)))
 
 
 def ellipord_analog(wp: float, ws: float, gpass_db: float, gstop_db: float) -> int:
@@ -80,16 +94,9 @@ def ellipord_analog(wp: float, ws: float, gpass_db: float, gstop_db: float) -> i
     return int(math.ceil(_kk_ratio(k) / _kk_ratio(k1)))
 
 
-def ellipdeg(n: int, k1: float) -> float:
-    """Solve the degree equation ``n K'(k)/K(k) = K'(k1)/K(k1)`` for the modulus k.
-
-    Via the nome: ``q = q1^(1/n)`` with ``q1 = exp(-pi K'(k1)/K(k1))`` and
-    ``k = 4 sqrt(q) [sum_{m>=0} q^(m(m+1)) / (1 + 2 sum_{m>=1} q^(m^2))]^2``.
-    Returns the parameter ``m = k^2``.
-    """
-    m1 = k1 * k1
-    q1_log = -math.pi * float(ellipkm1(m1)) / float(ellipk(m1))
-    q = math.exp(q1_log / n)
+def _nome_parameter(q: float) -> float:
+    """The parameter ``m = k^2`` of the nome ``0 <= q < 1``:
+    ``16 q [sum_{j>=0} q^(j(j+1)) / (1 + 2 sum_{j>=1} q^(j^2))]^4``."""
     num, den = 0.0, 1.0
     for j in range(0, 64):
         t_num = q ** (j * (j + 1))
@@ -101,17 +108,39 @@ def ellipdeg(n: int, k1: float) -> float:
     return 16.0 * q * (num / den) ** 4
 
 
-def _cd_complex(x: np.ndarray, y: float, m: float) -> np.ndarray:
-    """``cd(x + j y, k) = cn / dn`` for real ``x`` (array) and ``y``, ``m = k^2``.
+def _ellipdeg_pair(n: int, k1: float) -> tuple[float, float]:
+    """``(m, m')`` of the solution of the degree equation (see `ellipdeg`), ``m' = 1 - m``
+    accurate too: the smaller of the two comes from its own nome (``q`` for m, the
+    complementary ``q' = exp(pi^2 / ln q)`` for m'), the other by subtraction."""
+    log_q = -math.pi / (n * _kk_ratio(k1))          # ln q = ln(q1) / n
+    if log_q <= -math.pi:                           # q <= exp(-pi): m <= 1/2
+        m = _nome_parameter(math.exp(log_q))
+        return m, 1.0 - m
+    mc = _nome_parameter(math.exp(math.pi * math.pi / log_q))
+    return 1.0 - mc, mc
 
-    Addition formulas with ``s, c, d = (sn, cn, dn)(x, k)`` and
-    ``s1, c1, d1 = (sn, cn, dn)(y, k')``::
+
+def ellipdeg(n: int, k1: float) -> float:
+    """Solve the degree equation ``n K'(k)/K(k) = K'(k1)/K(k1)`` for the modulus k.
+
+    Via the nome: ``q = q1^(1/n)`` with ``q1 = exp(-pi K'(k1)/K(k1))`` and
+    ``k = 4 sqrt(q) [sum_{m>=0} q^(m(m+1)) / (1 + 2 sum_{m>=1} q^(m^2))]^2``
+    (for ``k^2 > 1/2`` the same series in the complementary nome gives ``1 - k^2``).
+    Returns the parameter ``m = k^2``.
+    """
+    return _ellipdeg_pair(n, k1)[0]
+
+
+def _cd_complex(x_scd, y_scd, m: float) -> np.ndarray:
+    """``cd(x + j y, k) = cn / dn`` for real ``x`` (array) and ``y``, ``m = k^2``, from
+    ``x_scd = (s, c, d) = (sn, cn, dn)(x, k)`` and ``y_scd = (s1, c1, d1) =
+    (sn, cn, dn)(y, k')`` (the caller has them already), by the addition formulas::
 
         cn(x + j y) = (c c1 - j s d s1 d1) / D
         dn(x + j y) = (d c1 d1 - j m s c s1) / D,     D = c1^2 + m s^2 s1^2
     """
-    s, c, d, _ = ellipj(x, m)
-    s1, c1, d1, _ = ellipj(y, 1.0 - m)
+    s, c, d = x_scd
+    s1, c1, d1 = y_scd
     cn = c * c1 - 1j * s * d * s1 * d1
     dn = d * c1 * d1 - 1j * m * s * c * s1
     return cn / dn
@@ -136,24 +165,25 @@ def ellip_analog_zpk(N: int, rp_db: float, rs_db: float, wp: float):
     if not (0 < eps_p < eps_s):
         raise invalid("elliptic design: need 0 < rp < rs (dB)", value=(rp_db, rs_db))
     k1 = eps_p / eps_s
-    m1 = k1 * k1
 
     L, r = divmod(n, 2)
-    m = ellipdeg(n, k1)                 # k^2
-    K = float(ellipk(m))
-    # v0 = F(atan(1/eps_p), k1') / (N K(k1))
-    v0 = float(ellipkinc(math.atan(1.0 / eps_p), 1.0 - m1)) / (n * float(ellipk(m1)))
+    m, mc = _ellipdeg_pair(n, k1)       # k^2 and k'^2 = 1 - k^2
+    K = math.pi / (2.0 * agm(1.0, math.sqrt(mc)))
+    # v0 = F(atan(1/eps_p), k1') / (N K(k1)), F(...) = R_F(e^2, e^2 + k1^2, 1 + e^2)
+    e2 = eps_p * eps_p
+    v0 = carlson_rf(e2, e2 + k1 * k1, 1.0 + e2) / (n * ellipk_modulus(k1)[0])
 
     u = (2.0 * np.arange(L, 0, -1) - 1.0) / n        # descending: zeros/poles by |imag|
-    _, cn_u, dn_u, _ = ellipj(u * K, m)
+    sn_u, cn_u, dn_u, _ = ellipj(u * K, m, mc)       # (sn, cn, dn)(u K, k)
+    s1, c1, d1, _ = ellipj(v0 * K, mc, m)            # (sn, cn, dn)(v0 K, k')
     cd_u = cn_u / dn_u
     z_half = 1j / (math.sqrt(m) * cd_u)
-    p_half = 1j * _cd_complex(u * K, -v0 * K, m)      # upper half plane
+    # cd(u K - j v0 K): sn is odd, cn and dn are even
+    p_half = 1j * _cd_complex((sn_u, cn_u, dn_u), (-s1, c1, d1), m)   # upper half plane
 
     zeros = np.concatenate([z_half, np.conj(z_half)])
     if r:
         # p0 = j sn(j v0 K, k) = j (j sc(v0 K, k')) = -sc(v0 K, k')
-        s1, c1, _, _ = ellipj(v0 * K, 1.0 - m)
         p0 = -s1 / c1
         poles = np.concatenate([[p0], np.conj(p_half), p_half])
     else:
