@@ -96,7 +96,7 @@ def _warm() -> None:
     FigureCanvasAgg(fig)
     ax = fig.add_subplot(1, 1, 1)
     ax.semilogy([1.0, 2.0], [1e-3, 1.0])       # log ticks: mathtext's parser primed
-    ax.set_title("Hz")
+    ax.set_title("Hz", y=1.0)
     fig.canvas.draw()
 
 
@@ -155,9 +155,9 @@ class PlotWorker:
     def submit(self, draw, args: tuple) -> None:
         """Hand the job ``draw(*args)`` to the child, from a thread of this process.
 
-        The child reads its job only once its own imports are done; a test's pickled
-        result is about 14 MB, far more than a pipe holds, so writing it here would stop
-        this process until then (0.26 s measured on test3). The thread blocks instead
+        The child reads its job only once its own imports are done; a job is more than a
+        pipe holds (test3's figure views: 0.56 MB; its whole result, 14 MB, stopped this
+        process for 0.26 s), so writing it here would stop this process until then. The thread blocks instead
         (`os.write` releases the GIL) while this process writes its files; `wait` joins
         it, and `lost` then says whether the child was gone before it took the job."""
         import threading

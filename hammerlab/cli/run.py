@@ -30,19 +30,33 @@ def _overrides(runs, hits, seed, config_path) -> dict:
     return o
 
 
-def _plots(result, folder: Path, unwrapped_phase: bool = False) -> list[Path]:
-    """The test's figures, side by side in the plotting child (`plotworker.draw_parallel`)."""
+def _views(result, folder: Path, unwrapped_phase: bool = False) -> tuple:
+    """What the test's figures show, made here as light views (numpy arrays, numbers,
+    `FRFView`, `ForceView`, a namespace for the diagram) and handed to the plotting
+    child: unpickling the result itself would make it import the whole chain and scipy
+    (about 0.4 s) and pass it 14 MB of records."""
+    from ..export.plots import force_view, frf_view
+    stab = None
+    if result.identification is not None:
+        from ..export.stabilization_plot import stabilization_view
+        stab = stabilization_view(result.identification.diagram)
+    title = f"{result.spec.name}: stabilization diagram of the pooled FRF"
+    return (frf_view(result), force_view(result), stab, title, folder, unwrapped_phase)
+
+
+def _plots(frf, force, stab, title, folder: Path, unwrapped_phase: bool = False) -> list:
+    """The test's figures from their views (`_views`), side by side in the plotting child
+    (`plotworker.draw_parallel`)."""
     from functools import partial
 
-    from ..export.plots import plot_force, plot_frf
+    from ..export.plots import draw_force, save_frf
     from .plotworker import draw_parallel
-    jobs = [(plot_frf, (result, folder / "frf.png", unwrapped_phase)),
-            (plot_force, (result, folder / "force.png"))]
-    if result.identification is not None:
+    jobs = [(save_frf, (frf, folder / "frf.png", unwrapped_phase)),
+            (draw_force, (force, folder / "force.png"))]
+    if stab is not None:
         from ..export.stabilization_plot import plot_stabilization
-        title = f"{result.spec.name}: stabilization diagram of the pooled FRF"
         jobs.append((partial(plot_stabilization, title=title),
-                     (result.identification.diagram, folder / "stabilization.png")))
+                     (stab, folder / "stabilization.png")))
     return draw_parallel(jobs)
 
 
@@ -64,7 +78,7 @@ def write_outputs(result, folder: Path, plots: bool = True,
             write_result(result, folder / f"{result.spec.name}.h5")]
     pngs = [folder / "frf.png", folder / "force.png"] + (
         [folder / "stabilization.png"] if result.identification is not None else [])
-    return write_beside_plots(_plots, (result, folder, unwrapped_phase), write, pngs,
+    return write_beside_plots(_plots, _views(result, folder, unwrapped_phase), write, pngs,
                               plots=plots, name=result.spec.name, worker=worker)
 
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -54,17 +55,49 @@ def frf_view(result):
 def plot_frf(result, path: Path, unwrapped_phase: bool = False) -> Path:
     """|H1|, phase and coherence of every channel, runs and pooled average, identified
     modes, Table 2 and the usable band (`frfplot.draw_frf`, the report's figure too)."""
+    return save_frf(frf_view(result), path, unwrapped_phase)
+
+
+def save_frf(view, path: Path, unwrapped_phase: bool = False) -> Path:
+    """The FRF figure of an `FRFView` to the PNG ``path``."""
     from .frfplot import draw_frf
-    draw_frf(frf_view(result), unwrapped_phase=unwrapped_phase).savefig(path, **PNG)
+    draw_frf(view, unwrapped_phase=unwrapped_phase).savefig(path, **PNG)
     return path
+
+
+@dataclass(frozen=True)
+class ForceView:
+    """What the force figure shows: one accepted hit of the first run, and that run's
+    force autospectrum (N, s, Hz, N^2/Hz)."""
+
+    force_n: np.ndarray              # the hit's force record
+    sample_rate_hz: float
+    hit: int
+    run: int
+    pulse_duration_s: float
+    n_accepted: int
+    frequency_hz: np.ndarray
+    gff: np.ndarray                  # the run's mean force autospectrum
+
+
+def force_view(result) -> ForceView:
+    """The `ForceView` of a test result: the first accepted hit of its first run."""
+    run = result.runs[0]
+    i = int(np.flatnonzero(run.accepted)[0])
+    return ForceView(np.asarray(run.force_n[i]), float(result.sample_rate_hz),
+                     int(run.hits[i].hit), int(run.run), float(run.hits[i].pulse_duration_s),
+                     int(run.accepted.sum()), run.frf.frequency_hz, run.frf.Gff)
 
 
 def plot_force(result, path: Path) -> Path:
     """The force pulse of the first accepted hit and the force autospectrum of the run."""
-    run = result.runs[0]
-    fs = result.sample_rate_hz
-    i = int(np.flatnonzero(run.accepted)[0])
-    x = run.force_n[i]
+    return draw_force(force_view(result), path)
+
+
+def draw_force(v: ForceView, path: Path) -> Path:
+    """The force figure of a `ForceView` to the PNG ``path``."""
+    fs = v.sample_rate_hz
+    x = v.force_n
     t_ms = np.arange(x.size) / fs * 1e3
     k = int(np.argmax(x))
     lo, hi = max(0, k - int(0.004 * fs)), min(x.size, k + int(0.008 * fs))
@@ -73,16 +106,16 @@ def plot_force(result, path: Path) -> Path:
     a1.plot(t_ms[lo:hi], x[lo:hi], ".-", lw=0.8, ms=3)
     a1.set_xlabel("time [ms]")
     a1.set_ylabel("force [N]")
-    a1.set_title(f"hit {run.hits[i].hit} of run {run.run}: peak {x[k]:.0f} N, "
-                 f"contact {run.hits[i].pulse_duration_s * 1e3:.2f} ms", fontsize=9, y=1.0)
+    a1.set_title(f"hit {v.hit} of run {v.run}: peak {x[k]:.0f} N, "
+                 f"contact {v.pulse_duration_s * 1e3:.2f} ms", fontsize=9, y=1.0)
     a1.grid(True, alpha=0.3)
-    f = run.frf.frequency_hz
-    gff = run.frf.Gff
+    f = v.frequency_hz
+    gff = v.gff
     ref = gff[1]
     a2.plot(f[1:], 10 * np.log10(np.maximum(gff[1:], 1e-30) / ref), lw=0.8,
             label="measured (exponential-windowed)")
     from ..excitation.hammer import half_sine_spectrum
-    T = run.hits[i].pulse_duration_s
+    T = v.pulse_duration_s
     F = np.abs(half_sine_spectrum(1.0, T, f)) ** 2
     a2.plot(f[1:], 10 * np.log10(np.maximum(F[1:], 1e-30) / F[1]), lw=0.8, ls="--",
             color="0.4", label=f"half-sine, T = {T * 1e3:.2f} ms (closed form)")
@@ -91,7 +124,7 @@ def plot_force(result, path: Path) -> Path:
     a2.set_ylabel("force autospectrum [dB re first line]")
     a2.set_ylim(-60, 5)
     a2.axhline(-10, color="0.5", ls=":", lw=0.8)
-    a2.set_title(f"mean force autospectrum, {int(run.accepted.sum())} accepted hits", fontsize=9,
+    a2.set_title(f"mean force autospectrum, {v.n_accepted} accepted hits", fontsize=9,
                  y=1.0)            # y given: no title search
     a2.grid(True, alpha=0.3)
     fig.subplots_adjust(left=0.07, right=0.98, top=0.9, bottom=0.13, wspace=0.25)

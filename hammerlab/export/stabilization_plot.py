@@ -12,9 +12,9 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from ..identification.stabilization import DAMPING, FREQUENCY, NEW, VECTOR
+from ..identification.classes import DAMPING, FREQUENCY, NEW, VECTOR
 
-__all__ = ["plot_stabilization", "draw_stabilization"]
+__all__ = ["plot_stabilization", "draw_stabilization", "stabilization_view"]
 
 _STYLE = {  # class: (marker, colour, label)
     NEW: ("$o$", "0.65", "o  new pole"),
@@ -66,6 +66,23 @@ def draw_stabilization(ax, identification, *, title: str | None = None):
                  f"{s.weighting} weighting, {window}; {idf.n_modes} modes selected",
                  fontsize=9, pad=34, y=1.0)   # y given: no title search
     return twin
+
+
+def stabilization_view(identification):
+    """What the diagram shows of an `Identification`, as a plain namespace of arrays and
+    numbers (the shape `hdf5.reader.read_identification` gives too): the plotting child
+    draws it without importing the identification's numerics to unpickle its classes."""
+    from types import SimpleNamespace
+    idf, s = identification, identification.settings
+    return SimpleNamespace(
+        pole_frequency_hz=idf.pole_frequency_hz, pole_order=idf.pole_order,
+        pole_stability=idf.pole_stability, frequency_hz=idf.frequency_hz,
+        damping_ratio=idf.damping_ratio, n_modes=idf.n_modes,
+        indicator_frequency_hz=idf.indicator_frequency_hz,
+        mode_indicator=idf.mode_indicator, indicator_kind=idf.indicator_kind,
+        settings=SimpleNamespace(band_hz=tuple(s.band_hz), min_order=s.min_order,
+                                 max_order=s.max_order, weighting=s.weighting,
+                                 exp_window_tau_s=s.exp_window_tau_s))
 
 
 def plot_stabilization(identification, path, *, title: str | None = None) -> Path:

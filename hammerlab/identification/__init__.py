@@ -6,16 +6,36 @@ combined).
 Reads the FRFs of the frf stage and gives natural frequencies, damping ratios and shapes.
 """
 
-from .aggregate import ModeStatistics, combine_refined_runs, combine_runs
-from .wideband import Identification, IdentificationSettings, IdentifiedMode, identify
-from .lsfd import LSFDResult, complexity, lsfd, mpc, mpd_deg, synthesize
-from .peaks import (ModeSummary, Peak, fit_modes, half_power_damping, mode_indicator,
-                    quadrature_indicator,
-                    pick_peaks, summarise_runs)
-from .polymax import PoleOrders, plscf
-from .runfit import refine_run
-from .testwide import TestIdentification, identify_test
-from .variance import h1_variance
+import importlib
+
+#: where each name of the package lives: imported on first use (PEP 562), so that a
+#: submodule without numerics (`classes`) can be imported without all of them
+_WHERE = {
+    "ModeStatistics": "aggregate", "combine_refined_runs": "aggregate",
+    "combine_runs": "aggregate",
+    "Identification": "wideband", "IdentificationSettings": "wideband",
+    "IdentifiedMode": "wideband", "identify": "wideband",
+    "LSFDResult": "lsfd", "complexity": "lsfd", "lsfd": "lsfd", "mpc": "lsfd",
+    "mpd_deg": "lsfd", "synthesize": "lsfd",
+    "ModeSummary": "peaks", "Peak": "peaks", "fit_modes": "peaks",
+    "half_power_damping": "peaks", "mode_indicator": "peaks",
+    "quadrature_indicator": "peaks", "pick_peaks": "peaks", "summarise_runs": "peaks",
+    "PoleOrders": "polymax", "plscf": "polymax",
+    "refine_run": "runfit",
+    "TestIdentification": "testwide", "identify_test": "testwide",
+    "h1_variance": "variance",
+}
+
+
+def __getattr__(name):
+    try:
+        where = _WHERE[name]
+    except KeyError:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}") from None
+    value = getattr(importlib.import_module(f".{where}", __name__), name)
+    globals()[name] = value
+    return value
+
 
 __all__ = ["ModeSummary", "Peak", "fit_modes", "half_power_damping", "mode_indicator",
            "pick_peaks", "quadrature_indicator", "summarise_runs",

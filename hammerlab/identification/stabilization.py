@@ -26,15 +26,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..arrays import readonly
+from .classes import DAMPING, FREQUENCY, NEW, STABILITY_NAMES, VECTOR
 from .polymax import pole_to_modal
 
 __all__ = ["NEW", "FREQUENCY", "DAMPING", "VECTOR", "STABILITY_NAMES", "Stability",
            "classify", "mac", "pole_distance", "nearest_neighbour_distance",
            "FREQUENCY_TOL", "DAMPING_TOL", "VECTOR_TOL"]
-
-NEW, FREQUENCY, DAMPING, VECTOR = 0, 1, 2, 3
-#: Testlab's letters for the four classes
-STABILITY_NAMES = {NEW: "o", FREQUENCY: "f", DAMPING: "d", VECTOR: "s"}
 
 FREQUENCY_TOL = 0.01     # Testlab default, relative
 DAMPING_TOL = 0.05       # Testlab default, relative
