@@ -135,7 +135,14 @@ def main(argv=None):
             fork_env.pop("HAMMERLAB_NO_FORK", None)
             serial_env = dict(fork_env, HAMMERLAB_NO_FORK="1")
             forked, serial, imports = [], [], []
-            wall(run_cmd, fork_env)                  # warm the file cache and .pyc files
+            # hammerlab's bytecode compiled first, as a regular (non-editable) pip install
+            # does and as any first run does unless PYTHONDONTWRITEBYTECODE is set (this
+            # sandbox sets it: every run would compile ~0.17 s of hammerlab's modules,
+            # which the import line, reading numpy's and scipy's installed .pyc, never pays)
+            import hammerlab
+            subprocess.run([sys.executable, "-m", "compileall", "-q",
+                            os.path.dirname(hammerlab.__file__)], check=True)
+            wall(run_cmd, fork_env)                  # warm the file cache
             for _ in range(args.repeats):  # interleaved, so all see the same machine load
                 imports.append(wall([sys.executable, "-c", import_line]))
                 forked.append(wall(run_cmd, fork_env))
