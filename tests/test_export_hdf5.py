@@ -418,3 +418,95 @@ def test_the_attribute_digest_logged_while_writing_is_the_one_read_back(result, 
     with h5py.File(path, "r+") as f:
         f["model"].attrs["n_dof"] = 25
         assert attributes_digest(f) != f.attrs[ATTRS_DIGEST_ATTR]
+
+
+@pytest.mark.parametrize("dtype, shape, shuffle", [
+    ("<f8", (5, 8192), False), ("<f8", (4, 3, 8191), True), ("<i4", (3, 1001), True),
+    ("<f4", (2, 7), False), ("<f8", (3, 4096), True)])
+def test_prebuilt_chunks_are_the_bytes_hdf5s_filters_write(tmp_path, dtype, shape, shuffle):
+    """`chunks.record_chunks` (shuffle, zlib, HDF5's Fletcher-32) against the chunks HDF5
+    itself stores through its filters, read back raw; odd byte counts and a record of
+    zeros included."""
+    from hammerlab.export.hdf5.chunks import fletcher32, record_chunks
+    rng = np.random.default_rng(7)
+    data = (rng.standard_normal(shape) * 1000).round(2).astype(dtype)
+    data[0] = 0
+    with h5py.File(tmp_path / "ref.h5", "w") as f:
+        ds = f.create_dataset("d", data=data, compression="gzip", compression_opts=1,
+                              shuffle=shuffle, chunks=(1,) + shape[1:], fletcher32=True)
+        zero = (0,) * (len(shape) - 1)
+        stored = [ds.id.read_direct_chunk((i,) + zero) for i in range(shape[0])]
+    assert [c for _, c in stored] == record_chunks(data, 1, shuffle)
+    assert all(mask == 0 for mask, _ in stored)
+    # the checksum alone, on odd lengths and on words whose sums wrap
+    for b in (b"", b"\x01", b"ab", b"abc", b"\xff" * 721, bytes(range(256)) * 9):
+        with h5py.File(tmp_path / "c.h5", "w") as f:
+            raw = np.frombuffer(b, np.uint8)
+            if raw.size == 0:
+                continue
+            ds = f.create_dataset("c", data=raw[None, :], chunks=(1, raw.size),
+                                  fletcher32=True)
+            chunk = ds.id.read_direct_chunk((0, 0))[1]
+        assert chunk[:-4] == b and int.from_bytes(chunk[-4:], "little") == fletcher32(b)
+
+
+@pytest.fixture(scope="module")
+def compressed_result():
+    """A test whose records are large enough to be stored compressed (> COMPRESS_ABOVE)."""
+    return run_test(load_test("test3", overrides={"acquisition": {"runs": 2,
+                                                                  "hits_per_run": 10}}))
+
+
+def test_a_file_from_prebuilt_chunks_holds_what_the_filters_would_write(compressed_result,
+                                                                        tmp_path):
+    """`hammerlab run` compresses each run's records on a thread while the test goes on
+    (chunks.precompressing + writer.precompress_run); the file must hold the same
+    datasets, chunk for chunk, with valid checksums, and pass `check_file`."""
+    from hammerlab.export.hdf5.chunks import precompressing
+    from hammerlab.export.hdf5.writer import precompress_run
+    result = compressed_result
+    plain = write_result(result, tmp_path / "plain.h5")
+    with precompressing() as comp:
+        for run in result.runs:
+            precompress_run(comp, run.force_n, run.response_ms2)
+        taken = len(comp._jobs)
+        fast = write_result(result, tmp_path / "fast.h5")
+        assert taken == 2 * len(result.runs) and comp._jobs == []   # every one was used
+    check_file(fast)
+    with h5py.File(plain, "r") as a, h5py.File(fast, "r") as b:
+        names = []
+        a.visit(names.append)
+        for name in names:
+            x, y = a[name], b[name]
+            assert x.attrs.keys() == y.attrs.keys()
+            if not isinstance(x, h5py.Dataset):
+                continue
+            assert (x.compression, x.shuffle, x.fletcher32, x.chunks) == \
+                (y.compression, y.shuffle, y.fletcher32, y.chunks), name
+            for field in (x.dtype.names or (None,)):
+                u = x[()] if field is None else x[()][field]
+                v = y[()] if field is None else y[()][field]
+                assert np.array_equal(u, v, equal_nan=u.dtype.kind in "fc"), (name, field)
+            if x.chunks and x.ndim > 1 and x.compression:
+                zero = (0,) * (x.ndim - 1)
+                for i in range(x.shape[0]):
+                    assert x.id.read_direct_chunk((i,) + zero) == \
+                        y.id.read_direct_chunk((i,) + zero), name
+
+
+def test_records_the_compressor_was_not_given_go_through_the_filters(compressed_result,
+                                                                     tmp_path):
+    """Chunks built from other bytes or settings are never used: a compressor handed a
+    changed copy of the records leaves the file as the filters write it."""
+    from hammerlab.export.hdf5.chunks import precompressing
+    result = compressed_result
+    with precompressing() as comp:
+        run = result.runs[0]
+        other = np.array(run.force_n)
+        other[0, 0] += 1.0
+        comp.submit(other, 1, False)                  # other bytes
+        comp.submit(run.response_ms2, 1, False)       # other shuffle setting
+        path = write_result(result, tmp_path / "t.h5")
+        assert len(comp._jobs) == 2                   # neither was taken
+    with h5py.File(path, "r") as f:
+        assert np.array_equal(f["sections/test3/runs/run_01/time/force"][()], run.force_n)

@@ -195,7 +195,11 @@ def _validate_and_run(names, overrides, out_dir, force, no_plots, phase, fmt,
 
 
 def _run_all(specs, chains, out_root, carry, no_plots, phase, fmt, first_worker) -> list:
+    from functools import partial
+
     from .. import outputs
+    from ..export.hdf5.chunks import precompressing
+    from ..export.hdf5.writer import precompress_run
     from ..virtual_test.chain import run_test
     from .plotworker import PlotWorker
     all_rows = []
@@ -206,17 +210,22 @@ def _run_all(specs, chains, out_root, carry, no_plots, phase, fmt, first_worker)
                        f"({rejected}) in {dt:.2f} s", err=True)
         # the plotting child of a later test starts now: its imports overlap the simulation
         worker = first_worker if i == 0 else (None if no_plots else PlotWorker.start())
-        try:
-            result = run_test(spec, progress=progress, chain=chain)
-        except BaseException:
-            if worker is not None:
-                worker.cancel()
-            raise
-        final = outputs.write_folder(
-            out_root, spec.name,
-            lambda tmp: write_outputs(result, tmp, plots=not no_plots,
-                                      unwrapped_phase=phase == "unwrapped", worker=worker),
-            {"test": spec.name}, carry[spec.name], _output_bytes(spec))
+        # each run's records are compressed for the file on a thread while the test goes
+        # on (export/hdf5/chunks.py: the other core is idle then, busy with figures later)
+        with precompressing() as chunks:
+            try:
+                result = run_test(spec, progress=progress, chain=chain,
+                                  on_records=partial(precompress_run, chunks))
+            except BaseException:
+                if worker is not None:
+                    worker.cancel()
+                raise
+            final = outputs.write_folder(
+                out_root, spec.name,
+                lambda tmp: write_outputs(result, tmp, plots=not no_plots,
+                                          unwrapped_phase=phase == "unwrapped",
+                                          worker=worker),
+                {"test": spec.name}, carry[spec.name], _output_bytes(spec))
         rows = [r.as_dict() for r in result.summary]
         all_rows.extend(rows)
         if fmt == "table":

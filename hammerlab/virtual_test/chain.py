@@ -298,7 +298,7 @@ def rejection_summary(rows) -> str:
 
 
 def run_test(spec: TestSpec, progress=None, chain: Chain | None = None,
-             nominal=None) -> TestResult:
+             nominal=None, on_records=None) -> TestResult:
     """Run the whole virtual test: all runs, FRFs, peaks, comparison.
 
     ``chain`` may be passed when it was already built (by validation) for this spec.
@@ -306,6 +306,8 @@ def run_test(spec: TestSpec, progress=None, chain: Chain | None = None,
     model) makes each mode keep the table row of its MAC-tracked nominal mode.
     ``progress(run, runs, accepted, hits, seconds, why)`` is called after each run; ``why``
     says why hits were rejected (``"2 double hit, 1 force overload"``, empty if none).
+    ``on_records(force_n, response_ms2)`` is called with each run's records as soon as
+    they are made (`hammerlab run` starts compressing them for the file meanwhile).
     """
     t_start = time.perf_counter()
     if chain is None or chain.spec is not spec:
@@ -321,6 +323,8 @@ def run_test(spec: TestSpec, progress=None, chain: Chain | None = None,
     for r, rng in enumerate(rng_runs, start=1):
         t_run = time.perf_counter()
         force, resp, rows = record_run(chain, r, rng, ranges)
+        if on_records is not None:
+            on_records(force, resp)
         acc = np.array([row.accepted for row in rows])
         est = h1_h2(force, resp, fs, wf, wr, bandwidth_hz=spec.acquisition.bandwidth_hz,
                     use=acc)

@@ -445,6 +445,21 @@ def _h2_derivable(est) -> bool:
         again.tobytes() == want.tobytes()
 
 
+#: byte shuffle before gzip for the time records (`codec.dataset`: off for the force)
+FORCE_SHUFFLE, RESPONSE_SHUFFLE = False, True
+
+
+def precompress_run(compressor, force_n, response_ms2) -> None:
+    """Start building the chunks a full file stores for one run's records, with the
+    settings `_write_run` writes them with (`chunks.RecordCompressor`; `hammerlab run`
+    calls it as each run's records are made)."""
+    above, level, kinds = STORE_COMPRESSION["full"]
+    for data, shuffle in ((force_n, FORCE_SHUFFLE), (response_ms2, RESPONSE_SHUFFLE)):
+        data = np.asarray(data)
+        if level > 0 and data.size > above and data.dtype.kind in kinds:
+            compressor.submit(data, level, shuffle)
+
+
 def _write_run(g, run, result: TestResult, dof_ids, store: str = "full") -> None:
     time_records = store == "full"
     spec = result.spec
@@ -459,12 +474,12 @@ def _write_run(g, run, result: TestResult, dof_ids, store: str = "full") -> None
         dataset(t, "time_s", np.arange(n) / fs, "s",
                 "time from the record start (trigger at pretrigger_s)")
         dataset(t, "force", run.force_n, "N", "hammer force, hits x samples (every hit)",
-                shuffle=False,
+                shuffle=FORCE_SHUFFLE,
                 channel=ref, transducer=result.hammer.name,
                 sensitivity_v_per_n=float(result.force_v_per_n))
         dataset(t, "response", run.response_ms2, "m/s^2",
                 "acceleration, hits x channels x samples (every hit)",
-                channels=dof_ids, transducer=result.sensor.model,
+                shuffle=RESPONSE_SHUFFLE, channels=dof_ids, transducer=result.sensor.model,
                 sensitivity_v_per_ms2=float(result.response_v_per_ms2))
     dataset(t, "accepted", np.asarray(run.accepted, bool), "", "hit accepted into the average")
     dataset(t, "reject_reason", strings(h.reason for h in run.hits), "",
