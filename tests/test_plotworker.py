@@ -152,3 +152,34 @@ def test_a_child_gone_before_its_job_leaves_the_figures_to_the_process(tmp_path)
     files = write_beside_plots(draw_text, (str(png), "x"), lambda: [tmp_path / "a.csv"],
                                [png], plots=True, name="t", worker=w)
     assert w.lost and files == [tmp_path / "a.csv", png] and png.stat().st_size > 100
+
+
+def test_the_prepared_frf_frame_gives_the_pixels_of_a_fresh_figure(tmp_path):
+    """The plotting child draws an FRF frame once, empty, while it waits for its job
+    (`_prepare`, `frfplot.warm_frame`); the run's FRF figure drawn in it must be pixel
+    for pixel the one drawn in a new frame, and a frame is handed out once."""
+    import numpy as np
+    from PIL import Image
+
+    from hammerlab.cli import plotworker
+    from hammerlab.export.frfplot import FRFView
+    from hammerlab.export.plots import save_frf
+    f = np.arange(0, 800.5, 0.5)         # other limits than the frame was drawn with
+    s = 2j * np.pi * f
+    H = -(s ** 2) / (-(2 * np.pi * 640.0) ** 2 + s ** 2 + 0.02 * 2 * np.pi * 640.0 * s)
+    H = H[None, :] * 1e-7
+    view = FRFView(test="t", title="t: a single mode", reference="r", channels=("c",),
+                   frequency_hz=f, average_h1=H, coherence=np.ones_like(f)[None, :],
+                   gff=np.ones_like(f), n_averages=20, run_names=("run_01", "run_02"),
+                   runs_h1=(H * 1.01, H * 0.99), expected_h1=H, modes=((0, 640.0),),
+                   table=((6, 645.0, frozenset({0})), (7, 700.0, frozenset())),
+                   analysis_band_hz=(20.0, 700.0), min_coherence=0.9,
+                   outside_band=((0, 750.0),), method="polymax")
+    plotworker._prepare()
+    frame = plotworker.take_prepared("frf")
+    assert frame is not None and plotworker.take_prepared("frf") is None
+    save_frf(view, tmp_path / "fresh.png")
+    save_frf(view, tmp_path / "prepared.png", frame=frame)
+    a = np.asarray(Image.open(tmp_path / "fresh.png"))
+    b = np.asarray(Image.open(tmp_path / "prepared.png"))
+    assert a.shape == b.shape and np.array_equal(a, b)

@@ -100,6 +100,25 @@ def _warm() -> None:
     fig.canvas.draw()
 
 
+#: figure frames made ready while the child waits for its job (`take_prepared`)
+_PREPARED: dict = {}
+
+
+def _prepare() -> None:
+    """While no job has come yet: an FRF figure frame drawn once empty (`frfplot.
+    warm_frame`), so the tick objects of the run's largest figure exist before its data."""
+    from ..export.frfplot import frf_frame, warm_frame
+    frame = frf_frame()
+    warm_frame(frame)
+    _PREPARED["frf"] = frame
+
+
+def take_prepared(name: str):
+    """The prepared frame ``name`` (once), or None where there is none (not in the
+    plotting child, the job came first, or it was taken)."""
+    return _PREPARED.pop(name, None)
+
+
 def _read_all(fd: int) -> bytes:
     chunks = []
     while True:
@@ -115,8 +134,11 @@ def _child(fd: int) -> None:
     try:
         try:
             _warm()
+            import select
+            if not select.select([fd], [], [], 0)[0]:     # no job yet: use the wait
+                _prepare()
         except Exception:       # drawn without the warm-up; a real failure shows below
-            pass
+            _PREPARED.clear()
         data = _read_all(fd)
         if data:
             draw, args = pickle.loads(data)

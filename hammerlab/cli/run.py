@@ -50,8 +50,8 @@ def _plots(frf, force, stab, title, folder: Path, unwrapped_phase: bool = False)
     from functools import partial
 
     from ..export.plots import draw_force, save_frf
-    from .plotworker import draw_parallel
-    jobs = [(save_frf, (frf, folder / "frf.png", unwrapped_phase)),
+    from .plotworker import draw_parallel, take_prepared
+    jobs = [(save_frf, (frf, folder / "frf.png", unwrapped_phase, take_prepared("frf"))),
             (draw_force, (force, folder / "force.png"))]
     if stab is not None:
         from ..export.stabilization_plot import plot_stabilization

@@ -127,14 +127,11 @@ def _vlines(ax, xs, *, color, lw: float, ls, alpha: float = 1.0) -> None:
                   linewidths=lw, linestyles=ls, alpha=alpha, zorder=1)
 
 
-def draw_frf(view: FRFView, channels=None, *, unwrapped_phase: bool = False,
-             width_in: float = 10.0, height_in: float = 8.5, dpi: int = 100):
-    """The FRF figure of ``view`` for ``channels`` (indices; all by default)."""
+def frf_frame(width_in: float = 10.0, height_in: float = 8.5, dpi: int = 100):
+    """The FRF figure's empty frame: the figure with its fixed margins and the three axes
+    (|H1| on a log scale, phase, coherence) sharing the frequency axis."""
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
-
-    chans = list(range(len(view.channels))) if channels is None else list(channels)
-    f = view.frequency_hz
     fig = Figure(figsize=(width_in, height_in), dpi=dpi)
     FigureCanvasAgg(fig)
     # fixed margins in inches (a constrained layout measures every text first: about
@@ -142,7 +139,36 @@ def draw_frf(view: FRFView, channels=None, *, unwrapped_phase: bool = False,
     fig.subplots_adjust(left=0.85 / width_in, right=1 - 0.2 / width_in,
                         bottom=0.55 / height_in, top=1 - 0.85 / height_in,
                         hspace=0.25 / (height_in / 3.0))
-    ax_m, ax_p, ax_c = fig.subplots(3, 1, sharex=True, height_ratios=[3, 1.4, 1.2])
+    axes = fig.subplots(3, 1, sharex=True, height_ratios=[3, 1.4, 1.2])
+    axes[0].set_yscale("log")
+    return fig, tuple(axes)
+
+
+def warm_frame(frame, x_hi: float = 1600.0) -> None:
+    """Draw an empty `frf_frame` once over typical limits, so that its tick objects exist
+    before the data do (matplotlib keeps an axis's ticks from one draw to the next, and
+    making them was about a sixth of the FRF figure). The plotting child does this while
+    it waits for its job. Limits and autoscaling are given back as they were; the figure
+    drawn in it afterwards has the pixels of one drawn in a fresh frame (tested)."""
+    fig, (ax_m, ax_p, ax_c) = frame
+    ax_m.set_ylim(1e-4, 10.0)
+    ax_c.set_xlim(0.0, x_hi)
+    log_decades(ax_m.yaxis)
+    fig.canvas.draw()
+    for ax in (ax_m, ax_p, ax_c):
+        ax.set_autoscale_on(True)
+        ax.relim()
+
+
+def draw_frf(view: FRFView, channels=None, *, unwrapped_phase: bool = False,
+             width_in: float = 10.0, height_in: float = 8.5, dpi: int = 100,
+             frame=None):
+    """The FRF figure of ``view`` for ``channels`` (indices; all by default), in ``frame``
+    (a `frf_frame` of the same size, maybe `warm_frame`d) or a new one."""
+    chans = list(range(len(view.channels))) if channels is None else list(channels)
+    f = view.frequency_hz
+    fig, (ax_m, ax_p, ax_c) = frame if frame is not None else frf_frame(width_in, height_in,
+                                                                        dpi)
     x_hi = float(f[-1])
     band = usable_force(view.gff)
     for lo, hi in _spans(~band & (f > 0), f):

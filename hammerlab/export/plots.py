@@ -58,10 +58,11 @@ def plot_frf(result, path: Path, unwrapped_phase: bool = False) -> Path:
     return save_frf(frf_view(result), path, unwrapped_phase)
 
 
-def save_frf(view, path: Path, unwrapped_phase: bool = False) -> Path:
-    """The FRF figure of an `FRFView` to the PNG ``path``."""
+def save_frf(view, path: Path, unwrapped_phase: bool = False, frame=None) -> Path:
+    """The FRF figure of an `FRFView` to the PNG ``path`` (in ``frame``, a
+    `frfplot.frf_frame`, if given)."""
     from .frfplot import draw_frf
-    draw_frf(view, unwrapped_phase=unwrapped_phase).savefig(path, **PNG)
+    draw_frf(view, unwrapped_phase=unwrapped_phase, frame=frame).savefig(path, **PNG)
     return path
 
 
