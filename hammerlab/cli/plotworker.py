@@ -105,12 +105,22 @@ _PREPARED: dict = {}
 
 
 def _prepare() -> None:
-    """While no job has come yet: an FRF figure frame drawn once empty (`frfplot.
-    warm_frame`), so the tick objects of the run's largest figure exist before its data."""
+    """While no job has come yet: the frames of a run's three figures (FRF,
+    stabilization diagram, force) drawn once empty (`frfplot.warm_frame` and its
+    siblings), so their tick objects exist before the data (a fifth to a third of each
+    figure's drawing, measured)."""
     from ..export.frfplot import frf_frame, warm_frame
+    from ..export.stabilization_plot import stabilization_frame, warm_stabilization_frame
     frame = frf_frame()
     warm_frame(frame)
     _PREPARED["frf"] = frame
+    frame = stabilization_frame()
+    warm_stabilization_frame(frame)
+    _PREPARED["stabilization"] = frame
+    from ..export.plots import force_frame, warm_force_frame
+    frame = force_frame()
+    warm_force_frame(frame)
+    _PREPARED["force"] = frame
 
 
 def take_prepared(name: str):
