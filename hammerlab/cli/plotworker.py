@@ -104,23 +104,25 @@ def _warm() -> None:
 _PREPARED: dict = {}
 
 
-def _prepare() -> None:
-    """While no job has come yet: the frames of a run's three figures (FRF,
-    stabilization diagram, force) drawn once empty (`frfplot.warm_frame` and its
-    siblings), so their tick objects exist before the data (a fifth to a third of each
-    figure's drawing, measured)."""
+def _prepare(fd: int | None = None) -> None:
+    """While no job has come yet (on ``fd``, if given): the frames of a run's figures
+    drawn once empty, largest first (`frfplot.warm_frame` and its siblings), so their tick
+    objects exist before the data (a fifth to a third of each figure's drawing,
+    measured). It stops as soon as the job is there: a frame drawn then would only delay
+    it."""
+    import select
+
     from ..export.frfplot import frf_frame, warm_frame
-    from ..export.stabilization_plot import stabilization_frame, warm_stabilization_frame
-    frame = frf_frame()
-    warm_frame(frame)
-    _PREPARED["frf"] = frame
-    frame = stabilization_frame()
-    warm_stabilization_frame(frame)
-    _PREPARED["stabilization"] = frame
     from ..export.plots import force_frame, warm_force_frame
-    frame = force_frame()
-    warm_force_frame(frame)
-    _PREPARED["force"] = frame
+    from ..export.stabilization_plot import stabilization_frame, warm_stabilization_frame
+    for name, make, warm in (("frf", frf_frame, warm_frame),
+                             ("stabilization", stabilization_frame, warm_stabilization_frame),
+                             ("force", force_frame, warm_force_frame)):
+        if fd is not None and select.select([fd], [], [], 0)[0]:
+            return
+        frame = make()
+        warm(frame)
+        _PREPARED[name] = frame
 
 
 def take_prepared(name: str):
@@ -144,9 +146,7 @@ def _child(fd: int) -> None:
     try:
         try:
             _warm()
-            import select
-            if not select.select([fd], [], [], 0)[0]:     # no job yet: use the wait
-                _prepare()
+            _prepare(fd)                                  # while no job has come
         except Exception:       # drawn without the warm-up; a real failure shows below
             _PREPARED.clear()
         data = _read_all(fd)
