@@ -235,3 +235,42 @@ def test_the_prepared_force_frame_gives_the_pixels_of_a_fresh_figure(tmp_path):
     a = np.asarray(Image.open(tmp_path / "fresh.png"))
     b = np.asarray(Image.open(tmp_path / "prepared.png"))
     assert a.shape == b.shape and np.array_equal(a, b)
+
+
+DRAW_IN_FRESH_PROCESS = """
+import sys
+if sys.argv[1] == "light":
+    from hammerlab.cli.plotworker import _no_property_docs
+    _no_property_docs()
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
+from matplotlib.lines import Line2D
+fig = Figure(figsize=(3, 2), dpi=80)
+FigureCanvasAgg(fig)
+ax = fig.add_subplot(1, 1, 1)
+ax.semilogy([1, 2, 3], [1e-3, 1e-1, 1.0], "o-", label="a line")
+ax.set_title("12.5 Hz")
+ax.legend()
+fig.savefig(sys.argv[2])
+print(len(Line2D.set.__doc__))
+"""
+
+
+def test_the_child_skips_matplotlibs_property_docstrings_and_draws_the_same(tmp_path):
+    """`_no_property_docs` (the child's start-up without matplotlib's property tables):
+    the docstrings are shorter, the pixels the same."""
+    import subprocess
+    import sys
+
+    import numpy as np
+    from PIL import Image
+    out = {}
+    for mode in ("full", "light"):
+        p = subprocess.run([sys.executable, "-c", DRAW_IN_FRESH_PROCESS, mode,
+                            str(tmp_path / f"{mode}.png")], capture_output=True, text=True,
+                           check=True)
+        out[mode] = int(p.stdout)
+    assert out["light"] < out["full"] - 1000
+    a = np.asarray(Image.open(tmp_path / "full.png"))
+    b = np.asarray(Image.open(tmp_path / "light.png"))
+    assert np.array_equal(a, b)

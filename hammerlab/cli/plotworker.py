@@ -86,8 +86,22 @@ def draw_parallel(jobs) -> list:
     return []
 
 
+def _no_property_docs() -> None:
+    """As it imports them, matplotlib writes a table of every property into the docstring
+    of each Artist class's ``set`` (`matplotlib.artist.kwdoc`): 0.1-0.17 s of the child's
+    start-up (measured), for docstrings a drawing process never shows. The child imports
+    `matplotlib.artist` first and gives it a ``kwdoc`` that writes none; nothing is drawn
+    differently. Not done where the rest of matplotlib is already imported."""
+    if "matplotlib.figure" in sys.modules:
+        return
+    import matplotlib.artist
+    if callable(getattr(matplotlib.artist, "kwdoc", None)):
+        matplotlib.artist.kwdoc = lambda artist: ""
+
+
 def _warm() -> None:
     """Import the plotting stack and render one text, so fonts are loaded before the job."""
+    _no_property_docs()
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
