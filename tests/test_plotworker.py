@@ -185,58 +185,6 @@ def test_the_prepared_frf_frame_gives_the_pixels_of_a_fresh_figure(tmp_path):
     assert a.shape == b.shape and np.array_equal(a, b)
 
 
-def test_the_prepared_stabilization_frame_gives_the_pixels_of_a_fresh_figure(tmp_path):
-    """The same for the stabilization diagram, on other limits than the frame's."""
-    from types import SimpleNamespace
-
-    import numpy as np
-    from PIL import Image
-
-    from hammerlab.cli import plotworker
-    from hammerlab.export.stabilization_plot import plot_stabilization
-    rng = np.random.default_rng(3)
-    orders = np.repeat(np.arange(2, 41, 2), 6)
-    diagram = SimpleNamespace(
-        pole_frequency_hz=rng.uniform(50, 500, orders.size), pole_order=orders,
-        pole_stability=rng.integers(0, 4, orders.size), frequency_hz=np.array([120.0, 310.0]),
-        damping_ratio=np.array([0.01, 0.02]), n_modes=2,
-        indicator_frequency_hz=np.linspace(40, 520, 500),
-        mode_indicator=np.abs(rng.standard_normal((1, 500))) * 1e-6 + 1e-7,
-        indicator_kind="sum",
-        settings=SimpleNamespace(band_hz=(40.0, 520.0), min_order=2, max_order=40,
-                                 weighting="lmw", exp_window_tau_s=None))
-    plotworker._prepare()
-    frame = plotworker.take_prepared("stabilization")
-    assert frame is not None and plotworker.take_prepared("stabilization") is None
-    plot_stabilization(diagram, tmp_path / "fresh.png", title="t")
-    plot_stabilization(diagram, tmp_path / "prepared.png", title="t", frame=frame)
-    a = np.asarray(Image.open(tmp_path / "fresh.png"))
-    b = np.asarray(Image.open(tmp_path / "prepared.png"))
-    assert a.shape == b.shape and np.array_equal(a, b)
-
-
-def test_the_prepared_force_frame_gives_the_pixels_of_a_fresh_figure(tmp_path):
-    """The same for the force figure, on other limits than the frame's."""
-    import numpy as np
-    from PIL import Image
-
-    from hammerlab.cli import plotworker
-    from hammerlab.export.plots import ForceView, draw_force
-    fs, T = 4096.0, 2e-3
-    t = np.arange(2048) / fs
-    x = np.where((t > 0.01) & (t < 0.01 + T), 40.0 * np.sin(np.pi * (t - 0.01) / T), 0.0)
-    f = np.arange(0, 800.5, 0.5)
-    view = ForceView(x, fs, 3, 1, T, 18, f, 1e-3 / (1 + (f / 900.0) ** 4))
-    plotworker._prepare()
-    frame = plotworker.take_prepared("force")
-    assert frame is not None and plotworker.take_prepared("force") is None
-    draw_force(view, tmp_path / "fresh.png")
-    draw_force(view, tmp_path / "prepared.png", frame=frame)
-    a = np.asarray(Image.open(tmp_path / "fresh.png"))
-    b = np.asarray(Image.open(tmp_path / "prepared.png"))
-    assert a.shape == b.shape and np.array_equal(a, b)
-
-
 DRAW_IN_FRESH_PROCESS = """
 import sys
 if sys.argv[1] == "light":

@@ -119,24 +119,19 @@ _PREPARED: dict = {}
 
 
 def _prepare(fd: int | None = None) -> None:
-    """While no job has come yet (on ``fd``, if given): the frames of a run's figures
-    drawn once empty, largest first (`frfplot.warm_frame` and its siblings), so their tick
-    objects exist before the data (a fifth to a third of each figure's drawing,
-    measured). It stops as soon as the job is there: a frame drawn then would only delay
-    it."""
+    """While no job has come yet (on ``fd``, if given): an FRF figure frame drawn once
+    empty (`frfplot.warm_frame`), so the tick objects of the run's largest figure exist
+    before its data (0.42 -> 0.33 s of CPU for that figure). Not done if the job is
+    already there: it would only delay it. Frames for the two smaller figures were
+    tried too; their empty draws cost more CPU than they saved on two busy cores
+    (A/B of the whole command, docs/performance.md)."""
     import select
-
+    if fd is not None and select.select([fd], [], [], 0)[0]:
+        return
     from ..export.frfplot import frf_frame, warm_frame
-    from ..export.plots import force_frame, warm_force_frame
-    from ..export.stabilization_plot import stabilization_frame, warm_stabilization_frame
-    for name, make, warm in (("frf", frf_frame, warm_frame),
-                             ("stabilization", stabilization_frame, warm_stabilization_frame),
-                             ("force", force_frame, warm_force_frame)):
-        if fd is not None and select.select([fd], [], [], 0)[0]:
-            return
-        frame = make()
-        warm(frame)
-        _PREPARED[name] = frame
+    frame = frf_frame()
+    warm_frame(frame)
+    _PREPARED["frf"] = frame
 
 
 def take_prepared(name: str):

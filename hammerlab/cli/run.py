@@ -52,11 +52,10 @@ def _plots(frf, force, stab, title, folder: Path, unwrapped_phase: bool = False)
     from ..export.plots import draw_force, save_frf
     from .plotworker import draw_parallel, take_prepared
     jobs = [(save_frf, (frf, folder / "frf.png", unwrapped_phase, take_prepared("frf"))),
-            (draw_force, (force, folder / "force.png", take_prepared("force")))]
+            (draw_force, (force, folder / "force.png"))]
     if stab is not None:
         from ..export.stabilization_plot import plot_stabilization
-        jobs.append((partial(plot_stabilization, title=title,
-                             frame=take_prepared("stabilization")),
+        jobs.append((partial(plot_stabilization, title=title),
                      (stab, folder / "stabilization.png")))
     return draw_parallel(jobs)
 

@@ -95,36 +95,15 @@ def plot_force(result, path: Path) -> Path:
     return draw_force(force_view(result), path)
 
 
-def force_frame():
-    """The force figure's empty frame: the figure and its two axes."""
-    fig = _figure(11, 4)
-    a1, a2 = fig.subplots(1, 2)
-    return fig, a1, a2
-
-
-def warm_force_frame(frame) -> None:
-    """Draw an empty `force_frame` once over typical limits, so its tick objects exist
-    before the data (as `frfplot.warm_frame`); autoscaling is given back."""
-    fig, a1, a2 = frame
-    a1.set_xlim(0.0, 12.0)
-    a1.set_ylim(-50.0, 300.0)
-    a2.set_xlim(0.0, 1600.0)
-    a2.set_ylim(-60.0, 5.0)
-    fig.canvas.draw()
-    for a in (a1, a2):
-        a.set_autoscale_on(True)
-        a.relim()
-
-
-def draw_force(v: ForceView, path: Path, frame=None) -> Path:
-    """The force figure of a `ForceView` to the PNG ``path`` (in ``frame``, a
-    `force_frame`, if given)."""
+def draw_force(v: ForceView, path: Path) -> Path:
+    """The force figure of a `ForceView` to the PNG ``path``."""
     fs = v.sample_rate_hz
     x = v.force_n
     t_ms = np.arange(x.size) / fs * 1e3
     k = int(np.argmax(x))
     lo, hi = max(0, k - int(0.004 * fs)), min(x.size, k + int(0.008 * fs))
-    fig, a1, a2 = frame if frame is not None else force_frame()
+    fig = _figure(11, 4)
+    a1, a2 = fig.subplots(1, 2)
     a1.plot(t_ms[lo:hi], x[lo:hi], ".-", lw=0.8, ms=3)
     a1.set_xlabel("time [ms]")
     a1.set_ylabel("force [N]")

@@ -24,9 +24,9 @@ _STYLE = {  # class: (marker, colour, label)
 }
 
 
-def draw_stabilization(ax, identification, *, title: str | None = None, twin=None):
+def draw_stabilization(ax, identification, *, title: str | None = None):
     """Draw the diagram of ``identification`` on a matplotlib axes; returns the twin axes of
-    the mode indicator (``twin``, a log-scaled ``ax.twinx()``, if given)."""
+    the mode indicator."""
     idf = identification
     f1, f2 = idf.settings.band_hz
     fn = idf.pole_frequency_hz
@@ -46,8 +46,7 @@ def draw_stabilization(ax, identification, *, title: str | None = None, twin=Non
     ax.set_ylim(0, idf.settings.max_order + 1)
     ax.set_xlabel("Frequency [Hz]")
     ax.set_ylabel("Model order [-]")
-    if twin is None:
-        twin = ax.twinx()
+    twin = ax.twinx()
     kind = idf.indicator_kind
     for k, curve in enumerate(idf.mode_indicator):
         name = "sum |H|" if kind == "sum" else f"CMIF singular value {k + 1}"
@@ -86,39 +85,14 @@ def stabilization_view(identification):
                                  exp_window_tau_s=s.exp_window_tau_s))
 
 
-def stabilization_frame():
-    """The diagram's empty frame: figure, order axes and the mode indicator's log twin."""
+def plot_stabilization(identification, path, *, title: str | None = None) -> Path:
+    """Write the stabilization diagram of ``identification`` to the PNG ``path``."""
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
     fig = Figure(figsize=(11, 6.5))
     FigureCanvasAgg(fig)
     ax = fig.add_subplot(1, 1, 1)
-    twin = ax.twinx()
-    twin.set_yscale("log")
-    return fig, ax, twin
-
-
-def warm_stabilization_frame(frame) -> None:
-    """Draw an empty `stabilization_frame` once over typical limits, so its tick objects
-    exist before the data (as `frfplot.warm_frame`); autoscaling is given back."""
-    from .frfplot import log_decades
-    fig, ax, twin = frame
-    ax.set_xlim(20.0, 1100.0)
-    ax.set_ylim(0.0, 61.0)
-    twin.set_ylim(1e-4, 10.0)
-    log_decades(twin.yaxis)
-    fig.canvas.draw()
-    for a in (ax, twin):
-        a.set_autoscale_on(True)
-        a.relim()
-
-
-def plot_stabilization(identification, path, *, title: str | None = None,
-                       frame=None) -> Path:
-    """Write the stabilization diagram of ``identification`` to the PNG ``path`` (in
-    ``frame``, a `stabilization_frame`, if given)."""
-    fig, ax, twin = frame if frame is not None else stabilization_frame()
-    draw_stabilization(ax, identification, title=title, twin=twin)
+    draw_stabilization(ax, identification, title=title)
     # fixed margins in inches (tight_layout measures every text first): order axis left,
     # mode indicator axis right, the selected modes' labels and the title on top
     fig.subplots_adjust(left=0.7 / 11, right=1 - 0.85 / 11, bottom=0.55 / 6.5,
