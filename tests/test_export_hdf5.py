@@ -510,3 +510,18 @@ def test_records_the_compressor_was_not_given_go_through_the_filters(compressed_
         assert len(comp._jobs) == 2                   # neither was taken
     with h5py.File(path, "r") as f:
         assert np.array_equal(f["sections/test3/runs/run_01/time/force"][()], run.force_n)
+
+
+def test_large_records_are_not_compressed_ahead(compressed_result, monkeypatch):
+    """Records above `writer.PRECOMPRESS_MAX_BYTES` stay out of the compressor (it would
+    hold them and their chunks until the write, memory the job estimate does not count)."""
+    from hammerlab.export.hdf5 import writer
+    from hammerlab.export.hdf5.chunks import precompressing
+    run = compressed_result.runs[0]
+    with precompressing() as comp:
+        writer.precompress_run(comp, run.force_n, run.response_ms2)
+        assert len(comp._jobs) == 2
+    monkeypatch.setattr(writer, "PRECOMPRESS_MAX_BYTES", run.force_n.nbytes - 1)
+    with precompressing() as comp:
+        writer.precompress_run(comp, run.force_n, run.response_ms2)
+        assert comp._jobs == []

@@ -90,7 +90,7 @@ class RecordCompressor:
         data = np.asarray(data)
         if data.ndim < 2 or level <= 0:
             return
-        data = np.array(data, copy=True)        # what was handed in cannot change under us
+        # held, not copied: the caller hands over records nobody writes to any more
         self._jobs.append((data, int(level), bool(shuffle),
                            self._pool.submit(record_chunks, data, int(level), bool(shuffle))))
 
