@@ -9,12 +9,13 @@
    shared machine. On `run test3` it cost 0.3-0.5 s of CPU and 0.1-0.2 s of wall time
    (measured A/B, docs/performance.md); the chain itself ran no slower on one thread.
    A user's own value (OPENBLAS_NUM_THREADS=2 hammerlab ...) wins.
-2. **No interpreter teardown.** Once the command has returned, its output is flushed
-   and the `atexit` handlers have run (h5py closes what is open, logging flushes), the
-   process leaves with `os._exit`, skipping the interpreter's clearing of every module
-   of numpy, scipy and h5py (80-100 ms, measured). It does so only when nothing else
-   still runs: no other non-daemon thread and no child process of `multiprocessing`;
-   otherwise it exits the normal way.
+2. **No interpreter teardown.** Once the command has returned, the `atexit` handlers
+   have run and the output is flushed, the process leaves with `os._exit`, skipping the
+   interpreter's clearing of every module of numpy, scipy and h5py (80-100 ms,
+   measured). That also skips HDF5's own exit (H5close) and finalizers, so it is done
+   only when nothing could need them: no HDF5 object open (hammerlab's writers close
+   theirs in ``with`` blocks), no other non-daemon thread, no child process of
+   `multiprocessing`. Otherwise the process exits the normal way.
 """
 
 from __future__ import annotations
@@ -46,13 +47,20 @@ def main() -> None:
 
 
 def _alone() -> bool:
-    """Nothing but this thread runs: no other non-daemon thread, no worker process."""
+    """Nothing but this thread runs (no other non-daemon thread, no worker process) and no
+    HDF5 object is open (the normal exit's H5close would flush it)."""
     import threading
     if any(t is not threading.main_thread() and not t.daemon and t.is_alive()
            for t in threading.enumerate()):
         return False
     mp = sys.modules.get("multiprocessing")
-    return mp is None or not mp.active_children()
+    if mp is not None and mp.active_children():
+        return False
+    if "h5py" in sys.modules:
+        from h5py import h5f
+        if h5f.get_obj_count(h5f.OBJ_ALL, h5f.OBJ_FILE):     # files still open
+            return False
+    return True
 
 
 def _leave(code: int) -> None:
@@ -60,9 +68,10 @@ def _leave(code: int) -> None:
         sys.exit(code)
     import atexit
     atexit._run_exitfuncs()
-    try:
-        sys.stdout.flush()
-        sys.stderr.flush()
-    except (OSError, ValueError):     # a closed or broken stdout (hammerlab ... | head)
-        code = code or 1
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            if stream is not None:
+                stream.flush()
+        except (OSError, ValueError):  # a closed or broken stream (hammerlab ... | head)
+            code = code or 1
     os._exit(code)

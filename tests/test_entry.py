@@ -60,3 +60,20 @@ def test_the_fast_exit_loses_no_output_and_keeps_the_status(tmp_path):
     assert bad.returncode == 2 and bad.stdout == ""
     assert bad.stderr.count("\n") == 1 and "no_such_test" in bad.stderr
 
+
+
+def test_importing_main_runs_nothing_and_a_closed_stdout_is_no_traceback(tmp_path):
+    imp = subprocess.run([sys.executable, "-c", "import hammerlab.__main__; print('alive')"],
+                         capture_output=True, text=True, env=_env())
+    assert imp.returncode == 0 and imp.stdout == "alive\n"
+    closed = subprocess.run(f"{sys.executable} -m hammerlab --version >&-", shell=True,
+                            capture_output=True, text=True, env=_env(), cwd=tmp_path)
+    assert "Traceback" not in closed.stderr
+
+
+def test_two_tests_of_one_name_are_refused_before_anything_is_written(tmp_path):
+    out = tmp_path / "new_out"
+    p = subprocess.run([sys.executable, "-m", "hammerlab", "run", "test3", "test3",
+                        "--out", str(out)], capture_output=True, text=True, env=_env(),
+                       cwd=tmp_path)
+    assert p.returncode == 2 and "same name" in p.stderr and not out.exists()

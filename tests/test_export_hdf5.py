@@ -525,3 +525,26 @@ def test_large_records_are_not_compressed_ahead(compressed_result, monkeypatch):
     with precompressing() as comp:
         writer.precompress_run(comp, run.force_n, run.response_ms2)
         assert comp._jobs == []
+
+
+def test_fletcher32_of_a_chunk_larger_than_int64_sums_allow(tmp_path):
+    """Above ~46 MB the weighted sum of Fletcher-32 overflows int64; the checksum is
+    summed in blocks and must still be HDF5's (one 48 MB chunk, stored by HDF5)."""
+    from hammerlab.export.hdf5.chunks import fletcher32
+    raw = np.random.default_rng(5).integers(0, 256, 48_000_001, dtype=np.uint8)
+    with h5py.File(tmp_path / "big.h5", "w") as f:
+        ds = f.create_dataset("c", data=raw[None, :], chunks=(1, raw.size), fletcher32=True)
+        chunk = ds.id.read_direct_chunk((0, 0))[1]
+    assert int.from_bytes(chunk[-4:], "little") == fletcher32(raw.tobytes())
+
+
+def test_the_compressor_gets_the_results_own_records(compressed_result):
+    """`run_test(on_records=...)` hands the result's own read-only arrays (no second copy
+    of the records is kept while the test runs)."""
+    seen = []
+    result = run_test(compressed_result.spec,
+                      on_records=lambda f, r: seen.append((f, r)))
+    assert len(seen) == len(result.runs)
+    for (f, r), run in zip(seen, result.runs):
+        assert np.shares_memory(f, run.force_n) and np.shares_memory(r, run.response_ms2)
+        assert not f.flags.writeable and not r.flags.writeable

@@ -222,3 +222,33 @@ def test_the_child_skips_matplotlibs_property_docstrings_and_draws_the_same(tmp_
     a = np.asarray(Image.open(tmp_path / "full.png"))
     b = np.asarray(Image.open(tmp_path / "light.png"))
     assert np.array_equal(a, b)
+
+
+def test_a_cancelled_child_unwinds_so_no_lock_file_is_left(tmp_path, monkeypatch):
+    """`cancel` stops a child that is still in its imports with SIGTERM, which the child
+    turns into SystemExit: ``finally`` blocks run, as matplotlib's font-cache lock needs
+    (SIGKILL left the lock behind, and every later matplotlib process waited 5 s on it).
+    The imports are stood in for by a slow warm-up that holds a lock file."""
+    import time
+
+    from hammerlab.cli import plotworker
+    lock = tmp_path / "fontlist.json.matplotlib-lock"
+
+    def slow_warm():
+        lock.write_text("")
+        try:
+            time.sleep(60)
+        finally:
+            lock.unlink()
+    monkeypatch.setattr(plotworker, "_warm", slow_warm)
+    w = PlotWorker.start()
+    for _ in range(500):
+        if lock.exists():
+            break
+        time.sleep(0.01)
+    assert lock.exists()
+    pid = w.pid
+    w.cancel()
+    assert not lock.exists()
+    with pytest.raises(ChildProcessError):
+        os.waitpid(pid, os.WNOHANG)

@@ -37,6 +37,8 @@ def _exit_code(exc: BaseException) -> int:
     """The child's exit code for a failure, its traceback printed unless already shown."""
     if isinstance(exc, _DrawingFailed):
         return exc.code
+    if isinstance(exc, SystemExit):           # stopped by `cancel` (SIGTERM): no traceback
+        return exc.code if isinstance(exc.code, int) else 1
     from ..outputs import is_disk_full
     if is_disk_full(exc):
         return CHILD_DISK_FULL
@@ -149,9 +151,15 @@ def _read_all(fd: int) -> bytes:
         chunks.append(b)
 
 
+def _terminated(signum, frame):
+    raise SystemExit(128 + signum)
+
+
 def _child(fd: int) -> None:
     code = 0
     _IN_CHILD.append(True)
+    import signal
+    signal.signal(signal.SIGTERM, _terminated)   # `cancel`: unwind, then leave
     try:
         try:
             _warm()
@@ -212,19 +220,26 @@ class PlotWorker:
             while data:
                 n = os.write(self._fd, data)
                 data = data[n:]
-        except BrokenPipeError:
+        except OSError:               # the child is gone (EPIPE) or the pipe failed
             self.lost = True
         finally:
             self._close()
 
     def cancel(self) -> None:
-        """No job: the child is stopped at once (it has written nothing; it may still be
-        importing matplotlib, which a refused input must not wait for) and reaped."""
+        """No job: the child is stopped at once and reaped. It has written nothing, and it
+        may still be importing matplotlib, which a refused input must not wait for. It
+        gets SIGTERM, which the child turns into SystemExit (`_child`): the imports unwind
+        through their ``finally`` blocks, so matplotlib's font-cache lock file does not
+        stay behind (with SIGKILL it did, and every later matplotlib process then waited
+        5 s for it). A job already handed over is left to finish (only waited for)."""
+        if self._sender is not None:
+            self.wait()
+            return
         self._close()
-        if self.pid is not None and self._sender is None:
+        if self.pid is not None:
             import signal
             try:
-                os.kill(self.pid, signal.SIGKILL)
+                os.kill(self.pid, signal.SIGTERM)
             except ProcessLookupError:
                 pass
         self.wait()

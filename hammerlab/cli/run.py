@@ -172,12 +172,12 @@ def _validate_and_run(names, overrides, out_dir, force, no_plots, phase, fmt,
     specs = [load_test(n, overrides) for n in names]
     from ..virtual_test.chain import build_chain
     chains = [build_chain(s) for s in specs]
-    from .. import outputs
-    out_root = outputs.prepare_root(Path(out_dir), sum(_output_bytes(s) for s in specs))
     names = [s.name for s in specs]
-    if len(set(names)) != len(names):
+    if len(set(names)) != len(names):            # before OUT is made: nothing written
         raise InputError("two tests of this run have the same name (they would write the "
                          "same folder)", key="TESTS", value=names)
+    from .. import outputs
+    out_root = outputs.prepare_root(Path(out_dir), sum(_output_bytes(s) for s in specs))
     carry = {}
     for spec in specs:
         outputs.clean_stale(out_root, spec.name)
@@ -212,20 +212,22 @@ def _run_all(specs, chains, out_root, carry, no_plots, phase, fmt, first_worker)
         worker = first_worker if i == 0 else (None if no_plots else PlotWorker.start())
         # each run's records are compressed for the file on a thread while the test goes
         # on (export/hdf5/chunks.py: the other core is idle then, busy with figures later)
-        with precompressing() as chunks:
-            try:
+        try:
+            with precompressing() as chunks:
                 result = run_test(spec, progress=progress, chain=chain,
                                   on_records=partial(precompress_run, chunks))
-            except BaseException:
-                if worker is not None:
-                    worker.cancel()
-                raise
-            final = outputs.write_folder(
-                out_root, spec.name,
-                lambda tmp: write_outputs(result, tmp, plots=not no_plots,
-                                          unwrapped_phase=phase == "unwrapped",
-                                          worker=worker),
-                {"test": spec.name}, carry[spec.name], _output_bytes(spec))
+                final = outputs.write_folder(
+                    out_root, spec.name,
+                    lambda tmp: write_outputs(result, tmp, plots=not no_plots,
+                                              unwrapped_phase=phase == "unwrapped",
+                                              worker=worker),
+                    {"test": spec.name}, carry[spec.name], _output_bytes(spec))
+        except BaseException:
+            # any failure before the child was waited for (the test, the folder, the
+            # hand-off): stop and reap it, so no child outlives the command
+            if worker is not None and worker.pid is not None:
+                worker.cancel()
+            raise
         rows = [r.as_dict() for r in result.summary]
         all_rows.extend(rows)
         if fmt == "table":

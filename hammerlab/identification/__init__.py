@@ -9,13 +9,15 @@ Reads the FRFs of the frf stage and gives natural frequencies, damping ratios an
 import importlib
 
 #: where each name of the package lives: imported on first use (PEP 562), so that a
-#: submodule without numerics (`classes`) can be imported without all of them
+#: submodule without numerics (`classes`) can be imported without all of them. The
+#: function ``lsfd`` is `lsfd.lsfd`: its name is its submodule's, which the import system
+#: sets as the package's attribute once the submodule is loaded
 _WHERE = {
     "ModeStatistics": "aggregate", "combine_refined_runs": "aggregate",
     "combine_runs": "aggregate",
     "Identification": "wideband", "IdentificationSettings": "wideband",
     "IdentifiedMode": "wideband", "identify": "wideband",
-    "LSFDResult": "lsfd", "complexity": "lsfd", "lsfd": "lsfd", "mpc": "lsfd",
+    "LSFDResult": "lsfd", "complexity": "lsfd", "mpc": "lsfd",
     "mpd_deg": "lsfd", "synthesize": "lsfd",
     "ModeSummary": "peaks", "Peak": "peaks", "fit_modes": "peaks",
     "half_power_damping": "peaks", "mode_indicator": "peaks",
@@ -28,10 +30,12 @@ _WHERE = {
 
 
 def __getattr__(name):
-    try:
-        where = _WHERE[name]
-    except KeyError:
-        raise AttributeError(f"module {__name__!r} has no attribute {name!r}") from None
+    where = _WHERE.get(name)
+    if where is None:                  # a submodule (`identification.peaks`), as before
+        try:
+            return importlib.import_module(f".{name}", __name__)
+        except ModuleNotFoundError:
+            raise AttributeError(f"module {__name__!r} has no attribute {name!r}") from None
     value = getattr(importlib.import_module(f".{where}", __name__), name)
     globals()[name] = value
     return value
@@ -41,6 +45,6 @@ __all__ = ["ModeSummary", "Peak", "fit_modes", "half_power_damping", "mode_indic
            "pick_peaks", "quadrature_indicator", "summarise_runs",
            "Identification", "IdentificationSettings", "IdentifiedMode", "identify",
            "ModeStatistics", "combine_runs", "combine_refined_runs", "refine_run",
-           "LSFDResult", "lsfd", "synthesize", "mpc", "mpd_deg", "complexity", "PoleOrders",
+           "LSFDResult", "synthesize", "mpc", "mpd_deg", "complexity", "PoleOrders",
            "plscf", "h1_variance",
            "TestIdentification", "identify_test"]

@@ -323,13 +323,13 @@ def run_test(spec: TestSpec, progress=None, chain: Chain | None = None,
     for r, rng in enumerate(rng_runs, start=1):
         t_run = time.perf_counter()
         force, resp, rows = record_run(chain, r, rng, ranges)
-        if on_records is not None:
-            on_records(force, resp)
         acc = np.array([row.accepted for row in rows])
         est = h1_h2(force, resp, fs, wf, wr, bandwidth_hz=spec.acquisition.bandwidth_hz,
                     use=acc)
         peaks = run_peaks(spec, est) if p.method == "peaks" else ()
         runs.append(RunResult(r, force, resp, acc, tuple(rows), wf, wr, est, peaks))
+        if on_records is not None:       # the result's own (read-only) records
+            on_records(runs[-1].force_n, runs[-1].response_ms2)
         if progress:
             progress(r, spec.acquisition.runs, int(acc.sum()), len(rows),
                      time.perf_counter() - t_run, rejection_summary(rows))

@@ -33,6 +33,9 @@ __all__ = ["fletcher32", "record_chunks", "RecordCompressor", "precompressing",
            "precompressed"]
 
 
+_FLETCHER_BLOCK = 1 << 20
+
+
 def fletcher32(data: bytes) -> int:
     """HDF5's Fletcher-32 checksum of ``data`` (H5_checksum_fletcher32).
 
@@ -43,11 +46,22 @@ def fletcher32(data: bytes) -> int:
     ``S1 = sum w_i`` and ``S2 = sum (m - i) w_i`` over the ``m`` words. An odd last byte
     counts as the high byte of a word."""
     n = len(data)
-    w = np.frombuffer(data, dtype=">u2", count=n // 2).astype(np.int64)
-    if n % 2:
-        w = np.append(w, np.int64(data[-1]) << 8)
-    s1 = int(w.sum())
-    s2 = int(np.dot(np.arange(w.size, 0, -1, dtype=np.int64), w))
+    words = np.frombuffer(data, dtype=">u2", count=n // 2)
+    m = words.size + n % 2
+    s1 = s2 = 0
+    # blocks of 2^20 words, each summed exactly in int64 (2^20 * 2^20 * 2^16 / 2 < 2^63)
+    # and added up as Python integers, so no chunk size overflows:
+    # sum_i (m - i) w_i = sum_blocks [(m - o) sum_j w_j - sum_j j w_j], o the block offset
+    for o in range(0, words.size, _FLETCHER_BLOCK):
+        w = words[o:o + _FLETCHER_BLOCK].astype(np.int64)
+        j = np.arange(w.size, dtype=np.int64)
+        t = int(w.sum())
+        s1 += t
+        s2 += (m - o) * t - int(np.dot(j, w))
+    if n % 2:                                   # the last word: its high byte only
+        t = data[-1] << 8
+        s1 += t
+        s2 += t
 
     def reduce(s: int) -> int:
         return 0 if s == 0 else (s - 1) % 65535 + 1
@@ -100,7 +114,10 @@ class RecordCompressor:
         for i, (a, lv, sh, fut) in enumerate(self._jobs):
             if lv == int(level) and sh == bool(shuffle) and _same_bytes(a, data):
                 del self._jobs[i]
-                return fut.result()
+                try:
+                    return fut.result()
+                except Exception:      # (memory, ...): the filters write it instead
+                    return None
         return None
 
     def close(self) -> None:

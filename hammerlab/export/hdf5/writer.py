@@ -450,15 +450,15 @@ FORCE_SHUFFLE, RESPONSE_SHUFFLE = False, True
 
 
 #: records above this size are not compressed ahead (`precompress_run`): the compressor
-#: keeps them and their chunks until the write, memory `limits.estimate_test_job` does not
-#: count; a test3 run's response records are 5 MB
+#: keeps their chunks (about 0.7 of the records) until the write, memory
+#: `limits.estimate_test_job` does not count; a test3 run's response records are 5 MB
 PRECOMPRESS_MAX_BYTES = 64 << 20
 
 
 def precompress_run(compressor, force_n, response_ms2) -> None:
     """Start building the chunks a full file stores for one run's records, with the
     settings `_write_run` writes them with (`chunks.RecordCompressor`; `hammerlab run`
-    calls it as each run's records are made, and does not change them afterwards)."""
+    calls it with each run's read-only records as they are made)."""
     above, level, kinds = STORE_COMPRESSION["full"]
     for data, shuffle in ((force_n, FORCE_SHUFFLE), (response_ms2, RESPONSE_SHUFFLE)):
         data = np.asarray(data)
