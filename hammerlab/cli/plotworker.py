@@ -102,18 +102,19 @@ def _no_property_docs() -> None:
 
 
 def _warm() -> None:
-    """Import the plotting stack and render one text, so fonts are loaded before the job."""
+    """Import the plotting stack, and build mathtext's parser for the stabilization
+    diagram's class letters (``$o$``, ``$f$``, ...; 70-80 ms at its first use), before the
+    job. The fonts are loaded by `_prepare`'s frame. It drew a small figure before: 0.1 s
+    more CPU on a core the parent's imports need, for caches the frame fills anyway
+    (measured in a child-like process: 0.69 -> 0.55-0.62 s before the job, figures
+    unchanged)."""
     _no_property_docs()
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
+    from matplotlib.backends.backend_agg import FigureCanvasAgg  # noqa: F401
+    from matplotlib.figure import Figure  # noqa: F401
+    from matplotlib.textpath import TextPath
 
     from ..export import frfplot, plots, stabilization_plot  # noqa: F401
-    fig = Figure(figsize=(2, 2), dpi=20)
-    FigureCanvasAgg(fig)
-    ax = fig.add_subplot(1, 1, 1)
-    ax.semilogy([1.0, 2.0], [1e-3, 1.0])       # log ticks: mathtext's parser primed
-    ax.set_title("Hz", y=1.0)
-    fig.canvas.draw()
+    TextPath((0, 0), "$o$")
 
 
 #: figure frames made ready while the child waits for its job (`take_prepared`)
