@@ -41,3 +41,28 @@ def test_log_axes_label_their_decades_as_plain_text():
         assert label.startswith("10") and int(digits) == e
     for y in (2e-3, 0.5, 3.0, 0.0, -1.0, float("nan"), float("inf")):
         assert decade_label(y) == ""
+
+
+@pytest.mark.parametrize("letter", list("ofds"))
+def test_the_diagrams_letter_markers_draw_the_pixels_of_mathtext_markers(tmp_path, letter):
+    """`stabilization_plot.letter_marker` (no mathtext parser) against matplotlib's own
+    ``"$o$"``-style marker, in a scatter at the diagram's size and in a legend."""
+    import numpy as np
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+    from PIL import Image
+
+    from hammerlab.export.stabilization_plot import letter_marker
+    rng = np.random.default_rng(2)
+    x, y = rng.uniform(0, 10, 40), rng.uniform(0, 10, 40)
+    pngs = []
+    for name, marker in (("math", f"${letter}$"), ("glyph", letter_marker(letter))):
+        fig = Figure(figsize=(3, 2), dpi=110)
+        FigureCanvasAgg(fig)
+        ax = fig.add_subplot(1, 1, 1)
+        ax.scatter(x, y, marker=marker, s=22, color="tab:blue", linewidths=0.3,
+                   label="class")
+        ax.legend(loc="lower right", fontsize=7)
+        fig.savefig(tmp_path / f"{name}.png")
+        pngs.append(np.asarray(Image.open(tmp_path / f"{name}.png")))
+    assert np.array_equal(pngs[0], pngs[1])

@@ -102,19 +102,19 @@ def _no_property_docs() -> None:
 
 
 def _warm() -> None:
-    """Import the plotting stack, and build mathtext's parser for the stabilization
-    diagram's class letters (``$o$``, ``$f$``, ...; 70-80 ms at its first use), before the
-    job. The fonts are loaded by `_prepare`'s frame. It drew a small figure before: 0.1 s
+    """Import the plotting stack before the job; `_prepare`'s frame loads the fonts.
+
+    It used to draw a small figure of its own with mathtext tick labels. That cost 0.1 s
     more CPU on a core the parent's imports need, for caches the frame fills anyway
     (measured in a child-like process: 0.69 -> 0.55-0.62 s before the job, figures
-    unchanged)."""
+    unchanged). Mathtext's parser (70-80 ms to build) is not needed at all now: log axes
+    are labelled in plain text (`frfplot.decade_label`), and the stabilization diagram's
+    letters are glyph paths (`stabilization_plot.letter_marker`)."""
     _no_property_docs()
     from matplotlib.backends.backend_agg import FigureCanvasAgg  # noqa: F401
     from matplotlib.figure import Figure  # noqa: F401
-    from matplotlib.textpath import TextPath
 
     from ..export import frfplot, plots, stabilization_plot  # noqa: F401
-    TextPath((0, 0), "$o$")
 
 
 #: figure frames made ready while the child waits for its job (`take_prepared`)

@@ -16,12 +16,35 @@ from ..identification.classes import DAMPING, FREQUENCY, NEW, VECTOR
 
 __all__ = ["plot_stabilization", "draw_stabilization", "stabilization_view"]
 
-_STYLE = {  # class: (marker, colour, label)
-    NEW: ("$o$", "0.65", "o  new pole"),
-    FREQUENCY: ("$f$", "tab:blue", "f  stable frequency"),
-    DAMPING: ("$d$", "tab:orange", "d  stable frequency + damping"),
-    VECTOR: ("$s$", "tab:green", "s  stable frequency + damping + vector"),
+_STYLE = {  # class: (letter, colour, label)
+    NEW: ("o", "0.65", "o  new pole"),
+    FREQUENCY: ("f", "tab:blue", "f  stable frequency"),
+    DAMPING: ("d", "tab:orange", "d  stable frequency + damping"),
+    VECTOR: ("s", "tab:green", "s  stable frequency + damping + vector"),
 }
+
+
+def letter_marker(letter: str):
+    """The marker ``"$<letter>$"`` (an italic letter), built without mathtext's parser.
+
+    The plotting child otherwise builds mathtext's parser for these four markers alone
+    (70-80 ms). The glyph is the one mathtext draws: DejaVu Sans Oblique, the italic face
+    of its default font set. The outline equals mathtext's up to a translation (measured:
+    1e-15). It is centred on its extents and scaled to a largest side of 1, as matplotlib
+    does for a text marker, and undoes the scaling matplotlib applies to a path marker.
+    The pixels are those of the mathtext marker (tested)."""
+    import numpy as np
+    from matplotlib.font_manager import FontProperties
+    from matplotlib.markers import MarkerStyle
+    from matplotlib.textpath import TextPath
+    from matplotlib.transforms import Affine2D
+    path = TextPath((0, 0), letter, prop=FontProperties("DejaVu Sans:italic"))
+    box = path.get_extents()
+    side = max(box.width, box.height)
+    text_like = Affine2D().translate(-box.xmin - 0.5 * box.width,
+                                     -box.ymin - 0.5 * box.height).scale(1.0 / side)
+    path_scale = 0.5 / np.max(np.abs(path.vertices))        # MarkerStyle's, for a path
+    return MarkerStyle(path, transform=Affine2D().scale(1.0 / path_scale) + text_like)
 
 
 def draw_stabilization(ax, identification, *, title: str | None = None):
@@ -31,9 +54,9 @@ def draw_stabilization(ax, identification, *, title: str | None = None):
     f1, f2 = idf.settings.band_hz
     fn = idf.pole_frequency_hz
     inband = (fn >= f1) & (fn <= f2)
-    for code, (marker, colour, label) in _STYLE.items():
+    for code, (letter, colour, label) in _STYLE.items():
         m = inband & (idf.pole_stability == code)
-        ax.scatter(fn[m], idf.pole_order[m], marker=marker, s=22, color=colour,
+        ax.scatter(fn[m], idf.pole_order[m], marker=letter_marker(letter), s=22, color=colour,
                    linewidths=0.3, label=f"{label} ({int(m.sum())})")
     for r in range(idf.n_modes):
         ax.axvline(idf.frequency_hz[r], color="tab:red", lw=0.8, alpha=0.7,
