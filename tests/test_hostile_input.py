@@ -528,7 +528,10 @@ def test_stale_temporaries_of_a_killed_run_are_cleaned_by_the_next_run(tree):
     try:
         deadline = time.monotonic() + 60
         while p.poll() is None and time.monotonic() < deadline:
-            if set(os.listdir(out)) - before:
+            # the write probe of `outputs.prepare_root` is made and removed at once: a
+            # kill sent on seeing it may land after its removal, with nothing to clean
+            if {e for e in set(os.listdir(out)) - before
+                    if not e.startswith(".hammerlab-write-test-")}:
                 os.killpg(p.pid, signal.SIGKILL)
                 break
             time.sleep(0.002)
