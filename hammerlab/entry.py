@@ -48,7 +48,7 @@ def main() -> None:
 
 def _alone() -> bool:
     """Nothing but this thread runs (no other non-daemon thread, no worker process) and no
-    HDF5 object is open (the normal exit's H5close would flush it)."""
+    HDF5 file is open (the normal exit's H5close would flush it)."""
     import threading
     if any(t is not threading.main_thread() and not t.daemon and t.is_alive()
            for t in threading.enumerate()):

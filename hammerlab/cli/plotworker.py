@@ -205,11 +205,11 @@ class PlotWorker:
     def submit(self, draw, args: tuple) -> None:
         """Hand the job ``draw(*args)`` to the child, from a thread of this process.
 
-        The child reads its job only once its own imports are done; a job is more than a
-        pipe holds (test3's figure views: 0.56 MB; its whole result, 14 MB, stopped this
-        process for 0.26 s), so writing it here would stop this process until then. The thread blocks instead
-        (`os.write` releases the GIL) while this process writes its files; `wait` joins
-        it, and `lost` then says whether the child was gone before it took the job."""
+        The child reads its job only once its own imports are done, and a job is more
+        than a pipe holds (test3's figure views: 0.56 MB; its whole result, 14 MB,
+        stopped this process for 0.26 s). The thread blocks instead (`os.write` releases
+        the GIL) while this process writes its files; `wait` joins it, and `lost` then
+        says whether the child was gone before it took the job."""
         import threading
         data = memoryview(pickle.dumps((draw, args), protocol=5))
         self._sender = threading.Thread(target=self._send, args=(data,),

@@ -143,22 +143,17 @@ def run(tests, run_all, runs, hits, seed, out_dir, config_path, no_plots, phase,
     try:
         from ..survey.config import is_survey_config
         surveys = [n for n in names if is_survey_config(n)]
-    except BaseException:
-        if first_worker is not None:
-            first_worker.cancel()
-        raise
-    if surveys:                   # a modal survey (configs/tests/survey*.yaml): cli/survey.py
-        if first_worker is not None:
-            first_worker.cancel()
-        if len(names) > 1:
-            raise InputError("a survey runs on its own (name it alone)", key="TESTS",
-                             value=names)
-        from .survey import run_survey_command
-        return run_survey_command(surveys[0], overrides, out_dir, no_plots, force, fmt)
-    try:
+        if surveys:               # a modal survey (configs/tests/survey*.yaml): cli/survey.py
+            if first_worker is not None:
+                first_worker.cancel()         # the survey draws its own figures
+            if len(names) > 1:
+                raise InputError("a survey runs on its own (name it alone)", key="TESTS",
+                                 value=names)
+            from .survey import run_survey_command
+            return run_survey_command(surveys[0], overrides, out_dir, no_plots, force, fmt)
         _validate_and_run(names, overrides, out_dir, force, no_plots, phase, fmt,
                           first_worker)
-    except BaseException:
+    except BaseException:         # a child not yet waited for is stopped and reaped
         if first_worker is not None and first_worker.pid is not None:
             first_worker.cancel()
         raise

@@ -34,17 +34,13 @@ def __getattr__(name):
     if where is None:                  # a submodule (`identification.peaks`), as before
         try:
             return importlib.import_module(f".{name}", __name__)
-        except ModuleNotFoundError:
+        except ModuleNotFoundError as exc:
+            if exc.name != f"{__name__}.{name}":   # a submodule's own missing import
+                raise
             raise AttributeError(f"module {__name__!r} has no attribute {name!r}") from None
     value = getattr(importlib.import_module(f".{where}", __name__), name)
     globals()[name] = value
     return value
 
 
-__all__ = ["ModeSummary", "Peak", "fit_modes", "half_power_damping", "mode_indicator",
-           "pick_peaks", "quadrature_indicator", "summarise_runs",
-           "Identification", "IdentificationSettings", "IdentifiedMode", "identify",
-           "ModeStatistics", "combine_runs", "combine_refined_runs", "refine_run",
-           "LSFDResult", "synthesize", "mpc", "mpd_deg", "complexity", "PoleOrders",
-           "plscf", "h1_variance",
-           "TestIdentification", "identify_test"]
+__all__ = list(_WHERE)

@@ -153,6 +153,13 @@ def set_attrs(obj, attrs: dict) -> None:
         put_attr(obj, k, attr_value(v))
 
 
+def compresses(data: np.ndarray, above: int, level: int, kinds: str) -> bool:
+    """Whether `dataset` stores ``data`` gzip-compressed under the settings ``(above,
+    level, kinds)`` of `compression` (also what `writer.precompress_run` compresses
+    ahead)."""
+    return level > 0 and data.size > above and data.dtype.kind in kinds
+
+
 def dataset(group, name, data, unit: str, quantity: str, *, shuffle: bool = True, **attrs):
     """A dataset with its ``unit`` and ``quantity`` attributes (and any others).
 
@@ -165,7 +172,7 @@ def dataset(group, name, data, unit: str, quantity: str, *, shuffle: bool = True
     if data.dtype.kind == "U":
         data = data.astype(STR)
     above, level, kinds = _COMPRESSION.get()
-    if level > 0 and data.size > above and data.dtype.kind in kinds:
+    if compresses(data, above, level, kinds):
         chunks = (1,) + data.shape[1:] if data.ndim > 1 else True
         kw = dict(compression="gzip", compression_opts=level, shuffle=shuffle, chunks=chunks,
                   fletcher32=True)

@@ -28,8 +28,8 @@ from ..uff import direction_code, point_nodes
 from ...configio import plain, portable_ref
 from ...errors import InputError
 from .codec import (ATTRS_DIGEST_ATTR, COMPRESS_ABOVE, attributes_digest, compact_datasets,
-                    compression, dataset, file_digest, logging_attributes, put_attr,
-                    set_attrs, strings, write_table)
+                    compresses, compression, dataset, file_digest, logging_attributes,
+                    put_attr, set_attrs, strings, write_table)
 from .layout import (DERIVED_H2_ATTR, DERIVED_H2_TEXT, FORMAT, H1_RECIPE, STORE_ATTR,
                      STORE_MODES, USERBLOCK_MAGIC, USERBLOCK_SIZE)
 
@@ -462,8 +462,7 @@ def precompress_run(compressor, force_n, response_ms2) -> None:
     above, level, kinds = STORE_COMPRESSION["full"]
     for data, shuffle in ((force_n, FORCE_SHUFFLE), (response_ms2, RESPONSE_SHUFFLE)):
         data = np.asarray(data)
-        if level > 0 and above < data.size and data.nbytes <= PRECOMPRESS_MAX_BYTES and \
-                data.dtype.kind in kinds:
+        if compresses(data, above, level, kinds) and data.nbytes <= PRECOMPRESS_MAX_BYTES:
             compressor.submit(data, level, shuffle)
 
 
