@@ -40,7 +40,7 @@ from pathlib import Path
 CAMPAIGN = """
 name: bench
 description: "benchmark: test3 random campaign of {n} cases"
-store: {store}
+{store}
 tests: [test3]
 {set}
 sweep:
@@ -52,6 +52,30 @@ sweep:
       seed: {{distribution: uniform, low: 1, high: 1000000, integer: true}}
 """
 TARGET_CASES = 10_000
+#: goal 3's baseline: the code issue 15 measured at 208 cases/min (48 min for 10k cases), the
+#: last commit of wave 1. Its throughput on this machine, in the same run, is the yardstick:
+#: 30 min on the issue's machine is 48/30 = 1.6x the baseline's cases/min here.
+BASELINE_REV = "31d883f8dd2a23c30169b5008da08d198235a2cd"
+BASELINE_CASES_PER_MIN = 208.0
+TARGET_MIN = 30.0
+
+
+def baseline_tree(rev: str, dest: Path) -> Path:
+    """The package and configs of commit ``rev`` of this repository, extracted to ``dest``
+    (``git archive``: the repository's own worktrees and index are not touched)."""
+    repo = Path(__file__).resolve().parents[1]
+    dest.mkdir(parents=True, exist_ok=True)
+    arch = subprocess.run(["git", "-C", str(repo), "archive", "--format=tar", rev,
+                           "hammerlab", "configs"], capture_output=True)
+    if arch.returncode != 0:
+        raise SystemExit(f"bench: cannot extract the baseline commit {rev} "
+                         f"(a clone with its history is needed, or --baseline none): "
+                         f"{arch.stderr.decode(errors='replace').strip()}")
+    subprocess.run(["tar", "-x", "-C", str(dest)], input=arch.stdout, check=True)
+    # its bytecode, as the current tree's is compiled by its first run
+    subprocess.run([sys.executable, "-m", "compileall", "-q", str(dest / "hammerlab")],
+                   check=True)
+    return dest
 
 
 def child(file: str, out: str, workers: int, dask: bool) -> None:
@@ -77,14 +101,23 @@ def child(file: str, out: str, workers: int, dask: bool) -> None:
                       "peak_rss_mib": cpu1.ru_maxrss / 1024}))
 
 
-def run_mode(file: Path, out: Path, workers: int, dask: bool = False) -> dict:
-    cmd = [sys.executable, __file__, "--child", str(file), str(out), str(workers),
+def run_mode(file: Path, out: Path, workers: int, dask: bool = False,
+             tree: Path | None = None) -> dict:
+    """One campaign run in a fresh child process; ``tree``: run the package found there
+    (the baseline commit) instead of the installed one."""
+    cmd = [sys.executable, os.path.abspath(__file__), "--child", str(file), str(out), str(workers),
            "dask" if dask else "local"]
     # one BLAS thread everywhere: the serial baseline uses one core, as each worker does
     env = {**os.environ, "OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1",
            "MKL_NUM_THREADS": "1"}
+    if tree is not None:
+        env["PYTHONPATH"] = os.pathsep.join([str(tree)] + [p for p in [
+            os.environ.get("PYTHONPATH")] if p])
     load0 = os.getloadavg()[0]
-    res = subprocess.run(cmd, capture_output=True, text=True, env=env)
+    # from the campaign's own folder: a child started with `python -c` (the forkserver)
+    # has the working directory first on its path, and would import the package of a
+    # checkout it was started in instead of the one PYTHONPATH names
+    res = subprocess.run(cmd, capture_output=True, text=True, env=env, cwd=file.parent)
     if res.returncode != 0:
         raise SystemExit(f"bench child failed ({' '.join(cmd)}):\n{res.stderr[-3000:]}")
     d = json.loads(res.stdout.strip().splitlines()[-1])
@@ -116,13 +149,16 @@ def main() -> None:
     ap.add_argument("--dask", action=argparse.BooleanOptionalAction, default=True,
                     help="also run on a Dask LocalCluster of 1 and 2 workers")
     ap.add_argument("--keep", default=None, help="keep the campaign folders here")
+    ap.add_argument("--baseline", default=BASELINE_REV,
+                    help="commit run as goal 3's baseline on 2 workers (default: the code "
+                         "issue 15 measured; 'none' to skip)")
     ap.add_argument("--child", nargs=4, help=argparse.SUPPRESS)
     a = ap.parse_args()
     if a.child:
         child(a.child[0], a.child[1], int(a.child[2]), a.child[3] == "dask")
         return
     stores = [s.strip() for s in a.store.split(",") if s.strip()]
-    tmp = Path(a.keep) if a.keep else Path(tempfile.mkdtemp(prefix="bench_campaign_"))
+    tmp = (Path(a.keep) if a.keep else Path(tempfile.mkdtemp(prefix="bench_campaign_"))).resolve()
     tmp.mkdir(parents=True, exist_ok=True)
     plan = []                                      # (label, store, workers, dask)
     for s in stores:
@@ -130,17 +166,26 @@ def main() -> None:
     if a.dask:
         s = stores[-1]
         plan += [(f"{s} dask 1", s, 1, True), (f"{s} dask 2", s, 2, True)]
+    base_tree = None
+    if a.baseline.lower() != "none":
+        base_tree = baseline_tree(a.baseline, tmp / "baseline_tree")
+        # its own store default (the wave-1 code keeps every time record; it has no store
+        # key), on the goal's 2 workers
+        plan.insert(0, ("baseline 2 workers", None, 2, False))
     rows: dict = {label: [] for label, *_ in plan}
     try:
         set_ = f"set: {{acquisition.hits_per_run: {a.hits}}}" if a.hits else ""
         files = {}
         for s in stores:
             files[s] = tmp / f"bench_{s}.yaml"
-            files[s].write_text(CAMPAIGN.format(n=a.cases, set=set_, store=s))
+            files[s].write_text(CAMPAIGN.format(n=a.cases, set=set_, store=f"store: {s}"))
+        files[None] = tmp / "bench_baseline.yaml"
+        files[None].write_text(CAMPAIGN.format(n=a.cases, set=set_, store=""))
         for rep in range(a.reps):
             for label, s, w, dask in plan:
                 out = tmp / f"{label.replace(' ', '_')}_{rep}"
-                rows[label].append(run_mode(files[s], out, w, dask))
+                rows[label].append(run_mode(files[s], out, w, dask,
+                                            base_tree if s is None else None))
                 d = rows[label][-1]
                 print(f"  rep {rep + 1} {label}: {d['cases_per_min']:.1f} cases/min, "
                       f"{d['case_cpu_s']:.3f} CPU s/case (load average before "
@@ -149,7 +194,7 @@ def main() -> None:
         print(f"\ncampaign of {a.cases} random test3 cases (4 runs x {hits} hits), "
               f"{a.reps} interleaved rep(s), medians; {os.cpu_count()} cores; 10k-case "
               f"times are extrapolated from these rates")
-        head = (f"{'run':>16} {'cases/min':>9} {'CPU s/case':>10} {'wall s/case':>11} "
+        head = (f"{'run':>18} {'cases/min':>9} {'CPU s/case':>10} {'wall s/case':>11} "
                 f"{'runner CPU s':>12} {'runner RSS MiB':>14} {'MB/case':>8} "
                 f"{'10k cases (min)':>15} {'validate s':>10}")
         print(head)
@@ -160,12 +205,29 @@ def main() -> None:
                           ("cases_per_min", "case_cpu_s", "case_wall_s", "runner_cpu_s",
                            "peak_rss_mib", "mb_per_case", "target_min", "load_s", "run_s")}
             m = med[label]
-            print(f"{label:>16} {m['cases_per_min']:>9.1f} {m['case_cpu_s']:>10.3f} "
+            cpu = f"{m['case_cpu_s']:>10.3f}" if m["case_cpu_s"] > 0 else f"{'n/a':>10}"
+            print(f"{label:>18} {m['cases_per_min']:>9.1f} {cpu} "
                   f"{m['case_wall_s']:>11.3f} {m['runner_cpu_s']:>12.1f} "
                   f"{m['peak_rss_mib']:>14.0f} {m['mb_per_case']:>8.3f} "
                   f"{m['target_min']:>15.1f} {m['load_s']:>10.1f}")
+        if base_tree is not None:
+            b = med["baseline 2 workers"]
+            print(f"\ngoal 3, against the baseline run in this bench (commit "
+                  f"{a.baseline[:7]}, {BASELINE_CASES_PER_MIN:.0f} cases/min on the issue's "
+                  f"machine, i.e. {TARGET_CASES / BASELINE_CASES_PER_MIN:.0f} min for 10k): "
+                  f"campaign start to end, validation included, 2 workers; the goal "
+                  f"({TARGET_MIN:.0f} min there) is a speed-up of at least "
+                  f"x{TARGET_CASES / BASELINE_CASES_PER_MIN / TARGET_MIN:.2f}")
+            for s in stores:
+                m = med[f"{s} 2 workers"]
+                sp = (b["load_s"] + b["run_s"]) / (m["load_s"] + m["run_s"])
+                print(f"  {s:>8}: x{sp:.2f} the baseline's throughput, so "
+                      f"{TARGET_CASES / (BASELINE_CASES_PER_MIN * sp):.1f} min for 10k cases "
+                      f"where the baseline ran {BASELINE_CASES_PER_MIN:.0f} cases/min "
+                      f"(target <= {TARGET_MIN:.0f}); here {m['target_min']:.1f} min "
+                      f"against the baseline's {b['target_min']:.1f}")
         base = med[f"{stores[0]} 2 workers"]
-        print(f"\nratios vs the baseline ({stores[0]}, 2 workers):")
+        print(f"\nratios vs the first store mode ({stores[0]}, 2 workers):")
         for s in stores:
             m = med[f"{s} 2 workers"]
             print(f"  {s:>8}: cases/min x{m['cases_per_min'] / base['cases_per_min']:.2f}, "
