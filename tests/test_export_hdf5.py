@@ -548,3 +548,60 @@ def test_the_compressor_gets_the_results_own_records(compressed_result):
     for (f, r), run in zip(seen, result.runs):
         assert np.shares_memory(f, run.force_n) and np.shares_memory(r, run.response_ms2)
         assert not f.flags.writeable and not r.flags.writeable
+
+
+def _through_h5py(monkeypatch):
+    from hammerlab.export.hdf5 import codec
+    monkeypatch.setattr(codec, "_DIRECT", False)
+
+
+@pytest.mark.parametrize("store", ["full", "frf", "summary"])
+def test_direct_datasets_and_attributes_are_the_bytes_h5py_writes(result, tmp_path, store,
+                                                                  monkeypatch):
+    """`codec` creates numeric attributes and datasets with HDF5's calls directly instead of
+    h5py's high-level ones, for speed: the file must be the same bytes as h5py makes it, in
+    every store mode (a reproducible time, so that the two writes can be compared)."""
+    monkeypatch.setenv("SOURCE_DATE_EPOCH", "1700000000")
+    direct = write_result(result, tmp_path / f"direct_{store}.h5", store=store)
+    _through_h5py(monkeypatch)
+    ref = write_result(result, tmp_path / f"h5py_{store}.h5", store=store)
+    assert _digest(direct) == _digest(ref)
+
+
+@pytest.mark.parametrize("libver", ["earliest", "v110"])
+def test_direct_path_edge_values_are_the_bytes_h5py_writes(tmp_path, monkeypatch, libver):
+    """Values the writers do not all use today: every numeric kind, big-endian, 0-d and
+    empty arrays, compact and chunked storage, tables with text, and an attribute written
+    twice (replaced)."""
+    from hammerlab.export.hdf5 import codec
+
+    def write(path):
+        with h5py.File(path, "w", libver=(libver, "latest")) as f, \
+                codec.compact_datasets(64 if libver == "v110" else 0), \
+                codec.compression(16, 1, "fciu"):
+            g = f.create_group("g")
+            for i, v in enumerate([1.5, 3, True, np.float32(2.5), np.int16(-4), np.uint8(7),
+                                   np.complex128(1 - 2j), np.bool_(False),
+                                   np.arange(3.0), np.array([[1, 2], [3, 4]], ">i4"),
+                                   np.zeros(0), np.array(5.0), np.nan, ["a", "b"], None]):
+                codec.put_attr(g, f"a{i}", codec.attr_value(v))
+            codec.put_attr(g, "a0", 2.5)                       # replaced
+            for i, d in enumerate([np.arange(5.0), np.arange(40.0).reshape(2, 20),
+                                   np.arange(7, dtype=">f8"), np.array([True, False]),
+                                   np.arange(30, dtype=np.int32), np.zeros((0, 3)),
+                                   np.array(4.0), np.ones(3, complex),
+                                   np.asfortranarray(np.arange(12.0).reshape(3, 4))]):
+                codec.dataset(g, f"d{i}", d, "1", "test")
+            codec.write_table(g, "t", [{"name": "x", "hz": 1.0, "n": 2, "ok": True},
+                                       {"name": "é", "hz": None, "n": None, "ok": None}],
+                              "a table")
+            codec.write_table(g, "empty", [], "no rows")
+        return path
+
+    direct = write(tmp_path / "direct.h5")
+    _through_h5py(monkeypatch)
+    ref = write(tmp_path / "h5py.h5")
+    assert _digest(direct) == _digest(ref)
+    with h5py.File(direct, "r") as f:
+        assert f["g"].attrs["a0"] == 2.5 and f["g"].attrs["a9"].dtype == np.dtype(">i4")
+        assert f["g/d8"][()].tolist() == np.arange(12.0).reshape(3, 4).tolist()

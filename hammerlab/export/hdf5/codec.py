@@ -21,6 +21,7 @@ import hashlib
 
 import h5py
 import numpy as np
+from h5py._hl.filters import fill_dcpl as _fill_dcpl
 
 __all__ = ["STR", "FILL_INT", "COMPRESS_ABOVE", "DIGEST_ATTR", "ATTRS_DIGEST_ATTR",
            "attr_value", "set_attrs", "compact_datasets", "put_attr", "logging_attributes", "compression", "dataset", "strings", "column_unit", "value_kind",
@@ -85,6 +86,39 @@ def _storage(data) -> dict:
     return {"fletcher32": True, "chunks": True}      # HDF5's own checksum (needs chunks)
 
 
+#: False: every dataset and attribute through h5py's high-level calls (the reference the
+#: tests compare the direct path with)
+_DIRECT = True
+
+
+def _new_dataset(group, name: str, data: np.ndarray, kw: dict):
+    """``group.create_dataset(name, data=data, **kw)`` for the keywords `dataset` and
+    `write_table` use, made the way h5py's `make_new_dset` makes it (the same property
+    list from its `fill_dcpl`, the same types, spaces and calls: the same bytes in the
+    file, tested), without its generic argument handling: a tenth of a millisecond of each
+    of the ~130 datasets of a test3 frf file. Other data (strings, empty or scalar arrays)
+    go through h5py."""
+    if not _DIRECT or not (data.ndim and data.size) or (data.dtype.kind not in "biufc" and
+                                                         data.dtype.fields is None):
+        return group.create_dataset(name, data=data, **kw)
+    data = np.asarray(data, order="C")
+    dcpl = _fill_dcpl(kw.get("dcpl") or h5py.h5p.create(h5py.h5p.DATASET_CREATE),
+                      data.shape, data.dtype, kw.get("chunks"), kw.get("compression"),
+                      kw.get("compression_opts"), kw.get("shuffle"), kw.get("fletcher32"),
+                      None, None, None, False)
+    dcpl.set_obj_track_times(False)
+    if not h5py.get_config().track_order:
+        dcpl.set_attr_creation_order(0)
+    else:                                                    # h5py's own, as configured
+        return group.create_dataset(name, data=data, **kw)
+    tid = _numeric_types(data.dtype)[0] if data.dtype.fields is None else \
+        h5py.h5t.py_create(data.dtype, logical=1)
+    dsid = h5py.h5d.create(group.id, name.encode("utf-8"), tid,
+                           h5py.h5s.create_simple(data.shape), dcpl=dcpl)
+    dsid.write(h5py.h5s.ALL, h5py.h5s.ALL, data)
+    return h5py.Dataset(dsid)
+
+
 def attr_value(v):
     if isinstance(v, str):
         return v
@@ -105,15 +139,31 @@ _TEXT_TYPE = h5py.h5t.py_create(STR, logical=True)
 _SCALAR = h5py.h5s.create(h5py.h5s.SCALAR)
 
 
+#: numeric attribute dtype -> (file type, memory type) as h5py's `AttributeManager.create`
+#: makes them (`h5t.py_create` logical, and bit for bit)
+_NUM_TYPES: dict = {}
+
+
+def _numeric_types(dtype):
+    types = _NUM_TYPES.get(dtype)
+    if types is None:
+        types = _NUM_TYPES[dtype] = (h5py.h5t.py_create(dtype, logical=True),
+                                     h5py.h5t.py_create(dtype))
+    return types
+
+
 def put_attr(obj, key: str, value) -> None:
     """``obj.attrs[key] = value``, noted in the attribute log if one is open.
 
-    A text attribute (most of them: units, quantities, digests) is created directly with
-    the type and space h5py would give it (`_TEXT_TYPE`): the same attribute, without
-    h5py's per-call type guessing and temporary name (a third of the cost of each of the
-    ~600 attributes of a test3 frf file). An attribute that already exists is replaced
-    through h5py."""
-    if type(value) is str:
+    Text attributes (most of them: units, quantities, digests) and numeric ones (numbers,
+    yes/no, numeric arrays) are created directly with the type and space h5py would give
+    them (`_TEXT_TYPE`, `_numeric_types`): the same attribute, the same bytes in the file
+    (tested), without h5py's per-call type guessing (a third to a half of the cost of each
+    of the ~600 attributes of a test3 frf file). An attribute that already exists, and
+    any other value, goes through h5py."""
+    if not _DIRECT:
+        obj.attrs[key] = value
+    elif type(value) is str:
         try:
             attr = h5py.h5a.create(obj.id, key.encode("utf-8"), _TEXT_TYPE, _SCALAR)
         except (OSError, KeyError, ValueError, RuntimeError):   # exists: h5py replaces it
@@ -121,7 +171,19 @@ def put_attr(obj, key: str, value) -> None:
         else:
             attr.write(np.array(value, dtype=STR))
     else:
-        obj.attrs[key] = value
+        data = np.asarray(value, order="C") if isinstance(
+            value, (float, int, bool, np.generic, np.ndarray)) else None
+        if data is None or data.dtype.kind not in "biufc" or data.dtype.fields is not None:
+            obj.attrs[key] = value
+        else:
+            ftype, mtype = _numeric_types(data.dtype)
+            space = _SCALAR if data.ndim == 0 else h5py.h5s.create_simple(data.shape)
+            try:
+                attr = h5py.h5a.create(obj.id, key.encode("utf-8"), ftype, space)
+            except (OSError, KeyError, ValueError, RuntimeError):   # exists
+                obj.attrs[key] = value
+            else:
+                attr.write(data, mtype=mtype)
     log = _ATTR_LOG.get()
     if log is not None:
         log.setdefault(obj.name, {})[key] = _attr_bytes(_as_read(value))
@@ -189,7 +251,7 @@ def dataset(group, name, data, unit: str, quantity: str, *, shuffle: bool = True
         for i, chunk in enumerate(prebuilt):
             ds.id.write_direct_chunk((i,) + zero, chunk)
     else:
-        ds = group.create_dataset(name, data=data, **kw)
+        ds = _new_dataset(group, name, data, kw)
     put_attr(ds, DIGEST_ATTR, content_digest(data))
     put_attr(ds, "unit", unit)
     put_attr(ds, "quantity", quantity)
@@ -269,7 +331,7 @@ def write_table(group, name, rows, quantity: str, *, columns=None, kinds=None,
         vals = [r.get(c) for r in rows]
         fill = np.nan if c in as_float else _KIND_FILL[kinds[c]]
         data[c] = [fill if v is None else v for v in vals] if rows else []
-    ds = group.create_dataset(name, data=data, **_storage(data))
+    ds = _new_dataset(group, name, data, _storage(data))
     put_attr(ds, DIGEST_ATTR, content_digest(data))
     put_attr(ds, "unit", "per column, see column_units")
     put_attr(ds, "quantity", quantity)
