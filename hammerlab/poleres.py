@@ -317,7 +317,8 @@ def _decay_powers(lam: np.ndarray, dt: float, m: int) -> np.ndarray:
     return z if z.shape[1] == m else z[:, :m]
 
 
-def pulse_response(sys: PoleResidue, fs, n_samples, t0_s, amplitude, duration_s) -> np.ndarray:
+def pulse_response(sys: PoleResidue, fs, n_samples, t0_s, amplitude, duration_s,
+                   input_weights=None) -> np.ndarray:
     """Exact sampled response of ``sys`` to sums of half-sine force pulses.
 
     The input of hit ``h`` is ``f_h(t) = sum_e A_he sin(pi (t - t0_he) / T_he)`` for
@@ -338,10 +339,18 @@ def pulse_response(sys: PoleResidue, fs, n_samples, t0_s, amplitude, duration_s)
         (input unit, e.g. N) and contact duration (s, > 0), each of shape
         ``(hits, events)`` or ``(hits,)``. An event with amplitude 0 is absent (its time
         and duration are ignored).
+    input_weights:
+        Optional ``(hits, K)``, K the last axis of the channel shape ``C = (*C', K)``:
+        each hit's output is then the weighted sum over that axis,
+        ``y[..., h, :] = sum_k w[h, k] y[..., k, h, :]`` (the inputs of a hit that lands
+        off its nominal point: the nominal row and its derivatives along the surface,
+        weighted by the hit's offset). Folded into the residues before the decay product,
+        which then has K times fewer rows.
 
     Returns
     -------
-    y : ndarray, shape ``(*C, hits, n_samples)``, real, output unit.
+    y : ndarray, shape ``(*C, hits, n_samples)`` (``(*C', hits, n_samples)`` with
+        ``input_weights``), real, output unit.
 
     Notes
     -----
@@ -368,6 +377,14 @@ def pulse_response(sys: PoleResidue, fs, n_samples, t0_s, amplitude, duration_s)
                          value=(t0.shape, amp.shape, dur.shape)) from None
     n_hits = t0.shape[0]
     chan = sys.channel_shape
+    K = 1
+    if input_weights is not None:
+        wts = np.asarray(input_weights, dtype=float)
+        if not chan or wts.shape != (n_hits, chan[-1]) or not np.all(np.isfinite(wts)):
+            raise invalid(f"input_weights must be finite, (hits, {chan[-1] if chan else 0})",
+                          value=wts.shape)
+        K = chan[-1]
+        chan = chan[:-1]
     out = np.zeros((int(np.prod(chan, dtype=int)), n_hits, n_samples))
 
     hit_idx, ev_idx = np.nonzero(amp != 0)
@@ -386,9 +403,11 @@ def pulse_response(sys: PoleResidue, fs, n_samples, t0_s, amplitude, duration_s)
 
     lam, res, w = _half_set(sys)
     n_chan = int(np.prod(chan, dtype=int))
-    res = (res * w).reshape(n_chan, lam.size)              # (Cflat, n)
-    direct = sys.direct.reshape(-1)                        # (Cflat,)
+    res = (res * w).reshape(n_chan * K, lam.size)          # (Cflat K, n)
+    direct = sys.direct.reshape(-1)                        # (Cflat K,)
     dt = 1.0 / fs
+    # each pulse's weights over the K inputs (its hit's), or None
+    pw = None if input_weights is None else wts[hit_idx]   # (P, K)
 
     # ---- samples inside each pulse: k with 0 <= k dt - t0 <= T
     k_first = np.ceil(s0 * fs).astype(np.int64)
@@ -411,6 +430,8 @@ def pulse_response(sys: PoleResidue, fs, n_samples, t0_s, amplitude, duration_s)
         else:
             y_in = np.zeros((res.shape[0], n_pulse, L))
         y_in += direct[:, None, None] * force[None]
+        if pw is not None:                                 # (Cflat K, P, L) -> (Cflat, P, L)
+            y_in = np.einsum("ckpl,pk->cpl", y_in.reshape(n_chan, K, n_pulse, L), pw)
         y_in *= valid[None]
         for p in range(n_pulse):
             v = valid[p]
@@ -437,9 +458,14 @@ def pulse_response(sys: PoleResidue, fs, n_samples, t0_s, amplitude, duration_s)
             m_max = n_samples
             z_pow = _decay_powers(lam, dt, m_max)                            # (2n, M)
             rows = np.flatnonzero(keep)
-            c = (res[:, None, :] * coef[None, rows, :]).reshape(-1, lam.size)
+            if pw is None:
+                c = res[:, None, :] * coef[None, rows, :]
+            else:                                          # sum_k w_pk r_ckn, per pulse
+                c = np.einsum("ckn,pk->cpn", res.reshape(n_chan, K, lam.size),
+                              pw[rows]) * coef[None, rows, :]
+            c = c.reshape(-1, lam.size)
             big = np.concatenate([c.real, -c.imag], axis=1) @ z_pow          # Re(c @ z)
-            big = big.reshape(res.shape[0], rows.size, m_max)
+            big = big.reshape(n_chan, rows.size, m_max)
             for q, p in enumerate(rows):
                 m = n_samples - start[p]
                 out[:, hit_idx[p], start[p]:] += big[:, q, :m]

@@ -282,6 +282,38 @@ def test_strongly_damped_poles_do_not_overflow():
     assert np.max(y) == pytest.approx(abs(g(0.0)), rel=1e-2)
 
 
+def test_input_weights_give_the_weighted_sum_of_the_input_rows():
+    """``input_weights`` (a hit off its nominal point: the nominal input row and its
+    derivatives, weighted by the hit's offset) folds the weights into the residues; it
+    must equal the weighted sum of the unweighted responses, the direct term and the
+    samples inside the pulses included, with several pulses per hit."""
+    fs, n = 4096.0, 3000
+    gs = [PoleResidue.from_state_space(*three_dof_state_space(k)) for k in range(3)]
+    assert all(np.array_equal(g.poles, gs[0].poles) for g in gs)
+    res = np.stack([g.residues[:2] for g in gs], axis=1)          # (2 outputs, 3 inputs, n)
+    direct = np.stack([g.direct[:2] for g in gs], axis=1)
+    g = PoleResidue(gs[0].poles, res, direct).cascade_zpk(*ellip_zpk(order=5))
+    g_direct = PoleResidue(gs[0].poles, res, direct)              # with a direct term
+    assert g.channel_shape == g_direct.channel_shape == (2, 3)
+    assert np.count_nonzero(g_direct.direct) == 2
+    rng = np.random.default_rng(4)
+    t0 = np.array([[0.01, 0.0134], [0.02, 0.0], [-2e-4, 0.03]])
+    amp = np.array([[40.0, 12.0], [25.0, 0.0], [30.0, 5.0]])
+    dur = np.array([[1e-3, 1.1e-3], [0.8e-3, 0.0], [0.9e-3, 1e-3]])
+    w = np.column_stack([np.ones(3), rng.normal(0, 1e-3, (3, 2))])
+    for sys in (g, g_direct):
+        y3 = pulse_response(sys, fs, n, t0, amp, dur)                 # (2, 3, hits, n)
+        want = np.einsum("ckhn,hk->chn", y3, w)
+        got = pulse_response(sys, fs, n, t0, amp, dur, input_weights=w)
+        assert got.shape == (2, 3, n)
+        np.testing.assert_allclose(got, want, rtol=0, atol=1e-12 * np.max(np.abs(want)))
+    with pytest.raises(ValueError, match="input_weights"):
+        pulse_response(g, fs, n, t0, amp, dur, input_weights=w[:, :2])
+    with pytest.raises(ValueError, match="input_weights"):
+        pulse_response(sdof_accelerance(), fs, n, [0.0], [1.0], [1e-3],
+                       input_weights=[[1.0]])
+
+
 def test_bad_pulse_inputs():
     g = sdof_accelerance()
     with pytest.raises(ValueError):
