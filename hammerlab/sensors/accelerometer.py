@@ -221,5 +221,5 @@ def clip_overload(signal, limit, axis: int | None = -1):
     limit = float(limit)
     if not limit > 0:
         raise invalid("clip limit must be > 0", value=limit)
-    flag = np.any(np.abs(x) >= limit, axis=axis if x.ndim else None)
+    flag = np.any((x >= limit) | (x <= -limit), axis=axis if x.ndim else None)
     return np.clip(x, -limit, limit), flag

@@ -184,9 +184,13 @@ def quantize(volts, range_v: float, bits: int, axis: int | None = -1):
     v = np.asarray(volts, dtype=float)
     lsb = lsb_v(range_v, bits)
     half = 2 ** (int(bits) - 1)
-    counts = np.clip(np.round(v / lsb), -half, half - 1)
-    flag = np.any(np.abs(v) >= range_v, axis=axis if v.ndim else None)
-    return counts * lsb, flag
+    # one work array, rounded, clipped and scaled in place (records are megabytes)
+    out = np.divide(v, lsb)
+    np.round(out, out=out)
+    np.clip(out, -half, half - 1, out=out)
+    out *= lsb
+    flag = np.any((v >= range_v) | (v <= -range_v), axis=axis if v.ndim else None)
+    return out, flag
 
 
 def autorange_v(peak_v: float, headroom: float, steps=RANGE_STEPS_V) -> float:
@@ -212,7 +216,11 @@ def white_noise(rng: np.random.Generator, shape, rms) -> np.ndarray:
     rms = np.asarray(rms, dtype=float)
     if np.any(rms < 0) or not np.all(np.isfinite(rms)):
         raise invalid("noise rms must be finite and >= 0", value=rms)
-    return rng.standard_normal(shape) * rms
+    x = rng.standard_normal(shape)
+    if np.broadcast_shapes(x.shape, rms.shape) != x.shape:
+        return x * rms
+    x *= rms                                   # in place: records are megabytes
+    return x
 
 
 def noise_rms_from_density_v(density_v_per_sqrt_hz: float, sample_rate_hz: float) -> float:

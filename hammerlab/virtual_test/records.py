@@ -181,8 +181,11 @@ def record_run(chain, run: int, rng: np.random.Generator, ranges_v,
             draws = draw_hits(rng, min(need, MAX_BATCH_HITS), scatter, chain.hammer,
                               chain.tip)
             b = simulate_batch(chain, draws, acq.pretrigger_s, n)
-            f_v = b.force_v + daqmod.white_noise(rng, b.force_v.shape, noise_f_v)
-            r_v = b.response_v + daqmod.white_noise(rng, b.response_v.shape, noise_r_v)
+            # the noise arrays take the records (in place: the same sums, no temporaries)
+            f_v = daqmod.white_noise(rng, b.force_v.shape, noise_f_v)
+            f_v += b.force_v
+            r_v = daqmod.white_noise(rng, b.response_v.shape, noise_r_v)
+            r_v += b.response_v
             # the sensor beyond its rated acceleration, then the amplifier's saturation
             r_v, sensor_over = clip_overload(r_v, sensor_limit_v, axis=(-2, -1))
             r_v, amp_over = clip_overload(r_v, amplifier_limit_v, axis=(-2, -1))
