@@ -542,9 +542,22 @@ def refine_poles(fit: ModalFit, poles_rad_s, *, zeta_max: float = 0.95,
         res = solve(x)[2]
         return float(np.sum(res * res))
 
+    last_normal: list = []
+
     def normal(x):
         """``J^T J`` and ``J^T r`` of the Kaufman Jacobian ``J = -(I - P) dPhi/dx c``:
-        ``D^T D - (A^T D)^T G^-1 (A^T D)`` and ``-D^T r`` (r is orthogonal to A)."""
+        ``D^T D - (A^T D)^T G^-1 (A^T D)`` and ``-D^T r`` (r is orthogonal to A). The last
+        one is kept: the covariance after the iteration is often at the point the
+        iteration last linearised (it stopped on its evaluation budget or a failed step,
+        or was given none)."""
+        key = x.tobytes()
+        if last_normal and last_normal[0] == key:
+            return last_normal[1]
+        out = _normal(x)
+        last_normal[:] = [key, out]
+        return out
+
+    def _normal(x):
         lam, coef, res, factors, d1, d2 = solve(x)    # d1 = d b1/d lambda, d2 = d b2/d conj
         z = x[0::2]
         wn = x[1::2] * wscale
