@@ -3,6 +3,7 @@
     python bench/bench_campaign.py                         # 100 cases, store full and frf, + Dask
     python bench/bench_campaign.py --cases 200 --reps 2    # interleaved twice, medians
     python bench/bench_campaign.py --store frf --no-dask   # one mode, local only
+    python bench/bench_campaign.py --baseline none         # without goal 3's baseline
 
 Cases are test3 as the paper runs it (4 runs x 20 hits) with a random campaign: the
 vertical coarse-bearing stiffness drawn (normal, 10 %) and a new seed per case, so every
@@ -15,7 +16,12 @@ serially (``--workers 1``, in the runner's process) and on 2 local workers, and 
 ``--dask`` on a Dask ``LocalCluster`` of 1 and of 2 single-threaded worker processes
 (the last store mode; the cluster's start is not timed). The runs are interleaved (serial,
 2 workers, next mode, ..., Dask 1, Dask 2; ``--reps`` times over), because the machine may
-be shared: a neighbour's load then slows the runs compared alike. Printed per run:
+be shared: a neighbour's load then slows the runs compared alike. First in each rep runs
+goal 3's baseline (``--baseline``, default `BASELINE_REV`: the code issue 15 measured at
+208 cases/min, 48 min for 10k cases), extracted from this repository's history with
+``git archive`` and run on 2 workers with its own defaults (it has no store modes and keeps
+every time record): the goal, 30 min where the baseline took 48, is a speed-up of at least
+48/30 = 1.6 over it, measured here in the same run whatever the machine's speed. Printed per run:
 cases/min, CPU s per case (the case thread's CPU, from index.jsonl), the runner's own CPU
 and peak RSS, MB per case file, and the time a 10,000-case campaign would take at that
 rate (an extrapolation: no 10k campaign is run); then ratios against the baseline and the
