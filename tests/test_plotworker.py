@@ -252,3 +252,139 @@ def test_a_cancelled_child_unwinds_so_no_lock_file_is_left(tmp_path, monkeypatch
     assert not lock.exists()
     with pytest.raises(ChildProcessError):
         os.waitpid(pid, os.WNOHANG)
+
+
+# ------------------------------------------------------------- early jobs (force figure)
+def draw_text_to(text: str, file) -> None:
+    """An early drawing: a small figure into the binary ``file`` `render_early` gives."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+    fig = Figure(figsize=(2, 1), dpi=50)
+    FigureCanvasAgg(fig)
+    fig.text(0.1, 0.5, text)
+    fig.savefig(file, format="png")
+
+
+def write_what_came_early(path: str, name: str) -> list:
+    """A last job: writes the bytes drawn early as ``name`` (or a marker if none)."""
+    from hammerlab.cli.plotworker import take_early
+    png = take_early(name)
+    Path(path).write_bytes(b"none" if png is None else png)
+    assert take_early(name) is None                 # handed out once
+    return [Path(path)]
+
+
+def test_an_early_job_is_drawn_before_the_last_and_handed_to_it(tmp_path):
+    """Jobs before the last run in the child as they come (framed on the pipe, in order);
+    the last job finds the early figure's bytes, the same bytes as drawn here."""
+    from hammerlab.cli.plotworker import render_early
+    w = PlotWorker.start()
+    w.submit(render_early, ("fig", draw_text_to, ("early",)), last=False)
+    w.submit(render_early, ("other", draw_text_to, ("second",)), last=False)
+    out = tmp_path / "got.png"
+    files = write_beside_plots(write_what_came_early, (str(out), "fig"), lambda: [], [out],
+                               plots=True, name="t", worker=w)
+    assert files == [out] and not w.lost
+    import io
+    here = io.BytesIO()
+    draw_text_to("early", here)
+    assert out.read_bytes() == here.getvalue() and len(here.getvalue()) > 100
+    with pytest.raises(RuntimeError, match="last job"):
+        w.submit(draw_text, (str(tmp_path / "late.png"), "x"))
+
+
+def test_an_early_job_that_fails_leaves_the_figure_to_the_last_job(tmp_path):
+    from hammerlab.cli.plotworker import render_early
+    w = PlotWorker.start()
+    w.submit(render_early, ("fig", draw_fails, ()), last=False)
+    out = tmp_path / "got.png"
+    write_beside_plots(write_what_came_early, (str(out), "fig"), lambda: [], [out],
+                       plots=True, name="t", worker=w)
+    assert out.read_bytes() == b"none"
+
+
+def test_a_worker_with_only_early_jobs_is_stopped_and_reaped(tmp_path):
+    """A test that fails after its first run has sent the force figure early: `cancel`
+    must not wait for a last job that never comes, and leaves nothing behind."""
+    from hammerlab.cli.plotworker import render_early
+    w = PlotWorker.start()
+    pid = w.pid
+    w.submit(render_early, ("fig", draw_text_to, ("early",)), last=False)
+    w.cancel()
+    with pytest.raises(ChildProcessError):
+        os.waitpid(pid, os.WNOHANG)
+    w2 = PlotWorker.start()                    # and one only waited for leaves by itself
+    w2.submit(render_early, ("fig", draw_text_to, ("early",)), last=False)
+    assert os.WIFEXITED(w2.wait()) and list(tmp_path.iterdir()) == []
+
+
+def test_a_child_gone_before_an_early_job_still_gets_the_figures_drawn(tmp_path):
+    import signal
+    from hammerlab.cli.plotworker import render_early
+    w = PlotWorker.start()
+    os.kill(w.pid, signal.SIGKILL)
+    os.waitid(os.P_PID, w.pid, os.WEXITED | os.WNOWAIT)
+    w.submit(render_early, ("fig", draw_text_to, ("early",)), last=False)
+    png = tmp_path / "x.png"
+    files = write_beside_plots(draw_text, (str(png), "x"), lambda: [], [png], plots=True,
+                               name="t", worker=w)
+    assert w.lost and files == [png] and png.stat().st_size > 100
+
+
+def test_the_force_figure_drawn_early_is_the_one_drawn_from_the_result(tmp_path):
+    """`hammerlab run` sends the first run's force figure as soon as the run is recorded
+    (`run._early_force`, `run_test`'s ``on_run``); `_plots` then writes it instead of
+    drawing it. Its bytes must be those of the figure drawn from the finished result."""
+    import io
+    from hammerlab.cli import plotworker, run as run_cli
+    from hammerlab.export.plots import draw_force, force_view, run_force_view
+    from hammerlab.virtual_test.chain import run_test
+    from hammerlab.virtual_test.config import load_test
+    seen = []
+    result = run_test(load_test("test3", overrides={"acquisition": {"runs": 2,
+                                                                    "hits_per_run": 4}}),
+                      on_run=lambda run, fs: seen.append((run, fs)))
+    assert [r.run for r, _ in seen] == [1, 2] and seen[0][1] == result.sample_rate_hz
+    early = io.BytesIO()
+    draw_force(run_force_view(seen[0][0], seen[0][1]), early)
+    draw_force(force_view(result), tmp_path / "from_result.png")
+    assert early.getvalue() == (tmp_path / "from_result.png").read_bytes()
+    # `_plots` writes the early bytes and does not draw the force figure again
+    views = run_cli._views(result, tmp_path)
+    plotworker._EARLY["force"] = b"early bytes"
+    try:
+        run_cli._plots(*views)
+    finally:
+        plotworker._EARLY.clear()
+    assert (tmp_path / "force.png").read_bytes() == b"early bytes"
+    assert (tmp_path / "frf.png").stat().st_size > 1000
+
+
+def test_run_sends_the_first_runs_force_figure_early_and_only_that():
+    from functools import partial
+
+    import numpy as np
+    from hammerlab.cli import run as run_cli
+    from hammerlab.cli.plotworker import render_early
+    from hammerlab.export.plots import force_view
+    from hammerlab.virtual_test.chain import run_test
+    from hammerlab.virtual_test.config import load_test
+
+    class Worker:
+        def __init__(self):
+            self.jobs = []
+
+        def submit(self, draw, args, last=True):
+            self.jobs.append((draw, args, last))
+
+    w = Worker()
+    result = run_test(load_test("test3", overrides={"acquisition": {"runs": 3,
+                                                                    "hits_per_run": 4}}),
+                      on_run=partial(run_cli._early_force, w))
+    assert len(w.jobs) == 1
+    draw, (name, fig, (view,)), last = w.jobs[0]
+    assert draw is render_early and name == "force" and last is False
+    want = force_view(result)
+    assert view.hit == want.hit and view.run == 1 and np.array_equal(view.force_n,
+                                                                       want.force_n)
+    assert np.array_equal(view.gff, want.gff)

@@ -2,8 +2,12 @@
 matplotlib and loading its fonts (about a third of a second) overlap this process's own
 imports and the simulation on the other core instead of following them.
 
-The child waits on a pipe for its one job (a module-level drawing function and its
-arguments, pickled), draws the PNGs and exits; the parent writes the CSV and HDF5 files meanwhile.
+The child waits on a pipe for its jobs (each a module-level drawing function and its
+arguments, pickled, framed by its length), runs each as it comes and exits at the end of
+the pipe; the parent writes the CSV and HDF5 files meanwhile. Jobs before the last are
+early ones (`render_early`): a figure whose data exist before the test is over (the force
+figure, after the first run) is drawn into memory while the parent still identifies the
+modes, and the last job writes it (`take_early`) instead of drawing it after the test.
 A job of several figures (`draw_parallel`) draws each in its own fork of the warmed
 child, so the figures are drawn side by side on both cores.
 A parent that has no job for it (an error before the plots, no plots wanted) stops it at
@@ -143,13 +147,51 @@ def take_prepared(name: str):
     return _PREPARED.pop(name, None)
 
 
-def _read_all(fd: int) -> bytes:
-    chunks = []
-    while True:
-        b = os.read(fd, 1 << 20)
+#: figures drawn ahead of the last job, as PNG bytes (`render_early`, `take_early`)
+_EARLY: dict = {}
+#: bytes of a job's length before the job (big-endian)
+_FRAME = 8
+
+
+def render_early(name: str, draw, args: tuple) -> None:
+    """An early job: ``draw(*args, file)`` into memory, kept as ``name`` for the last job
+    (`take_early`). A failure is left for the last job, which then draws the figure
+    itself and reports it in the usual way."""
+    import io
+    buf = io.BytesIO()
+    try:
+        draw(*args, buf)
+    except Exception:
+        return
+    _EARLY[name] = buf.getvalue()
+
+
+def take_early(name: str):
+    """The PNG bytes `render_early` made for ``name`` (once), or None (not in the plotting
+    child, not sent, or it failed)."""
+    return _EARLY.pop(name, None)
+
+
+def _read_exactly(fd: int, n: int) -> bytes | None:
+    """``n`` bytes from ``fd``, or None at the end of the pipe before them (a parent that
+    closed it, or died: a cut job is not run)."""
+    chunks, got = [], 0
+    while got < n:
+        b = os.read(fd, min(n - got, 1 << 20))
         if not b:
-            return b"".join(chunks)
+            return None
         chunks.append(b)
+        got += len(b)
+    return b"".join(chunks)
+
+
+def _read_job(fd: int):
+    """The next ``(draw, args)`` on the pipe, or None at its end."""
+    head = _read_exactly(fd, _FRAME)
+    if head is None:
+        return None
+    data = _read_exactly(fd, int.from_bytes(head, "big"))
+    return None if data is None else pickle.loads(data)
 
 
 def _terminated(signum, frame):
@@ -167,9 +209,8 @@ def _child(fd: int) -> None:
             _prepare(fd)                                  # while no job has come
         except Exception:       # drawn without the warm-up; a real failure shows below
             _PREPARED.clear()
-        data = _read_all(fd)
-        if data:
-            draw, args = pickle.loads(data)
+        while (job := _read_job(fd)) is not None:
+            draw, args = job
             draw(*args)
     except BaseException as exc:  # report in the parent's terms, then exit non-zero
         code = _exit_code(exc)
@@ -179,12 +220,14 @@ def _child(fd: int) -> None:
 
 
 class PlotWorker:
-    """A forked plotting child waiting for one job (`start`, then `submit` or `cancel`)."""
+    """A forked plotting child waiting for its jobs (`start`, then `submit` early jobs and
+    the last one, or `cancel`)."""
 
     def __init__(self, pid: int, fd: int):
         self.pid, self._fd = pid, fd
         self._sender = None
-        #: the child was gone before it took the whole job (the caller draws instead)
+        self._last_sent = False
+        #: the child was gone before it took the whole last job (the caller draws instead)
         self.lost = False
 
     @classmethod
@@ -202,29 +245,43 @@ class PlotWorker:
         os.set_inheritable(w, False)
         return cls(pid, w)
 
-    def submit(self, draw, args: tuple) -> None:
+    def submit(self, draw, args: tuple, last: bool = True) -> None:
         """Hand the job ``draw(*args)`` to the child, from a thread of this process.
 
-        The child reads its job only once its own imports are done, and a job is more
+        The child reads a job only once its own imports are done, and a job is more
         than a pipe holds (test3's figure views: 0.56 MB; its whole result, 14 MB,
         stopped this process for 0.26 s). The thread blocks instead (`os.write` releases
-        the GIL) while this process writes its files; `wait` joins it, and `lost` then
-        says whether the child was gone before it took the job."""
+        the GIL) while this process goes on; jobs are sent in the order submitted. After
+        the ``last`` one the pipe is closed; `wait` joins the thread, and `lost` then says
+        whether the child was gone before it took the last job. An early job
+        (``last=False``) the child cannot take is dropped: the last job does its work."""
         import threading
-        data = memoryview(pickle.dumps((draw, args), protocol=5))
-        self._sender = threading.Thread(target=self._send, args=(data,),
+        if self._last_sent:
+            raise RuntimeError("the plotting child has its last job already")
+        self._last_sent = last
+        data = pickle.dumps((draw, args), protocol=5)
+        frame = memoryview(len(data).to_bytes(_FRAME, "big") + data)
+        self._sender = threading.Thread(target=self._send,
+                                        args=(frame, self._sender, last),
                                         name="hammerlab-plot-job", daemon=True)
         self._sender.start()
 
-    def _send(self, data: memoryview) -> None:
+    def _send(self, data: memoryview, before, last: bool) -> None:
+        if before is not None:        # the jobs go in order
+            before.join()
         try:
+            if self._fd is None:
+                raise BrokenPipeError
             while data:
                 n = os.write(self._fd, data)
                 data = data[n:]
         except OSError:               # the child is gone (EPIPE) or the pipe failed
-            self.lost = True
-        finally:
+            if last:
+                self.lost = True
             self._close()
+        finally:
+            if last:
+                self._close()
 
     def cancel(self) -> None:
         """No job: the child is stopped at once and reaped. It has written nothing, and it
@@ -232,10 +289,14 @@ class PlotWorker:
         gets SIGTERM, which the child turns into SystemExit (`_child`): the imports unwind
         through their ``finally`` blocks, so matplotlib's font-cache lock file does not
         stay behind (with SIGKILL it did, and every later matplotlib process then waited
-        5 s for it). A job already handed over is left to finish (only waited for)."""
-        if self._sender is not None:
+        5 s for it). A last job already handed over is left to finish (only waited for);
+        early jobs are not: their figures are in the child's memory only."""
+        if self._last_sent:
             self.wait()
             return
+        if self._sender is not None:
+            self._sender.join()
+            self._sender = None
         self._close()
         if self.pid is not None:
             import signal
@@ -246,10 +307,12 @@ class PlotWorker:
         self.wait()
 
     def wait(self) -> int:
-        """The child's exit status (`os.waitpid`), once; the job's hand-off joined first."""
+        """The child's exit status (`os.waitpid`), once; the jobs' hand-off joined first
+        and the pipe closed (a child given no last job leaves after its early ones)."""
         if self._sender is not None:
             self._sender.join()
             self._sender = None
+        self._close()
         if self.pid is None:
             return 0
         _, status = os.waitpid(self.pid, 0)

@@ -50,14 +50,32 @@ def _plots(frf, force, stab, title, folder: Path, unwrapped_phase: bool = False)
     from functools import partial
 
     from ..export.plots import draw_force, save_frf
-    from .plotworker import draw_parallel, take_prepared
-    jobs = [(save_frf, (frf, folder / "frf.png", unwrapped_phase, take_prepared("frf"))),
-            (draw_force, (force, folder / "force.png"))]
+    from .plotworker import draw_parallel, take_early, take_prepared
+    jobs = [(save_frf, (frf, folder / "frf.png", unwrapped_phase, take_prepared("frf")))]
+    png = take_early("force")          # drawn while the test ran (`_early_force`)
+    if png is not None:
+        (folder / "force.png").write_bytes(png)
+    else:
+        jobs.append((draw_force, (force, folder / "force.png")))
     if stab is not None:
         from ..export.stabilization_plot import plot_stabilization
         jobs.append((partial(plot_stabilization, title=title),
                      (stab, folder / "stabilization.png")))
     return draw_parallel(jobs)
+
+
+def _early_force(worker, run, sample_rate_hz: float) -> None:
+    """`run_test`'s ``on_run``: the first run's force figure goes to the plotting child as
+    soon as the run is recorded. The child draws it into memory while this process
+    identifies the modes (its imports are done by then, and it has nothing else to do
+    until the last job); `_plots` writes it. The same figure as drawn from the result:
+    `plots.force_view` is the first run's `plots.run_force_view`."""
+    if run.run != 1 or worker is None or not run.accepted.any():
+        return
+    from ..export.plots import draw_force, run_force_view
+    from .plotworker import render_early
+    worker.submit(render_early, ("force", draw_force, (run_force_view(run, sample_rate_hz),)),
+                  last=False)
 
 
 def write_outputs(result, folder: Path, plots: bool = True,
@@ -210,7 +228,8 @@ def _run_all(specs, chains, out_root, carry, no_plots, phase, fmt, first_worker)
         try:
             with precompressing() as chunks:
                 result = run_test(spec, progress=progress, chain=chain,
-                                  on_records=partial(precompress_run, chunks))
+                                  on_records=partial(precompress_run, chunks),
+                                  on_run=partial(_early_force, worker))
                 final = outputs.write_folder(
                     out_root, spec.name,
                     lambda tmp: write_outputs(result, tmp, plots=not no_plots,

@@ -83,9 +83,15 @@ class ForceView:
 
 def force_view(result) -> ForceView:
     """The `ForceView` of a test result: the first accepted hit of its first run."""
-    run = result.runs[0]
+    return run_force_view(result.runs[0], result.sample_rate_hz)
+
+
+def run_force_view(run, sample_rate_hz: float) -> ForceView:
+    """The `ForceView` of one run (`virtual_test.result.RunResult`) sampled at
+    ``sample_rate_hz``: its first accepted hit (`hammerlab run` makes the first run's as
+    soon as that run is recorded, `force_view` the same from the result)."""
     i = int(np.flatnonzero(run.accepted)[0])
-    return ForceView(np.asarray(run.force_n[i]), float(result.sample_rate_hz),
+    return ForceView(np.asarray(run.force_n[i]), float(sample_rate_hz),
                      int(run.hits[i].hit), int(run.run), float(run.hits[i].pulse_duration_s),
                      int(run.accepted.sum()), run.frf.frequency_hz, run.frf.Gff)
 
@@ -95,8 +101,8 @@ def plot_force(result, path: Path) -> Path:
     return draw_force(force_view(result), path)
 
 
-def draw_force(v: ForceView, path: Path) -> Path:
-    """The force figure of a `ForceView` to the PNG ``path``."""
+def draw_force(v: ForceView, path) -> Path:
+    """The force figure of a `ForceView` to the PNG ``path`` (or a binary file object)."""
     fs = v.sample_rate_hz
     x = v.force_n
     t_ms = np.arange(x.size) / fs * 1e3
@@ -129,5 +135,5 @@ def draw_force(v: ForceView, path: Path) -> Path:
                  y=1.0)            # y given: no title search
     a2.grid(True, alpha=0.3)
     fig.subplots_adjust(left=0.07, right=0.98, top=0.9, bottom=0.13, wspace=0.25)
-    fig.savefig(path, dpi=100, **PNG)
+    fig.savefig(path, dpi=100, format="png", **PNG)
     return path

@@ -298,7 +298,7 @@ def rejection_summary(rows) -> str:
 
 
 def run_test(spec: TestSpec, progress=None, chain: Chain | None = None,
-             nominal=None, on_records=None) -> TestResult:
+             nominal=None, on_records=None, on_run=None) -> TestResult:
     """Run the whole virtual test: all runs, FRFs, peaks, comparison.
 
     ``chain`` may be passed when it was already built (by validation) for this spec.
@@ -308,6 +308,9 @@ def run_test(spec: TestSpec, progress=None, chain: Chain | None = None,
     says why hits were rejected (``"2 double hit, 1 force overload"``, empty if none).
     ``on_records(force_n, response_ms2)`` is called with each run's records as soon as
     they are made (`hammerlab run` starts compressing them for the file meanwhile).
+    ``on_run(run, sample_rate_hz)`` is called with each `RunResult` as soon as it is
+    complete (its FRF estimated; `hammerlab run` has the first run's force figure drawn
+    while the test goes on). The runs of the result are these, with their picked peaks.
     """
     t_start = time.perf_counter()
     if chain is None or chain.spec is not spec:
@@ -330,6 +333,8 @@ def run_test(spec: TestSpec, progress=None, chain: Chain | None = None,
         runs.append(RunResult(r, force, resp, acc, tuple(rows), wf, wr, est, peaks))
         if on_records is not None:       # the result's own (read-only) records
             on_records(runs[-1].force_n, runs[-1].response_ms2)
+        if on_run is not None:
+            on_run(runs[-1], fs)
         if progress:
             progress(r, spec.acquisition.runs, int(acc.sum()), len(rows),
                      time.perf_counter() - t_run, rejection_summary(rows))
