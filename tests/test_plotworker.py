@@ -388,3 +388,27 @@ def test_run_sends_the_first_runs_force_figure_early_and_only_that():
     assert view.hit == want.hit and view.run == 1 and np.array_equal(view.force_n,
                                                                        want.force_n)
     assert np.array_equal(view.gff, want.gff)
+
+
+def test_a_stopped_child_prints_nothing_while_it_unwinds():
+    """`cancel` stops the child with SIGTERM, which may land in the middle of matplotlib's
+    imports; what the unwinding prints (a library's warning in an ``except``/``finally``)
+    must not reach the user's terminal, where a refused input leaves its one line."""
+    import subprocess
+    import sys
+    code = (
+        "import os, signal, sys, time\n"
+        "from hammerlab.cli.plotworker import _terminated\n"
+        "signal.signal(signal.SIGTERM, _terminated)\n"
+        "print('ready', flush=True)\n"
+        "try:\n"
+        "    time.sleep(30)\n"
+        "finally:\n"
+        "    sys.stderr.write('a warning printed while unwinding\\n')\n"
+        "    sys.stderr.flush()\n")
+    p = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE,
+                         stderr=subprocess.PIPE, text=True)
+    assert p.stdout.readline().strip() == "ready"
+    p.terminate()
+    out, err = p.communicate(timeout=30)
+    assert p.returncode == 128 + 15 and err == ""

@@ -195,6 +195,16 @@ def _read_job(fd: int):
 
 
 def _terminated(signum, frame):
+    """SIGTERM (`PlotWorker.cancel`): unwind and leave. The child's standard error goes to
+    the null device first: a child stopped in the middle of its imports may have matplotlib
+    print a warning as they unwind ("Unable to import Axes3D", seen once in a test run),
+    and a refused input must leave the user its one line, nothing else."""
+    try:
+        null = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(null, 2)
+        os.close(null)
+    except OSError:
+        pass
     raise SystemExit(128 + signum)
 
 
