@@ -47,8 +47,16 @@ import tempfile
 import time
 from pathlib import Path
 
-import numpy as np
-import yaml
+from hammerlab.threads import SINGLE_THREAD_ENV
+
+# BLAS on one thread, as `hammerlab` itself runs (`hammerlab.entry`; a value set by the
+# user wins): with OpenBLAS's second thread the user CPU was about twice the wall time,
+# the spinning thread's, not the arithmetic's. Set before numpy loads its BLAS.
+for _k, _v in SINGLE_THREAD_ENV.items():
+    os.environ.setdefault(_k, _v)
+
+import numpy as np  # noqa: E402
+import yaml  # noqa: E402
 
 from hammerlab.limits import set_allow_large
 
