@@ -590,7 +590,12 @@ def test_direct_path_edge_values_are_the_bytes_h5py_writes(tmp_path, monkeypatch
                                    np.arange(7, dtype=">f8"), np.array([True, False]),
                                    np.arange(30, dtype=np.int32), np.zeros((0, 3)),
                                    np.array(4.0), np.ones(3, complex),
-                                   np.asfortranarray(np.arange(12.0).reshape(3, 4))]):
+                                   np.asfortranarray(np.arange(12.0).reshape(3, 4)),
+                                   # an h5py enum: a dtype equal to plain int8 but for its
+                                   # metadata; then plain int8 (types cached per dtype)
+                                   np.array([0, 1, 1], h5py.enum_dtype({"a": 0, "b": 1},
+                                                                       basetype="i1")),
+                                   np.array([0, 1, 1], np.int8)]):
                 codec.dataset(g, f"d{i}", d, "1", "test")
             codec.write_table(g, "t", [{"name": "x", "hz": 1.0, "n": 2, "ok": True},
                                        {"name": "é", "hz": None, "n": None, "ok": None}],
@@ -605,3 +610,5 @@ def test_direct_path_edge_values_are_the_bytes_h5py_writes(tmp_path, monkeypatch
     with h5py.File(direct, "r") as f:
         assert f["g"].attrs["a0"] == 2.5 and f["g"].attrs["a9"].dtype == np.dtype(">i4")
         assert f["g/d8"][()].tolist() == np.arange(12.0).reshape(3, 4).tolist()
+        assert h5py.check_enum_dtype(f["g/d9"].dtype) == {"a": 0, "b": 1}
+        assert h5py.check_enum_dtype(f["g/d10"].dtype) is None

@@ -412,3 +412,46 @@ def test_a_stopped_child_prints_nothing_while_it_unwinds():
     p.terminate()
     out, err = p.communicate(timeout=30)
     assert p.returncode == 128 + 15 and err == ""
+
+
+def mark_and_draw(marker: str, file) -> None:
+    """An early drawing that leaves a marker file when it runs."""
+    Path(marker).write_text("ran")
+    draw_text_to("early", file)
+
+
+def test_cancel_stops_a_child_still_taking_a_large_early_job(tmp_path):
+    """`cancel` stops the child before it waits for the early job's hand-off: a job larger
+    than the pipe is only taken once the child's imports are done, so joining the sender
+    first would let the child finish its imports and run the job before it is stopped."""
+    import numpy as np
+    from hammerlab.cli.plotworker import render_early
+    marker = tmp_path / "ran.txt"
+    w = PlotWorker.start()
+    big = np.zeros(1_000_000)                        # 8 MB: far more than a pipe holds
+    w.submit(render_early, ("fig", mark_and_draw, (str(marker),)), last=False)
+    w.submit(render_early, ("big", draw_text_big_to, (big,)), last=False)
+    assert _stopped(w.cancel())
+    assert not marker.exists()
+
+
+def _stopped(status: int) -> bool:
+    """A child stopped by `cancel`'s SIGTERM: its handler's exit code, or the signal itself
+    when it came before the child installed the handler."""
+    import signal
+    return (os.WIFEXITED(status) and os.WEXITSTATUS(status) == 128 + signal.SIGTERM) or (
+        os.WIFSIGNALED(status) and os.WTERMSIG(status) == signal.SIGTERM)
+
+
+def draw_text_big_to(big, file) -> None:
+    draw_text_to(str(big.size), file)
+
+
+def test_a_last_job_that_cannot_be_sent_leaves_the_child_to_be_stopped():
+    """A last job that does not pickle raises in `submit`; the child must still be one
+    `cancel` stops (not one it waits for, as for a job handed over)."""
+    import pickle
+    w = PlotWorker.start()
+    with pytest.raises((pickle.PicklingError, AttributeError, TypeError)):
+        w.submit(lambda: None, ())
+    assert _stopped(w.cancel())

@@ -193,3 +193,22 @@ def test_trigger_index():
         trigger_index(force, 3000.0, 10, range_n=2224.0)
     with pytest.raises(ValueError):
         trigger_index(force, 10.0, 100)
+
+
+def test_quantize_and_white_noise_of_one_value_stay_numpy_scalars():
+    """The ADC and the noise work on records in place; one value (a float, a 0-d array,
+    shape None or ()) still gives a numpy scalar, the value of the plain formula."""
+    from hammerlab.sensors import daq
+    lsb = daq.lsb_v(1.0, 16)
+    for v in (0.3, np.array(0.3), -2.0):
+        q, flag = daq.quantize(v, 1.0, 16)
+        want = np.clip(np.round(float(v) / lsb), -2 ** 15, 2 ** 15 - 1) * lsb
+        assert isinstance(q, np.floating) and q == want and bool(flag) == (abs(v) >= 1.0)
+    rng = np.random.default_rng(3)
+    for shape in (None, ()):
+        assert isinstance(daq.white_noise(rng, shape, 2.0), np.floating)
+    a = daq.white_noise(np.random.default_rng(5), (4, 3), np.array([1.0, 2.0, 3.0]))
+    b = np.random.default_rng(5).standard_normal((4, 3)) * np.array([1.0, 2.0, 3.0])
+    assert np.array_equal(a, b)
+    wide = daq.white_noise(np.random.default_rng(5), (3,), np.ones((2, 3)))
+    assert wide.shape == (2, 3)

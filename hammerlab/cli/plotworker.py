@@ -268,9 +268,10 @@ class PlotWorker:
         import threading
         if self._last_sent:
             raise RuntimeError("the plotting child has its last job already")
-        self._last_sent = last
         data = pickle.dumps((draw, args), protocol=5)
         frame = memoryview(len(data).to_bytes(_FRAME, "big") + data)
+        self._last_sent = last          # once the job is made (a job that cannot be
+        #                                 pickled leaves `cancel` able to stop the child)
         self._sender = threading.Thread(target=self._send,
                                         args=(frame, self._sender, last),
                                         name="hammerlab-plot-job", daemon=True)
@@ -293,28 +294,30 @@ class PlotWorker:
             if last:
                 self._close()
 
-    def cancel(self) -> None:
+    def cancel(self) -> int:
         """No job: the child is stopped at once and reaped. It has written nothing, and it
         may still be importing matplotlib, which a refused input must not wait for. It
         gets SIGTERM, which the child turns into SystemExit (`_child`): the imports unwind
         through their ``finally`` blocks, so matplotlib's font-cache lock file does not
         stay behind (with SIGKILL it did, and every later matplotlib process then waited
         5 s for it). A last job already handed over is left to finish (only waited for);
-        early jobs are not: their figures are in the child's memory only."""
+        early jobs are not: their figures are in the child's memory only. Returns the
+        child's exit status (`wait`)."""
         if self._last_sent:
-            self.wait()
-            return
-        if self._sender is not None:
-            self._sender.join()
-            self._sender = None
-        self._close()
+            return self.wait()
+        # stopped first: an early job still being written (more than a pipe holds, to a
+        # child that reads only after its imports) then fails at once instead of waiting
         if self.pid is not None:
             import signal
             try:
                 os.kill(self.pid, signal.SIGTERM)
             except ProcessLookupError:
                 pass
-        self.wait()
+        if self._sender is not None:
+            self._sender.join()
+            self._sender = None
+        self._close()
+        return self.wait()
 
     def wait(self) -> int:
         """The child's exit status (`os.waitpid`), once; the jobs' hand-off joined first

@@ -184,12 +184,14 @@ def quantize(volts, range_v: float, bits: int, axis: int | None = -1):
     v = np.asarray(volts, dtype=float)
     lsb = lsb_v(range_v, bits)
     half = 2 ** (int(bits) - 1)
+    flag = np.any((v >= range_v) | (v <= -range_v), axis=axis if v.ndim else None)
+    if v.ndim == 0:                            # one value: a numpy scalar, as before
+        return np.clip(np.round(v / lsb), -half, half - 1) * lsb, flag
     # one work array, rounded, clipped and scaled in place (records are megabytes)
     out = np.divide(v, lsb)
     np.round(out, out=out)
     np.clip(out, -half, half - 1, out=out)
     out *= lsb
-    flag = np.any((v >= range_v) | (v <= -range_v), axis=axis if v.ndim else None)
     return out, flag
 
 
@@ -217,8 +219,8 @@ def white_noise(rng: np.random.Generator, shape, rms) -> np.ndarray:
     if np.any(rms < 0) or not np.all(np.isfinite(rms)):
         raise invalid("noise rms must be finite and >= 0", value=rms)
     x = rng.standard_normal(shape)
-    if np.broadcast_shapes(x.shape, rms.shape) != x.shape:
-        return x * rms
+    if np.ndim(x) == 0 or np.broadcast_shapes(x.shape, rms.shape) != x.shape:
+        return x * rms                         # one value, or rms wider than shape
     x *= rms                                   # in place: records are megabytes
     return x
 

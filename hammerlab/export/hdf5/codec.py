@@ -21,7 +21,10 @@ import hashlib
 
 import h5py
 import numpy as np
-from h5py._hl.filters import fill_dcpl as _fill_dcpl
+try:        # h5py's own property-list builder (private; `_new_dataset` falls back without)
+    from h5py._hl.filters import fill_dcpl as _fill_dcpl
+except ImportError:                                    # pragma: no cover
+    _fill_dcpl = None
 
 __all__ = ["STR", "FILL_INT", "COMPRESS_ABOVE", "DIGEST_ATTR", "ATTRS_DIGEST_ATTR",
            "attr_value", "set_attrs", "compact_datasets", "put_attr", "logging_attributes", "compression", "dataset", "strings", "column_unit", "value_kind",
@@ -98,14 +101,17 @@ def _new_dataset(group, name: str, data: np.ndarray, kw: dict):
     file, tested), without its generic argument handling: a tenth of a millisecond of each
     of the ~130 datasets of a test3 frf file. Other data (strings, empty or scalar arrays)
     go through h5py."""
-    if not _DIRECT or not (data.ndim and data.size) or (data.dtype.kind not in "biufc" and
-                                                         data.dtype.fields is None):
+    if not _DIRECT or _fill_dcpl is None or not (data.ndim and data.size) or (
+            data.dtype.kind not in "biufc" and data.dtype.fields is None):
         return group.create_dataset(name, data=data, **kw)
     data = np.asarray(data, order="C")
-    dcpl = _fill_dcpl(kw.get("dcpl") or h5py.h5p.create(h5py.h5p.DATASET_CREATE),
-                      data.shape, data.dtype, kw.get("chunks"), kw.get("compression"),
-                      kw.get("compression_opts"), kw.get("shuffle"), kw.get("fletcher32"),
-                      None, None, None, False)
+    try:
+        dcpl = _fill_dcpl(kw.get("dcpl") or h5py.h5p.create(h5py.h5p.DATASET_CREATE),
+                          data.shape, data.dtype, kw.get("chunks"),
+                          kw.get("compression"), kw.get("compression_opts"),
+                          kw.get("shuffle"), kw.get("fletcher32"), None, None, None, False)
+    except TypeError:          # another h5py's signature: its own path, nothing made yet
+        return group.create_dataset(name, data=data, **kw)
     dcpl.set_obj_track_times(False)
     if not h5py.get_config().track_order:
         dcpl.set_attr_creation_order(0)
@@ -145,6 +151,10 @@ _NUM_TYPES: dict = {}
 
 
 def _numeric_types(dtype):
+    if dtype.metadata is not None:
+        # an h5py-tagged dtype (an enum, say) hashes and compares equal to the plain one:
+        # made each time, never cached under the plain dtype's key
+        return h5py.h5t.py_create(dtype, logical=True), h5py.h5t.py_create(dtype)
     types = _NUM_TYPES.get(dtype)
     if types is None:
         types = _NUM_TYPES[dtype] = (h5py.h5t.py_create(dtype, logical=True),
