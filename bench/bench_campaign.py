@@ -15,13 +15,16 @@ For every store mode (``--store``, the first is the baseline) the bench runs the
 serially (``--workers 1``, in the runner's process) and on 2 local workers, and with
 ``--dask`` on a Dask ``LocalCluster`` of 1 and of 2 single-threaded worker processes
 (the last store mode; the cluster's start is not timed). The runs are interleaved (serial,
-2 workers, next mode, ..., Dask 1, Dask 2; ``--reps`` times over), because the machine may
-be shared: a neighbour's load then slows the runs compared alike. First in each rep runs
-goal 3's baseline (``--baseline``, default `BASELINE_REV`: the code issue 15 measured at
+2 workers, next mode, ..., Dask 1, Dask 2; ``--reps`` times over, every other rep in the
+reverse order), because the machine may be shared: a neighbour's load then slows the runs
+compared alike. Goal 3's baseline runs first in the plan (``--baseline``, default `BASELINE_REV`: the code issue 15 measured at
 208 cases/min, 48 min for 10k cases), extracted from this repository's history with
 ``git archive`` and run on 2 workers with its own defaults (it has no store modes and keeps
 every time record): the goal, 30 min where the baseline took 48, is a speed-up of at least
-48/30 = 1.6 over it, measured here in the same run whatever the machine's speed. Printed per run:
+48/30 = 1.6 over it, measured here in the same run whatever the machine's speed. The
+baseline does less per case than today's code (peak picking, no wide-band
+identification) and stores more (its time records; campaigns default to ``store: frf``
+since goal 2): the `full` row compares like with like on the storage side. Printed per run:
 cases/min, CPU s per case (the case thread's CPU, from index.jsonl), the runner's own CPU
 and peak RSS, MB per case file, and the time a 10,000-case campaign would take at that
 rate (an extrapolation: no 10k campaign is run); then ratios against the baseline and the
@@ -71,8 +74,12 @@ def baseline_tree(rev: str, dest: Path) -> Path:
     (``git archive``: the repository's own worktrees and index are not touched)."""
     repo = Path(__file__).resolve().parents[1]
     dest.mkdir(parents=True, exist_ok=True)
-    arch = subprocess.run(["git", "-C", str(repo), "archive", "--format=tar", rev,
-                           "hammerlab", "configs"], capture_output=True)
+    try:
+        arch = subprocess.run(["git", "-C", str(repo), "archive", "--format=tar", rev,
+                               "hammerlab", "configs"], capture_output=True)
+    except FileNotFoundError:
+        raise SystemExit("bench: git is needed to extract the baseline commit "
+                         "(or --baseline none)") from None
     if arch.returncode != 0:
         raise SystemExit(f"bench: cannot extract the baseline commit {rev} "
                          f"(a clone with its history is needed, or --baseline none): "
@@ -174,12 +181,13 @@ def main() -> None:
         plan += [(f"{s} dask 1", s, 1, True), (f"{s} dask 2", s, 2, True)]
     base_tree = None
     if a.baseline.lower() != "none":
-        base_tree = baseline_tree(a.baseline, tmp / "baseline_tree")
         # its own store default (the wave-1 code keeps every time record; it has no store
         # key), on the goal's 2 workers
         plan.insert(0, ("baseline 2 workers", None, 2, False))
     rows: dict = {label: [] for label, *_ in plan}
     try:
+        if a.baseline.lower() != "none":
+            base_tree = baseline_tree(a.baseline, tmp / "baseline_tree")
         set_ = f"set: {{acquisition.hits_per_run: {a.hits}}}" if a.hits else ""
         files = {}
         for s in stores:
@@ -188,7 +196,9 @@ def main() -> None:
         files[None] = tmp / "bench_baseline.yaml"
         files[None].write_text(CAMPAIGN.format(n=a.cases, set=set_, store=""))
         for rep in range(a.reps):
-            for label, s, w, dask in plan:
+            # every other rep in the reverse order: no run is always the first (the
+            # coldest caches) or the last of a rep
+            for label, s, w, dask in (plan if rep % 2 == 0 else plan[::-1]):
                 out = tmp / f"{label.replace(' ', '_')}_{rep}"
                 rows[label].append(run_mode(files[s], out, w, dask,
                                             base_tree if s is None else None))
