@@ -114,6 +114,18 @@ def child(file: str, out: str, workers: int, dask: bool) -> None:
                       "peak_rss_mib": cpu1.ru_maxrss / 1024}))
 
 
+def _cpu_ticks():
+    """(steal, total) CPU ticks of the machine so far (Linux /proc/stat), or None: the time
+    a virtual machine's host gave the CPUs to others, which slows every run without
+    showing in its load average or its own CPU time."""
+    try:
+        with open("/proc/stat") as fh:
+            v = [int(x) for x in fh.readline().split()[1:9]]
+    except (OSError, ValueError):
+        return None
+    return v[7], sum(v)
+
+
 def run_mode(file: Path, out: Path, workers: int, dask: bool = False,
              tree: Path | None = None) -> dict:
     """One campaign run in a fresh child process; ``tree``: run the package found there
@@ -127,6 +139,7 @@ def run_mode(file: Path, out: Path, workers: int, dask: bool = False,
         env["PYTHONPATH"] = os.pathsep.join([str(tree)] + [p for p in [
             os.environ.get("PYTHONPATH")] if p])
     load0 = os.getloadavg()[0]
+    ticks0 = _cpu_ticks()
     # from the campaign's own folder: a child started with `python -c` (the forkserver)
     # has the working directory first on its path, and would import the package of a
     # checkout it was started in instead of the one PYTHONPATH names
@@ -134,6 +147,9 @@ def run_mode(file: Path, out: Path, workers: int, dask: bool = False,
     if res.returncode != 0:
         raise SystemExit(f"bench child failed ({' '.join(cmd)}):\n{res.stderr[-3000:]}")
     d = json.loads(res.stdout.strip().splitlines()[-1])
+    ticks1 = _cpu_ticks()
+    d["steal_pct"] = (100.0 * (ticks1[0] - ticks0[0]) / max(1, ticks1[1] - ticks0[1])
+                      if ticks0 and ticks1 else float("nan"))
     recs = [json.loads(x) for x in (out / "index.jsonl").read_text().splitlines() if x]
     d["case_cpu_s"] = sum(r.get("cpu_s", 0.0) for r in recs) / max(1, len(recs))
     d["case_wall_s"] = sum(r["elapsed_s"] for r in recs) / max(1, len(recs))
@@ -205,7 +221,8 @@ def main() -> None:
                 d = rows[label][-1]
                 print(f"  rep {rep + 1} {label}: {d['cases_per_min']:.1f} cases/min, "
                       f"{d['case_cpu_s']:.3f} CPU s/case (load average before "
-                      f"{d['load_before']:.2f})", flush=True)
+                      f"{d['load_before']:.2f}, CPU stolen by the host during the run "
+                      f"{d['steal_pct']:.1f} %)", flush=True)
         hits = a.hits or 20
         print(f"\ncampaign of {a.cases} random test3 cases (4 runs x {hits} hits), "
               f"{a.reps} interleaved rep(s), medians; {os.cpu_count()} cores; 10k-case "
