@@ -101,9 +101,10 @@ def _new_dataset(group, name: str, data: np.ndarray, kw: dict):
     file, tested), without its generic argument handling: a tenth of a millisecond of each
     of the ~130 datasets of a test3 frf file. Other data (strings, empty or scalar arrays)
     go through h5py."""
-    if not _DIRECT or _fill_dcpl is None or not (data.ndim and data.size) or (
-            data.dtype.kind not in "biufc" and data.dtype.fields is None):
-        return group.create_dataset(name, data=data, **kw)
+    if not _DIRECT or _fill_dcpl is None or h5py.get_config().track_order or not (
+            data.ndim and data.size) or (data.dtype.kind not in "biufc" and
+                                         data.dtype.fields is None):
+        return group.create_dataset(name, data=data, **kw)     # h5py's own path
     data = np.asarray(data, order="C")
     try:
         dcpl = _fill_dcpl(kw.get("dcpl") or h5py.h5p.create(h5py.h5p.DATASET_CREATE),
@@ -113,10 +114,7 @@ def _new_dataset(group, name: str, data: np.ndarray, kw: dict):
     except TypeError:          # another h5py's signature: its own path, nothing made yet
         return group.create_dataset(name, data=data, **kw)
     dcpl.set_obj_track_times(False)
-    if not h5py.get_config().track_order:
-        dcpl.set_attr_creation_order(0)
-    else:                                                    # h5py's own, as configured
-        return group.create_dataset(name, data=data, **kw)
+    dcpl.set_attr_creation_order(0)             # h5py's, with track_order off (checked)
     tid = _numeric_types(data.dtype)[0] if data.dtype.fields is None else \
         h5py.h5t.py_create(data.dtype, logical=1)
     dsid = h5py.h5d.create(group.id, name.encode("utf-8"), tid,
@@ -162,6 +160,22 @@ def _numeric_types(dtype):
     return types
 
 
+def _direct_attribute(value):
+    """``(data, file type, memory type, space)`` of an attribute `put_attr` creates itself
+    (text, or a number, yes/no or numeric array), as h5py's `AttributeManager.create`
+    would make them; None for any other value."""
+    if type(value) is str:
+        return np.array(value, dtype=STR), _TEXT_TYPE, None, _SCALAR
+    if not isinstance(value, (float, int, bool, np.generic, np.ndarray)):
+        return None
+    data = np.asarray(value, order="C")
+    if data.dtype.kind not in "biufc" or data.dtype.fields is not None:
+        return None
+    ftype, mtype = _numeric_types(data.dtype)
+    return data, ftype, mtype, _SCALAR if data.ndim == 0 else h5py.h5s.create_simple(
+        data.shape)
+
+
 def put_attr(obj, key: str, value) -> None:
     """``obj.attrs[key] = value``, noted in the attribute log if one is open.
 
@@ -171,29 +185,17 @@ def put_attr(obj, key: str, value) -> None:
     (tested), without h5py's per-call type guessing (a third to a half of the cost of each
     of the ~600 attributes of a test3 frf file). An attribute that already exists, and
     any other value, goes through h5py."""
-    if not _DIRECT:
+    direct = _direct_attribute(value) if _DIRECT else None
+    if direct is None:
         obj.attrs[key] = value
-    elif type(value) is str:
+    else:
+        data, ftype, mtype, space = direct
         try:
-            attr = h5py.h5a.create(obj.id, key.encode("utf-8"), _TEXT_TYPE, _SCALAR)
+            attr = h5py.h5a.create(obj.id, key.encode("utf-8"), ftype, space)
         except (OSError, KeyError, ValueError, RuntimeError):   # exists: h5py replaces it
             obj.attrs[key] = value
         else:
-            attr.write(np.array(value, dtype=STR))
-    else:
-        data = np.asarray(value, order="C") if isinstance(
-            value, (float, int, bool, np.generic, np.ndarray)) else None
-        if data is None or data.dtype.kind not in "biufc" or data.dtype.fields is not None:
-            obj.attrs[key] = value
-        else:
-            ftype, mtype = _numeric_types(data.dtype)
-            space = _SCALAR if data.ndim == 0 else h5py.h5s.create_simple(data.shape)
-            try:
-                attr = h5py.h5a.create(obj.id, key.encode("utf-8"), ftype, space)
-            except (OSError, KeyError, ValueError, RuntimeError):   # exists
-                obj.attrs[key] = value
-            else:
-                attr.write(data, mtype=mtype)
+            attr.write(data, mtype=mtype)
     log = _ATTR_LOG.get()
     if log is not None:
         log.setdefault(obj.name, {})[key] = _attr_bytes(_as_read(value))
