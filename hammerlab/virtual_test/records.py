@@ -91,17 +91,16 @@ def simulate_batch(chain, draws: HitDraws, t_start_s: float, n: int) -> Batch:
     shift = k_trig - pre
     t0 = t0 - (shift / fs)[:, None]
     force = pulse_response(chain.force_sys, fs, n, t0, amp, dur)
+    # each hit's weights of the three input rows (nominal, d/dx1, d/dx2): its offset
     off = draws.position_offset_m                                    # (hits, 2)
+    weights = np.column_stack([np.ones(off.shape[0]), off[:, 0], off[:, 1]])
     if chain.frequency_route is None:
-        # the three input rows (nominal, d/dx1, d/dx2) weighted by each hit's offset inside
-        # the pulse response: one decay product of a third of the rows
-        weights = np.column_stack([np.ones(off.shape[0]), off[:, 0], off[:, 1]])
+        # weighted inside the pulse response: one decay product of a third of the rows
         y = pulse_response(chain.response_sys, fs, n, t0, amp, dur,
                            input_weights=weights)                    # (R, hits, n)
     else:
         resp = frf_route_response(chain.frequency_route, fs, n, t0, amp, dur)
-        y = resp[:, 0] + off[None, :, 0, None] * resp[:, 1] + \
-            off[None, :, 1, None] * resp[:, 2]
+        y = sum(weights[None, :, k, None] * resp[:, k] for k in range(3))  # resp (R, 3, h, n)
     return Batch(force, np.moveaxis(y, 0, 1), shift)
 
 
