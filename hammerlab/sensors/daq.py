@@ -185,14 +185,12 @@ def quantize(volts, range_v: float, bits: int, axis: int | None = -1):
     lsb = lsb_v(range_v, bits)
     half = 2 ** (int(bits) - 1)
     flag = np.any((v >= range_v) | (v <= -range_v), axis=axis if v.ndim else None)
-    if v.ndim == 0:                            # one value: a numpy scalar, as before
-        return np.clip(np.round(v / lsb), -half, half - 1) * lsb, flag
     # one work array, rounded, clipped and scaled in place (records are megabytes)
-    out = np.divide(v, lsb)
+    out = np.divide(v, lsb, out=np.empty_like(v))
     np.round(out, out=out)
     np.clip(out, -half, half - 1, out=out)
     out *= lsb
-    return out, flag
+    return (out[()] if out.ndim == 0 else out), flag     # one value: a numpy scalar
 
 
 def autorange_v(peak_v: float, headroom: float, steps=RANGE_STEPS_V) -> float:
