@@ -12,15 +12,15 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from ..identification.classes import DAMPING, FREQUENCY, NEW, VECTOR
+from ..identification.classes import DAMPING, FREQUENCY, NEW, STABILITY_NAMES, VECTOR
 
 __all__ = ["plot_stabilization", "draw_stabilization", "stabilization_view"]
 
-_STYLE = {  # class: (letter, colour, label)
-    NEW: ("o", "0.65", "o  new pole"),
-    FREQUENCY: ("f", "tab:blue", "f  stable frequency"),
-    DAMPING: ("d", "tab:orange", "d  stable frequency + damping"),
-    VECTOR: ("s", "tab:green", "s  stable frequency + damping + vector"),
+_STYLE = {  # class: (colour, label); the marker is the class's letter (STABILITY_NAMES)
+    NEW: ("0.65", "new pole"),
+    FREQUENCY: ("tab:blue", "stable frequency"),
+    DAMPING: ("tab:orange", "stable frequency + damping"),
+    VECTOR: ("tab:green", "stable frequency + damping + vector"),
 }
 
 
@@ -54,10 +54,11 @@ def draw_stabilization(ax, identification, *, title: str | None = None):
     f1, f2 = idf.settings.band_hz
     fn = idf.pole_frequency_hz
     inband = (fn >= f1) & (fn <= f2)
-    for code, (letter, colour, label) in _STYLE.items():
+    for code, (colour, label) in _STYLE.items():
+        letter = STABILITY_NAMES[code]
         m = inband & (idf.pole_stability == code)
         ax.scatter(fn[m], idf.pole_order[m], marker=letter_marker(letter), s=22, color=colour,
-                   linewidths=0.3, label=f"{label} ({int(m.sum())})")
+                   linewidths=0.3, label=f"{letter}  {label} ({int(m.sum())})")
     for r in range(idf.n_modes):
         ax.axvline(idf.frequency_hz[r], color="tab:red", lw=0.8, alpha=0.7,
                    label="selected mode" if r == 0 else None)
