@@ -56,7 +56,7 @@ import math
 import numpy as np
 
 from hammerlab.errors import invalid
-from hammerlab.sensors.ellipfun import agm, carlson_rf, ellipj, ellipk_modulus
+from hammerlab.sensors.ellipfun import agm, carlson_rf, ellipj, ellipk_modulus, ellipkm1
 
 __all__ = ["ellipord_analog", "ellip_analog_zpk", "ellipdeg"]
 
@@ -168,7 +168,7 @@ def ellip_analog_zpk(N: int, rp_db: float, rs_db: float, wp: float):
 
     L, r = divmod(n, 2)
     m, mc = _ellipdeg_pair(n, k1)       # k^2 and k'^2 = 1 - k^2
-    K = math.pi / (2.0 * agm(1.0, math.sqrt(mc)))
+    K = ellipkm1(mc)                    # K(k) from k'^2, accurate as m -> 1
     # v0 = F(atan(1/eps_p), k1') / (N K(k1)), F(...) = R_F(e^2, e^2 + k1^2, 1 + e^2)
     e2 = eps_p * eps_p
     v0 = carlson_rf(e2, e2 + k1 * k1, 1.0 + e2) / (n * ellipk_modulus(k1)[0])
