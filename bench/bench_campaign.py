@@ -17,8 +17,9 @@ serially (``--workers 1``, in the runner's process) and on 2 local workers, and 
 (the last store mode; the cluster's start is not timed). The runs are interleaved (serial,
 2 workers, next mode, ..., Dask 1, Dask 2; ``--reps`` times over, every other rep in the
 reverse order), because the machine may be shared: a neighbour's load then slows the runs
-compared alike. Goal 3's baseline runs first in the plan (``--baseline``, default `BASELINE_REV`: the code issue 15 measured at
-208 cases/min, 48 min for 10k cases), extracted from this repository's history with
+compared alike. Goal 3's baseline runs first in the plan (``--baseline``, default
+`BASELINE_REV`: the code issue 15 measured at 208 cases/min, 48 min for 10k cases),
+extracted from this repository's history with
 ``git archive`` and run on 2 workers with its own defaults (it has no store modes and keeps
 every time record): the goal, 30 min where the baseline took 48, is a speed-up of at least
 48/30 = 1.6 over it, measured here in the same run whatever the machine's speed. The
@@ -130,11 +131,11 @@ def run_mode(file: Path, out: Path, workers: int, dask: bool = False,
              tree: Path | None = None) -> dict:
     """One campaign run in a fresh child process; ``tree``: run the package found there
     (the baseline commit) instead of the installed one."""
-    cmd = [sys.executable, os.path.abspath(__file__), "--child", str(file), str(out), str(workers),
-           "dask" if dask else "local"]
+    cmd = [sys.executable, os.path.abspath(__file__), "--child", str(file), str(out),
+           str(workers), "dask" if dask else "local"]
     # one BLAS thread everywhere: the serial baseline uses one core, as each worker does
-    env = {**os.environ, "OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1",
-           "MKL_NUM_THREADS": "1"}
+    from hammerlab.threads import SINGLE_THREAD_ENV
+    env = {**os.environ, **SINGLE_THREAD_ENV}
     if tree is not None:
         env["PYTHONPATH"] = os.pathsep.join([str(tree)] + [p for p in [
             os.environ.get("PYTHONPATH")] if p])
@@ -196,13 +197,14 @@ def main() -> None:
         s = stores[-1]
         plan += [(f"{s} dask 1", s, 1, True), (f"{s} dask 2", s, 2, True)]
     base_tree = None
-    if a.baseline.lower() != "none":
+    use_baseline = a.baseline.lower() != "none"
+    if use_baseline:
         # its own store default (the wave-1 code keeps every time record; it has no store
         # key), on the goal's 2 workers
         plan.insert(0, ("baseline 2 workers", None, 2, False))
     rows: dict = {label: [] for label, *_ in plan}
     try:
-        if a.baseline.lower() != "none":
+        if use_baseline:
             base_tree = baseline_tree(a.baseline, tmp / "baseline_tree")
         set_ = f"set: {{acquisition.hits_per_run: {a.hits}}}" if a.hits else ""
         files = {}
