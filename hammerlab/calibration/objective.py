@@ -25,10 +25,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..comparison.matching import assign_rows
-from ..comparison.table import SHAPE_PENALTY, shape_agrees
+from ..comparison.table import MIN_MOTION_SHARE, SHAPE_PENALTY, shape_agrees
 from ..structure.config import load_stage
-from ..structure.modal import MIXED_RATIO, Modes, modes
-from ..structure.model import DOF_NAMES, assemble
+from ..structure.modal import Modes, modes
+from ..structure.model import assemble
 
 UNMATCHED_RESIDUAL = 0.5     # a missing partner costs like a 50 % error
 GATE_REL = 0.10              # the paper's claim: every mode within 10 %
@@ -82,66 +82,48 @@ class Evaluation:
         return np.array([np.nan if p.error is None else 100 * p.error for p in self.pairs])
 
 
-def label_margin(m: Modes, r: int, table_shape: tuple) -> float:
-    """How far mode r's label is from changing its agreement with ``table_shape``.
-
-    Positive: agrees, with that relative lead of the deciding share over the share that
-    would replace it; negative: disagrees. See docs/modal-labels.md for the rule.
-    """
+def label_margin(m: Modes, r: int, row) -> float:
+    """How far mode r is from changing its agreement with table ``row``
+    (`comparison.table.shape_agrees`): positive when it agrees, the smaller of the relative
+    lead of the row's motions over the 50 % share and of the dominant body over the
+    largest body the row does not admit; negative when it disagrees."""
+    lab = m.labels[r]
+    if not shape_agrees(row, lab):
+        return -1.0
+    share = lab.motion_share(row.shape)
+    margin = (share - MIN_MOTION_SHARE) / MIN_MOTION_SHARE
     ke = m.kinetic_energy[:, r].reshape(-1, 6)
     body_sh = ke.sum(axis=1)
-    border = np.argsort(body_sh)[::-1]
-    b = int(border[0])
-    s = ke[b]
-    order = np.argsort(s)[::-1]
-    top = s[order[0]]
-    if top <= 0:
-        return -1.0
-    names = [DOF_NAMES[i] for i in order]
-    lab = m.labels[r]
-    if not shape_agrees(table_shape, lab.motions()):
-        return -1.0
-    if names[0] in table_shape:
-        worst = max((s[i] for i, n in zip(order, names) if n not in table_shape), default=0.0)
-        margin = 1.0 - worst / top
-        # the mode counts as agreeing also if mixed with an agreeing runner-up, so the lead
-        # over the best non-agreeing share is what matters; but a runner-up near the
-        # MIXED_RATIO tie toggles the label between mixed and not (a label change the
-        # robustness check counts), so keep away from that tie too
-        ratio = s[order[1]] / top
-        margin = min(margin, abs(ratio - MIXED_RATIO) / MIXED_RATIO)
-    else:  # agrees as a mixed mode through its runner-up
-        ratio = s[order[1]] / top
-        third = s[order[2]] / top if names[2] not in table_shape else 0.0
-        margin = min((ratio - MIXED_RATIO) / MIXED_RATIO, ratio - third)
-    if len(border) > 1:
-        b2 = int(border[1])
-        s2 = ke[b2]
-        if DOF_NAMES[int(np.argmax(s2))] not in table_shape:
-            margin = min(margin, 1.0 - body_sh[b2] / body_sh[b])
+    names = [b.name for b in m.assembly.stage.bodies]
+    b = names.index(lab.body)
+    others = [body_sh[k] for k, n in enumerate(names)
+              if k != b and (row.bodies is not None and n not in row.bodies)]
+    if others and body_sh[b] > 0:
+        margin = min(margin, 1.0 - max(others) / body_sh[b])
     return float(margin)
 
 
-def pair_modes(m: Modes, table) -> list[Pair]:
-    """Pair model modes with table rows by the one rule (`comparison.matching.assign_rows`)."""
+def pair_modes(m: Modes, table, reference: str = "experiment") -> list[Pair]:
+    """Pair model modes with table rows by the one rule (`comparison.matching.assign_rows`),
+    errors against the table's ``reference`` column."""
     elastic = [i for i in range(m.n_modes) if not m.rigid[i]]
     f = m.frequency_hz
-    assignment = assign_rows(table, m)
+    assignment = assign_rows(table, m, reference=reference)
     mode_of = {mt.table.row: i for i, mt in assignment.row_of.items()}
     fe = f[elastic]
     out = []
     for mt in assignment.matches:
         t = mt.table
+        ref = t.experiment_hz if reference == "experiment" else t.simulation_hz
         if mt.index is None:
-            out.append(Pair(t.row, t.experiment_hz, t.shape, None, None, None, None, None,
+            out.append(Pair(t.row, ref, t.shape, None, None, None, None, None,
                             None, None))
             continue
         r = mode_of[t.row]
         others = np.delete(fe, elastic.index(r))
         gap = float(np.min(np.abs(others - f[r])) / f[r]) if len(others) else 1.0
-        out.append(Pair(t.row, t.experiment_hz, t.shape, r, float(f[r]),
-                        (f[r] - t.experiment_hz) / t.experiment_hz, bool(mt.shape_ok),
-                        m.labels[r].text(), label_margin(m, r, t.shape), gap))
+        out.append(Pair(t.row, ref, t.shape, r, float(f[r]), (f[r] - ref) / ref,
+                        bool(mt.shape_ok), m.labels[r].text(), label_margin(m, r, t), gap))
     return out
 
 
@@ -180,7 +162,9 @@ class Problem:
     to the last bit. ``plain=True`` on `modes`/`evaluate` forces the plain path.
     """
 
-    def __init__(self, stage_path, stage_data: dict, params, table, *, fast: bool | None = None):
+    def __init__(self, stage_path, stage_data: dict, params, table, *, fast: bool | None = None,
+                 reference: str = "experiment"):
+        self.reference = reference
         self.stage_path = str(stage_path)
         self.stage_data = stage_data
         self.params = params
@@ -208,5 +192,5 @@ class Problem:
 
     def evaluate(self, values, *, plain: bool = False) -> Evaluation:
         m = self.modes(values, plain=plain)
-        pairs = pair_modes(m, self.table)
+        pairs = pair_modes(m, self.table, self.reference)
         return Evaluation(tuple(float(v) for v in values), m, tuple(pairs), residuals(pairs))

@@ -32,6 +32,7 @@ def comparison_rows(m, table) -> list[dict]:
                      "table_experiment_hz": mt.table.experiment_hz,
                      "model_mode": None if i is None else i + 1,
                      "model_hz": mt.frequency_hz, "error_pct": mt.error_pct,
+                     "error_sim_pct": mt.error_sim_pct,
                      "shape_agrees": mt.shape_ok,
                      "model_label": None if i is None else m.labels[i].text()})
     return rows
@@ -42,7 +43,8 @@ MODE_COLUMNS = [("index", "mode"), ("frequency_hz", "frequency [Hz]"),
 COMPARE_COLUMNS = [("table_row", "row"), ("table_shape", "table shape"),
                    ("table_simulation_hz", "paper sim [Hz]"),
                    ("table_experiment_hz", "paper exp [Hz]"), ("model_mode", "mode"),
-                   ("model_hz", "model [Hz]"), ("error_pct", "error vs exp [%]"),
+                   ("model_hz", "model [Hz]"), ("error_sim_pct", "error vs sim [%]"),
+                   ("error_pct", "error vs exp [%]"),
                    ("shape_agrees", "shape ok"), ("model_label", "model label")]
 
 
@@ -62,6 +64,11 @@ def modes(config_path, pose, fmt, motors, compare, table_path):
     from ..structure.modal import modes as solve
     from ..structure.model import assemble
 
+    from ..configio import resolve_config
+    if config_path:
+        config_path = resolve_config(config_path, "stage", key="--config")
+    if table_path:
+        table_path = resolve_config(table_path, "table", key="--table")
     stage = load_stage(config_path, pose_override=parse_pose(pose), motors_override=motors)
     m = solve(assemble(stage))
     pose_txt = ", ".join(f"{k}={v * 1e3:g} mm" for k, v in stage.pose_m.items())
@@ -73,11 +80,15 @@ def modes(config_path, pose, fmt, motors, compare, table_path):
         click.echo(emit(rows, COMPARE_COLUMNS, fmt))
         if fmt == "table":
             errs = [abs(r["error_pct"]) for r in rows if r["error_pct"] is not None]
-            n_ok = sum(1 for r in rows if r["shape_agrees"])
+            sims = [abs(r["error_sim_pct"]) for r in rows if r["error_sim_pct"] is not None]
             if errs:
-                click.echo(f"matched {len(errs)}/{len(rows)} rows; |error| mean "
-                           f"{sum(errs) / len(errs):.1f} %, max {max(errs):.1f} %; "
-                           f"shapes agree {n_ok}/{len(rows)}")
+                click.echo(f"matched {len(errs)}/{len(rows)} rows, each with an agreeing shape "
+                           f"(body and >= 50 % share); |error| vs the paper's simulation "
+                           f"mean {sum(sims) / len(sims):.1f} %, max {max(sims):.1f} %; "
+                           f"vs its experiment mean {sum(errs) / len(errs):.1f} %, max "
+                           f"{max(errs):.1f} %")
+            else:
+                click.echo(f"matched 0/{len(rows)} rows")
         return
     rows = model_mode_rows(m)
     if fmt == "table":

@@ -28,7 +28,7 @@ import numpy as np
 from .assignment import linear_sum_assignment
 from .table import MAX_REL_ERROR, Match, match
 
-__all__ = ["RowAssignment", "assign_rows", "partner", "track", "mass_mac",
+__all__ = ["RowAssignment", "assign_rows", "partner", "track", "mass_mac", "macs_with",
            "PARTNER_HZ", "PARTNER_REL", "TRACK_MAC"]
 
 #: a measured mode names the model mode within this distance ...
@@ -51,21 +51,26 @@ class RowAssignment:
 
 
 def assign_rows(table, modes, *, measured: dict | None = None, rows=None,
+                doubtful=(), reference: str = "experiment",
                 max_rel_error: float = MAX_REL_ERROR) -> RowAssignment:
     """Assign table rows to the elastic modes of ``modes`` (module docstring).
 
-    ``measured`` maps a model mode index to ``(frequency_hz, motions or None)`` where a test
-    measured it (motions None: the model label's). ``rows`` restricts the table rows.
+    ``measured`` maps a model mode index to ``(frequency_hz, label or None)`` where a test
+    measured it (label: the `ModeLabel` of the measured shape; None: the model's own).
+    Model modes in ``doubtful`` (the partners of measured blends) take no row. ``rows``
+    restricts the table rows; ``reference`` is the table column errors are taken against.
     """
     measured = measured or {}
+    doubtful = set(int(i) for i in doubtful)
     elastic = [i for i in range(modes.n_modes) if not modes.rigid[i]]
     f = []
-    motions = []
+    labels = []
     for i in elastic:
-        fm, mo = measured.get(i, (None, None))
+        fm, lab = measured.get(i, (None, None))
         f.append(float(modes.frequency_hz[i]) if fm is None else float(fm))
-        motions.append(modes.labels[i].motions() if mo is None else tuple(mo))
-    matches = match(table, f, motions, max_rel_error=max_rel_error, rows=rows)
+        labels.append(None if i in doubtful else modes.labels[i] if lab is None else lab)
+    matches = match(table, f, labels, max_rel_error=max_rel_error, rows=rows,
+                    reference=reference)
     row_of = {elastic[mt.index]: mt for mt in matches if mt.index is not None}
     return RowAssignment(row_of, tuple(matches))
 
@@ -86,14 +91,22 @@ def partner(modes, frequency_hz: float, *, shape=None, shape_rows=None,
     if not near.size:
         return None
     if shape is not None and shape_rows is not None and np.size(shape) >= 3:
-        model = np.asarray(shape_rows) @ modes.shapes[:, near]          # (n_meas, near)
-        a = np.asarray(shape, complex)
-        num = np.abs(np.conj(a) @ model) ** 2
-        den = np.real(np.vdot(a, a)) * np.sum(np.abs(model) ** 2, axis=0)
-        macs = np.where(den > 0, num / np.where(den > 0, den, 1.0), 0.0)
+        macs = macs_with(modes, shape, shape_rows, near)
         k = int(np.argmax(macs))
         return int(near[k]) if macs[k] >= min_mac else None
     return int(near[np.argmin(np.abs(f[near] - frequency_hz))])
+
+
+def macs_with(modes, shape, shape_rows, which=None) -> np.ndarray:
+    """MAC of a measured ``shape`` (over the DOFs of ``shape_rows``) with the model modes
+    ``which`` (default: every elastic mode)."""
+    if which is None:
+        which = np.flatnonzero(~np.asarray(modes.rigid, bool))
+    model = np.asarray(shape_rows) @ modes.shapes[:, which]          # (n_meas, n)
+    a = np.asarray(shape, complex)
+    num = np.abs(np.conj(a) @ model) ** 2
+    den = np.real(np.vdot(a, a)) * np.sum(np.abs(model) ** 2, axis=0)
+    return np.where(den > 0, num / np.where(den > 0, den, 1.0), 0.0)
 
 
 def mass_mac(phi_a: np.ndarray, phi_b: np.ndarray, M: np.ndarray) -> np.ndarray:

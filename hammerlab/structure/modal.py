@@ -43,6 +43,14 @@ class ModeLabel:
     runner_up: str           # second coordinate of the dominant body
     runner_up_share: float
     mixed: bool
+    #: the dominant body's six coordinate shares (x, y, z, rx, ry, rz) of that body's own
+    #: kinetic energy (they sum to 1): what the table matcher's 50 % rule reads
+    body_shares: tuple = ()
+
+    def motion_share(self, motions) -> float:
+        """The share of the dominant body's kinetic energy held by ``motions``."""
+        return float(sum(self.body_shares[DOF_NAMES.index(m)] for m in motions
+                         if m in DOF_NAMES)) if self.body_shares else 0.0
 
     def text(self) -> str:
         s = f"{self.body_label} {MOTION_WORDS[self.motion]} {100 * self.share:.0f} %"
@@ -218,9 +226,11 @@ def label_from_energy(assembly: Assembly, ke: np.ndarray) -> ModeLabel:
     top, second = int(order[0]), int(order[1])
     body = stage.bodies[b]
     mixed = shares[second] >= MIXED_RATIO * shares[top]
+    total = float(shares.sum())
+    own = tuple(float(v) / total for v in shares) if total > 0 else (0.0,) * 6
     return ModeLabel(body.name, body.label, DOF_NAMES[top], float(shares[top]),
                      float(per_body[b].sum()), DOF_NAMES[second], float(shares[second]),
-                     bool(mixed))
+                     bool(mixed), own)
 
 
 KINDS = ("receptance", "mobility", "accelerance")

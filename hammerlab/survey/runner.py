@@ -29,6 +29,8 @@ from .acquisition import build_set, frf_matrix, measure_all, survey_sets, tested
 from .config import SurveySpec
 from .geometry import dof_rows
 from .result import ConsistencyRow, MeasurementRow, SurveyModeRow, SurveyResult, TableSummary
+from ..comparison.matching import assign_rows
+from ..virtual_test.summary import BLEND_MAC, BLEND_MPC
 from .shapes import (mac_matrix, measured_labels, pair_modes, rigid_fit, table_matches,
                      visible_modes)
 
@@ -86,6 +88,24 @@ def _table_summary(matches) -> TableSummary:
                         mean_abs_error_pct=float(np.mean(err)) if err else None)
 
 
+def _test_matches(assignment, partner: dict, blends: set) -> list:
+    """Per table row, its `Match` with ``index`` the survey's mode measuring the row's
+    model mode (no survey mode measured it: an empty row)."""
+    from dataclasses import replace
+    test_of = {j: i for i, j in partner.items() if i not in blends}
+    mode_of = {mt.table.row: j for j, mt in assignment.row_of.items()}
+    out = []
+    for mt in assignment.matches:
+        j = mode_of.get(mt.table.row)
+        i = test_of.get(j) if j is not None else None
+        if i is None:
+            out.append(replace(mt, index=None, frequency_hz=None, error_pct=None,
+                               error_sim_pct=None, shape_ok=None))
+        else:
+            out.append(replace(mt, index=i))
+    return out
+
+
 def run_survey(spec: SurveySpec, progress=None, stage_progress=None) -> SurveyResult:
     """Run a whole survey (module doc).
 
@@ -138,10 +158,22 @@ def run_survey(spec: SurveySpec, progress=None, stage_progress=None) -> SurveyRe
         visible = visible_modes(modes, out_rows, ref_rows, list(band))
     table = tuple(t for t in load_table(spec.base.table_path)
                   if spec.base.table_rows is None or t.row in spec.base.table_rows)
-    matches = tuple(table_matches(table, f_test, labels))
-    by_mode = {mt.index: mt for mt in matches if mt.index is not None}
     partner = {i: int(band[j]) for i, j in pairs}
     pair_mac = {i: float(mac_tm[i, j]) for i, j in pairs}
+    # the one matcher: every model mode competes for the rows; a measured mode enters
+    # through its partner, with its measured frequency and the label of its measured
+    # shape; a blend (MPC below 0.9, or a MAC above 0.5 with two model modes) gets none
+    blends = {i for i, m in enumerate(ms)
+              if m.mpc < BLEND_MPC or int(np.sum(mac_tm[i] > BLEND_MAC)) >= 2}
+    measured = {partner[i]: (float(f_test[i]), labels[i]) for i in partner if i not in blends}
+    doubtful = {partner[i] for i in partner if i in blends}
+    assignment = assign_rows(table, modes, measured=measured, doubtful=doubtful)
+    by_mode = {}
+    for i, j in partner.items():
+        mt = assignment.match_for(j) if i not in blends else None
+        if mt is not None:
+            by_mode[i] = mt
+    matches = tuple(_test_matches(assignment, partner, blends))
     rows = []
     for i, (m, lab) in enumerate(zip(ms, labels)):
         j = partner.get(i)

@@ -70,6 +70,28 @@ def estimates_from_identification(ident) -> list[ModeEstimate]:
     return out
 
 
+#: an estimate whose modal phase collinearity is below this is a blend of modes
+BLEND_MPC = 0.9
+#: ... and so is one whose measured shape has a MAC above this with two model modes
+BLEND_MAC = 0.5
+
+
+def blend(modes, estimate, shape_rows) -> bool:
+    """Whether a mode estimate is doubtful as one mode (docs/modal-labels.md): its MPC
+    (over two or more channels) is below `BLEND_MPC`, or its shape (three or more channels) has
+    a MAC above `BLEND_MAC` with two elastic model modes."""
+    shape = getattr(estimate, "shape", None)
+    mpc = getattr(estimate, "mpc", None)
+    n = 0 if shape is None else np.size(shape)
+    # one channel's MPC is 1 by definition: a low MPC always comes from several channels
+    if mpc is not None and np.isfinite(mpc) and mpc < BLEND_MPC:
+        return True
+    if n >= 3 and shape_rows is not None:
+        from ..comparison.matching import macs_with
+        return int(np.sum(macs_with(modes, shape, shape_rows) > BLEND_MAC)) >= 2
+    return False
+
+
 def summarise(spec, modes, estimates, table, method: str, *, nominal=None,
               shape_rows=None) -> tuple[SummaryRow, ...]:
     """Summary rows of a test: each mode estimate with its model partner and its row of the
@@ -87,11 +109,18 @@ def summarise(spec, modes, estimates, table, method: str, *, nominal=None,
         shape = getattr(e, "shape", None)
         part.append(partner(m, e.frequency_hz, shape=shape, shape_rows=shape_rows))
     measured = {}
+    doubtful = set()
     for e, j in zip(estimates, part):
-        if j is not None and j not in measured:
+        if j is None:
+            continue
+        if blend(m, e, shape_rows):
+            doubtful.add(j)
+        elif j not in measured:
             measured[j] = (e.frequency_hz, None)
+    part = [None if j in doubtful else j for j in part]
     if nominal is None:
-        assignment = assign_rows(table, m, measured=measured, rows=spec.table_rows)
+        assignment = assign_rows(table, m, measured=measured, rows=spec.table_rows,
+                                 doubtful=doubtful)
         row_match = assignment.match_for
     else:
         nominal_modes, nominal_assignment = nominal
@@ -117,7 +146,7 @@ def summarise(spec, modes, estimates, table, method: str, *, nominal=None,
             error_pct=100 * (g.frequency_hz - t.experiment_hz) / t.experiment_hz if t else None,
             error_sim_pct=100 * (g.frequency_hz - t.simulation_hz) / t.simulation_hz
             if t else None,
-            shape_agrees=shape_agrees(t.shape, m.labels[j].motions()) if t else None,
+            shape_agrees=shape_agrees(t, m.labels[j]) if t else None,
             model_mode=(j + 1) if j is not None else None,
             model_mode_hz=float(m.frequency_hz[j]) if j is not None else None,
             model_error_hz=float(g.frequency_hz - m.frequency_hz[j]) if j is not None else None,
