@@ -40,7 +40,7 @@ from .refine import fit_problem, laplace_variable, refine_poles, stacked_columns
 from .selection import ZETA_MAX
 from .variance import fit_line_step, window_noise_correlation
 from .wideband import (MERGE_REL, RESOLVE_SIGMAS, Identification, IdentificationSettings,
-                       _as_frf_matrix, line_variance, mode_indicator)
+                       _frf_layout, line_variance, mode_indicator)
 
 __all__ = ["refine_run", "background_columns", "RUN_ITERATIONS"]
 
@@ -83,7 +83,7 @@ def refine_run(reference, frequency_hz, H, *, variance=None, coherence=None,
         the same outputs and references as the reference.
     variance, coherence, n_averages:
         The run's FRF variance, ((m/s^2)/N)^2, or its H1 coherence and number of averages
-        (as `wideband.identify`); neither: unit weights.
+        (as `wideband.identify`: broadcastable to H as given); neither: unit weights.
     max_nfev:
         Bound on the refinement's evaluations of the cost.
     columns:
@@ -101,7 +101,7 @@ def refine_run(reference, frequency_hz, H, *, variance=None, coherence=None,
     """
     st = reference.settings
     f_all = np.asarray(frequency_hz, dtype=float)
-    H = _as_frf_matrix(H)
+    H, variance, coherence, n_averages = _frf_layout(H, variance, coherence, n_averages)
     if f_all.ndim != 1 or f_all.size != H.shape[2]:
         raise ValueError(f"frequency_hz {f_all.shape} does not match H {H.shape}")
     n_out, n_ref = reference.residues.shape[:2]

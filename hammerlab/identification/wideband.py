@@ -303,14 +303,39 @@ def mode_indicator(H) -> tuple[np.ndarray, str]:
     return np.sum(np.abs(H), axis=(0, 1))[None, :], "sum"
 
 
-def _as_frf_matrix(H):
+def _frf_layout(H, variance=None, coherence=None, n_averages=None):
+    """``H`` as (n_out, n_ref, n_lines) complex, and the arrays that go with it line by line
+    in the same layout.
+
+    ``H`` is (n_out, n_ref, n_lines), or (n_out, n_lines) for one reference. ``variance``,
+    ``coherence`` and ``n_averages`` are None, a scalar (``n_averages``), or broadcastable
+    to ``H`` as given: with a 2-D ``H`` they are in its (n_out, n_lines) layout, and they
+    get the reference axis ``H`` gets, so that output ``i`` of each stays with output ``i``
+    of ``H`` for any number of outputs. Returns ``(H, variance, coherence, n_averages)``;
+    a scalar ``n_averages`` is returned as given. Raises ValueError for an array that does
+    not broadcast to ``H``.
+    """
     H = np.asarray(H)
-    if H.ndim == 2:
-        H = H[:, None, :]
-    if H.ndim != 3:
+    if H.ndim not in (2, 3):
         raise ValueError(f"H must be (n_out, n_ref, n_lines) or (n_out, n_lines), "
                          f"got shape {H.shape}")
-    return H.astype(complex)
+
+    def laid_out(name, value):
+        if value is None or (name == "n_averages" and np.ndim(value) == 0):
+            return value
+        value = np.asarray(value, dtype=float)
+        try:
+            value = np.broadcast_to(value, H.shape)
+        except ValueError:
+            raise ValueError(f"{name} of shape {value.shape} does not broadcast to H "
+                             f"{H.shape}") from None
+        return value[:, None, :] if H.ndim == 2 else value
+
+    per_line = (laid_out("variance", variance), laid_out("coherence", coherence),
+                laid_out("n_averages", n_averages))
+    if H.ndim == 2:
+        H = H[:, None, :]
+    return (H.astype(complex), *per_line)
 
 
 def _window_removed(lam, tau):
@@ -570,7 +595,10 @@ def _lift_db(f, lam, shp, background, tau, lower, upper, which):
 def line_variance(H, lines, variance=None, coherence=None, n_averages=None):
     """(V, weighting) of the fit: the FRF variance on the band's ``lines`` as given, or
     from the coherence and the number of averages (`variance.h1_variance`, smoothed over
-    `VARIANCE_SMOOTHING_LINES`), or None (unit weights)."""
+    `VARIANCE_SMOOTHING_LINES`), or None (unit weights).
+
+    ``H`` is (n_out, n_ref, n_lines) and ``variance``, ``coherence`` and ``n_averages`` are
+    in its layout (`_frf_layout`); V is (n_out, n_ref, lines.sum())."""
     if variance is not None:
         return np.broadcast_to(np.asarray(variance, dtype=float), H.shape)[:, :, lines], \
             "variance"
@@ -599,10 +627,12 @@ def identify(frequency_hz, H, *, variance=None, coherence=None, n_averages=None,
         one reference. With a roving hammer, the fixed accelerometers are the references
         (reciprocity) and the hammer DOFs the outputs.
     variance:
-        Variance of each FRF line, ((m/s^2)/N)^2, broadcastable to H.
+        Variance of each FRF line, ((m/s^2)/N)^2, broadcastable to H as given (with a 2-D
+        H: to (n_out, n_lines)).
     coherence, n_averages:
-        Instead of ``variance``: H1's coherence (shape of H) and the number of averages;
-        the variance is then ``(1 - g2) / (n g2) |H|^2``. Neither: unit weights.
+        Instead of ``variance``: H1's coherence (shape of H, as given) and the number of
+        averages (a number, or broadcastable to H as given); the variance is then
+        ``(1 - g2) / (n g2) |H|^2``. Neither: unit weights.
     band_hz:
         ``(f1, f2)`` Hz; default: the whole axis (DC excluded).
     max_order, min_order:
@@ -628,7 +658,7 @@ def identify(frequency_hz, H, *, variance=None, coherence=None, n_averages=None,
 def _identify(frequency_hz, H, variance, coherence, n_averages, band_hz, max_order,
               min_order, exp_window_tau_s, lower_residual, upper_residual):
     f_all = np.asarray(frequency_hz, dtype=float)
-    H = _as_frf_matrix(H)
+    H, variance, coherence, n_averages = _frf_layout(H, variance, coherence, n_averages)
     if f_all.ndim != 1 or f_all.size != H.shape[2]:
         raise ValueError(f"frequency_hz {f_all.shape} does not match H {H.shape}")
     if band_hz is None:
