@@ -86,11 +86,12 @@ def _spans(mask: np.ndarray, f: np.ndarray):
     return [(f[a] - df / 2, f[b - 1] + df / 2) for a, b in zip(edges[::2], edges[1::2])]
 
 
-def _label_positions(xs, width_hz: float):
-    """Stagger levels (0, 1, 2) so labels closer than ``width_hz`` do not overlap."""
+def _label_positions(xs, width_hz: float, n_levels: int = 3):
+    """Stagger levels (0 .. n_levels - 1) so labels closer than ``width_hz`` do not
+    overlap; ``xs`` increasing."""
     levels, last = [], {}
     for x in xs:
-        lvl = next((k for k in range(3) if x - last.get(k, -np.inf) >= width_hz), 0)
+        lvl = next((k for k in range(n_levels) if x - last.get(k, -np.inf) >= width_hz), 0)
         last[lvl] = x
         levels.append(lvl)
     return levels
@@ -183,8 +184,19 @@ def draw_frf(view: FRFView, channels=None, *, unwrapped_phase: bool = False,
             _vlines(ax, edges, color="0.3", lw=0.8, ls="--")
     ax_m.plot([], [], color="0.3", lw=0.8, ls="--",
               label=f"analysis band {f_lo:g}-{min(f_hi, x_hi):g} Hz")
-    multi = len(chans) > 1
     f_pos = f > 0
+    # the mode labels of all channels staggered together (labels of different channels at
+    # nearby frequencies take different levels), each above its own marker or, where
+    # another channel's marker within a label's width is higher, above that one (so that
+    # a lower level is never printed over a higher one); one channel: above its markers
+    width = 0.035 * x_hi
+    shown = sorted((float(x), c) for c, x in view.modes if c in chans)
+    marker = {(x, c): float(np.interp(x, f, np.abs(view.average_h1[c]))) for x, c in shown}
+    label_level = dict(zip(shown, _label_positions([x for x, _ in shown], width,
+                                                   max(3, len(chans) + 1))))
+    label_y = {(x, c): max([y] + [marker[o] for o in shown
+                                  if o[1] != c and abs(o[0] - x) < width])
+               for (x, c), y in marker.items()}
     mags = []
     for j, k in enumerate(chans):
         col = CHANNEL_COLORS[j % len(CHANNEL_COLORS)]
@@ -214,9 +226,10 @@ def draw_frf(view: FRFView, channels=None, *, unwrapped_phase: bool = False,
             y = np.interp(fm, f, np.abs(H))
             ax_m.plot(fm, y, "v", color=col, mec="k", mew=0.5, ms=6, zorder=6,
                       label=f"identified modes ({view.method})" if j == 0 else None)
-            for x, yy, lvl in zip(fm, y, _label_positions(fm, 0.035 * x_hi)):
-                ax_m.annotate(f"{x:.1f}", (x, yy), textcoords="offset points",
-                              xytext=(0, 7 + 9 * lvl + 27 * j * multi), ha="center",
+            for x in fm:
+                key = (float(x), k)
+                ax_m.annotate(f"{x:.1f}", (x, label_y[key]), textcoords="offset points",
+                              xytext=(0, 7 + 9 * label_level[key]), ha="center",
                               fontsize=7, color=col)
         out = np.array([x for c, x in view.outside_band if c == k])
         if out.size:
