@@ -37,12 +37,41 @@ def _band(text: str | None, default: tuple[float, float]) -> tuple[float, float]
     return lo, hi
 
 
+def channel_rows(stored, channels) -> np.ndarray:
+    """The coordinate rows of the response ``channels`` (point ids) of a `read_result`, from
+    the file's model tables: the displacement of each channel's point along its direction
+    in the stored model's DOFs (bodies' reference points and points' positions at the
+    test's pose), (n_channels, n_dof); the rows `hammerlab run` compares shapes with."""
+    from ..structure.config import DIRECTIONS
+    from ..structure.inertia import point_jacobian
+    model = stored.model
+    index = {label: i for i, label in enumerate(model["dof_labels"])}
+    bodies = {b["name"]: b for b in model["bodies"]}
+    points = {p["name"]: p for p in model["points"]}
+    by_id = {c["dof_id"]: c for c in stored.channels if c["role"] == "response"}
+    rows = np.zeros((len(channels), len(index)))
+    for i, dof_id in enumerate(channels):
+        ch = by_id[dof_id]
+        p = points[ch["point"]]
+        b = bodies[p["body"]]
+        r = np.array([p[k] - b[k] for k in ("x_m", "y_m", "z_m")])
+        d = np.array(DIRECTIONS[ch["direction"]], float)
+        cols = [index[f"{p['body']}.{q}"] for q in ("x", "y", "z", "rx", "ry", "rz")]
+        rows[i, cols] = d @ point_jacobian(r)
+    return rows
+
+
 def identify_stored(stored, method: str, band_hz, max_order: int):
-    """(rows, TestIdentification or None) for a `read_result` of a test file."""
+    """(rows, TestIdentification or None) for a `read_result` of a test file.
+
+    Each mode's model partner is the one `hammerlab run` names (`comparison.matching`'s
+    rule): by MAC over the channels where the wide-band shape spans 3 or more of them
+    (`channel_rows`), by frequency otherwise."""
+    from ..comparison.matching import partner_from_arrays
     from ..frf.estimators import FRFEstimate
     from ..identification.peaks import pick_peaks, summarise_runs
     from ..identification.testwide import identify_test
-    from ..virtual_test.summary import MODEL_MATCH_HZ, MODEL_MATCH_REL, RUN_GROUP_TOL_HZ
+    from ..virtual_test.summary import RUN_GROUP_TOL_HZ
     sec = stored.section_attrs
     tau = float(sec["exponential_tau_s"])
     tau = tau if np.isfinite(tau) else None
@@ -55,14 +84,14 @@ def identify_stored(stored, method: str, band_hz, max_order: int):
                          av.get("Gfy", np.mean([r.Gfy for r in runs], axis=0)), n_avg)
     channels = [c["dof_id"] for c in stored.channels if c["role"] == "response"]
     ident = None
-    found = []                                        # (channel, f, f_std, z, z_std, mpc, n)
+    found = []                                 # (channel, f, f_std, z, z_std, mpc, n, shape)
     if method == "polymax":
         ident = identify_test(runs, pooled, band_hz=band_hz, exp_window_tau_s=tau,
                               max_order=max_order)
         for m in ident.modes:
             c = int(np.argmax(np.abs(m.shape))) if np.size(m.shape) else 0
             found.append((c, m.frequency_hz, m.frequency_hz_std, m.damping_ratio,
-                          m.damping_ratio_std, m.mpc, m.n_runs))
+                          m.damping_ratio_std, m.mpc, m.n_runs, m.shape))
     else:
         prom = float(sec.get("prominence_db", 3.0))
         coh = float(sec.get("min_coherence", 0.9))
@@ -72,15 +101,15 @@ def identify_stored(stored, method: str, band_hz, max_order: int):
                                   exp_window_tau_s=tau) for r in runs]
             for g in summarise_runs(per_run, RUN_GROUP_TOL_HZ):
                 found.append((c, g.frequency_hz_mean, g.frequency_hz_std, g.damping_ratio_mean,
-                              g.damping_ratio_std, None, g.n_runs))
+                              g.damping_ratio_std, None, g.n_runs, None))
     modes = stored.model["modes"]
     fm = np.asarray(modes["frequency_hz"])
-    elastic = np.flatnonzero(~np.asarray(modes["rigid"], bool))
+    shape_rows = channel_rows(stored, channels) if len(channels) >= 3 else None
     rows = []
-    for c, f, fs, z, zs, mpc, n in sorted(found, key=lambda x: x[1]):
-        d = np.abs(fm[elastic] - f)
-        j = int(elastic[np.argmin(d)]) if elastic.size else None
-        near = j is not None and d.min() <= max(MODEL_MATCH_HZ, MODEL_MATCH_REL * f)
+    for c, f, fs, z, zs, mpc, n, shape in sorted(found, key=lambda x: x[1]):
+        j = partner_from_arrays(fm, modes["rigid"], modes["shapes"], f, shape=shape,
+                                shape_rows=shape_rows)
+        near = j is not None
         rows.append({"frequency_hz": float(f), "frequency_hz_std": float(fs),
                      "damping_ratio": float(z), "damping_ratio_std": float(zs),
                      "mpc": None if mpc is None else float(mpc), "n_runs": int(n),

@@ -28,8 +28,8 @@ import numpy as np
 from .assignment import linear_sum_assignment
 from .table import MAX_REL_ERROR, Match, match
 
-__all__ = ["RowAssignment", "assign_rows", "partner", "track", "mass_mac",
-           "PARTNER_HZ", "PARTNER_REL", "TRACK_MAC"]
+__all__ = ["RowAssignment", "assign_rows", "partner", "partner_from_arrays", "track",
+           "mass_mac", "PARTNER_HZ", "PARTNER_REL", "TRACK_MAC"]
 
 #: a measured mode names the model mode within this distance ...
 PARTNER_HZ = 5.0
@@ -77,8 +77,18 @@ def partner(modes, frequency_hz: float, *, shape=None, shape_rows=None,
     ones) the elastic mode of highest MAC within the frequency gate (MAC >= ``min_mac``);
     without, the nearest elastic mode in frequency within ``PARTNER_HZ`` /
     ``PARTNER_REL``."""
-    f = modes.frequency_hz
-    elastic = np.flatnonzero(~np.asarray(modes.rigid, bool))
+    return partner_from_arrays(modes.frequency_hz, modes.rigid, modes.shapes, frequency_hz,
+                               shape=shape, shape_rows=shape_rows, min_mac=min_mac)
+
+
+def partner_from_arrays(model_frequency_hz, rigid, model_shapes, frequency_hz: float, *,
+                        shape=None, shape_rows=None,
+                        min_mac: float = TRACK_MAC) -> int | None:
+    """`partner` for a model given by its arrays (as a result file holds them): natural
+    frequencies, Hz, (n_modes,); rigid-body flags, (n_modes,) bool; shapes,
+    (n_model_dof, n_modes). The same rule and the same index."""
+    f = np.asarray(model_frequency_hz, float)
+    elastic = np.flatnonzero(~np.asarray(rigid, bool))
     if not elastic.size:
         return None
     gate = max(PARTNER_HZ, PARTNER_REL * frequency_hz)
@@ -86,7 +96,7 @@ def partner(modes, frequency_hz: float, *, shape=None, shape_rows=None,
     if not near.size:
         return None
     if shape is not None and shape_rows is not None and np.size(shape) >= 3:
-        model = np.asarray(shape_rows) @ modes.shapes[:, near]          # (n_meas, near)
+        model = np.asarray(shape_rows) @ np.asarray(model_shapes)[:, near]   # (n_meas, near)
         a = np.asarray(shape, complex)
         num = np.abs(np.conj(a) @ model) ** 2
         den = np.real(np.vdot(a, a)) * np.sum(np.abs(model) ** 2, axis=0)
