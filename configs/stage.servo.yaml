@@ -1,15 +1,19 @@
-# The air-bearing ultra-precision dual stage of Bao & Mao (2016), as a 4-body, 24-DOF model.
+# EXTENSION, not the paper's model: the Bao & Mao (2016) dual stage with its position loops
+# closed and the granite on elastomer levelling mounts. The paper's own model (open loop,
+# base bolted to the ground, structural damping only) is configs/stage.yaml; this file is
+# this project's what-if of a powered stage on soft feet, kept for comparison. The servo
+# "springs" (zeta 0.3) and the elastomer mounts (zeta 0.05) are physics the paper does not
+# have: 11 of its modes below 107 Hz hold most of their strain energy in them, and it does
+# not reproduce the paper's Table 2 (`hammerlab modes --config stage.servo --compare`).
 #
 # Frame: origin at the centre of the granite's top surface, x along the x linear motor,
 # z up. Every value carries its unit. Values printed in the paper are marked [paper];
-# everything else is marked [chosen] with the reasoning, because the PDF lost it (see
-# ../shared/paper/FACTS.md). Bodies are numbered in the order listed (body 1 ... body 4).
+# everything else is marked [chosen] with the reasoning (../shared/paper/FACTS.md).
 #
 # Stiffness units: the paper prints "75, 66, 100 N/mm"; this model reads them as N/um
-# (docs/stiffness-units.md gives the evidence: with N/mm the fine stage's z bounce would be
-# near 28 Hz instead of the table's 872-896 Hz, and typical aerostatic pads are tens of N/um).
+# (docs/stiffness-units.md).
 
-name: Bao & Mao (2016) air-bearing dual stage
+name: Bao & Mao (2016) air-bearing dual stage, servo loops closed, elastomer mounts (extension)
 source: "X. Bao, J. Mao, Adv. Mech. Eng. 8(8) 2016, DOI 10.1177/1687814016664290"
 # measurement points of the modal survey (`hammerlab run survey`), on the parts below
 geometry: geometry              # the shipped configs/geometry.yaml (found by name from a copy elsewhere)

@@ -73,8 +73,11 @@ def test_stage_layouts_of_the_default_stage():
     stage = load_stage(REPO / "configs" / "stage.yaml")
     foot = stage_layouts(stage, "air_foot", 12)
     assert len(foot) == 1 and len(foot[0].names) == 12
-    assert foot[0].ring_radius_m == pytest.approx(98.5e-3, rel=1e-12)     # configs/stage.yaml
-    assert foot[0].matrix[1, 1] == pytest.approx(12 * 100e6 * 98.5e-3 ** 2 / 2, rel=1e-12)
+    # the ring's radius from the 12 spring points themselves
+    pts = np.array([b.at_m for b in stage.bearings if b.kind == "air_foot"])
+    r = float(np.mean(np.linalg.norm(pts[:, :2] - pts[:, :2].mean(axis=0), axis=1)))
+    assert foot[0].ring_radius_m == pytest.approx(r, rel=1e-9)
+    assert foot[0].matrix[1, 1] == pytest.approx(12 * 100e6 * r ** 2 / 2, rel=1e-9)
     pads = stage_layouts(stage, "coarse_vertical", 1)
     assert len(pads) == 8 and all(len(p.names) == 1 for p in pads)
     # y-guide pads ride along y: their frame's x axis is the travel direction
@@ -97,8 +100,11 @@ def test_compare_springs_groups_pads_and_reports_errors():
     assert chk.relative_error[1:] == pytest.approx([-1.0, -1.0])      # one point: no tilt
     assert [g.pad for g in chk.groups] == ["x_guide_vertical", "y_guide_vertical"]
     g = chk.groups[0]
-    # the 4 x-guide pads at (+-120, -248/-108) mm: group roll = 4 k (70 mm)^2 about x
-    assert g.springs_tilt_n_m_per_rad[0] == pytest.approx(4 * 75e6 * 0.07 ** 2, rel=1e-9)
+    # the 4 x-guide pads at (+-a, c +- b): group roll = 4 k b^2 about x
+    pts = np.array([sp.at_m for sp in stage.bearings
+                    if sp.name.startswith("x_guide_vertical")])
+    b = float(np.mean(np.abs(pts[:, 1] - pts[:, 1].mean())))
+    assert g.springs_tilt_n_m_per_rad[0] == pytest.approx(4 * 75e6 * b ** 2, rel=1e-9)
     assert g.film_own_tilt_n_m_per_rad == pytest.approx(4 * np.array([K[1, 1], K[2, 2]]))
     assert np.all((0 < g.missing_share) & (g.missing_share < 1))
 

@@ -19,7 +19,12 @@ from hammerlab.cli import cli
 from hammerlab.comparison.table import TableMode
 from hammerlab.configio import load_yaml
 from hammerlab.errors import InputError
-from hammerlab.structure.config import DEFAULT_STAGE, load_stage
+from hammerlab.configio import shipped
+from hammerlab.structure.config import load_stage
+
+# the calibration machinery is exercised on the servo extension, whose motor and mount
+# joints give the identifiability cases below
+DEFAULT_STAGE = shipped("stage", "stage.servo")
 
 ROOT = Path(__file__).resolve().parents[1]
 EXACT_REL = 1e-3          # recovery from the model's own exact frequencies
@@ -54,7 +59,8 @@ def _synthetic_table(values_si, params, data, noise=0.0, seed=0):
     for i in range(m.n_modes):
         gap = np.min(np.abs(np.delete(f, i) - f[i])) / f[i]
         lab = m.labels[i]
-        if not 300 <= f[i] <= 1600 or gap < 0.03 or label_margin(m, i, (lab.motion,)) < 0.3:
+        own = TableMode(0, f[i], f[i], (lab.motion,), lab.motion)
+        if not 300 <= f[i] <= 1600 or gap < 0.03 or label_margin(m, i, own) < 0.3:
             continue
         fx = f[i] * (1 + noise * rng.standard_normal()) if noise else f[i]
         rows.append(TableMode(len(rows) + 1, f[i], fx, (lab.motion,), lab.motion))
@@ -141,7 +147,7 @@ def test_bad_parameter_file_exits_2_from_the_console_script(tmp_path):
                                "{lower: 1 N/um, upper: 50}\n")
     exe = shutil.which("hammerlab")
     cmd = [exe] if exe else [sys.executable, "-c", "from hammerlab.cli import main; main()"]
-    proc = subprocess.run(cmd + ["calibrate", "--params", str(p), "--out",
+    proc = subprocess.run(cmd + ["calibrate", "--config", "stage.servo", "--params", str(p), "--out",
                                  str(tmp_path / "out.yaml"), "--report-dir", str(tmp_path)],
                           capture_output=True, text=True, cwd=ROOT)
     assert proc.returncode == 2
@@ -156,7 +162,7 @@ def test_cli_writes_a_loadable_calibrated_stage_and_report(tmp_path):
     p = _params_file(tmp_path, "parameters:\n  bearings.air_foot.stiffness: "
                                "{lower: 70 N/um, upper: 130 N/um, reason: test}\n")
     out = tmp_path / "stage.cal.yaml"
-    res = CliRunner().invoke(cli, ["calibrate", "--params", str(p), "--out", str(out),
+    res = CliRunner().invoke(cli, ["calibrate", "--config", "stage.servo", "--params", str(p), "--out", str(out),
                                    "--starts", "1", "--report-dir", str(tmp_path / "rep")])
     assert res.exit_code == 0, res.output
     text = out.read_text()

@@ -79,13 +79,13 @@ def _bad(tmp_path, mutate, text=None):
 
 
 @pytest.mark.parametrize("mutate, key, value", [
-    (lambda s: s.replace("motors: servo", "motors: servo\nwheels: 4"), "wheels", "4"),
+    (lambda s: s.replace("motors: free", "motors: free\nwheels: 4"), "wheels", "4"),
     (lambda s: s.replace("stiffness: 75 N/um", "stiffness: 75"), "bearings.coarse_vertical.stiffness", "75"),
     (lambda s: s.replace("stiffness: 75 N/um", "stiffness: 75 N"), "bearings.coarse_vertical.stiffness", "75 N"),
     (lambda s: s.replace("density: 2700 kg/m^3              # [chosen] aluminium carriage",
                          "density: -2700 kg/m^3"), "bodies[1].parts[0].density", "-2700 kg/m^3"),
     (lambda s: s.replace("slider: air_foot", "slider: air_fot"), "bearings.air_foot.pads[0].slider", "air_fot"),
-    (lambda s: s.replace("between: [ground, base]", "between: [ground, basement]"), "joints.ground_mounts.between[1]", "basement"),
+    (lambda s: s.replace("between: [ground, base]", "between: [ground, basement]"), "joints.ground_bolts.between[1]", "basement"),
 ])
 def test_bad_stage_configs_give_one_line_and_exit_2(tmp_path, mutate, key, value):
     (code, out, err), p = _bad(tmp_path, mutate)

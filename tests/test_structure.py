@@ -5,6 +5,8 @@ from __future__ import annotations
 import copy
 
 import numpy as np
+
+from hammerlab.configio import shipped
 import pytest
 
 from hammerlab.structure import inertia
@@ -180,17 +182,28 @@ def test_default_stage_matrices_are_symmetric_and_definite(pose):
 
 def test_default_stage_depends_on_pose():
     st = load_stage()
-    f0 = modes(assemble(st, {"x": 0.0, "y": 0.0})).frequency_hz
-    f1 = modes(assemble(st, {"x": 0.1, "y": -0.05})).frequency_hz
+    m0 = modes(assemble(st, {"x": 0.0, "y": 0.0}))
+    f0 = m0.frequency_hz[~m0.rigid]
+    f1 = modes(assemble(st, {"x": 0.1, "y": -0.05})).frequency_hz[~m0.rigid]
     assert np.max(np.abs(f1 - f0) / f0) > 1e-3
 
 
 def test_free_motors_give_rigid_body_modes():
-    st = load_stage(motors_override="free")
-    m = modes(assemble(st))
-    # x motor, y motor and the planar motor's x, y, rz: five mechanism directions
+    # the servo extension with its loops opened: x motor, y motor and the planar motor's
+    # x, y, rz, five mechanism directions
+    m = modes(assemble(load_stage(shipped("stage", "stage.servo"), motors_override="free")))
     assert int(m.rigid.sum()) == 5
     assert np.all(m.damping_ratio[m.rigid] == 0)
+    # the paper's open-loop stage: its two travel axes (x of the coarse and fine stage
+    # together, y of the fine stage), nothing else
+    m = modes(assemble(load_stage()))
+    assert int(m.rigid.sum()) == 2
+    moved = m.shapes[:, m.rigid]
+    names = [b.name for b in m.assembly.stage.bodies]
+    ke = m.kinetic_energy[:, m.rigid].reshape(len(names), 6, 2)
+    assert ke[names.index("base")].sum() < 1e-9        # the bolted base never moves
+    assert np.all(ke[:, 2:, :].sum(axis=(0, 1)) < 1e-6)  # no z or rotation in them
+    del moved
 
 
 def test_mass_normalised_shapes_and_strain_energy_damping():
@@ -261,8 +274,9 @@ def test_stage_takes_bearing_stiffness_from_the_film_solver():
         want = equilibrium_stiffness(root / "bearings" / f"{kind}.yaml")["stiffness_n_per_m"]
         got = [b.stiffness_n_per_m for b in st.bearings if b.kind == kind]
         assert got and all(g == pytest.approx(want, rel=1e-12) for g in got)
-    f0 = modes(assemble(base)).frequency_hz
-    f1 = modes(assemble(st)).frequency_hz
+    m0 = modes(assemble(base))
+    f0 = m0.frequency_hz[~m0.rigid]
+    f1 = modes(assemble(st)).frequency_hz[~m0.rigid]
     assert np.max(np.abs(f1 - f0) / f0) > 0.05
 
 

@@ -103,11 +103,13 @@ def label_margin(m: Modes, r: int, row) -> float:
     return float(margin)
 
 
-def pair_modes(m: Modes, table, reference: str = "experiment") -> list[Pair]:
+def pair_modes(m: Modes, table, reference: str | None = None) -> list[Pair]:
     """Pair model modes with table rows by the one rule (`comparison.matching.assign_rows`),
     errors against the table's ``reference`` column."""
     elastic = [i for i in range(m.n_modes) if not m.rigid[i]]
     f = m.frequency_hz
+    if reference is None:
+        reference = m.assembly.stage.table_column
     assignment = assign_rows(table, m, reference=reference)
     mode_of = {mt.table.row: i for i, mt in assignment.row_of.items()}
     fe = f[elastic]
@@ -163,7 +165,7 @@ class Problem:
     """
 
     def __init__(self, stage_path, stage_data: dict, params, table, *, fast: bool | None = None,
-                 reference: str = "experiment"):
+                 reference: str | None = None):
         self.reference = reference
         self.stage_path = str(stage_path)
         self.stage_data = stage_data

@@ -26,7 +26,7 @@ from ..configio import Section, load_yaml
 from ..errors import InputError
 from .. import keypath
 
-MAX_PARAMETERS = 16
+MAX_PARAMETERS = 24
 DEFAULT_MEASUREMENT_UNCERTAINTY = 0.01
 
 

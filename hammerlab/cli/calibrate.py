@@ -31,8 +31,13 @@ from .options import CONFIG
               show_default=True, help="Folder for calibration.md/.json and the PNG plots.")
 @click.option("--tests-dir", type=click.Path(file_okay=False), default=None,
               help="Virtual test configs used to judge unlisted modes [default: configs/tests].")
+@click.option("--reference", type=click.Choice(["experiment", "simulation"]),
+              default=None,
+              help="The table column to fit: the paper's experiment (a twin of the real "
+                   "stage) or its simulation (the paper's own model) [default: the "
+                   "stage's table_column].")
 def calibrate(config_path, table_path, params_path, out_path, seed, starts, report_dir,
-              tests_dir):
+              tests_dir, reference):
     """Fit the free parameters of the stage to the modal table (frequency and shape),
     with random starts, sensitivities, identifiability and linearised uncertainty."""
     from ..calibration.fit import calibrate as run_fit
@@ -56,7 +61,7 @@ def calibrate(config_path, table_path, params_path, out_path, seed, starts, repo
     params = load_parameters(params_path, stage_data)
     check_bounds(params, stage_path, stage_data)     # the stage must load at every bound
     table = load_table(table_path)
-    problem = Problem(stage_path, stage_data, params, table)
+    problem = Problem(stage_path, stage_data, params, table, reference=reference)
     t_fit = time.perf_counter()
 
     def progress(done, total, what):
@@ -68,6 +73,8 @@ def calibrate(config_path, table_path, params_path, out_path, seed, starts, repo
     cal = run_fit(problem, n_starts=starts, seed=seed, progress=progress)
     data_after = params.apply(stage_data, cal.after.values)
     data_after["name"] = f"{stage_data.get('name', 'stage')} (calibrated)"
+    if reference is not None:
+        data_after["table_column"] = reference
     load_stage(out_path, data=data_after)
     matched = {p.mode for p in cal.after.pairs if p.mode is not None}
     unlisted = unlisted_modes(cal.after.modes, matched, load_tests(tests_dir))
@@ -82,7 +89,7 @@ def calibrate(config_path, table_path, params_path, out_path, seed, starts, repo
         if sys.argv and Path(sys.argv[0]).name == "hammerlab" else \
         f"hammerlab calibrate --config {rel(stage_path)} --table {rel(table_path)} " \
         f"--params {rel(params_path)} --out {rel(out_path)} --seed {seed} --starts {starts} " \
-        f"--report-dir {report_dir}"
+        f"--report-dir {report_dir}" + (f" --reference {reference}" if reference else "")
     out_path.parent.mkdir(parents=True, exist_ok=True)
     out_path.write_text(calibrated_stage_text(cal, data_after, command=command,
                                               stage_path=rel(stage_path), table_path=rel(table_path),

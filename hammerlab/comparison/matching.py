@@ -51,15 +51,18 @@ class RowAssignment:
 
 
 def assign_rows(table, modes, *, measured: dict | None = None, rows=None,
-                doubtful=(), reference: str = "experiment",
+                doubtful=(), reference: str | None = None,
                 max_rel_error: float = MAX_REL_ERROR) -> RowAssignment:
     """Assign table rows to the elastic modes of ``modes`` (module docstring).
 
     ``measured`` maps a model mode index to ``(frequency_hz, label or None)`` where a test
     measured it (label: the `ModeLabel` of the measured shape; None: the model's own).
     Model modes in ``doubtful`` (the partners of measured blends) take no row. ``rows``
-    restricts the table rows; ``reference`` is the table column errors are taken against.
+    restricts the table rows; ``reference`` is the table column the assignment's errors
+    are taken against (default: the column the stage models, `Stage.table_column`).
     """
+    if reference is None:
+        reference = getattr(modes.assembly.stage, "table_column", "experiment")
     measured = measured or {}
     doubtful = set(int(i) for i in doubtful)
     elastic = [i for i in range(modes.n_modes) if not modes.rigid[i]]

@@ -226,6 +226,7 @@ def load_stage(path: str | Path | None = None, data: dict | None = None,
     # the survey's measurement geometry (configs/geometry.yaml), read by `hammerlab.survey`
     geometry = root.config_path("geometry", "geometry") if root.has("geometry") else None
     motors = root.string("motors", "servo", choices=["servo", "free"])
+    table_column = root.string("table_column", "experiment", choices=["experiment", "simulation"])
     if motors_override:
         motors = motors_override
     bodies = tuple(_body(s) for s in root.sections("bodies"))
@@ -298,6 +299,9 @@ def load_stage(path: str | Path | None = None, data: dict | None = None,
                 raise pad.error("carried_by", "must be the stator or the slider", carrier)
             _, normal = parse_direction(pad, "normal")
             at = _points_list(pad, "at")
+            if pad.has("offset"):
+                # a pattern written about its own centre (symmetric pads: +-x, +-y)
+                at = at + pad.quantity("offset", "length", shape=(3,), **_b("length"))
             pad.string("description", "")
             pad.finish()
             for i, p in enumerate(at):
@@ -349,7 +353,7 @@ def load_stage(path: str | Path | None = None, data: dict | None = None,
         added.append(AddedMass(f"added_{i + 1}", pt, m))
     root.finish()
     stage = Stage(name, bodies, points, tuple(bearings), tuple(joints), tuple(axes), pose,
-                  tuple(added), motors, source or str(path), data, geometry)
+                  tuple(added), motors, source or str(path), data, geometry, table_column)
     # validate the pose against the travel now, with the file named
     for ax in axes:
         v = pose.get(ax.name, 0.0)

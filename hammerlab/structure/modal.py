@@ -53,9 +53,15 @@ class ModeLabel:
                          if m in DOF_NAMES)) if self.body_shares else 0.0
 
     def text(self) -> str:
-        s = f"{self.body_label} {MOTION_WORDS[self.motion]} {100 * self.share:.0f} %"
+        """``body (its share of the mode's energy) motion (its share of the body's)``, e.g.
+        ``fine stage (body 3) 74 %: rot-y 61 %``; a mixed mode names its runner-up too."""
+        own = self.body_shares
+        top = own[DOF_NAMES.index(self.motion)] if own else self.share
+        s = f"{self.body_label} {100 * self.body_share:.0f} %: {MOTION_WORDS[self.motion]} " \
+            f"{100 * top:.0f} %"
         if self.mixed:
-            s += f" + {MOTION_WORDS[self.runner_up]} {100 * self.runner_up_share:.0f} %"
+            second = own[DOF_NAMES.index(self.runner_up)] if own else self.runner_up_share
+            s += f" + {MOTION_WORDS[self.runner_up]} {100 * second:.0f} %"
         return s
 
     def motions(self) -> tuple:

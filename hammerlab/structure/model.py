@@ -164,6 +164,9 @@ class Stage:
     source: str = ""
     config: dict = field(default_factory=dict, compare=False, repr=False)
     geometry_path: object = None     # the measurement geometry file (`survey.geometry`), or None
+    #: the column of the paper's Table 2 this stage models: "simulation" (the paper's own
+    #: model) or "experiment" (a twin of the real stage); rows are assigned against it
+    table_column: str = "experiment"
 
     # -- lookups -------------------------------------------------------------------------
     def body_index(self, name: str) -> int:
