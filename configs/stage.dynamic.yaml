@@ -6,7 +6,9 @@
 # (K at the mode's own frequency) and the virtual test's records from the FRF route
 # (docs/virtual-test.md). The film geometries are partly chosen (the paper lost them):
 # this is a what-if model of how much the paper's static springs miss.
-extends: stage.yaml
+# configs/stage.yaml, the default stage this was built on, is now stage.servo.yaml (the
+# same file renamed); extend the default stage again when one ships under that name
+extends: stage.servo.yaml
 name: Bao & Mao (2016) dual stage, frequency-dependent bearing stiffness
 bearings:
   coarse_vertical:
