@@ -11,6 +11,7 @@ import pytest
 import yaml
 from click.testing import CliRunner
 
+from hammerlab.bearing import load_bearing
 from hammerlab.cli import cli, main
 from hammerlab.configio import load_yaml
 
@@ -51,7 +52,9 @@ def test_json_rows_have_the_documented_keys():
         for key in ("gap_um", "load_n", "stiffness_n_per_um", "mass_flow_kg_per_s",
                     "pocket_pressure_pa"):
             assert key in r
-    assert data["equilibrium"]["load_n"] == pytest.approx(400.0, rel=1e-6)
+    # the equilibrium carries what the config loads the pad with (weight + preload)
+    assert data["equilibrium"]["load_n"] == pytest.approx(
+        load_bearing(HORIZONTAL).required_load_n, rel=1e-6)
 
 
 def test_table_and_csv():

@@ -263,7 +263,7 @@ def test_orifice_slopes_are_the_derivatives():
 def test_more_pocket_volume_lowers_the_low_frequency_damping():
     """Gas stored between restrictor and film lags the film pressure: the classical
     pneumatic-hammer mechanism (Blondeel et al. 1980) makes the damping more negative."""
-    b = bearing("coarse_horizontal", cells_x=100, cells_y=50)
+    b = bearing("coarse_horizontal", cells_x=100, cells_y=75)          # 0.8 mm cells
     h = FilmSolver(b).equilibrium_gap()
     c = []
     for feed in (0.0, 1e-9, 5e-9):                             # 0, 1, 5 mm^3 per feed

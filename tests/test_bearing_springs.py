@@ -108,7 +108,7 @@ def test_compare_springs_groups_pads_and_reports_errors():
 def small(tmp_path_factory):
     """coarse_horizontal.yaml on a coarser grid (0.8 mm cells) with 8 dynamic lines."""
     data = load_yaml(HORIZONTAL)
-    data["grid"] = {"cells_x": 100, "cells_y": 50}
+    data["grid"] = {"cells_x": 100, "cells_y": 75}
     data["dynamic"]["frequencies"] = {"from": "1 Hz", "to": "2 kHz", "count": 8}
     path = tmp_path_factory.mktemp("cfg") / "coarse_horizontal.yaml"
     path.write_text(yaml.safe_dump(data))

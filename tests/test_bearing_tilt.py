@@ -40,7 +40,7 @@ def bearing(name, **grid):
 
 @pytest.fixture(scope="module")
 def horizontal():
-    """The coarse horizontal pad (80 x 40 mm, feeds at x = +-20 mm): symmetric in x and y."""
+    """The coarse horizontal pad (80 x 60 mm, feeds at x = +-20 mm): symmetric in x and y."""
     b = bearing("coarse_horizontal")
     return b, TiltedFilmSolver(b), FilmSolver(b).equilibrium_gap()
 

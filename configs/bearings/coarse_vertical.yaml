@@ -1,46 +1,58 @@
 # A vertical pad of the coarse air-bearing system (Bao & Mao 2016, Figure 2): a flat
-# rectangular orifice-fed pad carrying the coarse stage on its guide. Paper: stiffness
-# "75 N/mm", damping ratio 0.0097. Pad size, feeds, orifice and load were lost; the
-# values below are those of a common commercial-size orifice pad, chosen before
-# comparing with the paper (they were not tuned to reproduce 75).
+# rectangular pocketed-orifice pad carrying the coarse stage on its guide. Paper: stiffness
+# "75 N/mm" per pad (read as 75 N/um, docs/stiffness-units.md), damping ratio 0.0097. Pad
+# size, feeds, orifice, pocket and load were lost. This design has the printed static
+# stiffness as its own equilibrium stiffness (75.0 N/um per spring), so that
+# configs/stage.dynamic.yaml may scale the printed spring by this film's k(f)/k(0).
+# Sources: [paper] printed; [kept] the earlier chosen value, unchanged; [derived] follows
+# from the stage's parts or a design rule (reason given); [identified] fitted to the printed
+# stiffness (bench/film_consistency.py --identify reproduces it).
 name: coarse_vertical
-description: coarse-stage vertical rectangular pad, 4 orifices
+description: coarse-stage vertical rectangular pad, 4 pocketed orifices
 type: rectangular
 springs: 1
 
 gas:
   ambient_pressure: 101.325 kPa
-  supply_pressure: 0.6 MPa        # absolute (lost), same supply as the air-foot
+  supply_pressure: 0.6 MPa        # absolute [kept]: one shop-air supply for all bearings, 0.4-0.7 MPa usual
   viscosity: 1.81e-5 Pa s
   temperature: 293.15 K
   gas_constant: 287.05 J/(kg K)
   gamma: 1.4
 
 restrictor:
-  orifice_diameter: 0.2 mm        # lost; 0.15-0.3 mm is usual for pads of this size
-  discharge_coefficient: 0.8
+  orifice_diameter: 0.1378 mm     # [identified]: the pad's peak static stiffness is 75 N/um (brentq over 0.1-0.3 mm)
+  discharge_coefficient: 0.8      # [kept] typical sharp-edged micro-orifice
 
 geometry:
-  length_x: 100 mm                # along the travel (lost)
-  length_y: 60 mm                 # across (lost); fits the 210 mm wide x stator
-  feeds:                          # 2 x 2 orifices at a quarter of the pad from the edges
-    - {x: -25 mm, y: -15 mm}
-    - {x: 25 mm, y: -15 mm}
-    - {x: -25 mm, y: 15 mm}
-    - {x: 25 mm, y: 15 mm}
-  pocket_side: 2 mm               # small square pocket under each orifice (lost)
-  pocket_depth: 20 um
+  length_x: 80 mm                 # along the travel [derived]: the y-guide pads sit 100 mm either side of
+                                  # the 280 mm carriage's centre (configs/stage*.yaml), 2 x 40 mm fits
+  length_y: 50 mm                 # across [derived]: two pads side by side on the y slider's 100 mm
+                                  # wide beam face (section 100 x 80 mm); the x stator's top is 210 mm.
+                                  # (configs/stage.servo.yaml puts the y-guide springs at x = +-35 mm,
+                                  # the centres of 30 mm pads; 50 mm pads centre at +-25 mm)
+  feeds:                          # [kept] 2 x 2 orifices at a quarter of the pad from the edges
+    - {x: -20 mm, y: -12.5 mm}
+    - {x: 20 mm, y: -12.5 mm}
+    - {x: -20 mm, y: 12.5 mm}
+    - {x: 20 mm, y: 12.5 mm}
+  pocket_side: 2 mm               # [kept] small square pocket under each orifice
+  pocket_depth: 35 um             # [derived] >= d/4 = 34.4 um: the bore, not the curtain pi d (h + depth),
+                                  # meters the flow at every gap (a pocketed orifice); no deeper, to keep
+                                  # the gas volume behind the film (pneumatic hammer) small
 
 grid:
-  cells_x: 200                    # 0.5 mm cells; the pocket edges lie on cell faces
-  cells_y: 120
+  cells_x: 200                    # 0.4 mm cells; the pocket edges lie on cell faces
+  cells_y: 125
 
 load:
-  # Coarse moving mass shared by the vertical pads plus a preload (opposed pad or
-  # the linear motor's magnetic attraction) that brings the pad near its design gap.
-  supported_weight: 250 N         # lost
+  # The coarse stage's weight shared by the x-guide's four vertical pads, plus a preload
+  # (opposed pad or the linear motor's magnetic attraction) that brings the pad to its
+  # design gap.
+  supported_weight: 32 N          # [derived] coarse stage (body 2) 13.0 kg x g / 4 pads (configs/stage*.yaml)
   preload:
-    force: 700 N                  # lost
+    force: 597 N                  # [derived] the design rule: the pad runs at the gap of its highest
+                                  # stiffness (11.1 um), where the film carries 629 N = 32 N + 597 N
 
 analysis:
   gaps: [4, 6, 8, 10, 12, 14, 16, 20] um
@@ -48,12 +60,12 @@ analysis:
   gap_search: [2, 40] um
   frequencies: [80, 317, 1003] Hz
   tilt: 10 urad                   # finite tilt of the restoring moment (--compare-springs, issue 16):
-                                  # 0.5 um at the 50 mm pad ends, small against the gap
+                                  # 0.4 um at the 40 mm pad ends, small against the gap
   tilt_step: 1 urad               # central-difference step of the tilt-stiffness check
 
 dynamic:                          # linearised unsteady film (issue 16, docs/bearing.md)
   frequencies: {from: 1 Hz, to: 2 kHz, count: 50}   # the issue's band, log-spaced
-  feed_volume: 0 mm^3             # (lost) the orifice opens straight into its 20 um pocket: no
+  feed_volume: 0 mm^3             # (lost) the orifice opens straight into its 35 um pocket: no
                                   # gas volume between restrictor and film beyond the pocket
-  pocket_polytropic_exponent: 1.0 # isothermal: heat crosses the 20 um depth in
-                                  # h^2/alpha = 2e-5 s (air alpha 2.2e-5 m^2/s), far below a 2 kHz period
+  pocket_polytropic_exponent: 1.0 # isothermal: heat crosses the 35 um depth in
+                                  # h^2/alpha = 6e-5 s (air alpha 2.2e-5 m^2/s), far below a 2 kHz period
