@@ -41,6 +41,7 @@ from hammerlab.bearing import FilmDynamics, FilmSolver, load_bearing  # noqa: E4
 
 BEARINGS = ROOT / "configs" / "bearings"
 STAGE = ROOT / "configs" / "stage.dynamic.yaml"
+FILM_STAGE = ROOT / "configs" / "stage.film.yaml"
 TABLE = ROOT / "configs" / "modal_table.yaml"
 
 #: the paper's static stiffness per sliding spring, printed in N/mm, read as N/um (N/m here)
@@ -216,14 +217,18 @@ def design_text(b) -> str:
 
 
 # -- the stage's modes ---------------------------------------------------------------------
-def mode_moves(stage_path=STAGE) -> dict:
+def mode_moves(stage_path=STAGE, film_path=FILM_STAGE) -> dict:
     """The stage's modes with its films' k(f) against the same stage with every bearing at
     its static stiffness (the assembly's K, each element's k(f)/k(0) dropped), paired by
-    mass-weighted MAC (`comparison.matching.track`); and both against Table 2.
+    mass-weighted MAC (`comparison.matching.track`); the modes of ``film_path`` (a stage
+    with each bearing at its film's static stiffness, None to skip) paired the same way;
+    and all against Table 2.
 
-    Returns ``pairs``: (static index, dynamic index, MAC) per elastic mode, ``static`` and
-    ``dynamic`` (`Modes`), ``compare`` (the `hammerlab modes --compare` rows of each) and
-    ``scaled``: the names of the bearings whose stiffness depends on frequency.
+    Returns ``pairs``: (static index, dynamic index, MAC) per elastic mode; ``film_pairs``:
+    {static index: (film-stage index, MAC)}; ``static``, ``dynamic`` and ``film``
+    (`Modes`, ``film`` None without ``film_path``); ``compare``: the `hammerlab modes
+    --compare` rows of each (None for a missing film stage); ``scaled``: the names of the
+    bearings whose stiffness depends on frequency.
     """
     from hammerlab.cli.modes import comparison_rows
     from hammerlab.comparison.matching import mass_mac, track
@@ -236,13 +241,20 @@ def mode_moves(stage_path=STAGE) -> dict:
     static_asm = dataclasses.replace(dyn_asm, elements=tuple(
         dataclasses.replace(e, dynamic=None) for e in dyn_asm.elements))
     m_s, m_d = modes(static_asm), modes(dyn_asm)
-    pairs = []
-    for j, i in sorted(track(m_d, m_s).items(), key=lambda p: p[1]):
-        mac = float(mass_mac(m_s.shapes[:, [i]], m_d.shapes[:, [j]], dyn_asm.M)[0, 0])
-        pairs.append((i, j, mac))
+
+    def paired(other):
+        out = []
+        for j, i in sorted(track(other, m_s).items(), key=lambda p: p[1]):
+            mac = float(mass_mac(m_s.shapes[:, [i]], other.shapes[:, [j]], dyn_asm.M)[0, 0])
+            out.append((i, j, mac))
+        return out
+
+    m_f = None if film_path is None else modes(assemble(load_stage(film_path)))
     table = load_table(TABLE)
-    return {"pairs": pairs, "static": m_s, "dynamic": m_d,
-            "compare": (comparison_rows(m_s, table), comparison_rows(m_d, table)),
+    return {"pairs": paired(m_d), "static": m_s, "dynamic": m_d, "film": m_f,
+            "film_pairs": {} if m_f is None else {i: (j, mac) for i, j, mac in paired(m_f)},
+            "compare": (comparison_rows(m_s, table), comparison_rows(m_d, table),
+                        None if m_f is None else comparison_rows(m_f, table)),
             "scaled": sorted({e.kind for e in dyn_asm.elements if e.dynamic is not None})}
 
 
@@ -260,7 +272,7 @@ def print_bearings(figs: list[dict], foot: dict | None, ident: dict) -> None:
         err = f["stiffness_n_per_m"] / f["printed_n_per_m"] - 1
         used = "k(f) = printed x k(f)/k(0)" if f["name"] in ident["scaled"] else "static"
         print(f"| {f['name']} | {design_text(f['bearing'])} | {f['gap_m'] * 1e6:.2f} um | "
-              f"{f['stiffness_n_per_m'] * 1e-6:.2f} N/um ({100 * err:+.1f} %) | "
+              f"{f['stiffness_n_per_m'] * 1e-6:.2f} N/um ({100 * err:+.2f} %) | "
               f"{_um(f['printed_n_per_m'])} N/um | {f['ratio_quote'][0]:.3f} / "
               f"{f['ratio_quote'][1]:.3f} | {_um(f['band_max_n_per_m'])} N/um | "
               f"{_um(f['trapped_n_per_m'])} N/um ({f['trapped_n_per_m'] / f['static_n_per_m']:.3f}"
@@ -303,32 +315,46 @@ def print_bearings(figs: list[dict], foot: dict | None, ident: dict) -> None:
 
 
 def print_modes(mv: dict) -> None:
-    m_s, m_d = mv["static"], mv["dynamic"]
-    print(f"Stage modes, film k(f) for {', '.join(mv['scaled'])}, against the same stage "
-          "with static springs (pairs by mass-weighted MAC):")
+    m_s, m_d, m_f = mv["static"], mv["dynamic"], mv["film"]
+    film = m_f is not None
+    print(f"Stage modes, film k(f) for {', '.join(mv['scaled'])} (dynamic), against the "
+          "same stage with static springs (pairs by mass-weighted MAC)"
+          + ("; film static: every bearing at its film's static stiffness "
+             "(configs/stage.film.yaml), paired the same way:" if film else ":"))
     print()
-    print("| static mode | label (static) | static [Hz] | dynamic [Hz] | change | MAC |")
-    print("|---|---|---|---|---|---|")
+    print("| static mode | label (static) | static [Hz] | dynamic [Hz] | change | MAC |"
+          + (" film static [Hz] | change | MAC |" if film else ""))
+    print("|---|---|---|---|---|---|" + ("---|---|---|" if film else ""))
     for i, j, mac in mv["pairs"]:
         fs, fd = m_s.frequency_hz[i], m_d.frequency_hz[j]
-        print(f"| {i + 1} | {m_s.labels[i].text()} | {fs:.1f} | {fd:.1f} | "
-              f"{100 * (fd / fs - 1):+.2f} % | {mac:.3f} |")
+        line = (f"| {i + 1} | {m_s.labels[i].text()} | {fs:.1f} | {fd:.1f} | "
+                f"{100 * (fd / fs - 1):+.2f} % | {mac:.3f} |")
+        if film:
+            if i in mv["film_pairs"]:
+                k, mac_f = mv["film_pairs"][i]
+                ff = m_f.frequency_hz[k]
+                line += f" {ff:.1f} | {100 * (ff / fs - 1):+.2f} % | {mac_f:.3f} |"
+            else:
+                line += " - | - | < 0.5 |"
+        print(line)
     print()
-    print("Table 2 (`hammerlab modes --compare`), static / dynamic:")
+    print("Table 2 (`hammerlab modes --compare`): mode, Hz, error vs experiment")
     print()
-    print("| row | table shape | experiment [Hz] | static: mode, Hz, error | "
-          "dynamic: mode, Hz, error |")
-    print("|---|---|---|---|---|")
+    print("| row | table shape | experiment [Hz] | static | dynamic |" + (" film static |" if film else ""))
+    print("|---|---|---|---|---|" + ("---|" if film else ""))
 
     def cell(r):
         if r["model_mode"] is None:
             return "-"
         return f"{r['model_mode']}, {r['model_hz']:.1f}, {r['error_pct']:+.1f} %"
 
-    for rs, rd in zip(*mv["compare"]):
-        print(f"| {rs['table_row']} | {rs['table_shape']} | {rs['table_experiment_hz']:g} | "
-              f"{cell(rs)} | {cell(rd)} |")
-    for what, rows in zip(("static", "dynamic"), mv["compare"]):
+    compare = [c for c in mv["compare"] if c is not None]
+    for rows in zip(*compare):
+        print(f"| {rows[0]['table_row']} | {rows[0]['table_shape']} | "
+              f"{rows[0]['table_experiment_hz']:g} | " + " | ".join(cell(r) for r in rows) + " |")
+    for what, rows in zip(("static", "dynamic", "film static"), mv["compare"]):
+        if rows is None:
+            continue
         errs = [abs(r["error_pct"]) for r in rows if r["error_pct"] is not None]
         tail = (f", |error| vs experiment mean {np.mean(errs):.1f} %, max {max(errs):.1f} %"
                 if errs else "")
@@ -340,10 +366,13 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--stage", default=str(STAGE),
                     help="stage with frequency-dependent bearings [configs/stage.dynamic.yaml]")
+    ap.add_argument("--film-stage", default=str(FILM_STAGE),
+                    help="stage with the films' static stiffness [configs/stage.film.yaml]; "
+                         "'none' to skip")
     ap.add_argument("--identify", action="store_true",
                     help="re-run the orifice fit of the coarse pads (a few seconds each)")
     args = ap.parse_args(argv)
-    mv = mode_moves(args.stage)
+    mv = mode_moves(args.stage, None if args.film_stage == "none" else args.film_stage)
     figs = [bearing_figures(n) for n in PRINTED_N_PER_M]
     fits = {}
     if args.identify:

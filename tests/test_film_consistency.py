@@ -96,6 +96,8 @@ def test_applied_dynamic_stiffness_stays_below_the_trapped_gas_limit(stage, film
         for s in springs:
             applied = s.stiffness_n_per_m * s.dynamic.ratio_at(BAND_HZ)
             assert np.all(applied < k_inf), (kind, applied.max(), k_inf)
+            # and anywhere a mode may land: the curve's whole table (held beyond its ends)
+            assert s.stiffness_n_per_m * np.max(s.dynamic.ratio) < k_inf
         # the film's own k(f) at lines between the curve's
         own = film.coefficients([20.0, 150.0, 700.0, 1100.0]).stiffness_n_per_m / n
         assert np.all(own < k_inf) and np.all(np.diff(own) > 0)
