@@ -15,8 +15,8 @@ own static stiffness is the printed value. This script prints, from the shipped 
    against the printed one, k(f)/k(0) at 60 Hz and 1.1 kHz, and the trapped-gas limit;
 2. for the coarse pads, with ``--identify``: the orifice diameter that the design rule
    (`identify_orifice`) gives for the printed stiffness, against the shipped value;
-3. for the air-foot: the highest stiffness per restrictor any design within the stated
-   bounds reaches (`air_foot_ceiling`);
+3. for the air-foot: the highest stiffness per restrictor any design reaches within
+   plausible bounds, and past every physical limit at once (`air_foot_ceiling`);
 4. the stage's modes with the film's k(f) against the same stage with static springs,
    paired by shape (mass-weighted MAC), and both against Table 2.
 
@@ -29,6 +29,7 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import sys
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -118,40 +119,60 @@ def identify_orifice(bearing, target_per_spring_n_per_m: float) -> dict:
 
 
 # -- the air-foot's ceiling -----------------------------------------------------------------
-#: the bounds of the air-foot search, each at its stiffness-favourable end
-FOOT_SUPPLY_PA = SUPPLY_BOUNDS_PA[1]      # the top of the usual supply range
-FOOT_VACUUM_PA = 0.0                      # a perfect vacuum: the ceiling of a vacuum preload
-FOOT_SEAL_M = 8e-3                        # vent groove + seal land between vacuum and land
-FOOT_CHAMBER_RADIAL = 0.6                 # chamber: 60 % of the land width ...
-FOOT_CHAMBER_TANGENTIAL = 0.9             # ... and 90 % of the feed pitch (a near-groove)
-FOOT_CHAMBER_DEPTH_M = 50e-6              # > d/4: the orifice bore controls (statically best)
-FOOT_INNER_RADIUS_M = (60e-3, 112e-3)     # where the land may begin (outer edge 117 mm)
-FOOT_CELL_M = 0.25e-3                     # radial cell of the shipped grid
+@dataclass(frozen=True)
+class FootBounds:
+    """The lost values of the air-foot, each at its stiffness-favourable end.
+
+    The orifice diameter (0.15 mm), the 12 feeds, the 117 mm rim and the supported mass are
+    kept from the config; the land's inner radius is searched over ``inner_radius_m``.
+    """
+
+    label: str
+    supply_pa: float = SUPPLY_BOUNDS_PA[1]    # the top of the usual supply range
+    vacuum_pa: float = 20e3                   # absolute (-81 kPa gauge): about the deepest
+                                              # vacuum a chamber leaking over its seal holds
+    seal_m: float = 4e-3                      # vent groove + seal land between vacuum and land
+    discharge_coefficient: float = 0.6        # the low end of sharp-edged orifices (0.6-0.85)
+    chamber_radial: float = 0.6               # chamber: 60 % of the land width ...
+    chamber_tangential: float = 0.9           # ... and 90 % of the feed pitch (a near-groove)
+    chamber_depth_m: float = 50e-6            # > d/4: the orifice bore meters (statically best)
+    inner_radius_m: tuple = (60e-3, 112e-3)   # where the land may begin (rim 117 mm)
 
 
-def _foot_design(bearing, inner_radius_m: float):
+#: plausible bounds, generous: a near-groove is more than the paper's "rectangular chamber"
+PLAUSIBLE = FootBounds("plausible bounds")
+#: the preload at its physical limit on top: a perfect vacuum over the whole area inside
+#: the land (no vent groove, no seal; the film's inner edge still at ambient, which
+#: overstates the load the film can carry there)
+LIMITS = FootBounds("preload at its physical limit", vacuum_pa=0.0, seal_m=0.0)
+FOOT_CELL_M = 0.25e-3                         # radial cell of the shipped grid
+
+
+def _foot_design(bearing, inner_radius_m: float, bounds: FootBounds):
     g = bearing.geometry
     width = g.outer_radius_m - inner_radius_m
     feed = 0.5 * (inner_radius_m + g.outer_radius_m)
     pitch = 2 * np.pi * feed / g.n_feeds
     geom = dataclasses.replace(
         g, inner_radius_m=inner_radius_m, feed_radius_m=feed,
-        chamber_radial_m=FOOT_CHAMBER_RADIAL * width,
-        chamber_tangential_m=FOOT_CHAMBER_TANGENTIAL * pitch,
-        chamber_depth_m=FOOT_CHAMBER_DEPTH_M,
+        chamber_radial_m=bounds.chamber_radial * width,
+        chamber_tangential_m=bounds.chamber_tangential * pitch,
+        chamber_depth_m=bounds.chamber_depth_m,
         radial_cells=max(int(round(width / FOOT_CELL_M)), 20))
-    gas = dataclasses.replace(bearing.gas, supply_pa=FOOT_SUPPLY_PA)
-    vacuum_radius = inner_radius_m - FOOT_SEAL_M
-    preload = (bearing.gas.ambient_pa - FOOT_VACUUM_PA) * np.pi * vacuum_radius ** 2
-    return dataclasses.replace(bearing, geometry=geom, gas=gas), preload
+    gas = dataclasses.replace(bearing.gas, supply_pa=bounds.supply_pa)
+    restrictor = dataclasses.replace(bearing.restrictor,
+                                     discharge_coefficient=bounds.discharge_coefficient)
+    vacuum_radius = inner_radius_m - bounds.seal_m
+    preload = (bearing.gas.ambient_pa - bounds.vacuum_pa) * np.pi * vacuum_radius ** 2
+    return dataclasses.replace(bearing, geometry=geom, gas=gas, restrictor=restrictor), preload
 
 
-def foot_reach(bearing, inner_radius_m: float) -> dict:
+def foot_reach(bearing, inner_radius_m: float, bounds: FootBounds = PLAUSIBLE) -> dict:
     """The air-foot's highest equilibrium stiffness with its land from ``inner_radius_m``
-    to the rim and every other lost value at its favourable bound (module constants): the
-    film's peak stiffness if the load there is within the preload ceiling (weight + a
-    perfect vacuum over the area inside the land), else the stiffness at that ceiling."""
-    b, preload = _foot_design(bearing, inner_radius_m)
+    to the rim and every other lost value at its favourable bound (``bounds``): the film's
+    peak stiffness if the load there is within the preload ceiling (weight + the vacuum
+    over the area inside the land and its seal), else the stiffness at that ceiling."""
+    b, preload = _foot_design(bearing, inner_radius_m, bounds)
     s = FilmSolver(b)
     n = b.operating.springs
     ceiling = b.operating.supported_weight_n + preload
@@ -163,18 +184,18 @@ def foot_reach(bearing, inner_radius_m: float) -> dict:
         k, w = s.stiffness_forward(h), ceiling
     return {"inner_radius_m": inner_radius_m, "gap_m": h, "load_n": w,
             "load_ceiling_n": ceiling, "preload_limited": limited,
-            "stiffness_n_per_m": k / n, "chamber_m": (b.geometry.chamber_radial_m,
-                                                      b.geometry.chamber_tangential_m)}
+            "stiffness_n_per_m": k / n, "bounds": bounds,
+            "chamber_m": (b.geometry.chamber_radial_m, b.geometry.chamber_tangential_m)}
 
 
-def air_foot_ceiling(path=BEARINGS / "air_foot.yaml") -> dict:
-    """The highest stiffness per restrictor of any air-foot within the bounds: `foot_reach`
-    maximised over the land's inner radius (bounded 1-D search, `FOOT_INNER_RADIUS_M`)."""
+def air_foot_ceiling(path=BEARINGS / "air_foot.yaml", bounds: FootBounds = PLAUSIBLE) -> dict:
+    """The highest stiffness per restrictor of any air-foot within ``bounds``: `foot_reach`
+    maximised over the land's inner radius (bounded 1-D search)."""
     b = load_bearing(path)
-    r = minimize_scalar(lambda ri: -foot_reach(b, ri)["stiffness_n_per_m"],
-                        bounds=FOOT_INNER_RADIUS_M, method="bounded",
+    r = minimize_scalar(lambda ri: -foot_reach(b, ri, bounds)["stiffness_n_per_m"],
+                        bounds=bounds.inner_radius_m, method="bounded",
                         options={"xatol": 0.1e-3})
-    return foot_reach(b, float(r.x))
+    return foot_reach(b, float(r.x), bounds)
 
 
 # -- the shipped bearings ------------------------------------------------------------------
@@ -263,7 +284,7 @@ def _um(x: float) -> str:
     return f"{x * 1e-6:.1f}"
 
 
-def print_bearings(figs: list[dict], foot: dict | None, ident: dict) -> None:
+def print_bearings(figs: list[dict], feet: list[dict], ident: dict) -> None:
     print("| bearing | design (shipped config) | gap | static k per spring, eq. (5) | "
           "printed | k(f)/k(0) at 60 Hz / 1.1 kHz | max k(f) 20-1100 Hz | "
           "trapped-gas limit | in stage.dynamic |")
@@ -296,22 +317,24 @@ def print_bearings(figs: list[dict], foot: dict | None, ident: dict) -> None:
                   f"{r['pocket_depth_m'] * 1e6:g} um | {r['gap_m'] * 1e6:.2f} um | "
                   f"{r['load_n']:.1f} N | {r['stiffness_n_per_m'] * 1e-6:.2f} N/um | "
                   f"{shipped * 1e3:.4g} mm |")
-    if foot is not None:
+    for top in feet:
+        bd = top["bounds"]
         print()
-        print(f"Air-foot ceiling (`air_foot_ceiling`): supply {FOOT_SUPPLY_PA * 1e-6:g} MPa, "
-              f"vacuum {FOOT_VACUUM_PA * 1e-3:g} kPa absolute over the area inside the land "
-              f"(less {FOOT_SEAL_M * 1e3:g} mm of vent groove and seal), chambers "
-              f"{100 * FOOT_CHAMBER_RADIAL:g} % of the land width x "
-              f"{100 * FOOT_CHAMBER_TANGENTIAL:g} % of the feed pitch, "
-              f"{FOOT_CHAMBER_DEPTH_M * 1e6:g} um deep; orifice 0.15 mm, 12 feeds, rim "
-              f"117 mm [paper]; the land's inner radius searched over "
-              f"{FOOT_INNER_RADIUS_M[0] * 1e3:g}-{FOOT_INNER_RADIUS_M[1] * 1e3:g} mm: at most "
-              f"**{_um(foot['stiffness_n_per_m'])} N/um per restrictor** (printed 100), land "
-              f"from {foot['inner_radius_m'] * 1e3:.1f} mm, chambers "
-              f"{foot['chamber_m'][0] * 1e3:.1f} x {foot['chamber_m'][1] * 1e3:.1f} mm, gap "
-              f"{foot['gap_m'] * 1e6:.2f} um, load {foot['load_n']:.0f} N"
-              + (" = the preload ceiling (binding)." if foot["preload_limited"] else
-                 f" (the film's peak; ceiling {foot['load_ceiling_n']:.0f} N)."))
+        print(f"Air-foot ceiling, {bd.label} (`air_foot_ceiling`): supply "
+              f"{bd.supply_pa * 1e-6:g} MPa, vacuum {bd.vacuum_pa * 1e-3:g} kPa absolute over "
+              f"the area inside the land less {bd.seal_m * 1e3:g} mm of vent groove and seal, "
+              f"discharge coefficient {bd.discharge_coefficient:g}, chambers "
+              f"{100 * bd.chamber_radial:g} % of the land width x "
+              f"{100 * bd.chamber_tangential:g} % of the feed pitch, "
+              f"{bd.chamber_depth_m * 1e6:g} um deep; orifice 0.15 mm, 12 feeds, rim 117 mm "
+              f"[paper]; the land's inner radius searched over "
+              f"{bd.inner_radius_m[0] * 1e3:g}-{bd.inner_radius_m[1] * 1e3:g} mm: at most "
+              f"**{_um(top['stiffness_n_per_m'])} N/um per restrictor** (printed 100), land "
+              f"from {top['inner_radius_m'] * 1e3:.1f} mm, chambers "
+              f"{top['chamber_m'][0] * 1e3:.1f} x {top['chamber_m'][1] * 1e3:.1f} mm, gap "
+              f"{top['gap_m'] * 1e6:.2f} um, load {top['load_n']:.0f} N"
+              + (" = the preload ceiling (binding)." if top["preload_limited"] else
+                 f" (the film's peak; ceiling {top['load_ceiling_n']:.0f} N)."))
 
 
 def print_modes(mv: dict) -> None:
@@ -378,7 +401,8 @@ def main(argv=None) -> int:
     if args.identify:
         for n in ("coarse_vertical", "coarse_horizontal"):
             fits[n] = identify_orifice(load_bearing(BEARINGS / f"{n}.yaml"), PRINTED_N_PER_M[n])
-    print_bearings(figs, air_foot_ceiling(), {"scaled": mv["scaled"], "fits": fits})
+    feet = [air_foot_ceiling(bounds=bd) for bd in (PLAUSIBLE, LIMITS)]
+    print_bearings(figs, feet, {"scaled": mv["scaled"], "fits": fits})
     print()
     print_modes(mv)
     return 0

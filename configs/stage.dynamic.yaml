@@ -9,8 +9,8 @@
 # one: then printed x k(f)/k(0) is that film's k(f), which stays below its trapped-gas
 # limit. The coarse pads' configs are designed so (bench/film_consistency.py; docs/bearing.md,
 # "Film stiffness consistent with the printed springs"). The air-foot's film cannot reach the
-# printed 100 N/um per restrictor within the bounds of its lost design values, so the
-# air-foot stays static. The film geometries are partly chosen or fitted (the paper lost
+# printed 100 N/um per restrictor within plausible bounds of its lost design values, so
+# the air-foot stays static. The film geometries are partly chosen or fitted (the paper lost
 # them): this is a what-if model of how much the paper's static springs miss.
 # configs/stage.yaml, the default stage this was built on, is now stage.servo.yaml (the
 # same file renamed); extend the default stage again when one ships under that name
@@ -26,7 +26,7 @@ bearings:
     # trapped-gas limit 91.0 N/um (1.379 k(0))
     dynamic: {solver: bearings/coarse_horizontal.yaml}
   # air_foot: static, the printed 100 N/um per restrictor (no `dynamic` entry). Its film
-  # (bearings/air_foot.yaml) gives 19.6 N/um per restrictor, and no design within the
-  # bounds of its lost values reaches 100 (at most 85 N/um, bench/film_consistency.py).
+  # (bearings/air_foot.yaml) gives 19.6 N/um per restrictor, and no design within plausible
+  # bounds of its lost values reaches 100 (at most 88 N/um, bench/film_consistency.py).
   # Scaling 100 N/um by the k(f)/k(0) of a 19.6 N/um film would mix two bearings; that
   # film's ratio (0.998 at 60 Hz, 0.986 at 1.1 kHz) would move the stage little anyway.

@@ -147,13 +147,16 @@ def test_printed_stiffness_is_not_a_grid_artefact(name):
 
 
 # -- the air-foot ------------------------------------------------------------------------------
-def test_no_air_foot_within_the_bounds_reaches_the_printed_stiffness():
-    top = fc.air_foot_ceiling()
-    assert top["stiffness_n_per_m"] < 0.9 * PRINTED["air_foot"]
+def test_no_air_foot_within_plausible_bounds_reaches_the_printed_stiffness():
+    top = fc.air_foot_ceiling(bounds=fc.PLAUSIBLE)
+    assert top["stiffness_n_per_m"] < 0.95 * PRINTED["air_foot"]
     assert top["preload_limited"]                     # the preload ceiling binds
-    lo, hi = fc.FOOT_INNER_RADIUS_M
+    lo, hi = fc.PLAUSIBLE.inner_radius_m
     assert lo + 1e-3 < top["inner_radius_m"] < hi - 1e-3     # an interior optimum
+    foot = load_bearing(CONFIGS / "bearings" / "air_foot.yaml")
     for dr in (-3e-3, 3e-3):
-        near = fc.foot_reach(load_bearing(CONFIGS / "bearings" / "air_foot.yaml"),
-                             top["inner_radius_m"] + dr)
+        near = fc.foot_reach(foot, top["inner_radius_m"] + dr, fc.PLAUSIBLE)
         assert near["stiffness_n_per_m"] < top["stiffness_n_per_m"]
+    # more preload is what would raise it: the same land with a perfect vacuum is stiffer
+    more = fc.foot_reach(foot, top["inner_radius_m"], fc.LIMITS)
+    assert more["load_n"] > top["load_n"] and more["stiffness_n_per_m"] > top["stiffness_n_per_m"]

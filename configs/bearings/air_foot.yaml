@@ -3,11 +3,12 @@
 # preload chamber and two ambient vent grooves. Paper values: outer diameter 234 mm,
 # 12 restrictors, orifice diameter 0.15 mm, stiffness "100 N/mm" per restrictor spring.
 # Everything else was lost in the paper and is chosen here, with the reasoning.
-# This film gives 19.6 N/um per restrictor, not the printed 100: no air-foot within the
-# bounds of the lost values reaches 100 (bench/film_consistency.py: at most 85 N/um, with
-# a perfect vacuum preload, 0.7 MPa and near-groove chambers; the preload, which the film
-# must carry at equilibrium, is the binding limit). configs/stage.dynamic.yaml therefore
-# keeps the air-foot's printed springs static instead of scaling them by this film's k(f)/k(0).
+# This film gives 19.6 N/um per restrictor, not the printed 100, and no air-foot within
+# plausible bounds of the lost values reaches 100 (bench/film_consistency.py: at most 88 N/um
+# with 0.7 MPa, a 20 kPa vacuum, Cd 0.6 and near-groove chambers, at a 4 um gap; the
+# preload, which the film must carry at equilibrium, binds; only a perfect vacuum over the
+# whole inner area on top of that touches 100). configs/stage.dynamic.yaml therefore keeps
+# the air-foot's printed springs static instead of scaling them by this film's k(f)/k(0).
 name: air_foot
 description: annular air-foot, 12 compound restrictors, vacuum preload
 type: annular
