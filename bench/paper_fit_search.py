@@ -16,7 +16,7 @@ and writes the best values as ``start:`` lines of a copy of the parameter file, 
 intervals. Same seed, same result.
 
     python bench/paper_fit_search.py --reference simulation --seed 1 --maxiter 200 \\
-        --out configs/calibration.paper.yaml
+        --out configs/calibration.yaml
 """
 
 from __future__ import annotations
@@ -79,7 +79,7 @@ def with_starts(text: str, params, values) -> str:
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--config", default="stage")
-    ap.add_argument("--params", default="calibration.paper")
+    ap.add_argument("--params", default="calibration")
     ap.add_argument("--reference", choices=["simulation", "experiment"], default=None)
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--maxiter", type=int, default=200)

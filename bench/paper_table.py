@@ -149,7 +149,9 @@ def main(argv=None) -> int:
             if stage == "stage":
                 ok = ok and exp_max <= 10.0
             verdict |= 0 if ok else 1
-            head = (f"## {stage}, seed {seed}: {n}/{len(table)} rows with an agreeing shape; "
+            empty = [t.row for t in table if t.row not in meas]
+            head = (f"## {stage}, seed {seed}: {n}/{len(table)} rows with an agreeing shape "
+                    f"(empty: {', '.join(map(str, empty)) or 'none'}); "
                     f"|error| vs {reference} max {emax:.2f} % (goal {gmax}), mean {emean:.2f} % "
                     f"(goal {gmean}); vs experiment max {exp_max:.2f} %; largest damping "
                     f"{100 * zeta:.2f} % (goal 3); {'MET' if ok else 'NOT MET'} "

@@ -1,6 +1,6 @@
 # Free parameters of the paper's stage (configs/stage.yaml): the values the paper lost
 # (FACTS.md), each with physical bounds. `hammerlab calibrate --config stage --params
-# calibration.paper --reference simulation` fits them to the paper's simulation column
+# calibration --reference simulation` fits them to the paper's simulation column
 # (the paper's own model); `--reference experiment` to the measured column
 # (configs/stage.calibrated.yaml). The paper's printed values (bearing stiffnesses and
 # damping ratios, part sizes) are never free. A path in `also` is tied to the parameter

@@ -12,9 +12,8 @@
 # printed 100 N/um per restrictor within plausible bounds of its lost design values, so
 # the air-foot stays static. The film geometries are partly chosen or fitted (the paper lost
 # them): this is a what-if model of how much the paper's static springs miss.
-# configs/stage.yaml, the default stage this was built on, is now stage.servo.yaml (the
-# same file renamed); extend the default stage again when one ships under that name
-extends: stage.servo.yaml
+# An extension of the paper's stage (configs/stage.yaml): physics the paper does not have.
+extends: stage.yaml
 name: Bao & Mao (2016) dual stage, frequency-dependent bearing stiffness
 bearings:
   coarse_vertical:

@@ -3,9 +3,8 @@
 # paper's printed figures: `hammerlab modes --config configs/stage.film.yaml` shows the effect.
 # The bearing geometries behind it are partly chosen (the paper lost them), so this is a
 # what-if model, not the calibrated one.
-# configs/stage.yaml, the default stage this was built on, is now stage.servo.yaml (the
-# same file renamed); extend the default stage again when one ships under that name
-extends: stage.servo.yaml
+# An extension of the paper's stage (configs/stage.yaml): physics the paper does not have.
+extends: stage.yaml
 name: Bao & Mao (2016) dual stage, bearing stiffness from the film solver
 bearings:
   coarse_vertical:

@@ -8,8 +8,8 @@
 #   [derived]    from the paper's dimensions or physics, with the reasoning;
 #   [chosen]     the paper lost it and it is not fitted: the reasoning is given;
 #   [identified] the paper lost it and it is fitted to the paper's simulation column of
-#                Table 2 (`hammerlab calibrate --config stage --params calibration.paper
-#                --reference simulation`), bounds and 1-sigma in configs/calibration.paper.yaml
+#                Table 2 (`hammerlab calibrate --config stage --params calibration
+#                --reference simulation`), bounds and 1-sigma in configs/calibration.yaml
 #                and docs/calibration.md.
 # Bodies are numbered in the order listed (body 1 ... body 4).
 #

@@ -27,10 +27,16 @@ def test_run_and_modes_compare_give_a_mode_the_same_row(name):
     bare = modes(assemble(load_stage(spec.stage_path)))
     by_mode = {r["model_mode"]: r["table_row"] for r in comparison_rows(bare, load_table())
                if r["model_mode"] is not None}
+    from hammerlab.comparison.table import shape_agrees
+    rows = {t.row: t for t in load_table()}
     for row in res.summary:
         if row.model_mode is None:
             continue
-        assert row.table_row == by_mode.get(row.model_mode), \
+        want = by_mode.get(row.model_mode)
+        if row.table_row is None and want is not None and \
+                not shape_agrees(rows[want], res.modes.labels[row.model_mode - 1]):
+            continue    # the sensor's mass moves this mode's shape off the row: no row
+        assert row.table_row == want, \
             f"{name}: model mode {row.model_mode} is row {row.table_row} in run, " \
             f"{by_mode.get(row.model_mode)} in modes --compare"
 

@@ -93,7 +93,8 @@ class Lab:
         def make():
             path = self.root / f"resp{n}.yaml"
             path.write_text(yaml.safe_dump({
-                "extends": str(TEST3), "name": f"resp{n}",
+                # the servo extension: the modes these channels were chosen to see
+                "extends": str(TEST3), "name": f"resp{n}", "stage": "stage.servo",
                 "responses": [{"point": p, "direction": d} for p, d in RESPONSES[n]]}))
             return path
         return self._once(("config", n), make)
@@ -119,7 +120,7 @@ class Lab:
             "--out", self.root / f"id{n}_{method}").stdout))
 
     def model_modes(self) -> list:
-        return self._once("modes", lambda: json.loads(ok("modes", "--format",
+        return self._once("modes", lambda: json.loads(ok("modes", "--config", "stage.servo", "--format",
                                                           "json").stdout))
 
 

@@ -365,17 +365,29 @@ def test_every_visible_mode_identified_on_the_block(pair):
 
 
 def test_table_rows_come_from_the_measured_shapes(pair):
+    """The one matcher: all model modes compete; a survey mode enters through its model
+    partner with its measured frequency and its measured shape's label; a blend gets no
+    row; a row's survey mode always has a measured shape that agrees with the row."""
+    from hammerlab.comparison.matching import assign_rows
     table = load_table(pair.spec.base.table_path)
-    f = [r.frequency_hz for r in pair.rows]
-    want = match(table, f, [lab.motions() for lab in pair.labels])
-    got = {r.mode - 1: r for r in pair.rows}
-    for mt in want:
-        if mt.index is None:
-            assert all(r.table_row != mt.table.row for r in pair.rows)
+    measured, doubtful = {}, set()
+    for r, lab in zip(pair.rows, pair.labels):
+        if r.model_mode is None:
             continue
-        r = got[mt.index]
-        assert r.table_row == mt.table.row
-        assert r.shape_agrees == shape_agrees(mt.table.shape, pair.labels[mt.index].motions())
+        if r.mpc < 0.9:
+            doubtful.add(r.model_mode - 1)
+        else:
+            measured.setdefault(r.model_mode - 1, (r.frequency_hz, lab))
+    want = assign_rows(table, pair.modes, measured=measured, doubtful=doubtful)
+    for r, lab in zip(pair.rows, pair.labels):
+        mt = want.match_for(r.model_mode - 1) if r.model_mode is not None else None
+        if r.table_row is None:
+            continue
+        assert mt is not None and mt.table.row == r.table_row
+        assert r.shape_agrees and shape_agrees(mt.table, lab)
+    # no row is given twice
+    given = [r.table_row for r in pair.rows if r.table_row is not None]
+    assert len(given) == len(set(given))
 
 
 # ----------------------------------------------------------------------------- outputs

@@ -93,13 +93,18 @@ def test_blends_are_doubtful_and_take_no_row():
                                  np.array([1.0, 1j])), None)
     assert not blend(m, ModeEstimate(0, 100.0, 0.1, 0.01, 0.001, 4, 0.99,
                                      np.array([1.0, 0.5])), None)
-    # a shape that is the sum of two model modes has MAC > 0.5 with both
+    # a shape that is the sum of two close model modes has MAC > 0.5 with both
     full = np.eye(m.shapes.shape[0])
-    s = m.shapes[:, e[-1]] / np.linalg.norm(m.shapes[:, e[-1]]) \
-        + m.shapes[:, e[-2]] / np.linalg.norm(m.shapes[:, e[-2]])
-    assert blend(m, ModeEstimate(0, 100.0, 0.1, 0.01, 0.001, 4, 1.0, s), full)
-    assert not blend(m, ModeEstimate(0, 100.0, 0.1, 0.01, 0.001, 4, 1.0,
-                                     m.shapes[:, e[-1]]), full)
+    f = m.frequency_hz
+    gaps = [(abs(f[a] - f[b]), a, b) for a, b in zip(e[:-1], e[1:])]
+    _, a, b = min(gaps)
+    fab = 0.5 * (f[a] + f[b])
+    s = m.shapes[:, a] / np.linalg.norm(m.shapes[:, a]) \
+        + m.shapes[:, b] / np.linalg.norm(m.shapes[:, b])
+    assert blend(m, ModeEstimate(0, fab, 0.1, 0.01, 0.001, 4, 1.0, s), full)
+    assert not blend(m, ModeEstimate(0, fab, 0.1, 0.01, 0.001, 4, 1.0, m.shapes[:, a]), full)
+    # the same sum far from both modes' frequencies is no blend of them
+    assert not blend(m, ModeEstimate(0, 0.3 * fab, 0.1, 0.01, 0.001, 4, 1.0, s), full)
     del rows
     # the partner of a blend gets no row even where it would have one
     a = assign_rows(TABLE, m)

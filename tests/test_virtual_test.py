@@ -236,7 +236,9 @@ def test_injected_double_hits_and_overloads_are_always_caught():
         "hammer": {"overload_probability": 0.5, "double_hit_probability": 0.5}}))
     hits = res.runs[0].hits
     for h in hits:
-        if h.injected_overload:
+        if h.injected_overload and h.injected_double:
+            assert not h.accepted      # either reason rejects it
+        elif h.injected_overload:
             assert not h.accepted and "overload" in h.reason
         if h.injected_double:
             assert not h.accepted and "double hit" in h.reason

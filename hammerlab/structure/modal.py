@@ -261,12 +261,16 @@ def frf(m: Modes, response_row: np.ndarray, excitation_row: np.ndarray, frequenc
     z = m.damping_ratio
     with np.errstate(divide="ignore", invalid="ignore"):
         den = wr[None, :] ** 2 - w[:, None] ** 2 + 2j * z[None, :] * wr[None, :] * w[:, None]
+        if kind == "accelerance":
+            # -w^2 / den per mode; a rigid-body mode's is 1 at every line, 0 Hz included
+            # (its mass line), where the product would be 0 / 0
+            factor = -(w ** 2)[:, None] / den
+            factor = np.where(np.asarray(m.rigid, bool)[None, :], 1.0, factor)
+            return ((a * b)[None, :] * factor).sum(axis=1)
         H = (a * b)[None, :] / den
     H = H.sum(axis=1)
     if kind == "mobility":
         H = 1j * w * H
-    elif kind == "accelerance":
-        H = -(w ** 2) * H
     return H
 
 
@@ -282,14 +286,27 @@ def direct_frf(m: Modes, response_rows: np.ndarray, excitation_rows: np.ndarray,
     inn = np.atleast_2d(np.asarray(excitation_rows, float))
     asm = m.assembly
     C = m.damping_matrix()
-    A = (asm.stiffness_at(f) - (w ** 2)[:, None, None] * asm.M[None]
-         + 1j * w[:, None, None] * C[None])
-    X = np.linalg.solve(A, np.broadcast_to(inn.T, (f.size,) + inn.T.shape))   # (L, dof, in)
-    H = np.einsum("od,ldi->oil", out, X)
+    H = np.zeros((out.shape[0], inn.shape[0], f.size), complex)
+    # a stage with rigid-body modes (open-loop travel axes) is singular at 0 Hz: there the
+    # accelerance is its limit, the rigid modes' mass line, and the other kinds diverge
+    dc = (w == 0.0) & bool(np.any(m.rigid))
+    live = ~dc
+    if np.any(live):
+        wl = w[live]
+        A = (asm.stiffness_at(f[live]) - (wl ** 2)[:, None, None] * asm.M[None]
+             + 1j * wl[:, None, None] * C[None])
+        X = np.linalg.solve(A, np.broadcast_to(inn.T, (wl.size,) + inn.T.shape))  # (L, dof, in)
+        H[:, :, live] = np.einsum("od,ldi->oil", out, X)
     if kind == "mobility":
         H = 1j * w * H
     elif kind == "accelerance":
         H = -(w ** 2) * H
+    if np.any(dc):
+        if kind == "accelerance":
+            phi = m.shapes[:, m.rigid]
+            H[:, :, dc] = ((out @ phi) @ (inn @ phi).T)[:, :, None]
+        else:
+            H[:, :, dc] = np.inf
     if np.ndim(response_rows) == 1 and np.ndim(excitation_rows) == 1:
         return H[0, 0]
     return H

@@ -114,6 +114,21 @@ def stage_with_sensors(spec: TestSpec) -> Stage:
     return stage
 
 
+def bare_rows(spec: TestSpec, table) -> tuple:
+    """``(Modes, RowAssignment)`` of the test's stage without the accelerometers' masses:
+    the rows `hammerlab modes --compare` gives the stage's modes. A test's modes keep the
+    row of their MAC-tracked partner in it, so the same mode is the same row in `run` and
+    `modes --compare` even where a sensor's mass moves a shape across a labelling line."""
+    from ..comparison.matching import assign_rows
+    from ..structure.modal import modes as solve
+    from ..structure.model import assemble
+    stage = load_stage(spec.stage_path, overrides=spec.stage_overrides,
+                       settings=spec.stage_settings, pose_override=spec.pose_m,
+                       motors_override=spec.motors)
+    m = solve(assemble(stage))
+    return m, assign_rows(table, m, rows=spec.table_rows)
+
+
 def _plane_axes(direction: np.ndarray) -> np.ndarray:
     """Two unit vectors spanning the surface plane normal to ``direction``."""
     k = int(np.argmax(np.abs(direction)))
@@ -354,6 +369,8 @@ def run_test(spec: TestSpec, progress=None, chain: Chain | None = None,
                   if spec.table_rows is None or t.row in spec.table_rows)
     axis = np.array([modal_frf(chain.modes, row, chain.excitation_row, f, "accelerance")
                      for row in chain.axis_rows])
+    if nominal is None:
+        nominal = bare_rows(spec, table)
     return TestResult(spec=spec, stage=chain.stage, modes=chain.modes, hammer=chain.hammer,
                       tip=chain.tip, sensor=chain.sensor, amplifier=chain.amplifier,
                       daq=chain.daq, ranges_v=ranges, force_v_per_n=chain.force_v_per_n,

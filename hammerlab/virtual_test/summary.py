@@ -78,8 +78,9 @@ BLEND_MAC = 0.5
 
 def blend(modes, estimate, shape_rows) -> bool:
     """Whether a mode estimate is doubtful as one mode (docs/modal-labels.md): its MPC
-    (over two or more channels) is below `BLEND_MPC`, or its shape (three or more channels) has
-    a MAC above `BLEND_MAC` with two elastic model modes."""
+    (over two or more channels) is below `BLEND_MPC`, or its shape (three or more channels)
+    has a MAC above `BLEND_MAC` with two elastic model modes near it (within the partner
+    gate, `comparison.matching.PARTNER_HZ` / `PARTNER_REL`)."""
     shape = getattr(estimate, "shape", None)
     mpc = getattr(estimate, "mpc", None)
     n = 0 if shape is None else np.size(shape)
@@ -87,8 +88,13 @@ def blend(modes, estimate, shape_rows) -> bool:
     if mpc is not None and np.isfinite(mpc) and mpc < BLEND_MPC:
         return True
     if n >= 3 and shape_rows is not None:
-        from ..comparison.matching import macs_with
-        return int(np.sum(macs_with(modes, shape, shape_rows) > BLEND_MAC)) >= 2
+        from ..comparison.matching import PARTNER_HZ, PARTNER_REL, macs_with
+        f = np.asarray(modes.frequency_hz)
+        gate = max(PARTNER_HZ, PARTNER_REL * estimate.frequency_hz)
+        near = np.flatnonzero(~np.asarray(modes.rigid, bool)
+                              & (np.abs(f - estimate.frequency_hz) <= gate))
+        if near.size >= 2:
+            return int(np.sum(macs_with(modes, shape, shape_rows, near) > BLEND_MAC)) >= 2
     return False
 
 
@@ -110,14 +116,14 @@ def summarise(spec, modes, estimates, table, method: str, *, nominal=None,
         part.append(partner(m, e.frequency_hz, shape=shape, shape_rows=shape_rows))
     measured = {}
     doubtful = set()
-    for e, j in zip(estimates, part):
+    blends = [blend(m, e, shape_rows) for e in estimates]
+    for e, j, b in zip(estimates, part, blends):
         if j is None:
             continue
-        if blend(m, e, shape_rows):
+        if b:
             doubtful.add(j)
         elif j not in measured:
             measured[j] = (e.frequency_hz, None)
-    part = [None if j in doubtful else j for j in part]
     if nominal is None:
         assignment = assign_rows(table, m, measured=measured, rows=spec.table_rows,
                                  doubtful=doubtful)
@@ -125,15 +131,18 @@ def summarise(spec, modes, estimates, table, method: str, *, nominal=None,
     else:
         nominal_modes, nominal_assignment = nominal
         tracked = track(m, nominal_modes)
-        row_match = lambda j: (None if j is None else                     # noqa: E731
-                               nominal_assignment.match_for(tracked.get(j)))
+        def row_match(j):
+            # the row of the tracked nominal mode, if the test's own model (sensor masses
+            # on) still gives the mode a shape that agrees with it
+            mt = None if j is None else nominal_assignment.match_for(tracked.get(j))
+            return mt if mt is not None and shape_agrees(mt.table, m.labels[j]) else None
     rows = []
     order = sorted(range(len(estimates)), key=lambda i: (estimates[i].channel,
                                                          estimates[i].frequency_hz))
     for i in order:
         g, j = estimates[i], part[i]
         ch = spec.responses[g.channel]
-        mt = row_match(j)
+        mt = None if blends[i] or j in doubtful else row_match(j)
         t = mt.table if mt is not None else None
         rows.append(SummaryRow(
             test=spec.name, channel=ch.dof_id, reference=spec.excitation.dof_id,

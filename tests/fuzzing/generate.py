@@ -609,13 +609,13 @@ class Generator:
                          keys=("measurement_uncertainty",),
                          description=f"calibration.yaml measurement_uncertainty: {_show(value)}")
             data = d(src.data)
-            p = data["parameters"]["bearings.coarse_vertical.stiffness"]
+            p = data["parameters"]["joints.ground_bolts.stiffness.z"]
             p["lower"], p["upper"] = p["upper"], p["lower"]
             self.add(src, rng, "bad_value", data, R, keypath="parameters.*.lower",
                      keys=("lower", "upper"), description="calibration.yaml lower and upper "
                      "swapped")
             data = d(src.data)
-            data["parameters"]["bearings.coarse_vertical.stiffness"]["start"] = "10 N/um"
+            data["parameters"]["joints.ground_bolts.stiffness.z"]["start"] = "10 N/um"
             self.add(src, rng, "bad_value", data, R, keypath="parameters.*.start",
                      keys=("start",), description="calibration.yaml start outside the bounds")
             data = d(src.data)                # the 16th parameter replaced (16 at most)
@@ -628,12 +628,13 @@ class Generator:
             data = d(src.data)
             many = {f"bearings.coarse_vertical.pads[0].at[{i}][{j}]":
                     {"lower": "-300 mm", "upper": "300 mm"} for i in range(4) for j in range(3)}
-            many.update({f"bearings.coarse_vertical.pads[1].at[{i}][1]":
-                         {"lower": "-300 mm", "upper": "300 mm"} for i in range(4)})
+            many.update({f"bearings.coarse_vertical.pads[1].at[{i}][{j}]":
+                         {"lower": "-300 mm", "upper": "300 mm"}
+                         for i in range(4) for j in range(3)})
             data["parameters"] = {**many, **dict(list(data["parameters"].items())[:1])}
             self.add(src, rng, "absurd_size", data, R, keypath="parameters",
-                     keys=("parameters",), description="calibration.yaml 17 parameters (at "
-                     "most 16)")
+                     keys=("parameters",), description=f"calibration.yaml {len(many) + 1} "
+                     "parameters (at most 24)")
 
 
 _KEY_LINE = re.compile(r"^(?P<ind>\s*)(?P<key>[A-Za-z_][\w.\[\]-]*):[ \t]+(?P<val>[^#\s|>&*][^#]*?)"
