@@ -15,7 +15,8 @@ It prints the per-row table for every seed and the goals of the stage:
 * ``stage`` against the paper's simulation column: 13/13 rows, max <= 3.5 %, mean <= 1.5 %;
   against the experiment column: every row within 10 %;
 * ``stage.calibrated`` against the experiment column: 13/13 rows, max <= 6 %, mean <= 3 %;
-* every row's damping <= 3 %.
+* every row's damping <= 3 %;
+* each row seen in one of the tests where the paper's text says its motion was seen.
 
 The model's own rows (`hammerlab modes --compare`) are printed beside the measured ones.
 ``--markdown FILE`` writes the tables for docs/paper-table.md; the README's and the docs'
@@ -43,6 +44,12 @@ sys.path.insert(0, str(ROOT))
 
 from hammerlab.comparison.table import load_table          # noqa: E402
 from hammerlab.export.hdf5.codec import read_table          # noqa: E402
+
+#: where the paper's text says each motion was seen: tests 1-4 the coarse stage's rx, ry
+#: and z; test 5 its rx and rz; test 6 its ry and rz; test 7 the fine stage's rx and ry
+SEEN_IN = {"rx": {"test1", "test2", "test3", "test4", "test5", "test7"},
+           "ry": {"test1", "test2", "test3", "test4", "test6", "test7"},
+           "rz": {"test5", "test6"}, "z": {"test1", "test2", "test3", "test4"}}
 
 GOALS = {"stage": ("simulation", 3.5, 1.5), "stage.calibrated": ("experiment", 6.0, 3.0)}
 MAX_DAMPING = 0.03
@@ -93,7 +100,7 @@ def one(stage: str, seed: int, out: Path) -> dict:
 
 
 def row_table(table, meas: dict, model: dict, reference: str):
-    lines, errs, worst_zeta = [], [], 0.0
+    lines, errs, worst_zeta, seen = [], [], 0.0, 0
     for t in table:
         ref = t.simulation_hz if reference == "simulation" else t.experiment_hz
         got = meas.get(t.row, [])
@@ -101,7 +108,8 @@ def row_table(table, meas: dict, model: dict, reference: str):
         mhz = mo.get("model_hz")
         mcell = f"{mhz:8.1f}" if mhz is not None else "       -"
         if not got:
-            lines.append(f"| {t.row:2d} | {t.shape_text:22s} | {ref:6g} | {mcell} | - | - | - | - |")
+            lines.append(f"| {t.row:2d} | {t.shape_text:22s} | {ref:6g} | {mcell} | - | - | - | - "
+                         f"| - |")
             continue
         f = float(np.mean([g[1] for g in got]))
         z = max(g[2] for g in got)
@@ -109,10 +117,14 @@ def row_table(table, meas: dict, model: dict, reference: str):
         e = 100 * (f - ref) / ref
         ee = 100 * (f - t.experiment_hz) / t.experiment_hz
         errs.append((e, ee))
-        srcs = ", ".join(sorted({g[0] for g in got}))
+        who = {g[0] for g in got}
+        srcs = ", ".join(sorted(who))
+        where = set.union(*(SEEN_IN[mo] for mo in t.shape))
+        ok = bool(who & where)
+        seen += ok
         lines.append(f"| {t.row:2d} | {t.shape_text:22s} | {ref:6g} | {mcell} | {f:8.2f} | "
-                     f"{e:+6.2f} | {100 * z:5.2f} | {srcs} |")
-    return lines, errs, worst_zeta
+                     f"{e:+6.2f} | {100 * z:5.2f} | {srcs} | {'yes' if ok else 'no'} |")
+    return lines, errs, worst_zeta, seen
 
 
 def main(argv=None) -> int:
@@ -140,7 +152,7 @@ def main(argv=None) -> int:
         for seed in a.seeds:
             t0 = time.perf_counter()
             meas = one(stage, seed, base / f"{stage}_seed{seed}")
-            lines, errs, zeta = row_table(table, meas, model, reference)
+            lines, errs, zeta, seen = row_table(table, meas, model, reference)
             n = len(errs)
             emax = max((abs(e[0]) for e in errs), default=float("nan"))
             emean = float(np.mean([abs(e[0]) for e in errs])) if errs else float("nan")
@@ -154,12 +166,13 @@ def main(argv=None) -> int:
                     f"(empty: {', '.join(map(str, empty)) or 'none'}); "
                     f"|error| vs {reference} max {emax:.2f} % (goal {gmax}), mean {emean:.2f} % "
                     f"(goal {gmean}); vs experiment max {exp_max:.2f} %; largest damping "
-                    f"{100 * zeta:.2f} % (goal 3); {'MET' if ok else 'NOT MET'} "
+                    f"{100 * zeta:.2f} % (goal 3); {seen}/{n} seen in a test where the paper saw "
+                    f"them; {'MET' if ok else 'NOT MET'} "
                     f"({time.perf_counter() - t0:.0f} s)")
             print(head)
             block = [f"| row | shape | {reference} [Hz] | model [Hz] | measured [Hz] | "
-                     "error [%] | damping [%] | measured by |",
-                     "|---|---|---|---|---|---|---|---|", *lines]
+                     "error [%] | damping [%] | measured by | where the paper saw it |",
+                     "|---|---|---|---|---|---|---|---|---|", *lines]
             print("\n".join(block), flush=True)
             md += [head, "", *block, ""]
     if a.markdown:

@@ -198,12 +198,10 @@ def test_free_motors_give_rigid_body_modes():
     # together, y of the fine stage), nothing else
     m = modes(assemble(load_stage()))
     assert int(m.rigid.sum()) == 2
-    moved = m.shapes[:, m.rigid]
     names = [b.name for b in m.assembly.stage.bodies]
     ke = m.kinetic_energy[:, m.rigid].reshape(len(names), 6, 2)
     assert ke[names.index("base")].sum() < 1e-9        # the bolted base never moves
     assert np.all(ke[:, 2:, :].sum(axis=(0, 1)) < 1e-6)  # no z or rotation in them
-    del moved
 
 
 def test_mass_normalised_shapes_and_strain_energy_damping():

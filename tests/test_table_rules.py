@@ -87,7 +87,6 @@ def test_the_reference_column_sets_the_error():
 def test_blends_are_doubtful_and_take_no_row():
     m = modes(assemble(load_stage()))
     e = [i for i in range(m.n_modes) if not m.rigid[i]]
-    rows = np.eye(m.shapes.shape[0])[:6]          # six coordinates of the base as "DOFs"
     # a low MPC over two channels is a blend
     assert blend(m, ModeEstimate(0, 100.0, 0.1, 0.01, 0.001, 4, 0.7,
                                  np.array([1.0, 1j])), None)
@@ -105,7 +104,6 @@ def test_blends_are_doubtful_and_take_no_row():
     assert not blend(m, ModeEstimate(0, fab, 0.1, 0.01, 0.001, 4, 1.0, m.shapes[:, a]), full)
     # the same sum far from both modes' frequencies is no blend of them
     assert not blend(m, ModeEstimate(0, 0.3 * fab, 0.1, 0.01, 0.001, 4, 1.0, s), full)
-    del rows
     # the partner of a blend gets no row even where it would have one
     a = assign_rows(TABLE, m)
     some = next(iter(a.row_of))

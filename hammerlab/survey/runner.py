@@ -31,7 +31,7 @@ from .geometry import dof_rows
 from .result import ConsistencyRow, MeasurementRow, SurveyModeRow, SurveyResult, TableSummary
 from ..comparison.matching import assign_rows
 from ..virtual_test.summary import BLEND_MAC, BLEND_MPC
-from .shapes import (mac_matrix, measured_labels, pair_modes, rigid_fit, table_matches,
+from .shapes import (mac_matrix, measured_labels, pair_modes, rigid_fit,
                      visible_modes)
 
 __all__ = ["run_survey", "model_band"]

@@ -49,7 +49,7 @@ from .geometry import OBSERVABLE_MIN, body_block, dof_rows, radius_of_gyration_m
 
 __all__ = ["PAIR_MAC_MIN", "PAIR_REL_MAX", "VISIBLE_PROMINENCE_DB", "VISIBLE_WINDOW",
            "VISIBLE_GRID_HZ", "VISIBLE_LIFT_DB", "RigidFit", "real_shape", "rigid_fit",
-           "measured_labels", "mac_matrix", "pair_modes", "visible_modes", "table_matches"]
+           "measured_labels", "mac_matrix", "pair_modes", "visible_modes"]
 
 #: a test mode and a model mode are partners only when their MAC is at least this...
 PAIR_MAC_MIN = 0.5
@@ -225,11 +225,3 @@ def visible_modes(modes: Modes, out_rows, in_rows, candidates) -> dict:
                 if lift >= VISIBLE_LIFT_DB:
                     best[i] = max(best[i], float(np.max(prom[near])))
     return {i: p for i, p in best.items() if p >= VISIBLE_PROMINENCE_DB}
-
-
-def table_matches(table, frequency_hz, labels) -> list:
-    """The table rows of the identified modes, by frequency and the MEASURED shape's
-    motions: the one matcher of every hammerlab command (`comparison.table.match`). The
-    survey calls it here only."""
-    from ..comparison.table import match
-    return match(table, frequency_hz, [lab.motions() for lab in labels])

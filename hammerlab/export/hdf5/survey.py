@@ -271,8 +271,10 @@ def _survey(g, r: SurveyResult) -> None:
                         "frequency_hz": mt.frequency_hz, "error_pct": mt.error_pct,
                         "shape_agrees": mt.shape_ok})
     ds = write_table(g, "paper_table", tg_rows,
-                     "the paper's Table 2 measured by the survey alone: rows matched by "
-                     "frequency and the measured shape (comparison.table.match)",
+                     "the paper's Table 2 measured by the survey alone: every model mode "
+                     "competes for the rows, a survey mode through its model partner with its "
+                     "measured frequency and shape (comparison.matching.assign_rows); a row "
+                     "without an agreeing mode stays empty",
                      columns=["row", "experiment_hz", "simulation_hz", "shape", "shape_text",
                               "test_mode", "frequency_hz", "error_pct", "shape_agrees"],
                      kinds={"row": "int", "experiment_hz": "float", "simulation_hz": "float",
