@@ -127,3 +127,45 @@ def test_modes_compare_calibrate_and_the_matcher_give_the_same_rows(stage):
             if r["model_mode"] is not None} == {k: v + 1 for k, v in direct.items()}
     for r, i in direct.items():
         assert shape_agrees(row(r), m.labels[i])
+
+
+def test_report_dir_shows_the_rows_of_run_and_modes_compare(tmp_path):
+    """`hammerlab report DIR` over a run: its Table 2 gives the model's column the rows of
+    `modes --compare` and the test's column the rows of the run's own summary, errors
+    against the column the stage models."""
+    import csv
+    import html
+    import re
+
+    def cli(*args):
+        p = subprocess.run([sys.executable, "-m", "hammerlab", *map(str, args)],
+                           capture_output=True, text=True)
+        assert p.returncode == 0, p.stderr
+        return p.stdout
+
+    cli("run", "test3", "--runs", 1, "--hits", 6, "--no-plots", "--out", tmp_path,
+        "--format", "csv")
+    cli("report", tmp_path)
+    page = (tmp_path / "report" / "index.html").read_text()
+    table = next(t for t in re.findall(r"<table>(.*?)</table>", page, re.S)
+                 if "paper experiment" in t)
+    assert "error vs simulation" in table           # stage.yaml models the simulation
+    cells = {}
+    for tr in re.findall(r"<tr>(.*?)</tr>", table, re.S)[1:]:
+        c = [html.unescape(re.sub("<[^>]+>", "", x)).strip()
+             for x in re.findall(r"<td[^>]*>(.*?)</td>", tr, re.S)]
+        cells[int(c[0])] = c
+    model = {r["table_row"]: r for r in json.loads(cli("modes", "--compare", "--format",
+                                                        "json"))}
+    with open(tmp_path / "test3" / "summary.csv", newline="") as fh:
+        run_rows = {int(r["table_row"]): float(r["peak_hz_mean"])
+                    for r in csv.DictReader(fh) if r["table_row"]}
+    for r, c in cells.items():
+        hz = model[r]["model_hz"]
+        assert (c[4] == "-") == (hz is None)
+        if hz is not None:
+            assert float(c[4].split()[0]) == pytest.approx(hz, abs=0.05)
+        if r in run_rows:
+            assert float(c[5].split()[0]) == pytest.approx(run_rows[r], abs=0.06)  # shown rounded
+        else:
+            assert c[5] == "-"

@@ -108,6 +108,19 @@ def _model_rows(stage_yaml: str, stage_file: str) -> dict:
             for r in comparison_rows(m, load_table())}
 
 
+def _reference(summaries) -> str:
+    """The table column the tests' stages model (`Stage.table_column`): "simulation" when
+    every stage says so, else "experiment"."""
+    cols = set()
+    for s in summaries:
+        try:
+            cols.add(str((yaml.safe_load(s["stage_yaml"]) or {}).get("table_column",
+                                                                    "experiment")))
+        except yaml.YAMLError:
+            cols.add("experiment")
+    return "simulation" if cols == {"simulation"} else "experiment"
+
+
 def _cell_hz(hz, ref, std=None, shape=None) -> str:
     if hz is None:
         return f"<td class=num>{MISSING}</td>"
@@ -121,11 +134,12 @@ def _cell_hz(hz, ref, std=None, shape=None) -> str:
             f"{spread} ({err:+.1f} %){shape_txt}</td>")
 
 
-def _table2(paper, columns) -> str:
-    """Table 2 with further columns: ``columns`` = [(header, {row: (hz, std, shape)})]."""
+def _table2(paper, columns, reference: str = "experiment") -> str:
+    """Table 2 with further columns: ``columns`` = [(header, {row: (hz, std, shape)})];
+    errors against the ``reference`` column (the one the stage models)."""
     head = ("<tr><th>row</th><th>mode shape (paper)</th><th>paper simulation [Hz]</th>"
             "<th>paper experiment [Hz]</th>"
-            + "".join(f"<th>{html.escape(h)} [Hz] (error vs experiment)</th>"
+            + "".join(f"<th>{html.escape(h)} [Hz] (error vs {reference})</th>"
                       for h, _ in columns) + "</tr>")
     body = []
     for t in paper:
@@ -134,9 +148,10 @@ def _table2(paper, columns) -> str:
                  f"<td class=num>{t['experiment_hz']:g}</td>"]
         for _, values in columns:
             hz, std, shape = values.get(t["row"], (None, None, None))
-            cells.append(_cell_hz(hz, t["experiment_hz"], std, shape))
+            cells.append(_cell_hz(hz, t[f"{reference}_hz"], std, shape))
         body.append("<tr>" + "".join(cells) + "</tr>")
-    note = ("<p>Cells give the frequency and its error against the paper's experiment; "
+    note = (f"<p>Cells give the frequency and its error against the paper's {reference} "
+            "(the column the stage models); "
             "&#10003;/&#10007;: the mode's shape agrees / disagrees with the table's; red: "
             "beyond the paper's 10 % or the wrong shape; - : no mode matched.</p>")
     return f'<div class="table"><table>{head}\n' + "\n".join(body) + "</table></div>" + note
@@ -180,6 +195,7 @@ def _tests_index(folder: Path, files, out: Path, surveys=()) -> list[Path]:
         survey_rows.append(s)
         written += write_survey_report(f, out / s["name"])
     paper = (summaries or survey_rows)[0]["paper"]
+    reference = _reference(summaries)
     stages = {}
     for s in summaries:
         stages.setdefault((s["stage_yaml"], s["stage_file"]), []).append(s["test"])
@@ -232,7 +248,7 @@ def _tests_index(folder: Path, files, out: Path, surveys=()) -> list[Path]:
 <style>{STYLE}</style></head><body>
 <h1>Virtual impact tests: {len(summaries)} tests{f", {len(survey_rows)} modal surveys" if survey_rows else ""} of {html.escape(folder.name)}</h1>
 <h2>Bao &amp; Mao (2016) Table 2, with this model and the virtual tests</h2>
-{_table2(paper, columns)}
+{_table2(paper, columns, reference)}
 {"<h2>Tests</h2>" if summaries else ""}
 {tests_table}
 {figs}
