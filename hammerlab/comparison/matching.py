@@ -62,7 +62,7 @@ def assign_rows(table, modes, *, measured: dict | None = None, rows=None,
     are taken against (default: the column the stage models, `Stage.table_column`).
     """
     if reference is None:
-        reference = getattr(modes.assembly.stage, "table_column", "experiment")
+        reference = modes.assembly.stage.table_column
     measured = measured or {}
     doubtful = set(int(i) for i in doubtful)
     elastic = [i for i in range(modes.n_modes) if not modes.rigid[i]]

@@ -168,12 +168,8 @@ def run_survey(spec: SurveySpec, progress=None, stage_progress=None) -> SurveyRe
     measured = {partner[i]: (float(f_test[i]), labels[i]) for i in partner if i not in blends}
     doubtful = {partner[i] for i in partner if i in blends}
     assignment = assign_rows(table, modes, measured=measured, doubtful=doubtful)
-    by_mode = {}
-    for i, j in partner.items():
-        mt = assignment.match_for(j) if i not in blends else None
-        if mt is not None:
-            by_mode[i] = mt
     matches = tuple(_test_matches(assignment, partner, blends))
+    by_mode = {mt.index: mt for mt in matches if mt.index is not None}
     rows = []
     for i, (m, lab) in enumerate(zip(ms, labels)):
         j = partner.get(i)

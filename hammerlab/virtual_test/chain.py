@@ -94,9 +94,7 @@ LONG_RECORDS = 4
 def stage_with_sensors(spec: TestSpec) -> Stage:
     """The test's stage (with its overrides, pose and motors) carrying the accelerometers'
     masses at the response points."""
-    stage = load_stage(spec.stage_path, overrides=spec.stage_overrides,
-                       settings=spec.stage_settings, pose_override=spec.pose_m,
-                       motors_override=spec.motors)
+    stage = _bare_stage(spec)
     from ..errors import InputError
     for ch in (spec.excitation, *spec.responses):
         if ch.point not in stage.points:
@@ -122,11 +120,15 @@ def bare_rows(spec: TestSpec, table) -> tuple:
     from ..comparison.matching import assign_rows
     from ..structure.modal import modes as solve
     from ..structure.model import assemble
-    stage = load_stage(spec.stage_path, overrides=spec.stage_overrides,
-                       settings=spec.stage_settings, pose_override=spec.pose_m,
-                       motors_override=spec.motors)
-    m = solve(assemble(stage))
+    m = solve(assemble(_bare_stage(spec)))
     return m, assign_rows(table, m, rows=spec.table_rows)
+
+
+def _bare_stage(spec: TestSpec) -> Stage:
+    """The test's stage with its overrides, pose and motors, without the sensors."""
+    return load_stage(spec.stage_path, overrides=spec.stage_overrides,
+                      settings=spec.stage_settings, pose_override=spec.pose_m,
+                      motors_override=spec.motors)
 
 
 def _plane_axes(direction: np.ndarray) -> np.ndarray:
