@@ -4,10 +4,10 @@ The modes come from the test's identification method: peak picking (the runs' pe
 grouped into modes, `identification.peaks.summarise_runs`) or the wide-band
 identification (`identification.identify_test`: the modes paired over the runs). Each
 has a model partner (the model mode it is: `comparison.matching.partner`) and, through it,
-its row of the paper's table by the one matcher every command uses
-(`comparison.matching.assign_rows`: all the model's modes compete for the rows, with the
-measured frequencies where the test measured them); the partner's kinetic-energy label
-says whether the mode's shape agrees with its row. The error is the measured frequency's
+its row of the paper's table by the one matcher every command uses: the row
+`comparison.matching.assign_rows` gives the partner's MAC-tracked mode in the bare stage
+(all the model's modes compete, as in `hammerlab modes --compare`), kept while the
+partner's kinetic-energy label in the test's own model agrees with the row. The error is the measured frequency's
 against the row's experiment column (beyond the paper's 10 %, TABLE_MATCH_REL, the reports
 flag it).
 """
@@ -18,7 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..comparison.matching import PARTNER_HZ, PARTNER_REL, assign_rows, partner, track
+from ..comparison.matching import PARTNER_HZ, PARTNER_REL, macs_with, partner, track
 from ..comparison.table import shape_agrees
 from ..identification.peaks import peak_candidates, summarise_runs
 from .result import SummaryRow
@@ -88,7 +88,6 @@ def blend(modes, estimate, shape_rows) -> bool:
     if mpc is not None and np.isfinite(mpc) and mpc < BLEND_MPC:
         return True
     if n >= 3 and shape_rows is not None:
-        from ..comparison.matching import PARTNER_HZ, PARTNER_REL, macs_with
         f = np.asarray(modes.frequency_hz)
         gate = max(PARTNER_HZ, PARTNER_REL * estimate.frequency_hz)
         near = np.flatnonzero(~np.asarray(modes.rigid, bool)
@@ -98,44 +97,32 @@ def blend(modes, estimate, shape_rows) -> bool:
     return False
 
 
-def summarise(spec, modes, estimates, table, method: str, *, nominal=None,
+def summarise(spec, modes, estimates, table, method: str, *, nominal,
               shape_rows=None) -> tuple[SummaryRow, ...]:
     """Summary rows of a test: each mode estimate with its model partner and its row of the
     paper's table, by the one matcher (`comparison.matching`).
 
     The partner is the model mode the estimate is (by MAC over the channels where the test
     measured a shape on 3 or more of them, ``shape_rows`` the channels' coordinate rows;
-    by frequency otherwise). The row is the partner's row in the assignment over all the
-    model's modes, with the measured frequencies where the test measured them; with a
-    ``nominal`` model (a campaign's), the row of the partner's MAC-tracked nominal mode.
+    by frequency otherwise). The row is that of the partner's MAC-tracked mode in the
+    ``nominal`` model, ``(Modes, RowAssignment)``: the bare stage (`chain.bare_rows`), or a
+    campaign's nominal model; it is kept only while the test's own model still gives the
+    partner a shape that agrees with the row. A blend (`blend`) and its partner get no row.
     """
     m = modes
     part = []
     for e in estimates:
         shape = getattr(e, "shape", None)
         part.append(partner(m, e.frequency_hz, shape=shape, shape_rows=shape_rows))
-    measured = {}
-    doubtful = set()
     blends = [blend(m, e, shape_rows) for e in estimates]
-    for e, j, b in zip(estimates, part, blends):
-        if j is None:
-            continue
-        if b:
-            doubtful.add(j)
-        elif j not in measured:
-            measured[j] = (e.frequency_hz, None)
-    if nominal is None:
-        assignment = assign_rows(table, m, measured=measured, rows=spec.table_rows,
-                                 doubtful=doubtful)
-        row_match = assignment.match_for
-    else:
-        nominal_modes, nominal_assignment = nominal
-        tracked = track(m, nominal_modes)
-        def row_match(j):
-            # the row of the tracked nominal mode, if the test's own model (sensor masses
-            # on) still gives the mode a shape that agrees with it
-            mt = None if j is None else nominal_assignment.match_for(tracked.get(j))
-            return mt if mt is not None and shape_agrees(mt.table, m.labels[j]) else None
+    doubtful = {j for j, b in zip(part, blends) if b and j is not None}
+    nominal_modes, nominal_assignment = nominal
+    tracked = track(m, nominal_modes)
+
+    def row_match(j):
+        mt = None if j is None else nominal_assignment.match_for(tracked.get(j))
+        return mt if mt is not None and shape_agrees(mt.table, m.labels[j]) else None
+
     rows = []
     order = sorted(range(len(estimates)), key=lambda i: (estimates[i].channel,
                                                          estimates[i].frequency_hz))
