@@ -1,7 +1,10 @@
 """Benchmark of the wide-band identification (issue 12): the accuracy items 1-6 and the
-speed, each against its stated truth, with ratios to baselines run in the same process.
+speed, each against its stated truth, with ratios to baselines run in the same process;
+and (``--family``, issue 24) the family of random cases of `identify_family`, hammerlab
+beside sdypy-EMA, per class, with the issue's goals.
 
     python bench/bench_identify.py [--items 1,2,3,4,5,6] [--png results/bench_identify_noise.png]
+    python bench/bench_identify.py --family [--cases 72] [--seed 2024] [--markdown docs/identification-family.md]
 
 Truths:
 
@@ -528,9 +531,23 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--items", default="1,2,3,4,5,6")
     ap.add_argument("--png", default=str(ROOT / "results" / "bench_identify_noise.png"))
+    ap.add_argument("--family", action="store_true",
+                    help="run the benchmark family of issue 24 (bench/identify_family.py) "
+                         "instead of the items")
+    ap.add_argument("--cases", type=int, default=72, help="cases of the family")
+    ap.add_argument("--seed", type=int, default=2024, help="seed of the family")
+    ap.add_argument("--markdown", default=None,
+                    help="also write the family's table and goals to this markdown file")
     args = ap.parse_args(argv)
-    items = {int(x) for x in args.items.split(",")}
     print(f"bench_identify: OPENBLAS_NUM_THREADS={os.environ.get('OPENBLAS_NUM_THREADS')}")
+    if args.family:
+        sys.path.insert(0, str(ROOT / "bench"))
+        from identify_family import run_family, write_markdown
+        rows = run_family(args.cases, args.seed)
+        if args.markdown:
+            write_markdown(rows, Path(args.markdown), args.cases, args.seed)
+        return
+    items = {int(x) for x in args.items.split(",")}
     if 1 in items:
         item1()
     if 2 in items:
