@@ -106,15 +106,26 @@ CANDIDATE_REL = 0.005
 CANDIDATE_ORDERS = 10
 CANDIDATE_RECURRENCE = 0.2
 RECUR_DECAY = 0.25
-#: a mode must show in the FRF: its own term lifts the fitted FRF at its natural frequency
-#: by STABLE_LIFT_DB (a stable column of the diagram) or HIDDEN_LIFT_DB (a mode the diagram
-#: did not stabilise: a hidden mode, one of a split pair) in at least one FRF
-STABLE_LIFT_DB = 0.5
-HIDDEN_LIFT_DB = 1.5
+#: a refined pole is reported as a mode (step 7, `_reportable`) with a damping ratio above
+#: ZETA_MIN (below it, a pole at the bound of the refinement: a stand-in for the residual of
+#: modes out of the band, never a structure's mode in a hammer test) and below ZETA_REPORT
+#: (above it, a pole that absorbs what the residual terms miss; the selection's ZETA_MAX
+#: keeps such poles in the model), and with its frequency resolved: its standard deviation
+#: at most RESOLVED_SHARE of its half-power half-width [chosen, issue 24's family]
+ZETA_MIN = 1e-4
+ZETA_REPORT = 0.2
+RESOLVED_SHARE = 0.5
 #: hidden modes tried (the most promising first); modes tried as a close pair
 MAX_HIDDEN = 3
 MAX_SPLIT = 2
 SPLIT_SCREEN = 3.0
+#: step 5b: a band wider than SUBBAND_RATIO (upper over lower edge) is also searched in
+#: sub-bands of that ratio at most, each fitted over its own range widened by SUBBAND_MARGIN
+#: either side, orders up to SUBBAND_MAX_ORDER: a wide band's orders go to its strong modes,
+#: and its weak low-frequency modes only stabilise in a band of their own
+SUBBAND_RATIO = 2.2
+SUBBAND_MARGIN = 1.1
+SUBBAND_MAX_ORDER = 40
 #: running median of the coherence-based relative variance over this many lines
 VARIANCE_SMOOTHING_LINES = 5
 #: unit weights: the estimated noise standard deviation is at least this fraction of the
@@ -554,6 +565,46 @@ def _build_model(fit0, lam_sel, lam_all, order, max_order, band, correlation, df
             ref.damping_ratio_std * np.sqrt(correlation), nuis)
 
 
+def subbands(band, ratio: float = None) -> list:
+    """The sub-bands of step 5b: ``band`` split into equal logarithmic parts of at most
+    SUBBAND_RATIO (upper over lower edge); ``[]`` when the band is narrower than that."""
+    ratio = SUBBAND_RATIO if ratio is None else ratio
+    f1, f2 = max(float(band[0]), 1e-3), float(band[1])
+    n = int(np.ceil(np.log(f2 / f1) / np.log(ratio) - 1e-9))
+    if n <= 1:
+        return []
+    edges = np.geomspace(f1, f2, n + 1)
+    return list(zip(edges[:-1], edges[1:]))
+
+
+def _with_subband_candidates(sel_poles, f, Hb, W, band, max_order, tau):
+    """Step 5b: the full band's selected poles, and those that a selection in each sub-band
+    (`subbands`, fitted over the sub-band widened by SUBBAND_MARGIN either side, orders up
+    to SUBBAND_MAX_ORDER) finds in its own part and the full band's selection lacks (none
+    within a half-power bandwidth of theirs). They are starting values only: the
+    maximum-likelihood step refines them and every one must pay its price (6b)."""
+    out = np.asarray(sel_poles, complex)
+    df = float(f[1] - f[0])
+    for lo, hi in subbands(band):
+        lines = (f >= lo / SUBBAND_MARGIN) & (f <= hi * SUBBAND_MARGIN)
+        if lines.sum() < 8:
+            continue
+        order = int(min(max_order, SUBBAND_MAX_ORDER))
+        est = plscf(f[lines], Hb[:, :, lines], None if W is None else W[:, lines],
+                    max_order=order, min_order=1)
+        lam = _window_removed(est.pole_rad_s, tau)
+        sub = select_poles(est.order, lam, est.participation, band_hz=(lo, hi),
+                           orders=est.orders).pole_rad_s
+        for p in sub:
+            fp = abs(p) / (2 * np.pi)
+            if out.size:
+                fo = pole_to_modal(out)[0]
+                if np.any(np.abs(fo - fp) <= _bandwidth_hz(out, df)):
+                    continue
+            out = np.append(out, p)
+    return out
+
+
 def _cluster_matches(lam, sel):
     """(mode, selected cluster) pairs: nearest to each other and within 2 % (relative)."""
     out = []
@@ -573,23 +624,17 @@ def _cluster_sizes(lam, sel):
     return sizes
 
 
-def _lift_db(f, lam, shp, background, tau, lower, upper, which):
-    """How much each mode's own term lifts the fitted FRF at its natural frequency, dB, the
-    largest over the FRFs: ``20 log10 |H| / |H - H_r|`` at ``w_r``."""
-    R = shp.residues
-    out = np.empty(len(which))
-    for i, r in enumerate(which):
-        fr = np.array([abs(lam[r]) / (2 * np.pi)])
-        own = synthesize(fr, lam[r:r + 1], R[:, :, r:r + 1], exp_window_tau_s=tau)[..., 0]
-        full = synthesize(fr, np.concatenate([lam, background]),
-                          np.concatenate([R, shp.background_residues], axis=2),
-                          shp.lower_residual if lower else None,
-                          shp.upper_residual if upper else None, exp_window_tau_s=tau)[..., 0]
-        rest = np.abs(full - own)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            lift = 20 * np.log10(np.abs(full) / np.where(rest > 0, rest, np.inf))
-        out[i] = float(np.nanmax(np.where(np.isfinite(lift), lift, 0.0)))
-    return out
+def _reportable(lam, f_std, band):
+    """Step 7's test of a refined pole as a mode the test can claim: damping within
+    ``ZETA_MIN < zeta < ZETA_REPORT``, its frequency resolved (standard deviation at most
+    RESOLVED_SHARE of its half-power half-width ``zeta f_n``), and its half-power band
+    ``f_n (1 +- zeta)`` inside the band (half a peak at the band edge is a mode outside it,
+    or one the data cannot place)."""
+    fr, zr = pole_to_modal(lam)
+    ok = (zr > ZETA_MIN) & (zr < ZETA_REPORT)
+    ok &= np.nan_to_num(f_std, nan=np.inf) <= RESOLVED_SHARE * zr * fr
+    ok &= (fr * (1 - zr) >= band[0]) & (fr * (1 + zr) <= band[1])
+    return ok
 
 
 def line_variance(H, lines, variance=None, coherence=None, n_averages=None):
@@ -682,6 +727,9 @@ def _identify(frequency_hz, H, variance, coherence, n_averages, band_hz, max_ord
     stab = classify(est.order, lam_all, est.participation)
     sel = select_poles(est.order, lam_all, est.participation, band_hz=(f1, f2),
                        orders=est.orders)
+    # 5b: the same in sub-bands of a wide band (candidates the full band's orders miss)
+    starts = _with_subband_candidates(sel.pole_rad_s, f, Hb, W, (f1, f2), max_order,
+                                      exp_window_tau_s)
     # 6: maximum-likelihood refinement against the complete (background) model, on every
     # q-th line (`variance.fit_line_step`: the window's correlated lines carry no more)
     df = float(f[1] - f[0])
@@ -694,7 +742,7 @@ def _identify(frequency_hz, H, variance, coherence, n_averages, band_hz, max_ord
                       exp_window_tau_s=exp_window_tau_s, lower_residual=lower_residual,
                       upper_residual=upper_residual)
     corr = window_noise_correlation(1.0 / (q * df), exp_window_tau_s)
-    lam0 = _clean(sel.pole_rad_s, np.zeros((sel.pole_rad_s.size, 2)), (f1, f2))[0]
+    lam0 = _clean(starts, np.zeros((starts.size, 2)), (f1, f2))[0]
     lam, f_std, z_std, nuis = _build_model(fit, lam0, lam_all, est.order, max_order,
                                            (f1, f2), corr, df)
     # 7: LSFD and shape checks (one pass each); a mode not stable in the diagram must also
@@ -706,21 +754,14 @@ def _identify(frequency_hz, H, variance, coherence, n_averages, band_hz, max_ord
                    upper_residual=upper_residual)
     background = nuis
     shp = None
-    for check in ("lift", "mpc"):
+    for check in ("resolved", "mpc"):
         if not lam.size or (check == "mpc" and n_out < 3):
             continue
-        if shp is None:
-            shp = lsfd(f, Hb, lam, V, background_poles_rad_s=background, **lsfd_kw)
-        if check == "lift":
-            sizes = _cluster_sizes(lam, sel)
-            lift = _lift_db(f, lam, shp, background, exp_window_tau_s, lower_residual,
-                            upper_residual, np.arange(lam.size))
-            bad = lift < np.where(sizes == 0, HIDDEN_LIFT_DB, STABLE_LIFT_DB)
-            # and its half-power band must lie in the analysed band (half a peak at the
-            # band edge is a mode outside it, or one the data cannot place)
-            fr, zr = pole_to_modal(lam)
-            bad |= (fr * (1 - zr) < f1) | (fr * (1 + zr) > f2)
+        if check == "resolved":
+            bad = ~_reportable(lam, f_std, (f1, f2))
         else:
+            if shp is None:
+                shp = lsfd(f, Hb, lam, V, background_poles_rad_s=background, **lsfd_kw)
             bad = np.array([mpc(shp.shapes[:, r]) for r in range(lam.size)]) < MPC_MIN
         if bad.any():
             background = np.concatenate([background, lam[bad]])
