@@ -1,7 +1,7 @@
 """Modal identification stage: peak picking and local modal refinement (`peaks`), and
 wide-band poly-reference identification (`identify`: pLSCF over model orders,
-stabilization, automatic selection, maximum-likelihood refinement, LSFD shapes, runs
-combined).
+stabilization, automatic selection or the user's pick (`manual`), maximum-likelihood
+refinement, LSFD shapes, runs combined).
 
 Reads the FRFs of the frf stage and gives natural frequencies, damping ratios and shapes.
 """
@@ -24,6 +24,7 @@ _WHERE = {
     "quadrature_indicator": "peaks", "pick_peaks": "peaks", "summarise_runs": "peaks",
     "PoleOrders": "polymax", "plscf": "polymax",
     "refine_run": "runfit",
+    "PickError": "manual", "pick_poles": "manual", "given_poles": "manual",
     "TestIdentification": "testwide", "identify_test": "testwide",
     "h1_variance": "variance",
 }

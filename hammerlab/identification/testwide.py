@@ -13,6 +13,10 @@ identify`` and the modal survey call. It returns a `TestIdentification`:
 * ``modes``: per mode of the pooled model, mean and run-to-run standard deviation over the
   runs it was found in (`combine_refined_runs`), as the paper averages its 4 repetitions.
 
+With the user's pick (``select_hz`` or ``poles_rad_s``, `manual`) the pooled FRF's model is
+the picked one, the runs re-estimate it, and every pick is a mode of the test
+(`manual.combine_picked_runs`: over the runs that kept it, however few).
+
 The pooled FRF is identified once in full (about 0.15-0.2 s); a run costs a few
 Levenberg-Marquardt iterations and one LSFD (about 0.02 s).
 """
@@ -47,7 +51,8 @@ def _frf_args(frf) -> dict:
 
 
 def identify_test(run_frfs, pooled, *, band_hz, exp_window_tau_s=None,
-                  max_order: int = DEFAULT_MAX_ORDER) -> TestIdentification:
+                  max_order: int = DEFAULT_MAX_ORDER, select_hz=None,
+                  poles_rad_s=None) -> TestIdentification:
     """Identify a test from its runs' FRF estimates and their pooled estimate.
 
     Parameters
@@ -64,12 +69,20 @@ def identify_test(run_frfs, pooled, *, band_hz, exp_window_tau_s=None,
         every pole).
     max_order:
         Highest pLSCF model order.
+    select_hz, poles_rad_s:
+        The user's pick, replacing the automatic selection (`wideband.identify`: picked
+        frequencies, Hz, or starting poles, rad/s; `manual`). Raises `manual.PickError`.
     """
     kw = dict(band_hz=tuple(band_hz), max_order=max_order, exp_window_tau_s=exp_window_tau_s)
     with single_thread_blas():
-        diagram = identify(pooled.frequency_hz, pooled.H1, **_frf_args(pooled), **kw)
+        diagram = identify(pooled.frequency_hz, pooled.H1, **_frf_args(pooled), **kw,
+                           select_hz=select_hz, poles_rad_s=poles_rad_s)
         columns = background_columns(diagram)
         runs = tuple(refine_run(diagram, r.frequency_hz, r.H1, columns=columns, **_frf_args(r))
                      for r in run_frfs)
-    modes: tuple[ModeStatistics, ...] = tuple(combine_refined_runs(list(runs)))
+    if diagram.selection == "manual":
+        from .manual import combine_picked_runs
+        modes: tuple[ModeStatistics, ...] = tuple(combine_picked_runs(diagram, runs))
+    else:
+        modes = tuple(combine_refined_runs(list(runs)))
     return TestIdentification(diagram, runs, modes)

@@ -66,6 +66,10 @@ automatic selection, maximum-likelihood refinement and LSFD shapes, in one call.
    not reported either. A rejected mode stays in the model as a background pole
    (`Identification.background_pole_rad_s`): the other residues are fitted with it.
 
+**The user's pick** (``select_hz`` or ``poles_rad_s``, `manual`) replaces the selection
+(5), the model search (6b-d) and the checks of step 7: exactly the picked poles are
+refined against the complete model (6a) and reported.
+
 Uncertainties: the maximum-likelihood covariance ``s^2 (J^T J)^-1`` times ``c`` (standard
 deviations times ``sqrt(c)``). A test's runs are re-estimated from this model by
 `runfit.refine_run` (`testwide.identify_test`).
@@ -231,6 +235,24 @@ class Identification:
     reference_mode:
         For a re-estimated run, the index of each mode in the reference identification
         it started from; -1 for a mode identified on its own, (n_modes,) int.
+
+    The selection (`manual`):
+
+    selection:
+        ``"auto"`` (the automatic selection, steps 5-7) or ``"manual"`` (the user's pick:
+        ``select_hz`` or ``poles_rad_s`` of `identify`; a re-estimated run has its
+        reference's).
+    pick_hz:
+        The frequencies the user picked, or the natural frequencies of the poles given,
+        Hz, (n_picks,) in the modes' order (pick ``r`` is mode ``r``); empty for ``auto``.
+    pick_pole_index:
+        The diagram pole each pick took (an index of ``pole_rad_s``), -1 for a given pole,
+        (n_picks,) int.
+    pick_pole_rad_s:
+        The starting pole of each pick (window removed), rad/s, (n_picks,) complex.
+    pick_refined:
+        The maximum likelihood refined the pick (False: held at its start, `manual`
+        rule 3), (n_picks,) bool.
     """
 
     pole_order: np.ndarray
@@ -260,12 +282,24 @@ class Identification:
     settings: IdentificationSettings
     background_pole_rad_s: np.ndarray = None
     reference_mode: np.ndarray = None
+    selection: str = "auto"
+    pick_hz: np.ndarray = None
+    pick_pole_index: np.ndarray = None
+    pick_pole_rad_s: np.ndarray = None
+    pick_refined: np.ndarray = None
 
     def __post_init__(self):
         if self.background_pole_rad_s is None:
             object.__setattr__(self, "background_pole_rad_s", np.zeros(0, complex))
         if self.reference_mode is None:
             object.__setattr__(self, "reference_mode", np.full(self.frequency_hz.size, -1))
+        if self.selection not in ("auto", "manual"):
+            raise ValueError(f"selection must be 'auto' or 'manual', not {self.selection!r}")
+        for name, empty in (("pick_hz", np.zeros(0)), ("pick_pole_index", np.zeros(0, int)),
+                            ("pick_pole_rad_s", np.zeros(0, complex)),
+                            ("pick_refined", np.zeros(0, bool))):
+            if getattr(self, name) is None:
+                object.__setattr__(self, name, empty)
         for name, value in list(vars(self).items()):
             if isinstance(value, np.ndarray):
                 object.__setattr__(self, name, readonly(value))
@@ -615,7 +649,8 @@ def line_variance(H, lines, variance=None, coherence=None, n_averages=None):
 def identify(frequency_hz, H, *, variance=None, coherence=None, n_averages=None,
              band_hz=None, max_order: int = 60, min_order: int = 1,
              exp_window_tau_s: float | None = None, lower_residual: bool = True,
-             upper_residual: bool = True) -> Identification:
+             upper_residual: bool = True, select_hz=None,
+             poles_rad_s=None) -> Identification:
     """Identify the modes of a test's FRFs (module doc for the steps).
 
     Parameters
@@ -641,10 +676,25 @@ def identify(frequency_hz, H, *, variance=None, coherence=None, n_averages=None,
         Time constant of the exponential window on force and response, s, or None.
     lower_residual, upper_residual:
         Residual terms in the refinement and the LSFD.
+    select_hz:
+        The user's pick, Hz, (n_picks,): each frequency picks the diagram's pole of a
+        stable column nearest to it, and the picked poles replace the automatic selection
+        (steps 5-7); they are refined by maximum likelihood against the complete model
+        (6a) and reported, no mode added or removed (`manual`: the rules).
+    poles_rad_s:
+        Instead of ``select_hz``: the user's starting poles (window removed), rad/s,
+        (n_picks,) complex, positive imaginary part (`polymax.modal_to_pole` of
+        frequencies and damping ratios); treated as ``select_hz``'s picks.
 
     Returns
     -------
     Identification
+
+    Raises
+    ------
+    manual.PickError
+        A pick out of the band, one no pole of a column reaches, two that pick the same
+        pole, or a given pole's damping out of ``0 < zeta < ZETA_MAX``.
 
     BLAS runs single-threaded inside (`hammerlab.threads.single_thread_blas`): its threads
     only slow these small matrices down, by tens of times on a shared machine.
@@ -652,11 +702,12 @@ def identify(frequency_hz, H, *, variance=None, coherence=None, n_averages=None,
     with single_thread_blas():
         return _identify(frequency_hz, H, variance, coherence, n_averages, band_hz,
                          max_order, min_order, exp_window_tau_s, lower_residual,
-                         upper_residual)
+                         upper_residual, select_hz, poles_rad_s)
 
 
 def _identify(frequency_hz, H, variance, coherence, n_averages, band_hz, max_order,
-              min_order, exp_window_tau_s, lower_residual, upper_residual):
+              min_order, exp_window_tau_s, lower_residual, upper_residual,
+              select_hz=None, poles_rad_s=None):
     f_all = np.asarray(frequency_hz, dtype=float)
     H, variance, coherence, n_averages = _frf_layout(H, variance, coherence, n_averages)
     if f_all.ndim != 1 or f_all.size != H.shape[2]:
@@ -671,6 +722,8 @@ def _identify(frequency_hz, H, variance, coherence, n_averages, band_hz, max_ord
         raise ValueError(f"band {band_hz!r} Hz holds {int(lines.sum())} lines; need >= 8")
     if exp_window_tau_s is not None and not exp_window_tau_s > 0:
         raise ValueError(f"{exp_window_tau_s=} s must be > 0")
+    if select_hz is not None and poles_rad_s is not None:
+        raise ValueError("give select_hz or poles_rad_s, not both")
     f = f_all[lines]
     Hb = H[:, :, lines]
     n_out, n_ref, _ = Hb.shape
@@ -686,27 +739,41 @@ def _identify(frequency_hz, H, variance, coherence, n_averages, band_hz, max_ord
     # q-th line (`variance.fit_line_step`: the window's correlated lines carry no more)
     df = float(f[1] - f[0])
     q = fit_line_step(1.0 / df, exp_window_tau_s)
+    picks = None                    # the user's pick replaces steps 5-7 (`manual`)
+    if select_hz is not None or poles_rad_s is not None:
+        from .manual import given_poles, pick_poles
+        picks = (pick_poles(select_hz, est.order, lam_all, stab.code, (f1, f2), df)
+                 if poles_rad_s is None else given_poles(poles_rad_s, (f1, f2)))
     if V is None:
         V = np.full(Hb.shape, _unit_noise_variance(
-            f[::q], Hb[..., ::q], sel.pole_rad_s, lam_all, est.order, max_order, (f1, f2),
+            f[::q], Hb[..., ::q], sel.pole_rad_s if picks is None else picks.pole_rad_s,
+            lam_all, est.order, max_order, (f1, f2),
             df, exp_window_tau_s, lower_residual, upper_residual))
     fit = fit_problem(f[::q], Hb[..., ::q], None if V is None else V[..., ::q],
                       exp_window_tau_s=exp_window_tau_s, lower_residual=lower_residual,
                       upper_residual=upper_residual)
     corr = window_noise_correlation(1.0 / (q * df), exp_window_tau_s)
-    lam0 = _clean(sel.pole_rad_s, np.zeros((sel.pole_rad_s.size, 2)), (f1, f2))[0]
-    lam, f_std, z_std, nuis = _build_model(fit, lam0, lam_all, est.order, max_order,
-                                           (f1, f2), corr, df)
+    if picks is None:
+        lam0 = _clean(sel.pole_rad_s, np.zeros((sel.pole_rad_s.size, 2)), (f1, f2))[0]
+        lam, f_std, z_std, nuis = _build_model(fit, lam0, lam_all, est.order, max_order,
+                                               (f1, f2), corr, df)
+    else:
+        from .manual import refine_picks
+        picks, lam, f_std, z_std, nuis = refine_picks(fit, picks, lam_all, est.order,
+                                                      max_order, (f1, f2), corr, df,
+                                                      ML_ITERATIONS)
     # 7: LSFD and shape checks (one pass each); a mode not stable in the diagram must also
     # show in the FRF. A rejected mode stays in the model as a background pole: it is not
     # reported, but the data still hold it, and the other residues are fitted with it.
     order = np.argsort(np.abs(lam))
     lam, f_std, z_std = lam[order], f_std[order], z_std[order]
+    if picks is not None:
+        picks = picks.take(order)
     lsfd_kw = dict(exp_window_tau_s=exp_window_tau_s, lower_residual=lower_residual,
                    upper_residual=upper_residual)
     background = nuis
     shp = None
-    for check in ("lift", "mpc"):
+    for check in ("lift", "mpc") if picks is None else ():     # the user's pick wins
         if not lam.size or (check == "mpc" and n_out < 3):
             continue
         if shp is None:
@@ -754,4 +821,7 @@ def _identify(frequency_hz, H, variance, coherence, n_averages, band_hz, max_ord
         mpd_deg=np.array([mpd_deg(shp.shapes[:, r]) for r in range(lam.size)]),
         complexity=np.array([complexity(shp.shapes[:, r]) for r in range(lam.size)]),
         cluster_size=sizes, indicator_frequency_hz=f, mode_indicator=ind,
-        indicator_kind=kind, settings=settings, background_pole_rad_s=background)
+        indicator_kind=kind, settings=settings, background_pole_rad_s=background,
+        **({} if picks is None else dict(
+            selection="manual", pick_hz=picks.frequency_hz, pick_pole_index=picks.pole_index,
+            pick_pole_rad_s=picks.pole_rad_s, pick_refined=picks.refined)))
