@@ -427,6 +427,7 @@ def _written(path):
 def _documented():
     text = DOC.read_text()
     head, survey = text.split("\n## The survey file")
+    survey = survey.split("\n## The identification file")[0]    # identify's own file
     paths = {p for p in re.findall(r"`(/[^`\s]*)`", survey)}
     paths |= {p for p in re.findall(r"`(/[^`\s]*)`", head) if p.startswith("/model")}
     cols = {}

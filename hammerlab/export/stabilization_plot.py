@@ -6,6 +6,10 @@ letters for its class against the previous order (`hammerlab.identification.stab
 damping and participation vector. The selected modes are red vertical lines with their
 frequency and damping. The mode indicator (sum of |H|, or the CMIF curves with several
 references) is drawn on a twin logarithmic axis, in (m/s^2)/N.
+
+A user's pick (``selection == "manual"``, `hammerlab.identification.manual`) is marked: a
+triangle on the top edge at each frequency picked (or given pole), a ring around the
+diagram pole each pick took, and the modes' lines are labelled "picked mode".
 """
 
 from __future__ import annotations
@@ -59,13 +63,16 @@ def draw_stabilization(ax, identification, *, title: str | None = None):
         m = inband & (idf.pole_stability == code)
         ax.scatter(fn[m], idf.pole_order[m], marker=letter_marker(letter), s=22, color=colour,
                    linewidths=0.3, label=f"{letter}  {label} ({int(m.sum())})")
+    manual = getattr(idf, "selection", "auto") == "manual"
     for r in range(idf.n_modes):
         ax.axvline(idf.frequency_hz[r], color="tab:red", lw=0.8, alpha=0.7,
-                   label="selected mode" if r == 0 else None)
+                   label=("picked mode" if manual else "selected mode") if r == 0 else None)
         ax.annotate(f"{idf.frequency_hz[r]:.1f} Hz\n{100 * idf.damping_ratio[r]:.2f} %",
                     (idf.frequency_hz[r], 1.0), xycoords=("data", "axes fraction"),
                     xytext=(0, 2), textcoords="offset points", ha="center", va="bottom",
                     fontsize=6, color="tab:red", rotation=90)
+    if manual:
+        _mark_picks(ax, idf)
     ax.set_xlim(f1, f2)
     ax.set_ylim(0, idf.settings.max_order + 1)
     ax.set_xlabel("Frequency [Hz]")
@@ -87,9 +94,26 @@ def draw_stabilization(ax, identification, *, title: str | None = None):
     window = (f"exponential window {s.exp_window_tau_s:g} s removed"
               if s.exp_window_tau_s else "no exponential window")
     ax.set_title(title or f"Stabilization diagram, pLSCF orders {s.min_order}-{s.max_order}, "
-                 f"{s.weighting} weighting, {window}; {idf.n_modes} modes selected",
+                 f"{s.weighting} weighting, {window}; {idf.n_modes} modes "
+                 f"{'picked by the user' if manual else 'selected'}",
                  fontsize=9, pad=34, y=1.0)   # y given: no title search
     return twin
+
+
+def _mark_picks(ax, idf):
+    """The user's picks: a triangle on the top edge at each frequency picked, a ring around
+    each diagram pole picked."""
+    import numpy as np
+    pick_hz = np.asarray(idf.pick_hz, float)
+    index = np.asarray(idf.pick_pole_index, int)
+    ax.scatter(pick_hz, np.full(pick_hz.size, 1.0), marker="v", s=46, color="tab:purple",
+               transform=ax.get_xaxis_transform(), clip_on=False, zorder=5,
+               label=f"user's pick ({pick_hz.size})")
+    clicked = index[index >= 0]
+    if clicked.size:
+        ax.scatter(idf.pole_frequency_hz[clicked], idf.pole_order[clicked], marker="o", s=120,
+                   facecolors="none", edgecolors="tab:purple", linewidths=1.2, zorder=5,
+                   label="pole picked")
 
 
 def stabilization_view(identification):
@@ -102,6 +126,7 @@ def stabilization_view(identification):
         pole_frequency_hz=idf.pole_frequency_hz, pole_order=idf.pole_order,
         pole_stability=idf.pole_stability, frequency_hz=idf.frequency_hz,
         damping_ratio=idf.damping_ratio, n_modes=idf.n_modes,
+        selection=idf.selection, pick_hz=idf.pick_hz, pick_pole_index=idf.pick_pole_index,
         indicator_frequency_hz=idf.indicator_frequency_hz,
         mode_indicator=idf.mode_indicator, indicator_kind=idf.indicator_kind,
         settings=SimpleNamespace(band_hz=tuple(s.band_hz), min_order=s.min_order,

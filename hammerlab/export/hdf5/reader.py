@@ -156,10 +156,15 @@ def read_identification(g):
     """A section's ``identification/`` group as a read-only namespace: ``method``;
     for the wide-band method ``diagram`` (the pooled FRF's poles of every order, the mode
     indicator and its selected modes: the attributes the stabilization plot reads),
-    ``modes`` (paired over the runs) and ``runs`` (per run), arrays in SI."""
+    ``modes`` (paired over the runs) and ``runs`` (per run), arrays in SI; ``selection``
+    (``auto``, or ``manual``: the user's pick, whose arrays ``picks`` holds, also on the
+    diagram as ``pick_hz`` and ``pick_pole_index``: the attributes the stabilization
+    plot marks)."""
     from types import SimpleNamespace
     attrs = attrs_dict(g)
-    out = {"method": attrs.get("method", "peaks"), "attrs": attrs}
+    out = {"method": attrs.get("method", "peaks"), "attrs": attrs,
+           "selection": str(attrs.get("selection", "auto")),
+           "picks": _arrays(g["picks"]) if "picks" in g else None}
     if "diagram" in g:
         dg = g["diagram"]
         d = {**_arrays(dg), **_arrays(dg["modes"])}
@@ -171,6 +176,10 @@ def read_identification(g):
             exp_window_tau_s=None if not np.isfinite(tau) else float(tau))
         d["indicator_kind"] = str(dg.attrs.get("indicator_kind", "sum"))
         d["n_modes"] = int(d["frequency_hz"].size)
+        d["selection"] = out["selection"]
+        picks = out["picks"] or {}
+        d["pick_hz"] = picks.get("frequency_hz", np.zeros(0))
+        d["pick_pole_index"] = picks.get("pole_index", np.zeros(0, int))
         out["diagram"] = SimpleNamespace(**d)
         out["modes"] = _arrays(g["modes"])
         out["runs"] = {k: _arrays(g["runs"][k]) for k in sorted(g["runs"])}

@@ -397,9 +397,15 @@ def _modes_datasets(g, idf) -> None:
 def _write_identification(g, result: TestResult, dof_ids) -> None:
     """The wide-band identification: the pooled FRF's stabilization diagram and modes, each
     run's modes, and the modes paired over the runs (docs/hdf5-layout.md)."""
-    proc = result.spec.processing
-    set_attrs(g, {"method": proc.method, "channels": dof_ids})
-    ident = result.identification
+    write_identification_group(g, result.identification, [run.run for run in result.runs],
+                               result.spec.processing.method, dof_ids)
+
+
+def write_identification_group(g, ident, run_numbers, method: str, dof_ids) -> None:
+    """A `TestIdentification` (or None: the method's name only) as the group ``g``, the
+    layout of a section's ``identification/`` (docs/hdf5-layout.md); ``run_numbers`` the
+    number of each run (``runs/run_NN``)."""
+    set_attrs(g, {"method": method, "channels": dof_ids})
     if ident is None:
         return
     d = ident.diagram
@@ -407,8 +413,11 @@ def _write_identification(g, result: TestResult, dof_ids) -> None:
     set_attrs(g, {"max_order": int(s.max_order), "min_order": int(s.min_order),
                   "band_hz": np.array(s.band_hz, float), "weighting": s.weighting,
                   "exp_window_tau_s": np.nan if s.exp_window_tau_s is None
-                  else float(s.exp_window_tau_s), "n_runs": len(ident.runs)})
+                  else float(s.exp_window_tau_s), "n_runs": len(ident.runs),
+                  "selection": d.selection})
     write_diagram(g, d, "the pooled FRF of all runs")
+    if d.selection == "manual":
+        write_picks(g, d)
     mg = g.create_group("modes")
     set_attrs(mg, {"paired_over": "runs: each run re-estimates the pooled FRF's model "
                                   "(identification.identify_test); mean and std over them"})
@@ -417,8 +426,28 @@ def _write_identification(g, result: TestResult, dof_ids) -> None:
     dataset(mg, "shapes", np.array([m.shape for m in ms], complex).reshape(len(ms), -1).T,
             "1", "mean mode shapes at the response channels, channels x modes")
     rg = g.create_group("runs")
-    for run, idf in zip(result.runs, ident.runs):
-        _modes_datasets(rg.create_group(f"run_{run.run:02d}"), idf)
+    for run, idf in zip(run_numbers, ident.runs):
+        _modes_datasets(rg.create_group(f"run_{int(run):02d}"), idf)
+
+
+def write_picks(g, d) -> None:
+    """The user's pick of an `Identification` (`identification.manual`): ``@pick_hz`` and
+    the group ``picks`` (pick ``r`` is mode ``r`` of ``diagram/modes``)."""
+    from ...identification.polymax import pole_to_modal
+    set_attrs(g, {"pick_hz": np.asarray(d.pick_hz, float)})
+    pg = g.create_group("picks")
+    set_attrs(pg, {"rule": "each pick took the diagram pole of a stable column nearest to "
+                           "it (identification.manual); the picks replace the automatic "
+                           "selection, refined by maximum likelihood"})
+    f0, z0 = pole_to_modal(d.pick_pole_rad_s)
+    dataset(pg, "frequency_hz", d.pick_hz, "Hz",
+            "the frequency picked (or the given pole's natural frequency)")
+    dataset(pg, "pole_index", d.pick_pole_index, "1",
+            "the diagram pole picked (index into diagram/pole_*), -1 a given pole")
+    dataset(pg, "pole_frequency_hz", f0, "Hz", "natural frequency of the starting pole")
+    dataset(pg, "pole_damping_ratio", z0, "1", "damping ratio of the starting pole")
+    dataset(pg, "refined", np.asarray(d.pick_refined, bool), "",
+            "refined by maximum likelihood (false: held at its starting pole)")
 
 
 def _run_attrs(g, run) -> None:
