@@ -1,4 +1,13 @@
-"""`hammerlab identify FILE.h5`: re-identify a stored test's modes (wide-band or peaks)."""
+"""`hammerlab identify FILE.h5`: re-identify a stored test's modes (wide-band or peaks).
+
+``--select F1,F2,...`` or ``--poles FILE.csv`` (`picks`) replace the wide-band
+identification's automatic selection by the user's pick, as a manual pick in a
+Testlab/PolyMAX stabilization diagram (`hammerlab.identification.manual` says the rules).
+Every row says its ``selection`` (``auto`` or ``manual``), and the wide-band result is
+also written as ``identification.h5`` (`hammerlab.export.hdf5.identification`: the
+diagram, the modes, every run, the picks with their units) beside modes.csv; the input
+file is only read.
+"""
 
 from __future__ import annotations
 
@@ -61,9 +70,12 @@ def channel_rows(stored, channels) -> np.ndarray:
     return rows
 
 
-def identify_stored(stored, method: str, band_hz, max_order: int):
+def identify_stored(stored, method: str, band_hz, max_order: int, *, select_hz=None,
+                    poles_rad_s=None):
     """(rows, TestIdentification or None) for a `read_result` of a test file.
 
+    ``select_hz`` or ``poles_rad_s``: the user's pick for the wide-band method
+    (`identification.identify_test`; raises `identification.manual.PickError`).
     Each mode's model partner is the one `hammerlab run` names (`comparison.matching`'s
     rule): by MAC over the channels where the wide-band shape spans 3 or more of them
     (`channel_rows`), by frequency otherwise."""
@@ -87,7 +99,8 @@ def identify_stored(stored, method: str, band_hz, max_order: int):
     found = []                                 # (channel, f, f_std, z, z_std, mpc, n, shape)
     if method == "polymax":
         ident = identify_test(runs, pooled, band_hz=band_hz, exp_window_tau_s=tau,
-                              max_order=max_order)
+                              max_order=max_order, select_hz=select_hz,
+                              poles_rad_s=poles_rad_s)
         for m in ident.modes:
             c = int(np.argmax(np.abs(m.shape))) if np.size(m.shape) else 0
             found.append((c, m.frequency_hz, m.frequency_hz_std, m.damping_ratio,
@@ -105,6 +118,7 @@ def identify_stored(stored, method: str, band_hz, max_order: int):
     modes = stored.model["modes"]
     fm = np.asarray(modes["frequency_hz"])
     shape_rows = channel_rows(stored, channels) if len(channels) >= 3 else None
+    selection = ident.diagram.selection if ident is not None else "auto"
     rows = []
     for c, f, fs, z, zs, mpc, n, shape in sorted(found, key=lambda x: x[1]):
         j = partner_from_arrays(fm, modes["rigid"], modes["shapes"], f, shape=shape,
@@ -113,12 +127,51 @@ def identify_stored(stored, method: str, band_hz, max_order: int):
         rows.append({"frequency_hz": float(f), "frequency_hz_std": float(fs),
                      "damping_ratio": float(z), "damping_ratio_std": float(zs),
                      "mpc": None if mpc is None else float(mpc), "n_runs": int(n),
-                     "channel": channels[c], "method": method,
+                     "channel": channels[c], "method": method, "selection": selection,
                      "model_mode": j + 1 if near else None,
                      "model_mode_hz": float(fm[j]) if near else None,
                      "model_error_hz": float(f - fm[j]) if near else None,
                      "model_mode_label": str(modes["label"][j]) if near else None})
     return rows, ident
+
+
+#: the units of the rows' columns (modes.csv and identification.h5's table)
+ROW_UNITS = {"frequency_hz": "Hz", "frequency_hz_std": "Hz", "damping_ratio": "1",
+             "damping_ratio_std": "1", "mpc": "1", "n_runs": "1", "model_mode": "1",
+             "model_mode_hz": "Hz", "model_error_hz": "Hz"}
+
+
+def _user_pick(select, poles_path, method, band_hz):
+    """(select_hz, poles_rad_s, describe) of ``--select`` / ``--poles`` (both None: the
+    automatic selection); ``describe(PickError)`` is the InputError that names the
+    option, the value the user wrote and, for a poles file, its line."""
+    from ..errors import InputError
+    if select is None and poles_path is None:
+        return None, None, None
+    key = "--select" if select is not None else "--poles"
+    if select is not None and poles_path is not None:
+        raise InputError("give --select or --poles, not both", key="--poles",
+                         value=poles_path)
+    if method != "polymax":
+        raise InputError("a pick replaces the wide-band selection: it needs --method "
+                         "polymax", key=key, value=select if select is not None
+                         else poles_path)
+    from .picks import parse_select, read_poles_csv
+    if select is not None:
+        values, items = parse_select(select, band_hz)
+
+        def describe(exc):
+            return InputError(str(exc), key="--select", value=items[exc.index])
+        return values, None, describe
+    from ..identification.polymax import modal_to_pole
+    from ..identification.selection import ZETA_MAX
+    f, z, lines = read_poles_csv(poles_path, band_hz, ZETA_MAX)
+
+    def describe(exc):
+        column = "frequency_hz" if exc.field == "frequency" else "damping_ratio"
+        return InputError(str(exc), file=poles_path, key=f"line {lines[exc.index]}, {column}",
+                          value=exc.value)
+    return None, modal_to_pole(f, z), describe
 
 
 @click.command()
@@ -130,20 +183,34 @@ def identify_stored(stored, method: str, band_hz, max_order: int):
               help="Identification band with units, e.g. 20Hz,1100Hz [default: the test's].")
 @click.option("--max-order", type=click.IntRange(4, 200), default=60, show_default=True,
               help="Highest pLSCF model order of the stabilization diagram.")
+@click.option("--select", default=None, metavar="F1,F2,...",
+              help="The user's pick, frequencies with units, e.g. 140.3Hz,142.4Hz: each picks "
+                   "the stabilization diagram's pole of a stable column nearest to it "
+                   "(within half its half-power band or 3 lines), and exactly these modes "
+                   "are identified (refined by maximum likelihood) instead of the automatic "
+                   "selection.")
+@click.option("--poles", "poles_path", default=None, metavar="POLES.csv",
+              help="The user's pick as a CSV file of starting poles, columns frequency_hz "
+                   "and damping_ratio (or 'frequency [Hz]' and 'damping [%]'; modes.csv "
+                   "itself qualifies), one pole per row; exactly these modes are identified.")
 @click.option("--out", "out_dir", type=click.Path(file_okay=False), default=None,
-              help="Folder for modes.csv and stabilization.png [default: FILE_identify/].")
+              help="Folder for modes.csv, stabilization.png and identification.h5 "
+                   "[default: FILE_identify/].")
 @FORMAT
-def identify(h5file, method, band, max_order, out_dir, fmt):
+def identify(h5file, method, band, max_order, select, poles_path, out_dir, fmt):
     """Re-identify the modes of a stored test: per run, then mean and std over the runs.
 
-    Prints the modes and writes modes.csv and (polymax) stabilization.png.
+    Prints the modes and writes modes.csv and, for polymax, stabilization.png and
+    identification.h5 (the result, the selection and the user's pick). --select or
+    --poles replace the automatic selection by the user's pick; the rows say
+    selection auto or manual. The input file is never modified.
     """
     from ..export.hdf5 import read_result
     from ..export.tables import write_rows
+    from ..errors import InputError
     from .. import outputs
     stored = read_result(h5file)
     if stored.store == "summary":
-        from ..errors import InputError
         raise InputError("a file of store mode summary holds no FRFs to identify (a "
                          "campaign with store: frf or full keeps them)", file=str(h5file),
                          key="/@store", value="summary")
@@ -151,17 +218,37 @@ def identify(h5file, method, band, max_order, out_dir, fmt):
     default = (float(sec.get("min_frequency_hz", 20.0)), float(sec.get("max_frequency_hz",
                                                                         sec["bandwidth_hz"])))
     band_hz = _band(band, default)
+    select_hz, poles_rad_s, describe = _user_pick(select, poles_path, method, band_hz)
     out = Path(out_dir) if out_dir else Path(h5file).with_name(Path(h5file).stem + "_identify")
+    h5_out = out / "identification.h5"
+    if h5_out.exists() and h5_out.resolve() == Path(h5file).resolve():
+        raise InputError("would overwrite the input file with identification.h5",
+                         key="--out", value=str(out))
     outputs.prepare_root(out)
-    rows, ident = identify_stored(stored, method, band_hz, max_order)
-    cols = [k for k, _ in COLUMNS] + ["method"]
+    from ..identification.manual import PickError
+    try:
+        rows, ident = identify_stored(stored, method, band_hz, max_order, select_hz=select_hz,
+                                      poles_rad_s=poles_rad_s)
+    except PickError as exc:
+        outputs.undo_root(out)
+        raise describe(exc) from None
+    cols = [k for k, _ in COLUMNS] + ["method", "selection"]
     write_rows(out / "modes.csv", cols, rows)
     written = [out / "modes.csv"]
     if ident is not None:
+        from ..export.hdf5.identification import write_identification_file
         from ..export.stabilization_plot import plot_stabilization
-        written.append(plot_stabilization(ident.diagram, out / "stabilization.png",
-                                          title=f"{stored.test}: stabilization diagram of "
-                                                f"the pooled FRF"))
+        manual = ident.diagram.selection == "manual"
+        written.append(plot_stabilization(
+            ident.diagram, out / "stabilization.png",
+            title=f"{stored.test}: stabilization diagram of the pooled FRF"
+                  + (", the user's pick" if manual else "")))
+        channels = [c["dof_id"] for c in stored.channels if c["role"] == "response"]
+        written.append(write_identification_file(
+            h5_out, ident, source=h5file, test=stored.test,
+            run_numbers=[r.run for r in stored.runs], channels=channels,
+            rows=[{k: r[k] for k in cols} for r in rows], units=ROW_UNITS,
+            poles_file=poles_path))
     if fmt == "json":
         click.echo(to_json(rows))
     else:
