@@ -5,7 +5,7 @@ the key and the value (one line, exit code 2). The picks themselves are applied 
 `hammerlab.identification.manual`.
 
 * ``--select``: frequencies with units, as ``--band`` takes them (``140.3Hz,142.4Hz``,
-  ``[140.3, 142.4] Hz``, ``0.8816krad/s``); a bare number is refused like everywhere in
+  ``[140.3, 142.4] Hz``, ``5.4krad/s``); a bare number is refused like everywhere in
   hammerlab (a frequency needs its unit).
 * ``--poles``: a CSV file (UTF-8, comma separated, ``#`` comment lines and blank lines
   skipped) with a header naming the columns with their units: ``frequency_hz`` and
