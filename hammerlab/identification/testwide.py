@@ -25,6 +25,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numpy as np
+
 from ..threads import single_thread_blas
 from .aggregate import ModeStatistics, combine_refined_runs
 from .runfit import background_columns, refine_run
@@ -33,6 +35,9 @@ from .wideband import Identification, identify
 __all__ = ["TestIdentification", "identify_test", "DEFAULT_MAX_ORDER"]
 
 DEFAULT_MAX_ORDER = 60
+#: a test's runs agree on a mode when their frequencies scatter by at most this share of the
+#: pooled mode's half-power half-width (`_runs_agree`) [chosen, issue 24]
+RUN_SPREAD_SHARE = 1.5
 
 
 @dataclass(frozen=True)
@@ -84,5 +89,20 @@ def identify_test(run_frfs, pooled, *, band_hz, exp_window_tau_s=None,
         from .manual import combine_picked_runs
         modes: tuple[ModeStatistics, ...] = tuple(combine_picked_runs(diagram, runs))
     else:
-        modes = tuple(combine_refined_runs(list(runs)))
+        modes = tuple(m for m in combine_refined_runs(list(runs))
+                      if _runs_agree(m, diagram, runs))
     return TestIdentification(diagram, runs, modes)
+
+
+def _runs_agree(mode, diagram, runs) -> bool:
+    """A mode of the test is one its runs agree on: their frequencies scatter (sample std)
+    by at most RUN_SPREAD_SHARE of the pooled mode's half-power half-width ``zeta f_n``. A
+    pole the pooled fit places but each run puts elsewhere (a stand-in for what the model
+    lacks: the window, the sensors, a non-rational FRF) is not reported; it stays in the
+    model. With one run there is nothing to compare."""
+    if mode.n_runs < 2 or not np.isfinite(mode.frequency_hz_std):
+        return True
+    r0, k0 = mode.runs[0], mode.mode_index[0]
+    ref = int(runs[r0].reference_mode[k0])
+    half = diagram.damping_ratio[ref] * diagram.frequency_hz[ref]
+    return bool(mode.frequency_hz_std <= RUN_SPREAD_SHARE * half)

@@ -117,6 +117,7 @@ RECUR_DECAY = 0.25
 #: keeps such poles in the model), and with its frequency resolved: its standard deviation
 #: at most RESOLVED_SHARE of its half-power half-width [chosen, issue 24's family]
 ZETA_MIN = 1e-4
+
 ZETA_REPORT = 0.2
 RESOLVED_SHARE = 0.5
 #: hidden modes tried (the most promising first); modes tried as a close pair
