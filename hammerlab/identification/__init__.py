@@ -24,6 +24,7 @@ _WHERE = {
     "quadrature_indicator": "peaks", "pick_peaks": "peaks", "summarise_runs": "peaks",
     "PoleOrders": "polymax", "plscf": "polymax",
     "refine_run": "runfit",
+    "Synthesis": "synthesis", "frf_synthesis": "synthesis", "model_frf": "synthesis",
     "TestIdentification": "testwide", "identify_test": "testwide",
     "h1_variance": "variance",
 }

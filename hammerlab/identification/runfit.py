@@ -185,4 +185,5 @@ def refine_run(reference, frequency_hz, H, *, variance=None, coherence=None,
         complexity=np.array([complexity(shp.shapes[:, r]) for r in range(lam.size)]),
         cluster_size=np.asarray(reference.cluster_size)[index],
         indicator_frequency_hz=f, mode_indicator=ind, indicator_kind=kind,
-        settings=settings, background_pole_rad_s=background, reference_mode=index)
+        settings=settings, background_pole_rad_s=background, reference_mode=index,
+        background_residues=shp.background_residues)

@@ -228,6 +228,9 @@ class Identification:
         modes do not explain, and modes rejected by the checks of step 7. The modes'
         residues, shapes and residual terms were fitted together with them, and a run
         re-estimated from this model (`runfit.refine_run`) keeps them.
+    background_residues:
+        Their residues, m/(N s), (n_out, n_ref, n_background) complex: with the modes'
+        residues and the residual terms, the whole fitted model (`synthesis.model_frf`).
     reference_mode:
         For a re-estimated run, the index of each mode in the reference identification
         it started from; -1 for a mode identified on its own, (n_modes,) int.
@@ -260,10 +263,14 @@ class Identification:
     settings: IdentificationSettings
     background_pole_rad_s: np.ndarray = None
     reference_mode: np.ndarray = None
+    background_residues: np.ndarray = None
 
     def __post_init__(self):
         if self.background_pole_rad_s is None:
             object.__setattr__(self, "background_pole_rad_s", np.zeros(0, complex))
+        if self.background_residues is None:
+            object.__setattr__(self, "background_residues", np.zeros(
+                self.residues.shape[:2] + (self.background_pole_rad_s.size,), complex))
         if self.reference_mode is None:
             object.__setattr__(self, "reference_mode", np.full(self.frequency_hz.size, -1))
         for name, value in list(vars(self).items()):
@@ -754,4 +761,5 @@ def _identify(frequency_hz, H, variance, coherence, n_averages, band_hz, max_ord
         mpd_deg=np.array([mpd_deg(shp.shapes[:, r]) for r in range(lam.size)]),
         complexity=np.array([complexity(shp.shapes[:, r]) for r in range(lam.size)]),
         cluster_size=sizes, indicator_frequency_hz=f, mode_indicator=ind,
-        indicator_kind=kind, settings=settings, background_pole_rad_s=background)
+        indicator_kind=kind, settings=settings, background_pole_rad_s=background,
+        background_residues=shp.background_residues)
