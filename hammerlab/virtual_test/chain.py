@@ -24,6 +24,7 @@ from ..excitation.hammer import ENDEVCO_2302_10, Hammer, Tip
 from ..frf.estimators import h1_h2, pool
 from ..frf.windows import exponential_window, force_window
 from ..identification.peaks import Peak, pick_peaks
+from ..identification.synthesis import frf_synthesis
 from ..identification.testwide import identify_test
 from ..poleres import PoleResidue
 from ..sensors import daq as daqmod
@@ -356,7 +357,7 @@ def run_test(spec: TestSpec, progress=None, chain: Chain | None = None,
             progress(r, spec.acquisition.runs, int(acc.sum()), len(rows),
                      time.perf_counter() - t_run, rejection_summary(rows))
     average = pool(run.frf for run in runs)
-    ident = None
+    ident = synthesis = None
     if p.method == "peaks":
         estimates = estimates_from_peaks(spec, runs)
     else:
@@ -366,6 +367,7 @@ def run_test(spec: TestSpec, progress=None, chain: Chain | None = None,
         runs = [replace(run, peaks=identified_peaks(run.frf, idf))
                 for run, idf in zip(runs, ident.runs)]
         estimates = estimates_from_identification(ident)
+        synthesis = frf_synthesis(ident.diagram, average.frequency_hz, average.H1)
     f = average.frequency_hz
     table = tuple(t for t in load_table(spec.table_path)
                   if spec.table_rows is None or t.row in spec.table_rows)
@@ -380,6 +382,8 @@ def run_test(spec: TestSpec, progress=None, chain: Chain | None = None,
                       average=average, expected_h1=expected_h1(chain, f), model_axis=axis,
                       table=table,
                       summary=summarise(spec, chain.modes, estimates, table, p.method,
-                                        nominal=nominal, shape_rows=chain.axis_rows),
+                                        nominal=nominal, shape_rows=chain.axis_rows,
+                                        synthesis=synthesis),
                       outside_band=peaks_outside_band(spec, average), identification=ident,
+                      synthesis=synthesis,
                       elapsed_s=time.perf_counter() - t_start)

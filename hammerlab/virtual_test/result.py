@@ -24,6 +24,7 @@ if TYPE_CHECKING:
     from ..comparison.table import TableMode
     from ..excitation.hammer import Hammer, Tip
     from ..frf.estimators import FRFEstimate
+    from ..identification.synthesis import Synthesis
     from ..identification.testwide import TestIdentification
     from ..sensors.accelerometer import Accelerometer, ChargeAmplifier
     from ..sensors.daq import DAQ
@@ -63,6 +64,9 @@ class SummaryRow(TableRow):
 
     The fields, in order, are the columns of every summary table hammerlab writes; each
     field's metadata gives its unit and a readable header (`columns`, `units`, `headers`).
+    ``synthesis_correlation`` and ``synthesis_error_pct`` are those of the row's FRF
+    (channel / reference: the same for every mode of it; `identification.synthesis`),
+    None without a synthesis (peak picking).
     """
 
     test: str = _col("", "test", "str")
@@ -86,6 +90,8 @@ class SummaryRow(TableRow):
     model_mode_label: str | None = _col("", "model mode label", "str")
     method: str = _col("", "method", "str")
     mpc: float | None = _col("1", "MPC [-]", "float")
+    synthesis_correlation: float | None = _col("1", "synthesis correlation [-]", "float")
+    synthesis_error_pct: float | None = _col("%", "synthesis error [%]", "float")
 
 
 @dataclass(frozen=True)
@@ -132,6 +138,7 @@ class TestResult:
     elapsed_s: float
     outside_band: tuple = ()     # (channel index, Hz, coherence) peaks outside the band
     identification: TestIdentification | None = None   # the wide-band identification
+    synthesis: Synthesis | None = None   # the pooled FRF's synthesis from its identification
 
     __test__ = False             # not a pytest test class
 

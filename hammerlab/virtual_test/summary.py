@@ -98,7 +98,7 @@ def blend(modes, estimate, shape_rows) -> bool:
 
 
 def summarise(spec, modes, estimates, table, method: str, *, nominal,
-              shape_rows=None) -> tuple[SummaryRow, ...]:
+              shape_rows=None, synthesis=None) -> tuple[SummaryRow, ...]:
     """Summary rows of a test: each mode estimate with its model partner and its row of the
     paper's table, by the one matcher (`comparison.matching`).
 
@@ -108,6 +108,8 @@ def summarise(spec, modes, estimates, table, method: str, *, nominal,
     ``nominal`` model, ``(Modes, RowAssignment)``: the bare stage (`chain.bare_rows`), or a
     campaign's nominal model; it is kept only while the test's own model still gives the
     partner a shape that agrees with the row. A blend (`blend`) and its partner get no row.
+    ``synthesis`` (`identification.synthesis.Synthesis` of the pooled FRF, or None) gives
+    each row its FRF's synthesis correlation and error.
     """
     m = modes
     part = []
@@ -148,7 +150,11 @@ def summarise(spec, modes, estimates, table, method: str, *, nominal,
             model_error_hz=float(g.frequency_hz - m.frequency_hz[j]) if j is not None else None,
             model_damping_ratio=float(m.damping_ratio[j]) if j is not None else None,
             model_mode_label=m.labels[j].text() if j is not None else None,
-            method=method, mpc=g.mpc))
+            method=method, mpc=g.mpc,
+            synthesis_correlation=None if synthesis is None
+            else float(synthesis.correlation[g.channel, 0]),
+            synthesis_error_pct=None if synthesis is None
+            else float(synthesis.error_pct[g.channel, 0])))
     return tuple(rows)
 
 
