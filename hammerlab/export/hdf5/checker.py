@@ -23,8 +23,8 @@ from .codec import (ATTRS_DIGEST_ATTR, DIGEST_ATTR, attributes_digest, content_d
                     file_digest)
 from .layout import (DERIVED_H2_ATTR, FORMAT, FORMAT_NAME, FORMAT_VERSION, REQUIRED_MODEL,
                      REQUIRED_ROOT_ATTRS, REQUIRED_SECTION_ATTRS, STORE_ATTR, STORE_MODES,
-                     TIME_RECORDS, USERBLOCK_MAGIC, USERBLOCK_SIZE, required_run,
-                     required_section)
+                     SYNTHESIS, SYNTHESIS_ATTRS, SYNTHESIS_MODEL, TIME_RECORDS,
+                     USERBLOCK_MAGIC, USERBLOCK_SIZE, required_run, required_section)
 
 __all__ = ["check_file", "verify", "store_mode"]
 
@@ -203,6 +203,7 @@ def _complete(f, file: str) -> None:
                                      f"{store}", file=file, key=f"{rg.name}/{extra}")
     if gone:
         raise InputError("incomplete hammerlab-impact file: missing", file=file, key=gone)
+    _synthesis_complete(sec, file)
     for a in ("config_yaml", "stage_yaml"):
         text = f.attrs[a]
         text = text.decode("utf-8", "replace") if isinstance(text, bytes) else str(text)
@@ -214,6 +215,34 @@ def _complete(f, file: str) -> None:
                              file=file, key=f"/@{a}") from None
         if not isinstance(data, dict):
             raise InputError("the stored config is not a mapping", file=file, key=f"/@{a}")
+
+
+def _synthesis_complete(sec, file: str) -> None:
+    """A synthesis (`layout.SYNTHESIS`, optional: the wide-band method's) is H1's shape,
+    carries one correlation and one error per channel, and its model is in the file."""
+    if SYNTHESIS not in sec:
+        return
+    ds = sec[SYNTHESIS]
+    key = ds.name
+    for a in SYNTHESIS_ATTRS:
+        if a not in ds.attrs:
+            raise InputError("incomplete hammerlab-impact file: missing", file=file,
+                             key=f"{key}@{a}")
+    h1 = sec["average/H1"]
+    if ds.shape != h1.shape or ds.dtype.kind != "c":
+        raise InputError(f"inconsistent file: the synthesis {ds.shape} {ds.dtype} is not "
+                         f"the shape of H1 {h1.shape}, complex", file=file, key=key)
+    for a in ("synthesis_correlation", "synthesis_error_pct"):
+        if np.shape(ds.attrs[a]) != h1.shape[:1]:
+            raise InputError(f"inconsistent file: {np.shape(ds.attrs[a])} values, one per "
+                             f"channel ({h1.shape[0]}) expected", file=file, key=f"{key}@{a}")
+    modes = sec.get("identification/diagram/modes")
+    gone = "identification/diagram/modes" if modes is None else \
+        next((f"identification/diagram/modes/{n}" for n in SYNTHESIS_MODEL
+              if n not in modes), None)
+    if gone:
+        raise InputError("incomplete hammerlab-impact file: the synthesis's model is "
+                         "missing", file=file, key=f"{sec.name}/{gone}")
 
 
 def verify(f, file: str) -> None:

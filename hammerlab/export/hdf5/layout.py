@@ -7,9 +7,11 @@ The layout is documented path by path in ``docs/hdf5-layout.md``:
 * ``/model``: M, K, C at the pose (sensor masses included), the modes, DOF labels, the
   bodies, points and added masses as tables;
 * ``/sections/<test>``: the test settings as attributes, the channel table, the paper's
-  table rows, the summary and comparison tables, the run average and one group per run
-  ``runs/run_NN`` with ``time/`` (every hit, rejected ones too), ``frf/`` (H1, H2,
-  coherence, spectra and the exact windows), ``peaks`` and ``hits``.
+  table rows, the summary and comparison tables, the run average (with the synthesis of
+  the identified model beside its H1, `SYNTHESIS`, when the wide-band method identified
+  the test) and one group per run ``runs/run_NN`` with ``time/`` (every hit, rejected
+  ones too), ``frf/`` (H1, H2, coherence, spectra and the exact windows), ``peaks`` and
+  ``hits``.
 
 Conventions: every dataset has a ``unit`` attribute (SI; ``"1"`` dimensionless, ``""`` only
 for strings and booleans) and a ``quantity`` attribute; tables are compound datasets with a
@@ -21,7 +23,9 @@ from __future__ import annotations
 
 __all__ = ["USERBLOCK_SIZE", "USERBLOCK_MAGIC", "FORMAT_NAME", "FORMAT_VERSION", "FORMAT", "H1_RECIPE", "REQUIRED_ROOT_ATTRS",
            "REQUIRED_MODEL", "REQUIRED_SECTION", "REQUIRED_SECTION_ATTRS", "REQUIRED_RUN",
-           "STORE_ATTR", "STORE_MODES", "DERIVED_H2_ATTR", "DERIVED_H2_TEXT", "TIME_RECORDS", "required_section", "required_run"]
+           "STORE_ATTR", "STORE_MODES", "DERIVED_H2_ATTR", "DERIVED_H2_TEXT", "TIME_RECORDS",
+           "SYNTHESIS", "SYNTHESIS_ATTRS", "SYNTHESIS_MODEL", "CORRELATION_TEXT",
+           "ERROR_TEXT", "required_section", "required_run"]
 
 #: the file starts with a user block (HDF5 ignores it) holding the SHA-256 of the rest of
 #: the file, so that corruption is found before the HDF5 library parses anything
@@ -77,6 +81,21 @@ DERIVED_H2_ATTR = "H2_derived"
 DERIVED_H2_TEXT = ("H2 = Gyy / conj(Gfy) of the stored spectra, bit for bit "
                    "(hammerlab.frf.estimators.estimate_from_spectra); not stored")
 _AVERAGE = tuple(x for x in REQUIRED_SECTION if x.startswith("average/"))
+
+#: the average's H1 synthesised from the identified model (`identification.synthesis`),
+#: channels x lines like H1, NaN outside the identification band: written beside H1 when
+#: the wide-band method identified the test (not with peak picking, which has no model),
+#: with the attributes SYNTHESIS_ATTRS; its identification/diagram/modes then holds the
+#: whole model (SYNTHESIS_MODEL)
+SYNTHESIS = "average/H1_synthesis"
+SYNTHESIS_ATTRS = ("synthesis_correlation", "synthesis_error_pct", "band_hz", "n_modes",
+                   "n_background_poles", "model", "correlation_definition",
+                   "error_definition")
+SYNTHESIS_MODEL = ("modal_pole_rad_s", "background_pole_rad_s", "background_residues")
+CORRELATION_TEXT = ("abs(sum(H1 conj(Hs)))^2 / (sum(abs(H1)^2) sum(abs(Hs)^2)) over the "
+                    "lines of band_hz, per channel (Testlab's synthesis correlation), 0..1")
+ERROR_TEXT = ("100 sum(abs(H1 - Hs)^2) / sum(abs(H1)^2) over the lines of band_hz, per "
+              "channel: the share of the measured energy the synthesis does not explain, %")
 
 
 def required_section(store: str) -> tuple:

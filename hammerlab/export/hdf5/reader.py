@@ -12,9 +12,10 @@ import yaml
 from ...frf.estimators import FRFEstimate
 from .checker import check_file, store_mode
 from .codec import attrs_dict, read_table
-from .layout import DERIVED_H2_ATTR
+from .layout import DERIVED_H2_ATTR, SYNTHESIS
 
-__all__ = ["StoredRun", "StoredResult", "read_result", "read_identification"]
+__all__ = ["StoredRun", "StoredResult", "read_result", "read_identification",
+           "read_synthesis"]
 
 
 @dataclass(frozen=True)
@@ -58,6 +59,7 @@ class StoredResult:
     comparison: tuple              # dicts
     identification: object = None  # `read_identification` of the section, None without
     store: str = "full"            # what the file keeps: full, frf or summary
+    synthesis: object = None       # `read_synthesis`: the average's synthesis, or None
 
 
 def read_result(path) -> StoredResult:
@@ -122,7 +124,27 @@ def read_result(path) -> StoredResult:
             paper_table=read_table(sec["paper_table"]), average=avg, runs=tuple(runs),
             summary=read_table(sec["summary"]), comparison=read_table(sec["comparison"]),
             identification=read_identification(sec["identification"])
-            if "identification" in sec else None, store=store)
+            if "identification" in sec else None, store=store,
+            synthesis=read_synthesis(sec))
+
+
+def read_synthesis(sec):
+    """The section's synthesis (`layout.SYNTHESIS`) as the `identification.synthesis.
+    Synthesis` the test made (one reference: the FRF axes are channels x 1), or None for
+    a file without one (peak picking, a summary file, a file written before it)."""
+    if SYNTHESIS not in sec:
+        return None
+    from ...identification.synthesis import Synthesis
+    ds = sec[SYNTHESIS]
+    H = ds[()]
+    a = ds.attrs
+    lines = np.isfinite(H).all(axis=0)
+    f = sec["average/frequency_hz"][()]
+    return Synthesis(lines=lines, frequency_hz=f[lines], H=H[:, None, lines],
+                     correlation=np.asarray(a["synthesis_correlation"], float)[:, None],
+                     error=np.asarray(a["synthesis_error_pct"], float)[:, None] / 100.0,
+                     n_modes=int(a["n_modes"]), n_background=int(a["n_background_poles"]),
+                     band_hz=tuple(float(v) for v in a["band_hz"]))
 
 
 def _h2(g) -> np.ndarray:

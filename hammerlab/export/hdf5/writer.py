@@ -30,8 +30,9 @@ from ...errors import InputError
 from .codec import (ATTRS_DIGEST_ATTR, COMPRESS_ABOVE, attributes_digest, compact_datasets,
                     compresses, compression, dataset, file_digest, logging_attributes,
                     put_attr, set_attrs, strings, write_table)
-from .layout import (DERIVED_H2_ATTR, DERIVED_H2_TEXT, FORMAT, H1_RECIPE, STORE_ATTR,
-                     STORE_MODES, USERBLOCK_MAGIC, USERBLOCK_SIZE)
+from .layout import (CORRELATION_TEXT, DERIVED_H2_ATTR, DERIVED_H2_TEXT, ERROR_TEXT, FORMAT,
+                     H1_RECIPE, STORE_ATTR, STORE_MODES, SYNTHESIS, USERBLOCK_MAGIC,
+                     USERBLOCK_SIZE)
 
 __all__ = ["write_result", "STORE_COMPRESSION"]
 
@@ -329,10 +330,31 @@ def _write_section(sec, result: TestResult, store: str = "full") -> None:
     dataset(avg, "Gyy", av.Gyy, "(m/s^2)^2/Hz",
             "response auto spectral densities, all runs pooled")
     dataset(avg, "Gfy", av.Gfy, "N (m/s^2)/Hz", "cross spectral densities, all runs pooled")
+    if result.synthesis is not None:
+        _write_synthesis(avg, result.synthesis)
     runs = sec.create_group("runs")
     for run in result.runs:
         _write_run(runs.create_group(f"run_{run.run:02d}"), run, result, dof_ids, store)
     _write_identification(sec.create_group("identification"), result, dof_ids)
+
+
+def _write_synthesis(avg, syn) -> None:
+    """The pooled H1 synthesised from the identified model beside the measured one
+    (`layout.SYNTHESIS`): channels x lines, NaN outside the band, with the correlation and
+    error per channel."""
+    name = SYNTHESIS.split("/", 1)[1]
+    dataset(avg, name, syn.full_axis()[:, 0, :], "(m/s^2)/N",
+            f"accelerance H1 synthesised from the identified model ({syn.label}), "
+            f"exponential window included, NaN outside band_hz",
+            synthesis_correlation=np.asarray(syn.correlation[:, 0], float),
+            synthesis_error_pct=np.asarray(syn.error_pct[:, 0], float),
+            band_hz=np.array(syn.band_hz, float), n_modes=int(syn.n_modes),
+            n_background_poles=int(syn.n_background),
+            model=(f"identification/diagram/modes: {syn.n_modes} modes (modal_pole_rad_s, "
+                   f"residues), {syn.n_background} background poles (background_pole_rad_s, "
+                   f"background_residues), residual terms lower_residual + upper_residual "
+                   f"s^2, s = i w + 1/exp_window_tau_s (identification.lsfd.synthesize)"),
+            correlation_definition=CORRELATION_TEXT, error_definition=ERROR_TEXT)
 
 
 def write_mode_statistics(mg, ms) -> None:
@@ -409,6 +431,14 @@ def _write_identification(g, result: TestResult, dof_ids) -> None:
                   "exp_window_tau_s": np.nan if s.exp_window_tau_s is None
                   else float(s.exp_window_tau_s), "n_runs": len(ident.runs)})
     write_diagram(g, d, "the pooled FRF of all runs")
+    # the rest of the model the synthesis is made of (`layout.SYNTHESIS_MODEL`)
+    dm = g["diagram"]["modes"]
+    dataset(dm, "modal_pole_rad_s", d.modal_pole_rad_s, "rad/s",
+            "pole of each mode, -zeta w_n + i w_n sqrt(1 - zeta^2) (window removed)")
+    dataset(dm, "background_pole_rad_s", d.background_pole_rad_s, "rad/s",
+            "poles of the model not reported as modes (window removed)")
+    dataset(dm, "background_residues", d.background_residues, "m/(N s)",
+            "their residues, channels x references x background poles")
     mg = g.create_group("modes")
     set_attrs(mg, {"paired_over": "runs: each run re-estimates the pooled FRF's model "
                                   "(identification.identify_test); mean and std over them"})
