@@ -100,7 +100,7 @@ def write_outputs(result, folder: Path, plots: bool = True,
                               plots=plots, name=result.spec.name, worker=worker)
 
 
-OUTPUT_NAMES = {"summary.csv", "frf.csv", "hits.csv", "frf.png", "force.png",
+OUTPUT_NAMES = {"summary.csv", "frf.csv", "hits.csv", "synthesis.csv", "frf.png", "force.png",
                 "stabilization.png"}
 
 
@@ -136,7 +136,9 @@ def _output_bytes(spec) -> float:
 def run(tests, run_all, runs, hits, seed, out_dir, config_path, no_plots, phase, force, fmt):
     """Run virtual impact tests (e.g. `hammerlab run test3`) and compare the peaks with Table 2.
 
-    Writes OUT/<test>/: summary.csv, frf.csv, hits.csv, frf.png, force.png and <test>.h5.
+    Writes OUT/<test>/: summary.csv, frf.csv, hits.csv, frf.png, force.png and <test>.h5;
+    with the wide-band method (the default) also stabilization.png and synthesis.csv (the
+    correlation and error of the identified model's FRF synthesis, per FRF).
     `hammerlab run survey` runs the modal survey (roving hammer over the stage's
     measurement geometry; `survey_roving_accelerometer` the roving-accelerometer variant)
     and writes OUT/survey/: modes.csv, mac.png, automac.png, shapes.png,
@@ -261,11 +263,28 @@ def _run_all(specs, chains, out_root, carry, no_plots, phase, fmt, first_worker)
                                   for c, f, _ in result.outside_band)
                 click.echo(f"  peaks outside the analysis band {p.f_min_hz:g}-"
                            f"{p.f_max_hz:g} Hz (coherent, not identified): {peaks}")
+            click.echo(synthesis_text(result))
             click.echo(f"  wrote {final}/ in {result.elapsed_s:.2f} s of simulation")
         elif fmt == "csv":
             from ..export.tables import summary_csv_text
             click.echo(summary_csv_text(result).rstrip("\n"))
     return all_rows
+
+
+def synthesis_text(result) -> str:
+    """The terminal lines on the FRF synthesis: per FRF its correlation and error, or why
+    there is none (peak picking)."""
+    syn = result.synthesis
+    if syn is None:
+        return ("  no FRF synthesis: peak picking (processing.method: peaks) fits each peak "
+                "alone, not a model of the FRF")
+    ref = result.spec.excitation.dof_id
+    lines = [f"  {syn.label} over {syn.band_hz[0]:g}-{syn.band_hz[1]:g} Hz "
+             f"({syn.n_background} background poles):"]
+    for c, ch in enumerate(result.spec.responses):
+        lines.append(f"    {ch.dof_id} / {ref}: correlation {syn.correlation[c, 0]:.5f}, "
+                     f"error {syn.error_pct[c, 0]:.3g} %")
+    return "\n".join(lines)
 
 
 def register(cli_group):

@@ -1,8 +1,10 @@
-"""CSV tables of a virtual test: summary.csv, frf.csv, hits.csv. Column names carry units.
+"""CSV tables of a virtual test: summary.csv, frf.csv, hits.csv and (wide-band method)
+synthesis.csv. Column names carry units.
 
 Everything is written from what the `TestResult` carries: the summary rows (`SummaryRow`
-defines the columns), the pooled average, the exact noise-free expectation of H1 and the
-structure's accelerance along the sensor axis.
+defines the columns), the pooled average, the exact noise-free expectation of H1, the
+structure's accelerance along the sensor axis, and the synthesis of the identified model
+(`identification.synthesis`: per FRF its correlation and error, `SYNTHESIS_COLUMNS`).
 """
 
 from __future__ import annotations
@@ -15,8 +17,14 @@ import numpy as np
 
 from ..virtual_test.result import SummaryRow
 
-__all__ = ["summary_rows", "frf_columns", "hits_rows", "write_rows", "summary_csv_text",
-           "write_tables"]
+__all__ = ["summary_rows", "frf_columns", "hits_rows", "synthesis_rows", "write_rows",
+           "summary_csv_text", "write_tables", "SYNTHESIS_COLUMNS"]
+
+#: synthesis.csv, one row per FRF (response channel / reference): the model synthesised
+#: (modes, background poles, band) and its correlation (0..1) and error (%) against the
+#: pooled H1 (`identification.synthesis`)
+SYNTHESIS_COLUMNS = ("channel", "reference", "n_modes", "n_background_poles", "band_min_hz",
+                     "band_max_hz", "synthesis_correlation", "synthesis_error_pct")
 
 
 def summary_rows(result) -> tuple[list[str], list[dict]]:
@@ -45,7 +53,26 @@ def frf_columns(result) -> dict:
         cols[f"{p}expected_h1_phase_deg"] = np.degrees(np.angle(expected))
         cols[f"{p}model_axis_magnitude_ms2_per_n"] = np.abs(model)
         cols[f"{p}model_axis_phase_deg"] = np.degrees(np.angle(model))
+        if result.synthesis is not None:      # NaN outside the identification band
+            Hs = result.synthesis.full_axis(f.size)[c, 0]
+            cols[f"{p}synthesis_magnitude_ms2_per_n"] = np.abs(Hs)
+            cols[f"{p}synthesis_phase_deg"] = np.degrees(np.angle(Hs))
     return cols
+
+
+def synthesis_rows(result) -> tuple[list[str], list[dict]]:
+    """One row per FRF of the synthesis (`SYNTHESIS_COLUMNS`); no rows without one."""
+    syn = result.synthesis
+    rows = []
+    if syn is not None:
+        ref = result.spec.excitation.dof_id
+        for c, ch in enumerate(result.spec.responses):
+            rows.append({"channel": ch.dof_id, "reference": ref, "n_modes": syn.n_modes,
+                         "n_background_poles": syn.n_background,
+                         "band_min_hz": syn.band_hz[0], "band_max_hz": syn.band_hz[1],
+                         "synthesis_correlation": float(syn.correlation[c, 0]),
+                         "synthesis_error_pct": float(syn.error_pct[c, 0])})
+    return list(SYNTHESIS_COLUMNS), rows
 
 
 def hits_rows(result) -> tuple[list[str], list[dict]]:
@@ -86,6 +113,8 @@ def write_tables(result, folder: Path) -> list[Path]:
     folder = Path(folder)
     out = [write_rows(folder / "summary.csv", *summary_rows(result)),
            write_rows(folder / "hits.csv", *hits_rows(result))]
+    if result.synthesis is not None:
+        out.append(write_rows(folder / "synthesis.csv", *synthesis_rows(result)))
     cols = frf_columns(result)
     names = list(cols)
     data = np.column_stack([cols[k] for k in names])
