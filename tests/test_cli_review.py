@@ -85,7 +85,8 @@ def test_report_draws_pngs_and_a_page_from_the_file(h5file, tmp_path):
 
 
 def test_report_module_reads_the_file_alone():
-    """The report imports no model code: only the layout's own table codec of hammerlab."""
+    """The report imports no model code: only the layout's own table codec and names
+    (`hdf5.layout`: constants, no imports) of hammerlab."""
     tree = ast.parse((ROOT / "hammerlab" / "export" / "report.py").read_text())
     mods = set()
     for node in ast.walk(tree):
@@ -93,7 +94,8 @@ def test_report_module_reads_the_file_alone():
             mods |= {a.name.split(".")[0] for a in node.names}
         elif isinstance(node, ast.ImportFrom):
             if node.level:
-                assert node.level == 1 and node.module in ("hdf5.codec", "hdf5.reader", "frfplot", "formatting",
+                assert node.level == 1 and node.module in ("hdf5.codec", "hdf5.reader", "hdf5.layout",
+                                                      "frfplot", "formatting",
                                                       "stabilization_plot", "staging"), \
                     f"report imports hammerlab code beyond the HDF5 codec: {node.module}"
                 continue

@@ -7,6 +7,11 @@ draw it with `draw_frf`: |H1| (log) over phase over coherence, Testlab's layout,
 * the exact noise-free expectation of H1 (dashed, on top, so it stays visible where the
   measurement lies on it);
 * the identified modes (the summary's mean over runs), labelled without overprinting;
+* the FRF synthesised from the identified model (modes, background poles and residual
+  terms; `identification.synthesis`) over the identification band, magnitude and phase,
+  dash-dot in `SYNTHESIS_COLOR`, its legend ``synthesis (N modes + residuals)`` (with the
+  correlation and error when one channel is drawn); with peak picking, which has no
+  model, the legend says there is no synthesis;
 * the paper's Table 2 rows (experiment column) as vertical lines, matched rows solid, the
   row numbers staggered on three levels so neighbours (964, 972, 1003 Hz) stay legible;
 * the usable band: grey where the force autospectrum is more than `FORCE_DROP_DB` below
@@ -32,10 +37,15 @@ import numpy as np
 
 from ..frf.estimators import FORCE_DROP_DB, usable_force
 
-__all__ = ["FORCE_DROP_DB", "FRFView", "usable_force", "phase_deg", "draw_frf"]
+__all__ = ["FORCE_DROP_DB", "FRFView", "usable_force", "phase_deg", "draw_frf",
+           "SYNTHESIS_COLOR", "SYNTHESIS_STYLE", "NO_SYNTHESIS_TEXT"]
 
 RUN_ALPHA = 0.4
 CHANNEL_COLORS = ("#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b")
+#: the synthesis's line: a colour no channel has, dash-dot, over the measured H1
+SYNTHESIS_COLOR = "#c51b7d"
+SYNTHESIS_STYLE = {"color": SYNTHESIS_COLOR, "ls": "-.", "lw": 1.0, "zorder": 4}
+NO_SYNTHESIS_TEXT = "no synthesis: peak picking fits each peak alone, not a modal model"
 
 
 @dataclass(frozen=True)
@@ -61,6 +71,9 @@ class FRFView:
     outside_band: tuple = ()         # (channel index, frequency Hz) of unidentified peaks
     method: str = "peaks"
     extra: dict = field(default_factory=dict)
+    synthesis: np.ndarray | None = None   # channels x lines, NaN outside the band
+    synthesis_label: str = ""        # "synthesis (10 modes + residuals)"
+    synthesis_fit: tuple = ()        # per channel (correlation 0..1, error %)
 
 
 def phase_deg(H, unwrapped: bool = False) -> np.ndarray:
@@ -161,6 +174,16 @@ def warm_frame(frame, x_hi: float = 1600.0) -> None:
         ax.relim()
 
 
+def _synthesis_legend(view: FRFView, chans) -> str:
+    """``synthesis (N modes + residuals)``, with its correlation and error when one channel
+    is drawn."""
+    label = view.synthesis_label or "synthesis"
+    if len(chans) == 1 and len(view.synthesis_fit) > chans[0]:
+        corr, err = view.synthesis_fit[chans[0]]
+        label += f": correlation {corr:.5f}, error {err:.2g} %"
+    return label
+
+
 def draw_frf(view: FRFView, channels=None, *, unwrapped_phase: bool = False,
              width_in: float = 10.0, height_in: float = 8.5, dpi: int = 100,
              frame=None):
@@ -219,6 +242,12 @@ def draw_frf(view: FRFView, channels=None, *, unwrapped_phase: bool = False,
             ax_m.semilogy(f[f_pos], np.abs(view.expected_h1[k][f_pos]), color="k", lw=0.7,
                           ls=(0, (4, 3)), zorder=5,
                           label="model, noise-free test (exact chain)" if j == 0 else None)
+        if view.synthesis is not None:
+            Hs = view.synthesis[k]
+            inside = f_pos & np.isfinite(Hs)
+            ax_m.semilogy(f[inside], np.abs(Hs[inside]), **SYNTHESIS_STYLE,
+                          label=_synthesis_legend(view, chans) if j == 0 else None)
+            ax_p.plot(f[inside], phase_deg(Hs[inside], unwrapped_phase), **SYNTHESIS_STYLE)
         mags.append(np.abs(H[(f > max(f_lo, 5.0)) & band]))
         # identified modes of this channel, labels staggered
         fm = np.array(sorted(x for c, x in view.modes if c == k))
@@ -236,6 +265,8 @@ def draw_frf(view: FRFView, channels=None, *, unwrapped_phase: bool = False,
             ax_m.plot(out, np.interp(out, f, np.abs(H)), "x", color=col, ms=6, zorder=6,
                       label="peak outside the analysis band (not identified)" if j == 0
                       else None)
+    if view.synthesis is None and view.method == "peaks":
+        ax_m.plot([], [], ls="none", label=NO_SYNTHESIS_TEXT)
     # the paper's table
     if view.table:
         xs = [t[1] for t in view.table]

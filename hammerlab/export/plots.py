@@ -40,6 +40,7 @@ def frf_view(result):
     table = tuple((t.row, float(t.experiment_hz), frozenset(matched.get(t.row, ())))
                   for t in result.table)
     p = spec.processing
+    syn = result.synthesis
     return FRFView(
         test=spec.name, title=f"{spec.name}: {spec.description}",
         reference=spec.excitation.dof_id, channels=tuple(dof), frequency_hz=av.frequency_hz,
@@ -49,7 +50,11 @@ def frf_view(result):
         modes=modes, table=table, analysis_band_hz=(p.f_min_hz, p.f_max_hz),
         min_coherence=p.min_coherence,
         outside_band=tuple((c, f) for c, f, _ in result.outside_band),
-        method=p.method)
+        method=p.method,
+        synthesis=None if syn is None else syn.full_axis(av.frequency_hz.size)[:, 0, :],
+        synthesis_label="" if syn is None else syn.label,
+        synthesis_fit=() if syn is None else tuple(
+            (float(c), float(e)) for c, e in zip(syn.correlation[:, 0], syn.error_pct[:, 0])))
 
 
 def plot_frf(result, path: Path, unwrapped_phase: bool = False) -> Path:

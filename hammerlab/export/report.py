@@ -10,7 +10,10 @@ what the file holds. It writes into ``out_dir``:
 * ``force.png``: the force pulses of every hit around the trigger (rejected hits in red)
   and their spectra ``dt |rfft(w x)|`` with the stored force window;
 * ``hits.png``: peak force and contact duration per hit, accepted or rejected, by run;
-* ``index.html``: the key settings, the three figures and the comparison and summary tables.
+* ``index.html``: the key settings, the three figures, the comparison and summary tables, and
+  the FRF synthesis of the identified model per FRF (its correlation and error; the
+  FRF figures draw the synthesis over the measured H1), or why there is none (peak
+  picking has no modal model).
 
 Matplotlib is used through `matplotlib.figure.Figure` (the Agg canvas), never pyplot, so no
 display and no global state are touched.
@@ -29,6 +32,7 @@ from matplotlib.figure import Figure
 from .formatting import display_headers, display_rows
 from .frfplot import FRFView, draw_frf
 from .hdf5.codec import read_table
+from .hdf5.layout import SYNTHESIS
 from .hdf5.reader import read_identification
 from .stabilization_plot import plot_stabilization
 from .staging import staged
@@ -99,6 +103,8 @@ def _load(path: Path) -> dict:
             if "identification" in sec else None,
             "avg": {k: sec["average"][k][()] for k in sec["average"]}
             if "average" in sec else {},
+            "synthesis": {k: sec[SYNTHESIS].attrs[k] for k in sec[SYNTHESIS].attrs}
+            if SYNTHESIS in sec else None,
             "runs": runs,
         }
 
@@ -115,6 +121,7 @@ def _frf_view(d) -> FRFView:
     table = tuple((t["row"], float(t["experiment_hz"]), frozenset(matched.get(t["row"], ())))
                   for t in d["paper"])
     gff = av["Gff"] if "Gff" in av else np.mean([r["Gff"] for r in d["runs"]], axis=0)
+    syn = d["synthesis"]
     return FRFView(
         test=d["test"], title=f"{d['test']}: {sec['description']}",
         reference=str(sec["excitation_dof_id"]), channels=tuple(dof),
@@ -127,7 +134,17 @@ def _frf_view(d) -> FRFView:
         min_coherence=float(sec.get("min_coherence", 0.0)),
         outside_band=tuple((int(r["channel_index"]), float(r["frequency_hz"]))
                            for r in d["outside"]),
-        method=d["identification"].method if d["identification"] is not None else "peaks")
+        method=d["identification"].method if d["identification"] is not None else "peaks",
+        synthesis=av.get(SYNTHESIS.split("/", 1)[1]) if syn is not None else None,
+        synthesis_label="" if syn is None else _synthesis_label(int(syn["n_modes"])),
+        synthesis_fit=() if syn is None else tuple(
+            (float(c), float(e)) for c, e in zip(np.atleast_1d(syn["synthesis_correlation"]),
+                                                 np.atleast_1d(syn["synthesis_error_pct"]))))
+
+
+def _synthesis_label(n_modes: int) -> str:
+    """The legend of a synthesis, as `identification.synthesis.Synthesis.label` says it."""
+    return f"synthesis ({n_modes} mode{'s' if n_modes != 1 else ''} + residuals)"
 
 
 def _frf_figure(d, k: int, unwrapped_phase: bool = False) -> Figure:
@@ -260,6 +277,37 @@ HEADERS = {"channel": "channel", "table_row": "row", "n_runs": "runs", "mpc": "M
            "model_mode_label": "model mode (body, motion, KE share)"}
 
 
+SYNTHESIS_HEADERS = {"channel": "response", "reference": "reference",
+                     "synthesis_correlation": "correlation [-]",
+                     "synthesis_error_pct": "error [%]"}
+
+
+def _synthesis_section(d) -> str:
+    """The FRF synthesis per FRF (correlation 0..1, error %), or why there is none."""
+    syn = d["synthesis"]
+    if syn is None:
+        method = d["identification"].method if d["identification"] is not None else "peaks"
+        why = ("peak picking (processing.method: peaks) fits each peak alone, not a modal "
+               "model of the FRF" if method == "peaks"
+               else "the file holds no synthesis of its identification")
+        return f"<p>No FRF synthesis: {html.escape(why)}.</p>"
+    band = np.asarray(syn["band_hz"], float)
+    ref = str(d["sec"]["excitation_dof_id"])
+    rows = [{"channel": c["dof_id"], "reference": ref, "synthesis_correlation": f"{corr:.5f}",
+             "synthesis_error_pct": f"{err:.3g}"}
+            for c, corr, err in zip(d["channels"], np.atleast_1d(syn["synthesis_correlation"]),
+                                    np.atleast_1d(syn["synthesis_error_pct"]))]
+    lead = (f"{html.escape(_synthesis_label(int(syn['n_modes'])))}, "
+            f"{int(syn['n_background_poles'])} "
+            f"background poles, over {band[0]:g}-{band[1]:g} Hz against the pooled H1: "
+            f"correlation = |&Sigma; H1 conj(Hs)|&sup2; / (&Sigma; |H1|&sup2; &Sigma; "
+            f"|Hs|&sup2;), error = &Sigma; |H1 - Hs|&sup2; / &Sigma; |H1|&sup2; (the share of "
+            f"the measured energy the synthesis does not explain).")
+    return (f"<p>{lead}</p>\n"
+            + _html_table(rows, ("channel", "reference", "synthesis_correlation",
+                                 "synthesis_error_pct"), SYNTHESIS_HEADERS))
+
+
 #: the style every review page shares (the run, index and survey pages)
 PAGE_STYLE = """body { font-family: sans-serif; margin: 1.5em; max-width: 1150px; }
 table { border-collapse: collapse; margin: 0.5em 0 1.5em; font-size: 0.85em; }
@@ -332,6 +380,8 @@ pre {{ background: #f6f6f6; padding: 0.5em; font-size: 0.8em; overflow-x: auto; 
 <h2>Comparison with the paper's modal table</h2>
 {_html_table(d['comparison'], COMPARISON_COLUMNS)}
 {figs}
+<h2>FRF synthesis of the identified modes</h2>
+{_synthesis_section(d)}
 <h2>All modes seen across the runs (summary)</h2>
 {_html_table(d['summary'], SUMMARY_COLUMNS)}
 <h2>Resolved test configuration</h2>
@@ -363,7 +413,9 @@ def write_report(h5_path, out_dir, unwrapped_phase: bool = False) -> list[Path]:
             p = out / f"frf_ch{k + 1:02d}.png"
             _frf_figure(d, k, unwrapped_phase).savefig(p)
             images.append((p, f"H1, phase and coherence {ch['dof_id']} / "
-                              f"{d['sec']['excitation_dof_id']}, runs and average"))
+                              f"{d['sec']['excitation_dof_id']}, runs and average"
+                              + (", and its synthesis from the identified modes"
+                                 if d["synthesis"] is not None else "")))
         if all(r["force"] is not None for r in d["runs"]):    # time records: a full file
             p = out / "force.png"
             _force_figure(d).savefig(p)
