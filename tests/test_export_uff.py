@@ -234,7 +234,7 @@ def test_nodes_coordinate_systems_and_trace_lines(files):
 def test_model_modes_at_body_and_point_nodes(files):
     result, stored, _, sets = files
     modes = result.modes
-    f55 = _by_type(sets["average"], 55)
+    f55 = [s for s in _by_type(sets["average"], 55) if s["analysis_type"] == 2]
     assert len(f55) == modes.n_modes
     stage = result.stage
     for s in f55:
@@ -352,8 +352,13 @@ def _check_fixed_width(block: list[str]) -> None:
         assert len(body[0]) == 30 and len(body[1]) == 80
         rows = body[2:]
         assert [len(x) for x in rows] == [80] * (n // 8) + ([10 * (n % 8)] if n % 8 else [])
-    elif t == 55:
+    elif t == 55 and int(body[5][10:20]) == 2:          # a model mode: normal mode
         assert [len(x) for x in body[:8]] == [80] * 5 + [60, 40, 52]
+        assert all(len(x) == (10 if i % 2 == 0 else 78) for i, x in enumerate(body[8:]))
+    elif t == 55:                     # an identified mode: complex eigenvalue, 2nd order
+        assert int(body[5][10:20]) == 7
+        assert [len(x) for x in body[:8]] == [80] * 5 + [60, 40, 78]
+        assert re.fullmatch(r"[ \d-]{20} {9}8 {8}13 {40}", body[4]), body[4]   # 4I10
         assert all(len(x) == (10 if i % 2 == 0 else 78) for i, x in enumerate(body[8:]))
     elif t == 58:
         assert [len(x) for x in body[:5]] == [80] * 5

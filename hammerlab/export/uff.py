@@ -20,6 +20,9 @@ export has them:
   mass-normalised unit, rx, ry, rz rotations): at each body node the body's own coordinates,
   at each point node the point's translation ``u + theta x (p - c)`` and the body rotation;
   modal mass 1, viscous damping ratio from the model;
+* 55, the identified modes (wide-band method; `identified_modes55`), after the model's:
+  complex eigenvalue second order (analysis type 7), one record per mode and reference,
+  3 translations per node (complex, displacement), see "Identified modes" below;
 * 58, functions at nodal DOFs, for the run average (and with ``runs=True`` for every run):
   per response channel H1 and H2 (function type 4), coherence (6), the response auto
   spectrum Gyy (2) and the cross spectrum Gfy (3), and once the force auto spectrum Gff (2).
@@ -61,6 +64,37 @@ universal file descriptions (dataset 58 record 6: 2(I5,I10),2(1X,10A1,I10,I4); r
 written in an E field keeps a two-digit exponent: magnitudes below 1e-99 are written as
 0, magnitudes of 1e100 or more are refused.
 
+Identified modes (dataset 55, analysis type 7). The identification's model is
+``H_oi(s) = sum_r s^2 [R_oir / (s - lambda_r) + conj(R_oir) / (s - conj(lambda_r))]`` (the
+accelerance, `identification.lsfd`), with ``R`` the *displacement* (receptance) residues
+in m/(N s) and ``lambda_r`` the structure's poles (window removed). In the I-DEAS
+convention of a complex mode with shape ``psi`` and modal A ``a_r``, the receptance is
+``sum_r psi_o psi_i / (a_r (s - lambda_r)) + c.c.``, and modal B is ``b_r = -lambda_r a_r``
+(``lambda_r = -b_r / a_r``). The records written here:
+
+* **modal A** ``a_r = 2 i Im(lambda_r)`` (rad/s): the modal A of a mass-normalised
+  (unit modal mass), proportionally damped mode, ``psi^T (2 lambda M + C) psi = 2 i w_d``;
+  **modal B** ``-lambda_r a_r``; the **eigenvalue** ``lambda_r`` (rad/s);
+* the **data at nodes** of reference ``i`` (ID line 5, I-DEAS Test's form ``4I10``:
+  reference node, reference direction, numerator code 8 displacement, denominator code
+  13 excitation force; record 7's load case is the reference's number, 1, 2, ...):
+  ``u_or = a_r R_oir`` along the response's direction (the global component of the
+  response's node; negative for a ``-X/-Y/-Z`` response), 1/kg. This is the *modal
+  constant* of the reference: ``phi_o phi_i`` for a mass-normalised real mode (Ewins
+  2000, sec. 2.3), and ``u_or / a_r`` is the residue. A test of one reference without its
+  driving point cannot split ``u_or`` into ``psi_o psi_i``: the values are the shape as the
+  reference sees it (a residue shape), not a shape with its own reference component;
+  components the test did not measure are 0.
+
+Another tool rebuilds the FRF of response ``o`` (node, direction ``d``) to the reference
+of ID line 5 from the records alone:
+``H_oi(w) = (i w)^2 sum_r [u_or / (a_r (i w - lambda_r)) + conj(u_or) / (conj(a_r) (i w -
+conj(lambda_r)))]`` with ``u_or = sign(d) r_|d|`` of the node (tests/test_synthesis.py does
+it with pyuff): the identified modes' part of the synthesis, without the exponential
+window, the residual terms or the background poles (a universal file has no place for
+them; the HDF5 file keeps the whole model). The values are E13.5 (six significant
+digits).
+
 Binary 58b (``binary=True``): the identifier line ``58b`` carries byte order 1 (little
 endian), floating-point format 2 (IEEE 754), 11 ASCII lines and the exact number of data
 bytes (8 per real value, 16 per complex value); the 11 ASCII header lines are those of
@@ -88,7 +122,8 @@ from ..frf.estimators import pool
 
 __all__ = ["write_uff", "uff_records", "UFF_POINT_NODE_BASE", "DIRECTION_CODES",
            "point_nodes", "direction_code", "dof_label", "TraceLine", "body_trace_lines",
-           "AxisSpec", "Function58", "dataset58", "dataset82", "uff_date",
+           "AxisSpec", "Function58", "dataset58", "dataset82", "uff_date", "modal_a",
+           "dataset55_complex", "identified_modes55",
            "FUNC_AUTO_SPECTRUM", "FUNC_CROSS_SPECTRUM", "FUNC_FRF", "FUNC_COHERENCE"]
 
 UFF_POINT_NODE_BASE = 100    # point i (0-based, in /model/points order) is UFF node 101 + i
@@ -298,6 +333,80 @@ def dataset55(ids, mode_n: int, freq_hz: float, zeta: float, node_values) -> byt
     for node, vals in node_values:
         out.append(_int(node, 10) + "\n" + _e_fields(vals, 13, 5, 6))
     return _block("55", "".join(out))
+
+
+#: dataset 55 record 6 of an identified mode: structural, complex eigenvalue second order,
+#: 3 DOF global translation, displacement, complex, 3 values per node; ID line 5 codes
+MODEL_STRUCTURAL, ANALYSIS_COMPLEX_SECOND_ORDER, DATA_3DOF, SDT_DISPLACEMENT = 1, 7, 2, 8
+DATA_COMPLEX, SDT_EXCITATION_FORCE = 5, 13
+
+
+def modal_a(pole_rad_s) -> np.ndarray:
+    """Modal A of the identified modes' records: ``2 i Im(lambda)``, rad/s (module doc)."""
+    return 2j * np.imag(np.asarray(pole_rad_s, dtype=complex))
+
+
+def dataset55_complex(ids, mode_n: int, load_case: int, eigenvalue: complex,
+                      modal_a_: complex, modal_b_: complex, node_values) -> bytes:
+    """Dataset 55 (one complex mode, second order, 3 translations per node, complex): ID
+    lines 1-4 and ``ids[4]`` as written (I-DEAS Test's ``4I10`` reference line, not
+    re-aligned), records 6-8 (the eigenvalue, modal A and modal B, rad/s), then per node
+    its number (I10) and 3 complex values (6E13.5: real, imaginary, ...)."""
+    out = [_text(t, LINE_CHARS) + "\n" for t in ids[:4]]
+    out.append(f"{ids[4][:LINE_CHARS]:<{LINE_CHARS}}\n")
+    out.append("".join(_int(v, 10) for v in (MODEL_STRUCTURAL, ANALYSIS_COMPLEX_SECOND_ORDER,
+                                              DATA_3DOF, SDT_DISPLACEMENT, DATA_COMPLEX, 3))
+               + "\n")
+    out.append("".join(_int(v, 10) for v in (2, 6, load_case, mode_n)) + "\n")
+    out.append(_e_fields([eigenvalue.real, eigenvalue.imag, modal_a_.real, modal_a_.imag,
+                          modal_b_.real, modal_b_.imag], 13, 5, 6))
+    for node, vals in node_values:
+        out.append(_int(node, 10) + "\n" + _e_fields(_interleave(np.asarray(vals, complex)),
+                                                     13, 5, 6))
+    return _block("55", "".join(out))
+
+
+def identified_modes55(stored, date: str) -> list[bytes]:
+    """The identified modes of a stored test as dataset 55 records, one per mode and
+    reference (module doc, "Identified modes"): from the pooled FRF's identification
+    (``identification/diagram/modes``: its poles and residues, the model its synthesis
+    is made of); none with peak picking or without FRFs."""
+    ident = stored.identification
+    if ident is None or not hasattr(ident, "diagram"):
+        return []
+    d = ident.diagram
+    if getattr(d, "modal_pole_rad_s", None) is not None:
+        lam = np.asarray(d.modal_pole_rad_s, complex)
+    else:                                   # a file written before the poles were stored
+        from ..identification.polymax import modal_to_pole
+        lam = modal_to_pole(d.frequency_hz, d.damping_ratio)
+    R = np.asarray(d.residues, complex)                       # channels x refs x modes
+    resp = [c for c in stored.channels if c["role"] == "response"]
+    refs = [c for c in stored.channels if c["role"] == "reference"]
+    a = modal_a(lam)
+    out = []
+    for i, ref in enumerate(refs[:R.shape[1]]):
+        id5 = "".join(_int(v, 10) for v in (ref["uff_node"], ref["uff_dir"], SDT_DISPLACEMENT,
+                                            SDT_EXCITATION_FORCE))
+        for r in range(lam.size):
+            nodes: dict = {}
+            for c in resp:
+                vals = nodes.setdefault(int(c["uff_node"]), np.zeros(3, complex))
+                k = abs(int(c["uff_dir"])) - 1
+                if vals[k] == 0:            # a second channel on the same axis: the first
+                    vals[k] = np.sign(c["uff_dir"]) * a[r] * R[c["index"], i, r]
+            fn = abs(lam[r]) / (2 * np.pi)
+            zeta = -lam[r].real / abs(lam[r])
+            ids = (f"identified mode {r + 1}: {fn:.3f} Hz, damping {100 * zeta:.3f} %",
+                   f"{stored.test}, pooled FRF, wide-band identification; ref "
+                   f"{ref['dof_id']}",
+                   date,
+                   "u = A R (residue R, m/(N s)); A = 2i Im(lambda); "
+                   "H = sum u/(A(s-lambda)) + c.c.",
+                   id5)
+            out.append(dataset55_complex(ids, r + 1, i + 1, complex(lam[r]), complex(a[r]),
+                                         complex(-lam[r] * a[r]), sorted(nodes.items())))
+    return out
 
 
 # ------------------------------------------------------------------ 58, functions
@@ -594,6 +703,7 @@ def uff_records(h5_path, *, runs: bool = False, binary: bool = False, trace_line
                date, f"hammerlab {__version__}, {FORMAT}, from {Path(s.path).name}",
                "nodes 1-4: bodies (CoM); 101-: points"]
         blocks.append(dataset55(ids, r + 1, float(f), float(z), _mode_node_values(s, r)))
+    blocks += identified_modes55(s, date)
     blocks += [dataset58(fn, data, binary=binary) for fn, data in _functions(s, runs)]
     return blocks
 
