@@ -8,7 +8,9 @@ cascaded (structure accelerance x sensor x anti-alias filter; load cell x anti-a
 filter). The DAQ's analog anti-alias filter is part of both, so a mode above the Nyquist
 frequency is attenuated before sampling instead of folding back. `run_test` then records
 every run (`records`), screens the hits (`screening`), estimates the FRFs
-(`frf.estimators`), picks the peaks (`identification.peaks`) and summarises (`summary`).
+(`frf.estimators`), identifies the modes (`identification.testwide`, or picks the peaks,
+`identification.peaks`), synthesises the pooled FRF from the identified model
+(`identification.synthesis`) and summarises (`summary`).
 """
 
 from __future__ import annotations
