@@ -25,6 +25,7 @@ _WHERE = {
     "PoleOrders": "polymax", "plscf": "polymax",
     "refine_run": "runfit",
     "PickError": "manual", "pick_poles": "manual", "given_poles": "manual",
+    "Synthesis": "synthesis", "frf_synthesis": "synthesis", "model_frf": "synthesis",
     "TestIdentification": "testwide", "identify_test": "testwide",
     "h1_variance": "variance",
 }

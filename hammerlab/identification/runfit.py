@@ -186,4 +186,5 @@ def refine_run(reference, frequency_hz, H, *, variance=None, coherence=None,
         cluster_size=np.asarray(reference.cluster_size)[index],
         indicator_frequency_hz=f, mode_indicator=ind, indicator_kind=kind,
         settings=settings, background_pole_rad_s=background, reference_mode=index,
-        selection=reference.selection)
+        selection=reference.selection,
+        background_residues=shp.background_residues)
