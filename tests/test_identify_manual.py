@@ -29,8 +29,7 @@ PICK_DAMPING_REL = 0.10
 #: and the ML standard deviations (0.08 and 0.46 Hz)
 SAME_HZ = 0.01
 SAME_DAMPING = 1e-4
-#: the picks: 416.7 Hz (a mode the automatic selection keeps too) and 861 Hz, a column of
-#: the diagram stable at orders 48-60 that the automatic selection drops (lift check)
+#: the picks: 416.7 Hz and 861 Hz, two modes of the model on columns of the diagram
 SELECT = "416.7Hz,861Hz"
 PICKED_HZ = (416.7, 861.0)
 #: no pole of a stable column reaches 35 Hz (the nearest column is the 51 Hz mode's)
@@ -103,13 +102,20 @@ def test_select_returns_exactly_the_picked_modes(stored, selected):
     assert len(set(nearest)) == 2
 
 
-def test_a_pick_the_automatic_selection_drops_is_kept(auto, selected):
-    rows, _, _ = selected
+#: a stable column of test3's diagram on the servo stage (orders 50-60 at 582-585 Hz) that
+#: the automatic selection does not report as a mode (no model mode is there: the user's
+#: pick wins even so)
+DROPPED = "583Hz"
+
+
+def test_a_pick_the_automatic_selection_drops_is_kept(stored, auto, tmp_path):
+    path, _ = stored
     assert all(r["selection"] == "auto" for r in auto)
-    assert not any(abs(r["frequency_hz"] - 861.0) < 5.0 for r in auto)
-    assert any(abs(r["frequency_hz"] - 416.7) < PICK_HZ for r in auto)
-    kept = [r for r in rows if abs(r["frequency_hz"] - 861.0) < 5.0]
-    assert len(kept) == 1 and np.isfinite(kept[0]["frequency_hz_std"])
+    assert not any(abs(r["frequency_hz"] - 583.0) < 5.0 for r in auto)
+    rows = _identify(path, tmp_path / "id", "--select", f"416.7Hz,{DROPPED}")
+    assert [r["selection"] for r in rows] == ["manual", "manual"]
+    kept = [r for r in rows if abs(r["frequency_hz"] - 583.0) < 5.0]
+    assert len(kept) == 1 and 0 < kept[0]["damping_ratio"] < 0.5
     # and nothing the automatic selection keeps comes back unasked
     assert len(auto) > len(rows)
 
