@@ -1,7 +1,7 @@
 """Modal identification stage: peak picking and local modal refinement (`peaks`), and
 wide-band poly-reference identification (`identify`: pLSCF over model orders,
 stabilization, automatic selection, maximum-likelihood refinement, LSFD shapes, runs
-combined).
+combined), and which identified modes are doubtful as one mode, and why (`doubt`).
 
 Reads the FRFs of the frf stage and gives natural frequencies, damping ratios and shapes.
 """
@@ -13,6 +13,7 @@ import importlib
 #: function ``lsfd`` is `lsfd.lsfd`: its name is its submodule's, which the import system
 #: sets as the package's attribute once the submodule is loaded
 _WHERE = {
+    "Doubt": "doubt", "judge": "doubt",
     "ModeStatistics": "aggregate", "combine_refined_runs": "aggregate",
     "combine_runs": "aggregate",
     "Identification": "wideband", "IdentificationSettings": "wideband",

@@ -20,7 +20,7 @@ rotated onto the first one's phase, then averaged). A mode seen in fewer than
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -48,6 +48,7 @@ class ModeStatistics:
     shape: np.ndarray           # (n_out,) complex, largest component 1
     runs: tuple                 # indices of the runs it was found in
     mode_index: tuple           # its index in each of those runs' Identification
+    reference_mode: int = -1    # runs re-estimated from one model: the mode's index in it
 
     def __post_init__(self):
         object.__setattr__(self, "shape", readonly(self.shape))
@@ -144,7 +145,7 @@ def combine_refined_runs(identifications, *, min_runs: int | None = None
             g = groups.setdefault(int(r), {"f": [], "s": [], "z": [], "mpc": [], "shapes": [],
                                            "runs": [], "index": []})
             _append(g, idf, run, k)
-    out = [_statistics(groups[r]) for r in sorted(groups)
+    out = [replace(_statistics(groups[r]), reference_mode=r) for r in sorted(groups)
            if len(groups[r]["runs"]) >= min_runs]
     out.sort(key=lambda m: m.frequency_hz)
     return out
