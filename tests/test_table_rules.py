@@ -19,7 +19,7 @@ from hammerlab.comparison.table import MIN_MOTION_SHARE, TableMode, load_table, 
 from hammerlab.structure.config import load_stage
 from hammerlab.structure.modal import ModeLabel, modes
 from hammerlab.structure.model import DOF_NAMES, assemble
-from hammerlab.virtual_test.summary import ModeEstimate, blend
+from hammerlab.virtual_test.summary import ModeEstimate, estimate_doubt
 
 TABLE = load_table()
 
@@ -87,11 +87,13 @@ def test_the_reference_column_sets_the_error():
 def test_blends_are_doubtful_and_take_no_row():
     m = modes(assemble(load_stage()))
     e = [i for i in range(m.n_modes) if not m.rigid[i]]
+
+    def blend(est, rows):
+        return estimate_doubt(m.frequency_hz, m.rigid, m.shapes, est, rows).doubtful
+
     # a low MPC over two channels is a blend
-    assert blend(m, ModeEstimate(0, 100.0, 0.1, 0.01, 0.001, 4, 0.7,
-                                 np.array([1.0, 1j])), None)
-    assert not blend(m, ModeEstimate(0, 100.0, 0.1, 0.01, 0.001, 4, 0.99,
-                                     np.array([1.0, 0.5])), None)
+    assert blend(ModeEstimate(0, 100.0, 0.1, 0.01, 0.001, 4, 0.7, n_channels=2), None)
+    assert not blend(ModeEstimate(0, 100.0, 0.1, 0.01, 0.001, 4, 0.99, n_channels=2), None)
     # a shape that is the sum of two close model modes has MAC > 0.5 with both
     full = np.eye(m.shapes.shape[0])
     f = m.frequency_hz
@@ -100,10 +102,13 @@ def test_blends_are_doubtful_and_take_no_row():
     fab = 0.5 * (f[a] + f[b])
     s = m.shapes[:, a] / np.linalg.norm(m.shapes[:, a]) \
         + m.shapes[:, b] / np.linalg.norm(m.shapes[:, b])
-    assert blend(m, ModeEstimate(0, fab, 0.1, 0.01, 0.001, 4, 1.0, s), full)
-    assert not blend(m, ModeEstimate(0, fab, 0.1, 0.01, 0.001, 4, 1.0, m.shapes[:, a]), full)
+    n = s.size
+    assert blend(ModeEstimate(0, fab, 0.1, 0.01, 0.001, 4, 1.0, s, n_channels=n), full)
+    assert not blend(ModeEstimate(0, fab, 0.1, 0.01, 0.001, 4, 1.0, m.shapes[:, a],
+                                  n_channels=n), full)
     # the same sum far from both modes' frequencies is no blend of them
-    assert not blend(m, ModeEstimate(0, 0.3 * fab, 0.1, 0.01, 0.001, 4, 1.0, s), full)
+    assert not blend(ModeEstimate(0, 0.3 * fab, 0.1, 0.01, 0.001, 4, 1.0, s, n_channels=n),
+                     full)
     # the partner of a blend gets no row even where it would have one
     a = assign_rows(TABLE, m)
     some = next(iter(a.row_of))

@@ -13,7 +13,7 @@ from .render import emit, to_json
 #: the summary columns the terminal table shows (headers from `SummaryRow`)
 TABLE_COLUMNS = ("channel", "peak_hz_mean", "peak_hz_std", "damping_ratio_mean", "mpc", "n_runs",
                  "table_row", "table_experiment_hz", "error_pct", "shape_agrees",
-                 "model_mode_hz", "model_error_hz", "model_mode_label")
+                 "model_mode_hz", "model_error_hz", "model_mode_label", "doubtful", "doubt")
 
 
 def _overrides(runs, hits, seed, config_path) -> dict:

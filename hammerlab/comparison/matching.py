@@ -29,7 +29,7 @@ from .assignment import linear_sum_assignment
 from .table import MAX_REL_ERROR, Match, match
 
 __all__ = ["RowAssignment", "assign_rows", "partner", "partner_from_arrays", "track",
-           "mass_mac", "macs_with", "PARTNER_HZ", "PARTNER_REL", "TRACK_MAC"]
+           "mass_mac", "near_macs", "PARTNER_HZ", "PARTNER_REL", "TRACK_MAC"]
 
 #: a measured mode names the model mode within this distance ...
 PARTNER_HZ = 5.0
@@ -110,12 +110,22 @@ def partner_from_arrays(model_frequency_hz, rigid, model_shapes, frequency_hz: f
     return int(near[np.argmin(np.abs(f[near] - frequency_hz))])
 
 
-def macs_with(modes, shape, shape_rows, which=None) -> np.ndarray:
-    """MAC of a measured ``shape`` (over the DOFs of ``shape_rows``) with the model modes
-    ``which`` (default: every elastic mode)."""
-    if which is None:
-        which = np.flatnonzero(~np.asarray(modes.rigid, bool))
-    return _macs(shape, np.asarray(shape_rows) @ modes.shapes[:, which])
+def near_macs(model_frequency_hz, rigid, model_shapes, frequency_hz: float, shape,
+              shape_rows) -> tuple:
+    """``((model mode number, MAC), ...)``: the MAC of a measured ``shape`` (over the DOFs
+    of ``shape_rows``) with each elastic model mode within the partner gate
+    (`PARTNER_HZ` / `PARTNER_REL`) of ``frequency_hz``, numbered from 1 as every table
+    numbers them. The model given by its arrays, as `partner_from_arrays`. Empty without a
+    shape over three DOFs or more (`identification.doubt`, rule 2)."""
+    if shape is None or shape_rows is None or np.size(shape) < 3:
+        return ()
+    f = np.asarray(model_frequency_hz, float)
+    gate = max(PARTNER_HZ, PARTNER_REL * frequency_hz)
+    near = np.flatnonzero(~np.asarray(rigid, bool) & (np.abs(f - frequency_hz) <= gate))
+    if not near.size:
+        return ()
+    macs = _macs(shape, np.asarray(shape_rows) @ np.asarray(model_shapes)[:, near])
+    return tuple((int(j) + 1, float(m)) for j, m in zip(near, macs))
 
 
 def _macs(shape, model) -> np.ndarray:

@@ -63,6 +63,8 @@ class SummaryRow(TableRow):
 
     The fields, in order, are the columns of every summary table hammerlab writes; each
     field's metadata gives its unit and a readable header (`columns`, `units`, `headers`).
+    ``doubtful`` and ``doubt`` flag a mode doubtful as one mode and say why
+    (`identification.doubt`); such a mode has no table row.
     """
 
     test: str = _col("", "test", "str")
@@ -86,6 +88,8 @@ class SummaryRow(TableRow):
     model_mode_label: str | None = _col("", "model mode label", "str")
     method: str = _col("", "method", "str")
     mpc: float | None = _col("1", "MPC [-]", "float")
+    doubtful: bool = _col("", "doubtful", "bool")
+    doubt: str = _col("", "doubt (why)", "str")
 
 
 @dataclass(frozen=True)

@@ -18,13 +18,15 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..comparison.matching import PARTNER_HZ, PARTNER_REL, macs_with, partner, track
+from ..comparison.matching import PARTNER_HZ, PARTNER_REL, near_macs, partner, track
 from ..comparison.table import shape_agrees
+from ..identification.doubt import Doubt, judge, model_candidates, picked_candidates
 from ..identification.peaks import peak_candidates, summarise_runs
 from .result import SummaryRow
 
 __all__ = ["TABLE_MATCH_REL", "MODEL_MATCH_HZ", "MODEL_MATCH_REL", "RUN_GROUP_TOL_HZ",
-           "ModeEstimate", "estimates_from_peaks", "estimates_from_identification",
+           "ModeEstimate", "estimates_from_peaks", "estimates_from_peak_lists",
+           "estimates_from_identification", "estimate_doubt", "shared_partner",
            "summarise", "peaks_outside_band"]
 
 TABLE_MATCH_REL = 0.10          # the paper's claim: every mode within 10 %
@@ -36,7 +38,9 @@ RUN_GROUP_TOL_HZ = 3.0          # peaks of different runs within this are one mo
 @dataclass(frozen=True)
 class ModeEstimate:
     """A mode of a test as an identification method gives it, before its partners are
-    looked up: the channel it is seen best on, mean and std over the runs, runs found in."""
+    looked up: the channel it is seen best on, mean and std over the runs, runs found in;
+    what its doubt is judged on (`identification.doubt`): its MPC and shape over
+    ``n_channels`` response channels, its half-power band and the candidate poles in it."""
 
     channel: int
     frequency_hz: float
@@ -45,56 +49,82 @@ class ModeEstimate:
     damping_ratio_std: float
     n_runs: int
     mpc: float | None = None
-    shape: object = None         # complex shape over the channels (wide-band), or None
+    shape: object = None         # complex shape over the channels (wide-band, >= 3), or None
+    n_channels: int = 1          # channels its MPC and shape are measured over
+    band_hz: tuple | None = None         # half-power band (low, high), Hz
+    candidates_hz: tuple = ()            # candidate poles in that band, Hz
 
 
 def estimates_from_peaks(spec, runs) -> list[ModeEstimate]:
     """Peak picking: each channel's peaks grouped over the runs (`summarise_runs`)."""
+    return estimates_from_peak_lists([[run.peaks[c] for run in runs]
+                                      for c in range(len(spec.responses))])
+
+
+def estimates_from_peak_lists(per_channel) -> list[ModeEstimate]:
+    """Peak picking: ``per_channel[c][run]`` the `Peak` list of run ``run`` on channel
+    ``c``; each channel's peaks grouped over the runs (`summarise_runs`), each mode with
+    the candidate peaks of its half-power band (`identification.doubt.picked_candidates`:
+    the other modes of its channel, a run's second peak in the band)."""
     out = []
-    for c in range(len(spec.responses)):
-        for g in summarise_runs([run.peaks[c] for run in runs], RUN_GROUP_TOL_HZ):
+    for c, per_run in enumerate(per_channel):
+        groups = summarise_runs(per_run, RUN_GROUP_TOL_HZ)
+        run_hz = [[p.frequency_hz for p in peaks] for peaks in per_run]
+        for k, g in enumerate(groups):
+            others = [h.frequency_hz_mean for i, h in enumerate(groups) if i != k]
+            band, cands = picked_candidates(g.frequency_hz_mean, g.damping_ratio_mean,
+                                            other_modes_hz=others, run_peaks_hz=run_hz,
+                                            same_hz=RUN_GROUP_TOL_HZ)
             out.append(ModeEstimate(c, g.frequency_hz_mean, g.frequency_hz_std,
-                                    g.damping_ratio_mean, g.damping_ratio_std, g.n_runs))
+                                    g.damping_ratio_mean, g.damping_ratio_std, g.n_runs,
+                                    band_hz=band, candidates_hz=cands))
     return out
 
 
 def estimates_from_identification(ident) -> list[ModeEstimate]:
     """Wide-band identification: the modes paired over the runs, each on the channel where
-    its shape is largest."""
+    its shape is largest, with the candidate poles of its half-power band in the test's
+    model (`identification.doubt.model_candidates`)."""
     out = []
     for m in ident.modes:
         c = int(np.argmax(np.abs(m.shape))) if np.size(m.shape) else 0
+        band, cands = (model_candidates(ident.diagram, m.reference_mode)
+                       if m.reference_mode >= 0 else (None, ()))
         out.append(ModeEstimate(c, m.frequency_hz, m.frequency_hz_std, m.damping_ratio,
                                 m.damping_ratio_std, m.n_runs, float(m.mpc),
-                                np.asarray(m.shape) if np.size(m.shape) >= 3 else None))
+                                np.asarray(m.shape) if np.size(m.shape) >= 3 else None,
+                                n_channels=int(np.size(m.shape)), band_hz=band,
+                                candidates_hz=cands))
     return out
 
 
-#: an estimate whose modal phase collinearity is below this is a blend of modes
-BLEND_MPC = 0.9
-#: ... and so is one whose measured shape has a MAC above this with two model modes
-BLEND_MAC = 0.5
+def estimate_doubt(model_frequency_hz, rigid, model_shapes, estimate,
+                   shape_rows) -> Doubt:
+    """The doubt of a mode estimate (`identification.doubt.judge`, docs/modal-labels.md):
+    its MPC over two channels or more, its shape's MAC with the model modes within the
+    partner gate (three channels or more, ``shape_rows`` the channels' coordinate rows),
+    the candidate poles in its half-power band. The model by its arrays (natural
+    frequencies Hz, rigid flags, shapes), as a result file holds them."""
+    macs = near_macs(model_frequency_hz, rigid, model_shapes, estimate.frequency_hz,
+                     estimate.shape, shape_rows)
+    return judge(mpc=estimate.mpc, n_channels=estimate.n_channels, model_macs=macs,
+                 band_hz=estimate.band_hz, candidates_hz=estimate.candidates_hz)
 
 
-def blend(modes, estimate, shape_rows) -> bool:
-    """Whether a mode estimate is doubtful as one mode (docs/modal-labels.md): its MPC
-    (over two or more channels) is below `BLEND_MPC`, or its shape (three or more channels)
-    has a MAC above `BLEND_MAC` with two elastic model modes near it (within the partner
-    gate, `comparison.matching.PARTNER_HZ` / `PARTNER_REL`)."""
-    shape = getattr(estimate, "shape", None)
-    mpc = getattr(estimate, "mpc", None)
-    n = 0 if shape is None else np.size(shape)
-    # one channel's MPC is 1 by definition: a low MPC always comes from several channels
-    if mpc is not None and np.isfinite(mpc) and mpc < BLEND_MPC:
-        return True
-    if n >= 3 and shape_rows is not None:
-        f = np.asarray(modes.frequency_hz)
-        gate = max(PARTNER_HZ, PARTNER_REL * estimate.frequency_hz)
-        near = np.flatnonzero(~np.asarray(modes.rigid, bool)
-                              & (np.abs(f - estimate.frequency_hz) <= gate))
-        if near.size >= 2:
-            return int(np.sum(macs_with(modes, shape, shape_rows, near) > BLEND_MAC)) >= 2
-    return False
+def shared_partner(doubts, partners, estimates) -> list[Doubt]:
+    """``doubts`` with a reason added to each mode that is not doubtful itself but whose
+    model partner is that of a doubtful mode: the partner takes no row, so neither does
+    it, and it says why (a doubt that removes a row is never hidden)."""
+    out = list(doubts)
+    for i, (d, j) in enumerate(zip(doubts, partners)):
+        if d.doubtful or j is None:
+            continue
+        by = [estimates[k].frequency_hz for k, (dk, jk) in enumerate(zip(doubts, partners))
+              if k != i and dk.doubtful and jk == j]
+        if by:
+            out[i] = Doubt((f"its model mode {j + 1} is that of a doubtful mode "
+                            f"({', '.join(f'{f:.1f} Hz' for f in by)})",))
+    return out
 
 
 def summarise(spec, modes, estimates, table, method: str, *, nominal,
@@ -107,15 +137,17 @@ def summarise(spec, modes, estimates, table, method: str, *, nominal,
     by frequency otherwise). The row is that of the partner's MAC-tracked mode in the
     ``nominal`` model, ``(Modes, RowAssignment)``: the bare stage (`chain.bare_rows`), or a
     campaign's nominal model; it is kept only while the test's own model still gives the
-    partner a shape that agrees with the row. A blend (`blend`) and its partner get no row.
+    partner a shape that agrees with the row. A doubtful mode (`estimate_doubt`) and its
+    partner get no row; a mode sharing that partner says so (`shared_partner`).
     """
     m = modes
     part = []
     for e in estimates:
         shape = getattr(e, "shape", None)
         part.append(partner(m, e.frequency_hz, shape=shape, shape_rows=shape_rows))
-    blends = [blend(m, e, shape_rows) for e in estimates]
-    doubtful = {j for j, b in zip(part, blends) if b and j is not None}
+    doubts = shared_partner([estimate_doubt(m.frequency_hz, m.rigid, m.shapes, e, shape_rows)
+                             for e in estimates], part, estimates)
+    doubtful = {j for j, d in zip(part, doubts) if d.doubtful and j is not None}
     nominal_modes, nominal_assignment = nominal
     tracked = track(m, nominal_modes)
 
@@ -129,7 +161,7 @@ def summarise(spec, modes, estimates, table, method: str, *, nominal,
     for i in order:
         g, j = estimates[i], part[i]
         ch = spec.responses[g.channel]
-        mt = None if blends[i] or j in doubtful else row_match(j)
+        mt = None if doubts[i].doubtful or j in doubtful else row_match(j)
         t = mt.table if mt is not None else None
         rows.append(SummaryRow(
             test=spec.name, channel=ch.dof_id, reference=spec.excitation.dof_id,
@@ -148,7 +180,7 @@ def summarise(spec, modes, estimates, table, method: str, *, nominal,
             model_error_hz=float(g.frequency_hz - m.frequency_hz[j]) if j is not None else None,
             model_damping_ratio=float(m.damping_ratio[j]) if j is not None else None,
             model_mode_label=m.labels[j].text() if j is not None else None,
-            method=method, mpc=g.mpc))
+            method=method, mpc=g.mpc, doubtful=doubts[i].doubtful, doubt=doubts[i].text))
     return tuple(rows)
 
 
