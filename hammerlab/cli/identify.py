@@ -16,7 +16,8 @@ COLUMNS = [("frequency_hz", "frequency [Hz]"), ("frequency_hz_std", "std [Hz]"),
            ("mpc", "MPC [-]"), ("n_runs", "runs"), ("channel", "channel"),
            ("model_mode", "model mode"), ("model_mode_hz", "model [Hz]"),
            ("model_error_hz", "identified - model [Hz]"),
-           ("model_mode_label", "model mode label")]
+           ("model_mode_label", "model mode label"), ("doubtful", "doubtful"),
+           ("doubt", "doubt (why)")]
 
 
 def _band(text: str | None, default: tuple[float, float]) -> tuple[float, float]:
@@ -64,14 +65,18 @@ def channel_rows(stored, channels) -> np.ndarray:
 def identify_stored(stored, method: str, band_hz, max_order: int):
     """(rows, TestIdentification or None) for a `read_result` of a test file.
 
-    Each mode's model partner is the one `hammerlab run` names (`comparison.matching`'s
-    rule): by MAC over the channels where the wide-band shape spans 3 or more of them
-    (`channel_rows`), by frequency otherwise."""
+    The modes are those `hammerlab run` reports with the same method (`virtual_test.
+    summary`: `estimates_from_identification`, `estimates_from_peak_lists`). Each mode's
+    model partner is the one `hammerlab run` names (`comparison.matching`'s rule): by MAC
+    over the channels where the wide-band shape spans 3 or more of them (`channel_rows`),
+    by frequency otherwise; its doubt is `hammerlab run`'s (`summary.estimate_doubt`,
+    `summary.shared_partner`)."""
     from ..comparison.matching import partner_from_arrays
     from ..frf.estimators import FRFEstimate
-    from ..identification.peaks import pick_peaks, summarise_runs
+    from ..identification.peaks import pick_peaks
     from ..identification.testwide import identify_test
-    from ..virtual_test.summary import RUN_GROUP_TOL_HZ
+    from ..virtual_test.summary import (estimate_doubt, estimates_from_identification,
+                                        estimates_from_peak_lists, shared_partner)
     sec = stored.section_attrs
     tau = float(sec["exponential_tau_s"])
     tau = tau if np.isfinite(tau) else None
@@ -84,40 +89,39 @@ def identify_stored(stored, method: str, band_hz, max_order: int):
                          av.get("Gfy", np.mean([r.Gfy for r in runs], axis=0)), n_avg)
     channels = [c["dof_id"] for c in stored.channels if c["role"] == "response"]
     ident = None
-    found = []                                 # (channel, f, f_std, z, z_std, mpc, n, shape)
     if method == "polymax":
         ident = identify_test(runs, pooled, band_hz=band_hz, exp_window_tau_s=tau,
                               max_order=max_order)
-        for m in ident.modes:
-            c = int(np.argmax(np.abs(m.shape))) if np.size(m.shape) else 0
-            found.append((c, m.frequency_hz, m.frequency_hz_std, m.damping_ratio,
-                          m.damping_ratio_std, m.mpc, m.n_runs, m.shape))
+        found = estimates_from_identification(ident)
     else:
         prom = float(sec.get("prominence_db", 3.0))
         coh = float(sec.get("min_coherence", 0.9))
-        for c in range(len(channels)):
-            per_run = [pick_peaks(r.frequency_hz, r.H1[c], r.coherence[c], f_min_hz=band_hz[0],
-                                  f_max_hz=band_hz[1], prominence_db=prom, min_coherence=coh,
-                                  exp_window_tau_s=tau) for r in runs]
-            for g in summarise_runs(per_run, RUN_GROUP_TOL_HZ):
-                found.append((c, g.frequency_hz_mean, g.frequency_hz_std, g.damping_ratio_mean,
-                              g.damping_ratio_std, None, g.n_runs, None))
+        found = estimates_from_peak_lists(
+            [[pick_peaks(r.frequency_hz, r.H1[c], r.coherence[c], f_min_hz=band_hz[0],
+                         f_max_hz=band_hz[1], prominence_db=prom, min_coherence=coh,
+                         exp_window_tau_s=tau) for r in runs] for c in range(len(channels))])
+    found = sorted(found, key=lambda e: e.frequency_hz)
     modes = stored.model["modes"]
     fm = np.asarray(modes["frequency_hz"])
     shape_rows = channel_rows(stored, channels) if len(channels) >= 3 else None
+    part = [partner_from_arrays(fm, modes["rigid"], modes["shapes"], e.frequency_hz,
+                                shape=e.shape, shape_rows=shape_rows) for e in found]
+    doubts = shared_partner([estimate_doubt(fm, modes["rigid"], modes["shapes"], e,
+                                            shape_rows) for e in found], part, found)
     rows = []
-    for c, f, fs, z, zs, mpc, n, shape in sorted(found, key=lambda x: x[1]):
-        j = partner_from_arrays(fm, modes["rigid"], modes["shapes"], f, shape=shape,
-                                shape_rows=shape_rows)
+    for e, j, d in zip(found, part, doubts):
         near = j is not None
-        rows.append({"frequency_hz": float(f), "frequency_hz_std": float(fs),
-                     "damping_ratio": float(z), "damping_ratio_std": float(zs),
-                     "mpc": None if mpc is None else float(mpc), "n_runs": int(n),
-                     "channel": channels[c], "method": method,
+        rows.append({"frequency_hz": float(e.frequency_hz),
+                     "frequency_hz_std": float(e.frequency_hz_std),
+                     "damping_ratio": float(e.damping_ratio),
+                     "damping_ratio_std": float(e.damping_ratio_std),
+                     "mpc": None if e.mpc is None else float(e.mpc), "n_runs": int(e.n_runs),
+                     "channel": channels[e.channel], "method": method,
                      "model_mode": j + 1 if near else None,
                      "model_mode_hz": float(fm[j]) if near else None,
-                     "model_error_hz": float(f - fm[j]) if near else None,
-                     "model_mode_label": str(modes["label"][j]) if near else None})
+                     "model_error_hz": float(e.frequency_hz - fm[j]) if near else None,
+                     "model_mode_label": str(modes["label"][j]) if near else None,
+                     "doubtful": d.doubtful, "doubt": d.text})
     return rows, ident
 
 
