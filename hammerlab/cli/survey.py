@@ -24,7 +24,7 @@ SURVEY_OUTPUTS = {"modes.csv", "consistency.csv", "mac.png", "automac.png", "sha
 #: the columns the terminal table shows (headers from `SurveyModeRow`)
 TABLE_COLUMNS = ("mode", "frequency_hz", "frequency_hz_std", "damping_ratio", "mpc", "label",
                  "fit_residual", "model_mode_hz", "mac", "label_agrees", "table_row",
-                 "error_pct", "shape_agrees")
+                 "error_pct", "shape_agrees", "doubtful", "doubt")
 
 
 def _plots(result, folder: Path) -> list[Path]:

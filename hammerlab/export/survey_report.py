@@ -24,7 +24,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from .report import PAGE_STYLE, _html_table
+from .report import PAGE_STYLE, _html_table, doubt_note
 from .stabilization_plot import plot_stabilization
 from .staging import staged
 from .survey_plots import (DISPLAY_FRACTION, plot_mac, plot_shapes, point_motion,
@@ -35,12 +35,13 @@ __all__ = ["write_survey_report", "ANIMATION_PERIOD_S", "isometric"]
 ANIMATION_PERIOD_S = 1.6
 SVG_SIZE_PX = (340, 260)
 MODE_COLUMNS = ("mode", "frequency_hz", "frequency_hz_std", "damping_ratio",
-                "damping_ratio_std", "n_runs", "mpc", "label", "fit_residual",
+                "damping_ratio_std", "n_runs", "mpc", "doubtful", "label", "fit_residual",
                 "fit_residual_max", "model_mode", "model_mode_hz", "model_damping_ratio", "mac",
                 "label_agrees", "model_label", "table_row", "table_experiment_hz", "error_pct",
-                "shape_agrees")
+                "shape_agrees", "doubt")
 #: headers of the columns the display rules do not name (units where there are any)
 HEADERS = {"mode": "mode", "n_runs": "runs", "mpc": "MPC [-]", "label": "measured shape",
+           "doubtful": "doubtful", "doubt": "doubt (why)",
            "fit_residual": "fit residual [-]", "fit_residual_max": "worst body residual [-]",
            "model_mode": "model mode", "mac": "MAC [-]", "label_agrees": "label = model's",
            "model_label": "model mode label", "table_row": "row", "shape_agrees": "shape ok",
@@ -221,6 +222,7 @@ pre {{ background: #f6f6f6; padding: 0.5em; font-size: 0.8em; overflow-x: auto; 
 <p>Redrawn from <code>{html.escape(Path(s.path).name)}</code> alone.</p>
 <table>{settings}</table>
 <h2>Identified modes</h2>
+{doubt_note(modes, 'frequency_hz')}
 {_table(modes, MODE_COLUMNS)}
 <h2>Mode animations</h2>
 <p>Isometric view; each mode moves the wireframe by its measured shape's rigid-body fit

@@ -33,7 +33,9 @@ __all__ = ["SurveyModeRow", "MeasurementRow", "ConsistencyRow", "TableSummary",
 class SurveyModeRow(TableRow):
     """One identified mode of the survey: frequency, damping and MPC over the runs, the
     label of its measured shape, its model partner (by MAC and frequency) and its row of
-    the paper's table (by frequency and the measured shape)."""
+    the paper's table (by frequency and the measured shape); ``doubtful`` and ``doubt``
+    flag a mode doubtful as one mode and say why (`identification.doubt`: such a mode has
+    no table row)."""
 
     mode: int = _col("1", "mode", "int")
     frequency_hz: float = _col("Hz", "frequency [Hz]", "float")
@@ -60,6 +62,8 @@ class SurveyModeRow(TableRow):
     table_experiment_hz: float | None = _col("Hz", "paper exp [Hz]", "float")
     error_pct: float | None = _col("%", "error vs exp [%]", "float")
     shape_agrees: bool | None = _col("", "shape ok", "bool")
+    doubtful: bool = _col("", "doubtful", "bool")
+    doubt: str = _col("", "doubt (why)", "str")
 
 
 @dataclass(frozen=True)

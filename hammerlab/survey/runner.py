@@ -30,7 +30,8 @@ from .config import SurveySpec
 from .geometry import dof_rows
 from .result import ConsistencyRow, MeasurementRow, SurveyModeRow, SurveyResult, TableSummary
 from ..comparison.matching import assign_rows
-from ..virtual_test.summary import BLEND_MAC, BLEND_MPC
+from ..virtual_test.summary import (estimate_doubt, estimates_from_identification,
+                                    shared_partner)
 from .shapes import (mac_matrix, measured_labels, pair_modes, rigid_fit,
                      visible_modes)
 
@@ -162,9 +163,13 @@ def run_survey(spec: SurveySpec, progress=None, stage_progress=None) -> SurveyRe
     pair_mac = {i: float(mac_tm[i, j]) for i, j in pairs}
     # the one matcher: every model mode competes for the rows; a measured mode enters
     # through its partner, with its measured frequency and the label of its measured
-    # shape; a blend (MPC below 0.9, or a MAC above 0.5 with two model modes) gets none
-    blends = {i for i, m in enumerate(ms)
-              if m.mpc < BLEND_MPC or int(np.sum(mac_tm[i] > BLEND_MAC)) >= 2}
+    # shape; a doubtful mode (`identification.doubt`, as `hammerlab run` judges it) gets
+    # none, nor does its partner
+    estimates = estimates_from_identification(ident)
+    doubts = shared_partner([estimate_doubt(modes.frequency_hz, modes.rigid, modes.shapes,
+                                            e, out_rows) for e in estimates],
+                            [partner.get(i) for i in range(len(ms))], estimates)
+    blends = {i for i, d in enumerate(doubts) if d.doubtful}
     measured = {partner[i]: (float(f_test[i]), labels[i]) for i in partner if i not in blends}
     doubtful = {partner[i] for i in partner if i in blends}
     assignment = assign_rows(table, modes, measured=measured, doubtful=doubtful)
@@ -199,7 +204,8 @@ def run_survey(spec: SurveySpec, progress=None, stage_progress=None) -> SurveyRe
             table_row=mt.table.row if mt else None,
             table_experiment_hz=mt.table.experiment_hz if mt else None,
             error_pct=mt.error_pct if mt else None,
-            shape_agrees=mt.shape_ok if mt else None))
+            shape_agrees=mt.shape_ok if mt else None,
+            doubtful=doubts[i].doubtful, doubt=doubts[i].text))
     consistency, set_freq = ((), None)
     if spec.method == "roving_accelerometer":
         consistency, set_freq = _consistency(sets, modes, band, ms, pairs)
