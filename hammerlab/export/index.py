@@ -40,6 +40,7 @@ th, td { border: 1px solid #bbb; padding: 2px 6px; text-align: left; }
 th { background: #eee; }
 td.num { text-align: right; }
 td.bad { color: #b00; }
+tr.doubtful td { background: #fff4e0; }
 img { max-width: 100%; border: 1px solid #ddd; }
 figure { margin: 1em 0; display: inline-block; width: 48%; vertical-align: top; }
 """
@@ -76,7 +77,8 @@ def _survey_summary(path: Path) -> dict:
             if row is not None:
                 rows.setdefault(int(row), (r["frequency_hz"], r["frequency_hz_std"],
                                            bool(r["shape_agrees"])))
-        return {"file": path, "name": str(f.attrs["survey"]),
+        doubtful = tuple(r for r in modes if r.get("doubtful"))
+        return {"file": path, "name": str(f.attrs["survey"]), "doubtful": doubtful,
                 "description": str(f.attrs["description"]), "method": str(sv.attrs["method"]),
                 "n_dofs": len(sv["dofs"]), "n_modes": len(modes),
                 "references": ", ".join(str(x) for x in np.atleast_1d(sv.attrs["references"])),
@@ -89,6 +91,7 @@ def _summary(path: Path) -> dict:
         sec = f["sections"][test]
         return {"file": path, "test": test, "attrs": {k: sec.attrs[k] for k in sec.attrs},
                 "comparison": read_table(sec["comparison"]),
+                "summary": read_table(sec["summary"]),
                 "paper": read_table(sec["paper_table"]),
                 "stage_yaml": str(f.attrs["stage_yaml"]), "stage_file": str(f.attrs["stage_file"]),
                 "created": str(f.attrs["created_utc"])}
@@ -155,6 +158,35 @@ def _table2(paper, columns, reference: str = "experiment") -> str:
             "&#10003;/&#10007;: the mode's shape agrees / disagrees with the table's; red: "
             "beyond the paper's 10 % or the wrong shape; - : no mode matched.</p>")
     return f'<div class="table"><table>{head}\n' + "\n".join(body) + "</table></div>" + note
+
+
+def _doubtful_table(summaries, surveys) -> str:
+    """The doubtful modes of every test and survey (`identification.doubt`): where they
+    are, their model partner and why; none of them has a row in Table 2 above."""
+    rows = []
+    for s in summaries:
+        for r in s.get("summary", ()):
+            if r.get("doubtful"):
+                rows.append((s["test"], str(r["channel"]), float(r["peak_hz_mean"]),
+                             r.get("model_mode"), str(r.get("doubt") or "")))
+    for s in surveys:
+        for r in s.get("doubtful", ()):
+            rows.append((f"survey {s['name']}", f"mode {int(r['mode'])}",
+                         float(r["frequency_hz"]), r.get("model_mode"),
+                         str(r.get("doubt") or "")))
+    if not rows:
+        return ""
+    body = "\n".join(
+        f"<tr class='doubtful' title='{html.escape(why, quote=True)}'><td>{html.escape(t)}"
+        f"</td><td>{html.escape(ch)}</td><td class=num>{hz:.2f}</td><td class=num>"
+        f"{MISSING if mm is None else int(mm)}</td><td>{html.escape(why)}</td></tr>"
+        for t, ch, hz, mm, why in rows)
+    return ("<h2>Doubtful modes (no row in Table 2)</h2><p>&#9888; Modes doubtful as one "
+            "mode (MPC below 0.9, a MAC above 0.5 with two model modes, or another "
+            "candidate pole in the half-power band; docs/modal-labels.md): measured, "
+            "shown, and given no row of the table above.</p><div class='table'><table>"
+            "<tr><th>test</th><th>channel</th><th>frequency [Hz]</th><th>model mode</th>"
+            "<th>doubt (why)</th></tr>" + body + "</table></div>")
 
 
 def _test_rows(s: dict) -> dict:
@@ -249,6 +281,7 @@ def _tests_index(folder: Path, files, out: Path, surveys=()) -> list[Path]:
 <h1>Virtual impact tests: {len(summaries)} tests{f", {len(survey_rows)} modal surveys" if survey_rows else ""} of {html.escape(folder.name)}</h1>
 <h2>Bao &amp; Mao (2016) Table 2, with this model and the virtual tests</h2>
 {_table2(paper, columns, reference)}
+{_doubtful_table(summaries, survey_rows)}
 {"<h2>Tests</h2>" if summaries else ""}
 {tests_table}
 {figs}

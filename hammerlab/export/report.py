@@ -251,13 +251,16 @@ COMPARISON_COLUMNS = ("channel", "table_row", "table_experiment_hz", "table_simu
                       "shape_agrees", "damping_ratio_mean", "model_mode", "model_mode_hz",
                       "model_mode_label")
 SUMMARY_COLUMNS = ("channel", "peak_hz_mean", "peak_hz_std", "damping_ratio_mean",
-                   "damping_ratio_std", "mpc", "n_runs", "table_row", "table_experiment_hz",
-                   "error_pct", "shape_agrees", "model_mode_hz", "model_error_hz",
-                   "model_mode_label")
+                   "damping_ratio_std", "mpc", "n_runs", "doubtful", "table_row",
+                   "table_experiment_hz", "error_pct", "shape_agrees", "model_mode_hz",
+                   "model_error_hz", "model_mode_label", "doubt")
 #: headers of the columns the display rules do not name (units where there are any)
 HEADERS = {"channel": "channel", "table_row": "row", "n_runs": "runs", "mpc": "MPC [-]",
            "shape_agrees": "shape ok", "model_mode": "model mode",
-           "model_mode_label": "model mode (body, motion, KE share)"}
+           "model_mode_label": "model mode (body, motion, KE share)",
+           "doubtful": "doubtful", "doubt": "doubt (why)"}
+#: the marker of a doubtful mode in a table (the reason in its tooltip and in the row)
+DOUBT_MARK = "\u26a0 doubtful"
 
 
 #: the style every review page shares (the run, index and survey pages)
@@ -267,22 +270,56 @@ div.table { max-width: 100%; overflow-x: auto; }
 th, td { border: 1px solid #bbb; padding: 2px 6px; text-align: left; }
 th { background: #eee; }
 img { max-width: 100%; border: 1px solid #ddd; }
-figure { margin: 1em 0; }"""
+figure { margin: 1em 0; }
+tr.doubtful td { background: #fff4e0; }
+td.doubt-mark { color: #a05a00; font-weight: bold; white-space: nowrap; }
+div.doubt-note { border-left: 4px solid #e0a040; padding: 0.2em 0.8em; background: #fffaf0; }"""
 
 
 def _html_table(rows, columns, headers=None) -> str:
     """A table with readable headers (units in brackets; ``headers`` override the column
     names, the run report's `HEADERS` by default) and numbers rounded to what the
     run-to-run scatter supports (`formatting.display_rows`), in a box that scrolls sideways
-    by itself, so the page never does."""
+    by itself, so the page never does. A doubtful mode's row (``doubtful`` yes) is marked:
+    class ``doubtful``, its ``doubtful`` cell `DOUBT_MARK` with the reason as its tooltip."""
     if not rows:
         return "<p><em>no rows</em></p>"
     cols = [c for c in columns if c in rows[0]]
     head = "".join(f"<th>{html.escape(h)}</th>"
                    for h in display_headers(cols, HEADERS if headers is None else headers))
-    body = "\n".join("<tr>" + "".join(f"<td>{html.escape(v)}</td>" for v in cells) + "</tr>"
-                     for cells in display_rows(rows, cols))
+    lines = []
+    for r, cells in zip(rows, display_rows(rows, cols)):
+        doubtful = bool(r.get("doubtful"))
+        why = html.escape(str(r.get("doubt") or ""), quote=True)
+        tds = []
+        for c, v in zip(cols, cells):
+            if c == "doubtful" and doubtful:
+                tds.append(f'<td class="doubt-mark" title="{why}">{html.escape(DOUBT_MARK)}'
+                           f"</td>")
+            else:
+                tds.append(f"<td>{html.escape(v)}</td>")
+        cls = f' class="doubtful" title="{why}"' if doubtful else ""
+        lines.append(f"<tr{cls}>" + "".join(tds) + "</tr>")
+    body = "\n".join(lines)
     return f'<div class="table">\n<table>\n<tr>{head}</tr>\n{body}\n</table>\n</div>'
+
+
+def doubt_note(rows, frequency_key: str, channel_key: str | None = None) -> str:
+    """A paragraph naming the doubtful modes of ``rows`` (``doubtful`` yes) with their
+    reasons: they are in the tables below with no row of the paper's table (a doubt shown,
+    not hidden). Empty without one."""
+    bad = [r for r in rows if r.get("doubtful")]
+    if not bad:
+        return ""
+    items = "".join(
+        f"<li>{r[frequency_key]:.2f} Hz"
+        + (f" ({html.escape(str(r[channel_key]))})" if channel_key and r.get(channel_key)
+           else "")
+        + (f", model mode {int(r['model_mode'])}" if r.get("model_mode") is not None else "")
+        + f": {html.escape(str(r.get('doubt') or ''))}</li>" for r in bad)
+    return (f'<div class="doubt-note"><p>{html.escape(DOUBT_MARK)}: {len(bad)} mode'
+            f'{"s" if len(bad) > 1 else ""} doubtful as one mode, given no row of the '
+            f"paper's table (they keep their model partner):</p><ul>{items}</ul></div>")
 
 
 def _settings(d) -> list[tuple[str, str]]:
@@ -331,6 +368,7 @@ pre {{ background: #f6f6f6; padding: 0.5em; font-size: 0.8em; overflow-x: auto; 
 <table>{settings}</table>
 <h2>Comparison with the paper's modal table</h2>
 {_html_table(d['comparison'], COMPARISON_COLUMNS)}
+{doubt_note(d['summary'], 'peak_hz_mean', 'channel')}
 {figs}
 <h2>All modes seen across the runs (summary)</h2>
 {_html_table(d['summary'], SUMMARY_COLUMNS)}
