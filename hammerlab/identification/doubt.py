@@ -2,7 +2,7 @@
 
 `judge` is the one rule every command applies to an identified mode (`hammerlab run`,
 `hammerlab identify`, `hammerlab run survey`); a doubtful mode is reported, with its
-reasons, and takes no row of the paper's table (docs/modal-labels.md). A mode is doubtful
+reasons, and takes no row of the paper's table (docs/doubt.md). A mode is doubtful
 when any of these holds:
 
 1. **MPC**: its modal phase collinearity is below `DOUBT_MPC` (0.9), measured over
