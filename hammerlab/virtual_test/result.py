@@ -67,6 +67,8 @@ class SummaryRow(TableRow):
     ``synthesis_correlation`` and ``synthesis_error_pct`` are those of the row's FRF
     (channel / reference: the same for every mode of it; `identification.synthesis`),
     None without a synthesis (peak picking).
+    ``doubtful`` and ``doubt`` flag a mode doubtful as one mode and say why
+    (`identification.doubt`); such a mode has no table row.
     """
 
     test: str = _col("", "test", "str")
@@ -92,6 +94,8 @@ class SummaryRow(TableRow):
     mpc: float | None = _col("1", "MPC [-]", "float")
     synthesis_correlation: float | None = _col("1", "synthesis correlation [-]", "float")
     synthesis_error_pct: float | None = _col("%", "synthesis error [%]", "float")
+    doubtful: bool = _col("", "doubtful", "bool")
+    doubt: str = _col("", "doubt (why)", "str")
 
 
 @dataclass(frozen=True)
