@@ -54,21 +54,18 @@ automatic selection, maximum-likelihood refinement and LSFD shapes, in one call.
    replaces the current model when its BIC is lower (chi-square plus the price of its
    added modes) and every mode pays the price. Throughout, two poles closer than
    RESOLVE_SIGMAS combined standard deviations are one (`_clean`).
+5b. **Sub-bands** of a wide band (wider than SUBBAND_RATIO): pLSCF and the selection again
+   in each, their poles added as starting values where the full band has none within a
+   half-power bandwidth (`_with_subband_candidates`).
 7. **LSFD** (`lsfd.lsfd`, the background poles included): residues, shapes, participation
-   factors and residual terms at every DOF; MPC, MPD, complexity. A mode must show in the
-   FRF: its own term must lift the fitted FRF at its natural frequency, in at least one
-   FRF, by STABLE_LIFT_DB (0.5 dB, 6 %) for a stable column of the diagram and by
-   HIDDEN_LIFT_DB (1.5 dB, 19 %) for a mode the diagram did not stabilise (hidden, split):
-   a pole that changes no FRF is not a mode this test can claim, however stable (weak
-   modes the stable columns of the diagram still place a few Hz off). With three outputs
-   or more, a mode whose shape has ``MPC < MPC_MIN`` (phases spread like noise) is
-   rejected. A mode whose half-power band ``f_n (1 +- zeta)`` reaches out of the band is
-   not reported either. A rejected mode stays in the model as a background pole
-   (`Identification.background_pole_rad_s`): the other residues are fitted with it.
-
-**The user's pick** (``select_hz`` or ``poles_rad_s``, `manual`) replaces the selection
-(5), the model search (6b-d) and the checks of step 7: exactly the picked poles are
-refined against the complete model (6a) and reported.
+   factors and residual terms at every DOF; MPC, MPD, complexity. A refined pole is
+   reported as a mode when its damping ratio is in ``(ZETA_MIN, ZETA_REPORT)``, its
+   frequency is resolved (std at most RESOLVED_SHARE of ``zeta f_n``) and its half-power
+   band ``f_n (1 +- zeta)`` lies in the band (`_reportable`). With three outputs or more,
+   a mode whose shape has ``MPC < MPC_MIN`` (phases spread like noise) is rejected. A
+   rejected mode stays in the model as a background pole
+   (`Identification.background_pole_rad_s`): the other residues are fitted with it. (A
+   test also needs its runs to agree on a mode: `testwide`.)
 
 Uncertainties: the maximum-likelihood covariance ``s^2 (J^T J)^-1`` times ``c`` (standard
 deviations times ``sqrt(c)``). A test's runs are re-estimated from this model by
