@@ -18,7 +18,9 @@ Classes (drawn in turn, every case from its own seed):
   is not proportional and the modes are complex; truth from the state-space eigenvalues;
 * ``dynamic`` (outside): the paper's stage with frequency-dependent film stiffness
   (`configs/stage.dynamic.yaml`), FRFs by a direct solve at every line; truth from
-  `structure.modal.dynamic_modes`;
+  `structure.modal.dynamic_modes`, with the damping ratio of the pole the FRF shows
+  (`_apparent_damping`: a stiffening film widens the resonance beyond the modal strain
+  energy's zeta);
 * ``sensor`` (outside): a light ``bodies`` case measured by CA-YD-117 accelerometers
   (50 g each) with their mass on the structure and their own transfer function (mounted
   resonance and charge-amplifier high-pass) in the measured FRF; truth: the modes with
@@ -282,15 +284,38 @@ def _complex_case(rng, name, asm, m, rows, c_in, f, band, info):
     return Case(name, "complex", f, band, H, poles[inb], terms[inb], terms[~inb], info)
 
 
+def asm_of(stage):
+    return _dynamic_stage()[2]
+
+
+def _apparent_damping(asm, m, which):
+    """The damping ratio of the pole a frequency-dependent stiffness gives each mode's FRF:
+    with ``k(w) = phi^T K(w) phi`` (mass-normalised phi) the modal denominator
+    ``k(w) - w^2 + 2 i zeta w_r w`` vanishes near ``w_r`` at ``w_r + i zeta w_r / (1 -
+    k'(w_r) / (2 w_r))`` to first order: a film that stiffens with frequency widens the
+    resonance. ``dynamic_modes`` reports the ``zeta`` of the modal strain energy; the FRF
+    (and any identification of it) shows this one."""
+    out = []
+    for r in which:
+        phi = m.shapes[:, r]
+        fr = m.frequency_hz[r]
+        h = 1e-3 * fr
+        kp = (phi @ asm.stiffness_at(fr + h) @ phi - phi @ asm.stiffness_at(fr - h) @ phi) \
+            / (2 * h * 2 * np.pi)
+        out.append(m.damping_ratio[r] / (1 - kp / (2 * 2 * np.pi * fr)))
+    return np.array(out)
+
+
 @functools.lru_cache(maxsize=1)
 def _dynamic_stage():
     from hammerlab.structure.config import DEFAULT_STAGE, load_stage
     stage = load_stage(DEFAULT_STAGE.with_name("stage.dynamic.yaml"))
-    return stage, solve_modes(assemble(stage))
+    asm = assemble(stage)
+    return stage, solve_modes(asm), asm
 
 
 def _dynamic_case(rng, name, cls):
-    stage, m = _dynamic_stage()
+    stage, m, _ = _dynamic_stage()
     n_out = int(rng.integers(1, 7))
     names = sorted(stage.points)
     resp = [(names[int(rng.integers(0, len(names)))], AXES[int(rng.integers(0, 3))])
@@ -305,7 +330,8 @@ def _dynamic_case(rng, name, cls):
     el = ~m.rigid
     terms = np.array([_classical_term(f, m.frequency_hz[r], m.damping_ratio[r], a[:, r] * b[r])
                       for r in np.flatnonzero(el)])
-    fr, zr = m.frequency_hz[el], m.damping_ratio[el]
+    fr = m.frequency_hz[el]
+    zr = _apparent_damping(asm_of(stage), m, np.flatnonzero(el))
     inb = (fr >= band[0]) & (fr <= band[1])
     info = dict(n_out=n_out, drive=drive[0])
     # the rigid modes' mass line is in the data: an extra term (constant accelerance)
@@ -673,7 +699,8 @@ def write_markdown(rows, path, n_cases: int, seed: int):
         f"--cases {n_cases} --seed {seed} --markdown {Path(path).as_posix()}`; do not edit.",
         "The cases, the truth, the visibility rule and the scoring are described in "
         "`bench/identify_family.py`.", "",
-        "```", *[ln[3:] if ln.startswith("   ") else ln for ln in lines], "```", "",
+        "```", *[ln.strip("\n")[3:] if ln.strip("\n").startswith("   ") else ln.strip("\n")
+                 for ln in lines], "```", "",
         "## Per case", "",
         "| case | responses | noise [x] | visible | hammerlab found | hammerlab false | "
         "sdypy-EMA found | sdypy-EMA false | hammerlab missed [Hz] |",

@@ -128,6 +128,7 @@ SPLIT_SCREEN = 3.0
 SUBBAND_RATIO = 2.2
 SUBBAND_MARGIN = 1.1
 SUBBAND_MAX_ORDER = 40
+SUBBAND_MIN_SHARE = 0.6
 #: running median of the coherence-based relative variance over this many lines
 VARIANCE_SMOOTHING_LINES = 5
 #: unit weights: the estimated noise standard deviation is at least this fraction of the
@@ -621,21 +622,28 @@ def _with_subband_candidates(sel_poles, f, Hb, W, band, max_order, tau):
     (`subbands`, fitted over the sub-band widened by SUBBAND_MARGIN either side, orders up
     to SUBBAND_MAX_ORDER) finds in its own part and the full band's selection lacks (none
     within a half-power bandwidth of theirs). They are starting values only: the
-    maximum-likelihood step refines them and every one must pay its price (6b)."""
+    maximum-likelihood step refines them and every one must pay its price (6b). A sub-band's
+    pole counts only when its column holds SUBBAND_MIN_SHARE of the sub-band's orders: a
+    narrow band also fits its edges and its heavily damped neighbours with short columns
+    of poles of its own (the servo stage's test3: 16 such columns of 3-20 poles below
+    220 Hz, against 26-37 for the modes of the benchmark family's sub-bands)."""
     out = np.asarray(sel_poles, complex)
     df = float(f[1] - f[0])
     for lo, hi in subbands(band):
         lines = (f >= lo / SUBBAND_MARGIN) & (f <= hi * SUBBAND_MARGIN)
         if lines.sum() < 8:
             continue
-        order = int(min(max_order, SUBBAND_MAX_ORDER))
         est = plscf(f[lines], Hb[:, :, lines], None if W is None else W[:, lines],
-                    max_order=order, min_order=1)
+                    max_order=int(min(max_order, SUBBAND_MAX_ORDER)), min_order=1)
         lam = _window_removed(est.pole_rad_s, tau)
-        sub = select_poles(est.order, lam, est.participation, band_hz=(lo, hi),
-                           orders=est.orders).pole_rad_s
-        for p in sub:
+        ss = select_poles(est.order, lam, est.participation, band_hz=(lo, hi),
+                          orders=est.orders)
+        sub = ss.pole_rad_s
+        n_orders = est.orders.size
+        for p, size in zip(sub, ss.cluster_size):
             fp = abs(p) / (2 * np.pi)
+            if size < SUBBAND_MIN_SHARE * n_orders:
+                continue                # not a column of most of the sub-band's orders
             if out.size:
                 fo = pole_to_modal(out)[0]
                 if np.any(np.abs(fo - fp) <= _bandwidth_hz(out, df)):
