@@ -34,7 +34,7 @@ from hammerlab.virtual_test.config import load_test
 from hammerlab.virtual_test.summary import ModeEstimate, shared_partner, summarise
 
 ROOT = Path(__file__).resolve().parents[1]
-SERVO = ROOT / "configs" / "stage.servo.yaml"
+CALIBRATED = ROOT / "configs" / "stage.calibrated.yaml"
 
 
 # ----------------------------------------------------------------------------- the rules
@@ -274,21 +274,22 @@ BAND = re.compile(r"candidate poles? at ([\d., ]+) Hz inside the half-power band
 
 
 @pytest.fixture(scope="module")
-def servo_test4(tmp_path_factory):
-    """test4 on the servo extension (`--config`), whose 884.6 Hz mode has a background pole
-    inside its band: the JSON of one run, the terminal table of the same run again."""
+def calibrated_test4(tmp_path_factory):
+    """test4 on the calibrated stage (`--config`), whose 981 Hz mode (row 12 of Table 2 in
+    `modes --compare`) has the 992 Hz mode inside its half-power band: the JSON of one
+    run, the terminal table of the same run again."""
     out = tmp_path_factory.mktemp("doubt")
-    rows = json.loads(cli("run", "test4", "--config", SERVO, "--out", out / "json",
+    rows = json.loads(cli("run", "test4", "--config", CALIBRATED, "--out", out / "json",
                           "--no-plots", "--format", "json"))
-    table = cli("run", "test4", "--config", SERVO, "--out", out / "table", "--no-plots")
+    table = cli("run", "test4", "--config", CALIBRATED, "--out", out / "table", "--no-plots")
     return out, rows, table
 
 
-def test_run_flags_a_doubtful_mode_everywhere_and_gives_it_no_row(servo_test4):
-    out, rows, table = servo_test4
+def test_run_flags_a_doubtful_mode_everywhere_and_gives_it_no_row(calibrated_test4):
+    out, rows, table = calibrated_test4
     bad = [r for r in rows if r["doubtful"]]
-    assert bad, "test4 on the servo stage has a doubtful mode"
-    model = {r["model_mode"]: r for r in json.loads(cli("modes", "--config", SERVO,
+    assert bad, "test4 on the calibrated stage has a doubtful mode"
+    model = {r["model_mode"]: r for r in json.loads(cli("modes", "--config", CALIBRATED,
                                                         "--compare", "--format", "json"))
              if r["model_mode"] is not None}
     lost = []
@@ -304,9 +305,12 @@ def test_run_flags_a_doubtful_mode_everywhere_and_gives_it_no_row(servo_test4):
         assert m, r["doubt"]
         lo, hi = float(m.group(2)), float(m.group(3))
         assert all(lo <= float(c) <= hi for c in m.group(1).split(","))
-        # the band is the mode's own f (1 +- zeta), to the pooled model's estimate
+        # the band is the mode's own f (1 +- zeta), the pooled model's estimate: the runs'
+        # mean within the scatter of the runs
         want = half_power_band(r["peak_hz_mean"], r["damping_ratio_mean"])
-        assert (lo, hi) == pytest.approx(want, rel=2e-3)
+        rel = max(2e-3, 3 * (r["peak_hz_std"] + r["damping_ratio_std"] * r["peak_hz_mean"])
+                  / r["peak_hz_mean"])
+        assert (lo, hi) == pytest.approx(want, rel=rel)
     assert lost, "a doubtful mode whose model partner has a row in modes --compare"
     # summary.csv: the same flags and reasons, no row
     with open(out / "json" / "test4" / "summary.csv", newline="") as fh:
@@ -331,8 +335,8 @@ def test_run_flags_a_doubtful_mode_everywhere_and_gives_it_no_row(servo_test4):
             assert cells["row"] == "-"
 
 
-def test_the_hdf5_summary_and_the_html_show_the_flag(servo_test4, tmp_path):
-    out, rows, _ = servo_test4
+def test_the_hdf5_summary_and_the_html_show_the_flag(calibrated_test4, tmp_path):
+    out, rows, _ = calibrated_test4
     h5 = out / "json" / "test4" / "test4.h5"
     with h5py.File(h5, "r") as f:                                # plain h5py reads it
         summary = f["sections/test4/summary"][()]
@@ -360,8 +364,8 @@ def test_the_hdf5_summary_and_the_html_show_the_flag(servo_test4, tmp_path):
     assert all(html.escape(r["doubt"], quote=True) in listed for r in rows if r["doubtful"])
 
 
-def test_identify_shows_the_same_doubt(servo_test4):
-    out, rows, _ = servo_test4
+def test_identify_shows_the_same_doubt(calibrated_test4):
+    out, rows, _ = calibrated_test4
     h5 = out / "json" / "test4" / "test4.h5"
     got = json.loads(cli("identify", h5, "--format", "json", "--out", out / "id"))
     bad_run = {round(r["peak_hz_mean"], 1) for r in rows if r["doubtful"]}

@@ -23,7 +23,7 @@ Levenberg-Marquardt iterations and one LSFD (about 0.02 s).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -89,9 +89,25 @@ def identify_test(run_frfs, pooled, *, band_hz, exp_window_tau_s=None,
         from .manual import combine_picked_runs
         modes: tuple[ModeStatistics, ...] = tuple(combine_picked_runs(diagram, runs))
     else:
-        modes = tuple(m for m in combine_refined_runs(list(runs))
+        modes = tuple(_pooled_estimate(m, diagram, runs)
+                      for m in combine_refined_runs(list(runs))
                       if _runs_agree(m, diagram, runs))
     return TestIdentification(diagram, runs, modes)
+
+
+def _pooled_estimate(mode, diagram, runs):
+    """The mode as the test reports it: the pooled FRF's estimate (all hits, the lowest
+    noise; Testlab identifies the averaged FRF), with the larger of the runs' scatter and
+    the pooled estimate's own standard deviation. A run re-estimated from the pooled model
+    can drift from it where the model stands for what no run alone resolves (default
+    test2: 944.49 Hz pooled, 945.14 Hz the mean of the runs, model 944.47 Hz)."""
+    ref = int(runs[mode.runs[0]].reference_mode[mode.mode_index[0]])
+    return replace(mode, frequency_hz=float(diagram.frequency_hz[ref]),
+                   damping_ratio=float(diagram.damping_ratio[ref]),
+                   frequency_hz_std=float(np.fmax(mode.frequency_hz_std,
+                                                  diagram.frequency_hz_std[ref])),
+                   damping_ratio_std=float(np.fmax(mode.damping_ratio_std,
+                                                   diagram.damping_ratio_std[ref])))
 
 
 def _runs_agree(mode, diagram, runs) -> bool:
