@@ -303,8 +303,10 @@ def test_small_datasets_of_reduced_files_are_compact_and_a_flipped_byte_is_caugh
         assert f[name].id.get_create_plist().get_layout() == h5py.h5d.CHUNKED
         assert f[name].fletcher32
     raw = bytearray(files["frf"].read_bytes())
+    # (the pooled model's mode frequencies are also the diagram's: the first copy is
+    # flipped, and either is a compact, checksummed dataset)
     at = raw.find(values.tobytes())
-    assert at > 0 and raw.find(values.tobytes(), at + 1) < 0
+    assert at > 0
     raw[at + 5] ^= 0x01
     bad = tmp_path / "flipped.h5"
     bad.write_bytes(bytes(raw))

@@ -101,7 +101,9 @@ def test_cross_test_index_in_a_browser(browser, index_page):  # noqa: F811
     assert by_row, "the survey matched no table row"
     for row, text in enumerate(cells, start=1):
         if row in by_row:
-            assert text.startswith(f"{by_row[row]:.1f}"), (row, text, by_row[row])
+            # the survey's frequency, printed to the digits its std supports
+            assert float(text.split()[0]) == pytest.approx(by_row[row], abs=0.051), \
+                (row, text, by_row[row])
         else:
             assert text.strip() == "-", (row, text)
     assert any(l.endswith("survey/index.html") for l in links)

@@ -10,8 +10,10 @@ identify`` and the modal survey call. It returns a `TestIdentification`:
 * ``runs``: one `Identification` per run, each the pooled model re-estimated from that
   run's data alone (`runfit.refine_run`: maximum likelihood from the pooled poles, the
   run's own weights, LSFD), so that each run's noise moves its own estimate;
-* ``modes``: per mode of the pooled model, mean and run-to-run standard deviation over the
-  runs it was found in (`combine_refined_runs`), as the paper averages its 4 repetitions.
+* ``modes``: per mode of the pooled model that its runs agree on (`_runs_agree`), the
+  pooled estimate with the larger of the runs' scatter (sample std) and the pooled
+  estimate's own std (`_pooled_estimate`; issue 24: the mean of the runs drifted from the
+  pooled model, by 0.65 Hz in default test2).
 
 With the user's pick (``select_hz`` or ``poles_rad_s``, `manual`) the pooled FRF's model is
 the picked one, the runs re-estimate it, and every pick is a mode of the test

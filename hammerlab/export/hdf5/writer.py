@@ -450,7 +450,9 @@ def write_identification_group(g, ident, run_numbers, method: str, dof_ids) -> N
             "their residues, channels x references x background poles")
     mg = g.create_group("modes")
     set_attrs(mg, {"paired_over": "runs: each run re-estimates the pooled FRF's model "
-                                  "(identification.identify_test); mean and std over them"})
+                                  "(identification.identify_test); a mode is the pooled "
+                                  "estimate, its std the larger of the runs' scatter and "
+                                  "the pooled estimate's own"})
     ms = ident.modes
     write_mode_statistics(mg, ms)
     dataset(mg, "shapes", np.array([m.shape for m in ms], complex).reshape(len(ms), -1).T,
