@@ -58,12 +58,12 @@ automatic selection, maximum-likelihood refinement and LSFD shapes, in one call.
    in each, their poles added as starting values where the full band has none within a
    half-power bandwidth (`_with_subband_candidates`).
 7. **LSFD** (`lsfd.lsfd`, the background poles included): residues, shapes, participation
-   factors and residual terms at every DOF; MPC, MPD, complexity. A refined pole is
+   factors and residual terms at every DOF; MPC, MPD, complexity (shown, and a low MPC
+   makes a mode doubtful, `doubt`; not a rejection: a non-proportionally damped structure's
+   modes are complex, issue 24's family had one at MPC < 0.5). A refined pole is
    reported as a mode when its damping ratio is in ``(ZETA_MIN, ZETA_REPORT)``, its
    frequency is resolved (std at most RESOLVED_SHARE of ``zeta f_n``) and its half-power
-   band ``f_n (1 +- zeta)`` lies in the band (`_reportable`). With three outputs or more,
-   a mode whose shape has ``MPC < MPC_MIN`` (phases spread like noise) is rejected. A
-   rejected mode stays in the model as a background pole
+   band ``f_n (1 +- zeta)`` lies in the band (`_reportable`). A rejected mode stays in the model as a background pole
    (`Identification.background_pole_rad_s`): the other residues are fitted with it. (A
    test also needs its runs to agree on a mode: `testwide`.)
 
@@ -98,10 +98,8 @@ from .variance import (fit_line_step, h1_variance, smoothed_variance, weights_fr
                        window_noise_correlation)
 
 __all__ = ["Identification", "IdentifiedMode", "IdentificationSettings", "identify",
-           "MPC_MIN", "mode_indicator"]
+           "mode_indicator"]
 
-#: shapes less collinear than this (with >= 3 outputs) are noise, not modes
-MPC_MIN = 0.5
 #: hidden-mode candidates (module doc 6c)
 CANDIDATE_REL = 0.005
 CANDIDATE_ORDERS = 10
@@ -824,9 +822,9 @@ def _identify(frequency_hz, H, variance, coherence, n_averages, band_hz, max_ord
         picks, lam, f_std, z_std, nuis = refine_picks(fit, picks, lam_all, est.order,
                                                       max_order, (f1, f2), corr, df,
                                                       ML_ITERATIONS)
-    # 7: LSFD and shape checks (one pass each); a mode not stable in the diagram must also
-    # show in the FRF. A rejected mode stays in the model as a background pole: it is not
-    # reported, but the data still hold it, and the other residues are fitted with it.
+    # 7: the reported modes (`_reportable`), then LSFD. A rejected mode stays in the model
+    # as a background pole: it is not reported, but the data still hold it, and the other
+    # residues are fitted with it.
     order = np.argsort(np.abs(lam))
     lam, f_std, z_std = lam[order], f_std[order], z_std[order]
     if picks is not None:
@@ -834,22 +832,12 @@ def _identify(frequency_hz, H, variance, coherence, n_averages, band_hz, max_ord
     lsfd_kw = dict(exp_window_tau_s=exp_window_tau_s, lower_residual=lower_residual,
                    upper_residual=upper_residual)
     background = nuis
-    shp = None
-    for check in ("resolved", "mpc") if picks is None else ():    # the user's pick wins
-        if not lam.size or (check == "mpc" and n_out < 3):
-            continue
-        if check == "resolved":
-            bad = ~_reportable(lam, f_std, (f1, f2))
-        else:
-            if shp is None:
-                shp = lsfd(f, Hb, lam, V, background_poles_rad_s=background, **lsfd_kw)
-            bad = np.array([mpc(shp.shapes[:, r]) for r in range(lam.size)]) < MPC_MIN
+    if picks is None and lam.size:                       # the user's pick wins
+        bad = ~_reportable(lam, f_std, (f1, f2))
         if bad.any():
             background = np.concatenate([background, lam[bad]])
             lam, f_std, z_std = lam[~bad], f_std[~bad], z_std[~bad]
-            shp = None
-    if shp is None:
-        shp = lsfd(f, Hb, lam, V, background_poles_rad_s=background, **lsfd_kw)
+    shp = lsfd(f, Hb, lam, V, background_poles_rad_s=background, **lsfd_kw)
     sizes = _cluster_sizes(lam, sel)
     fn, zeta = pole_to_modal(lam)
     # cluster bookkeeping: a mode inherits the size of the selected cluster nearest to it
