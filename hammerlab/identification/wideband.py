@@ -560,6 +560,18 @@ def _build_model(fit0, lam_sel, lam_all, order, max_order, band, correlation, df
             if out is not None:
                 lam, fit = _significant(out[1], out[0], price, refined), out[1]
                 nuis = trial_nuis
+            elif take.size > 1:
+                # the batch lost a pole (one of them left the band or met another): each
+                # alone, the most promising first, kept when its model's BIC is lower
+                for p in take:
+                    if not np.isin(p, nuis):
+                        continue
+                    one = np.array([p])
+                    one_nuis = _away_from(nuis[nuis != p], one, df, TRIAL_SHARE)
+                    out = trial(lam, one, one_nuis)
+                    if out is not None and out[2] < 0:
+                        lam, fit = _significant(out[1], out[0], price, refined), out[1]
+                        nuis = one_nuis
     # 6d: a mode whose half-power band keeps a misfit SPLIT_SCREEN times the band's typical
     # level is tried again: from the top-order pLSCF poles of its band (another start: the
     # refinement can stop in a poorer local optimum, typically with a close pair), and as
