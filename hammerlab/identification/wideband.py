@@ -124,6 +124,8 @@ SPLIT_SCREEN = 3.0
 #: either side, orders up to SUBBAND_MAX_ORDER: a wide band's orders go to its strong modes,
 #: and its weak low-frequency modes only stabilise in a band of their own
 SUBBAND_RATIO = 2.2
+#: the model is fitted over the band widened by this ratio either side (`guard_band`)
+GUARD_RATIO = 1.25
 SUBBAND_MARGIN = 1.1
 SUBBAND_MAX_ORDER = 40
 SUBBAND_MIN_SHARE = 0.6
@@ -615,6 +617,18 @@ def _build_model(fit0, lam_sel, lam_all, order, max_order, band, correlation, df
             ref.damping_ratio_std * np.sqrt(correlation), nuis)
 
 
+def guard_band(frequency_hz, band) -> tuple:
+    """The band the model is fitted over: ``band`` widened by GUARD_RATIO either side,
+    within the lines the data hold (DC excluded). A mode just outside the band (its tail
+    in the band, which the residual terms model only to first order) is then a pole of
+    the model, not a bias of the modes inside: the family's bodies-030, with modes at 9.7
+    and 18.8 Hz below a 20 Hz band, had 7 of its 16 modes 3-7 standard deviations off."""
+    f = np.asarray(frequency_hz, float)
+    f = f[f > 0]
+    return (max(float(band[0]) / GUARD_RATIO, float(f[0])),
+            min(float(band[1]) * GUARD_RATIO, float(f[-1])))
+
+
 def subbands(band, ratio: float = None) -> list:
     """The sub-bands of step 5b: ``band`` split into equal logarithmic parts of at most
     SUBBAND_RATIO (upper over lower edge); ``[]`` when the band is narrower than that."""
@@ -792,6 +806,11 @@ def _identify(frequency_hz, H, variance, coherence, n_averages, band_hz, max_ord
         raise ValueError(f"{exp_window_tau_s=} s must be > 0")
     if select_hz is not None and poles_rad_s is not None:
         raise ValueError("give select_hz or poles_rad_s, not both")
+    # the model is fitted over the band widened by GUARD_RATIO either side where the data
+    # reach (`guard_band`); only modes of the band itself are reported
+    report = (f1, f2)
+    f1, f2 = guard_band(f_all, report)
+    lines = (f_all >= f1) & (f_all <= f2) & (f_all > 0)
     f = f_all[lines]
     Hb = H[:, :, lines]
     n_out, n_ref, _ = Hb.shape
@@ -810,8 +829,8 @@ def _identify(frequency_hz, H, variance, coherence, n_averages, band_hz, max_ord
     picks = None                    # the user's pick replaces steps 5-7 (`manual`)
     if select_hz is not None or poles_rad_s is not None:
         from .manual import given_poles, pick_poles
-        picks = (pick_poles(select_hz, est.order, lam_all, stab.code, (f1, f2), df)
-                 if poles_rad_s is None else given_poles(poles_rad_s, (f1, f2)))
+        picks = (pick_poles(select_hz, est.order, lam_all, stab.code, report, df)
+                 if poles_rad_s is None else given_poles(poles_rad_s, report))
     if picks is None:
         # 5b: the same in sub-bands of a wide band (candidates the full band's orders miss)
         starts = _with_subband_candidates(sel.pole_rad_s, f, Hb, W, (f1, f2), max_order,
@@ -845,7 +864,7 @@ def _identify(frequency_hz, H, variance, coherence, n_averages, band_hz, max_ord
                    upper_residual=upper_residual)
     background = nuis
     if picks is None and lam.size:                       # the user's pick wins
-        bad = ~_reportable(lam, f_std, (f1, f2))
+        bad = ~_reportable(lam, f_std, report)
         if bad.any():
             background = np.concatenate([background, lam[bad]])
             lam, f_std, z_std = lam[~bad], f_std[~bad], z_std[~bad]
@@ -856,9 +875,10 @@ def _identify(frequency_hz, H, variance, coherence, n_averages, band_hz, max_ord
     pole_selected = np.full(lam_all.size, -1)
     for r, j in _cluster_matches(lam, sel):
         pole_selected[sel.pole_cluster == j] = r
-    ind, kind = mode_indicator(Hb)
+    shown = (f >= report[0]) & (f <= report[1])
+    ind, kind = mode_indicator(Hb[:, :, shown])
     fa, za = pole_to_modal(lam_all)
-    settings = IdentificationSettings(band_hz=(f1, f2), max_order=int(max_order),
+    settings = IdentificationSettings(band_hz=report, max_order=int(max_order),
                                       min_order=int(min_order),
                                       exp_window_tau_s=exp_window_tau_s, weighting=weighting,
                                       n_averages=None if n_averages is None
@@ -875,7 +895,7 @@ def _identify(frequency_hz, H, variance, coherence, n_averages, band_hz, max_ord
         mpc=np.array([mpc(shp.shapes[:, r]) for r in range(lam.size)]),
         mpd_deg=np.array([mpd_deg(shp.shapes[:, r]) for r in range(lam.size)]),
         complexity=np.array([complexity(shp.shapes[:, r]) for r in range(lam.size)]),
-        cluster_size=sizes, indicator_frequency_hz=f, mode_indicator=ind,
+        cluster_size=sizes, indicator_frequency_hz=f[shown], mode_indicator=ind,
         indicator_kind=kind, settings=settings, background_pole_rad_s=background,
         background_residues=shp.background_residues,
         **({} if picks is None else dict(
