@@ -83,3 +83,24 @@ def test_an_in_class_case_is_identified_by_hammerlab():
     got = fam.run_hammerlab(case)
     s = fam.score(case, got)
     assert s.visible >= 2 and s.found >= s.visible - 1 and s.false == 0
+
+
+def test_modes_just_below_the_band_do_not_bias_the_band_s_modes(monkeypatch):
+    """bodies-030 has modes at 9.7 and 18.8 Hz below its 20 Hz band: fitted over the band
+    alone (GUARD_RATIO 1), its residual terms leave their tails for the band's modes to
+    absorb, 3-7 std off; over the guard band the reported std covers the error."""
+    import hammerlab.identification.wideband as wb
+    from hammerlab.identification import identify
+    case = fam.make_case(30, 2024)
+
+    def covered():
+        d = identify(case.pooled.frequency_hz, case.pooled.H1, variance=case.variance,
+                     band_hz=case.band, max_order=60)
+        z = [(f - case.truth_f[np.argmin(np.abs(case.truth_f - f))]) / s
+             for f, s in zip(d.frequency_hz, d.frequency_hz_std)]
+        return float(np.mean(np.abs(z) <= 3)), len(z)
+
+    share, n = covered()
+    assert n >= 15 and share >= 0.9
+    monkeypatch.setattr(wb, "GUARD_RATIO", 1.0)
+    assert covered()[0] < 0.75
