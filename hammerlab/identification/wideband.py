@@ -657,8 +657,12 @@ def _with_subband_candidates(sel_poles, f, Hb, W, band, max_order, tau):
         lines = (f >= lo / SUBBAND_MARGIN) & (f <= hi * SUBBAND_MARGIN)
         if lines.sum() < 8:
             continue
+        # orders the sub-band's lines can carry (pLSCF needs more lines than its order)
+        top = int(min(max_order, SUBBAND_MAX_ORDER, lines.sum() // 2))
+        if top < 4:
+            continue
         est = plscf(f[lines], Hb[:, :, lines], None if W is None else W[:, lines],
-                    max_order=int(min(max_order, SUBBAND_MAX_ORDER)), min_order=1)
+                    max_order=top, min_order=1)
         lam = _window_removed(est.pole_rad_s, tau)
         ss = select_poles(est.order, lam, est.participation, band_hz=(lo, hi),
                           orders=est.orders)
