@@ -718,3 +718,23 @@ def test_direct_cholesky_gives_scipys_bits_and_refuses_an_indefinite_matrix():
     assert np.allclose(G @ cholesky.solve(cholesky.factor(G), b[:, 0]), b[:, 0], rtol=1e-10)
     with pytest.raises(np.linalg.LinAlgError):
         cholesky.factor(G - 2 * np.abs(G).max() * np.eye(12))
+
+
+def test_one_response_over_a_wide_band_with_a_short_lowest_sub_band():
+    """One response, 20-1100 Hz on lines to 1140 Hz: the guard band and the sub-bands leave
+    the lowest sub-band 40 lines, fewer than the sub-band's order 40 needs; the identification
+    caps the order by the lines (it raised ValueError) and finds the modes."""
+    from hammerlab.identification import identify
+    f = np.arange(0.0, 1140.5, 0.5)
+    w = 2 * np.pi * f
+    H = np.zeros(f.size, complex)
+    for fn, z, a in ((31.0, 0.01, 1.0), (240.0, 0.015, -0.7), (705.0, 0.01, 0.5)):
+        wr = 2 * np.pi * fn
+        H += -(w ** 2) * a / (wr ** 2 - w ** 2 + 2j * z * wr * w)
+    rng = np.random.default_rng(4)
+    sig = 1e-4 * np.sqrt(np.mean(np.abs(H) ** 2))
+    H = H + sig * (rng.normal(size=f.size) + 1j * rng.normal(size=f.size)) / np.sqrt(2)
+    d = identify(f, H[None, :], variance=np.full((1, f.size), sig ** 2), band_hz=(20.0, 1100.0),
+                 max_order=60)
+    for fn in (31.0, 240.0, 705.0):
+        assert np.min(np.abs(d.frequency_hz - fn)) < 0.05
