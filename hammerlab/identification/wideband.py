@@ -405,6 +405,10 @@ def _clean(lam, std, band, correlation: float = 1.0):
     order = np.argsort(np.abs(lam))
     lam, std = lam[order], std[order]
     var = np.sum(np.nan_to_num(std) ** 2, axis=1) * correlation
+    # a pole without a standard deviation (its covariance singular: two poles on one
+    # feature) is resolved from a neighbour by no less than its half-power half-width
+    undefined = ~np.all(np.isfinite(std), axis=1) | (var <= 0)
+    var = np.where(undefined, lam.real ** 2, var)
     out, out_std, out_var = [], [], []
     for k in range(lam.size):
         if out:
