@@ -102,20 +102,41 @@ def test_select_returns_exactly_the_picked_modes(stored, selected):
     assert len(set(nearest)) == 2
 
 
-#: a stable column of test3's diagram on the servo stage (orders 50-60 at 582-585 Hz) that
-#: the automatic selection does not report as a mode (no model mode is there: the user's
-#: pick wins even so)
-DROPPED = "583Hz"
+def _dropped_column(auto_out, auto_rows) -> float:
+    """A column of the stored diagram that the automatic selection does not report: the
+    frequency (to 0.5 %) that the most poles of a column (class f or better) of the top 10
+    orders share, at least 20 Hz from every automatic mode and from the band's edges."""
+    with h5py.File(auto_out / "identification.h5") as f:
+        d = f["identification/diagram"]
+        fz, st, order = (d[k][()] for k in ("pole_frequency_hz", "pole_stability",
+                                           "pole_order"))
+    top = (order > order.max() - 10) & (st >= 1) & (fz > 40.0) & (fz < 1080.0)
+    found = np.array([r["frequency_hz"] for r in auto_rows])
+    top &= np.min(np.abs(fz[:, None] - found[None, :]), axis=1) > 20.0
+    bins = np.round(np.log(fz[top]) / 0.005)
+    values, counts = np.unique(bins, return_counts=True)
+    assert counts.size and counts.max() >= 3, "no column the automatic selection drops"
+    return round(float(np.median(fz[top][bins == values[np.argmax(counts)]])), 1)
 
 
-def test_a_pick_the_automatic_selection_drops_is_kept(stored, auto, tmp_path):
+def test_a_pick_the_automatic_selection_drops_is_kept(stored, auto, tmp_path_factory,
+                                                      tmp_path):
+    """The user's pick wins even on a column the automatic selection does not report (no
+    model mode need be there)."""
     path, _ = stored
+    auto_out = tmp_path_factory.mktemp("auto_again") / "id"
+    auto_rows = _identify(path, auto_out)
     assert all(r["selection"] == "auto" for r in auto)
-    assert not any(abs(r["frequency_hz"] - 583.0) < 5.0 for r in auto)
-    rows = _identify(path, tmp_path / "id", "--select", f"416.7Hz,{DROPPED}")
+    hz = _dropped_column(auto_out, auto_rows)
+    assert not any(abs(r["frequency_hz"] - hz) < 5.0 for r in auto)
+    rows = _identify(path, tmp_path / "id", "--select", f"416.7Hz,{hz}Hz")
     assert [r["selection"] for r in rows] == ["manual", "manual"]
-    kept = [r for r in rows if abs(r["frequency_hz"] - 583.0) < 5.0]
-    assert len(kept) == 1 and 0 < kept[0]["damping_ratio"] < 0.5
+    # the picked column's mode stays, within its own half-power half-width of the pick
+    # (a broad column's pole is refined: 575 Hz picked, 562 Hz at zeta 0.047)
+    kept = [r for r in rows if abs(r["frequency_hz"] - hz)
+            <= max(5.0, r["damping_ratio"] * r["frequency_hz"])]
+    assert len(kept) == 1 and 0 < kept[0]["damping_ratio"] < 0.5, \
+        (hz, [(r["frequency_hz"], r["damping_ratio"]) for r in rows])
     # and nothing the automatic selection keeps comes back unasked
     assert len(auto) > len(rows)
 
