@@ -327,8 +327,11 @@ def test_run_flags_a_doubtful_mode_everywhere_and_gives_it_no_row(calibrated_tes
     assert "doubtful" in names and "doubt (why)" in names
     shown = [dict(zip(names, (x[a:b].strip() for a, b in spans))) for x in lines[:len(rows)]]
     for r, cells in zip(rows, shown):
-        assert cells["peak [Hz]"] and float(cells["peak [Hz]"]) == pytest.approx(
-            r["peak_hz_mean"], abs=0.06)
+        # the terminal prints the frequency to the digits its std supports
+        shown_hz = cells["peak [Hz]"]
+        digits = len(shown_hz.split(".")[1]) if "." in shown_hz else 0
+        assert shown_hz and float(shown_hz) == pytest.approx(
+            r["peak_hz_mean"], abs=0.5 * 10.0 ** -digits + 1e-9)
         assert cells["doubtful"] == ("yes" if r["doubtful"] else "no")
         assert cells["doubt (why)"] == r["doubt"]
         if r["doubtful"]:

@@ -617,8 +617,28 @@ def _build_model(fit0, lam_sel, lam_all, order, max_order, band, correlation, df
     # 6b: every mode must bring its price
     lam = _significant(fit, lam, price, refined)
     ref = refine_poles(fit, lam, zeta_max=ZETA_MAX, max_nfev=0)
-    return (ref.pole_rad_s, ref.frequency_hz_std * np.sqrt(correlation),
-            ref.damping_ratio_std * np.sqrt(correlation), nuis)
+    # the covariance in units of the misfit left around each mode (`_local_misfit`): where
+    # the model does not reach the noise, its poles are that much less certain
+    scale = np.sqrt(correlation * _local_misfit(fit, ref.pole_rad_s, df))
+    return (ref.pole_rad_s, ref.frequency_hz_std * scale, ref.damping_ratio_std * scale, nuis)
+
+
+def _local_misfit(fit, lam, df):
+    """Per pole, the whitened misfit the model leaves within 1.5 half-power bandwidths of it,
+    per real residual, at least 1 (1 where the model fits to the noise the weights
+    describe): the reduced chi-square that scales the covariance where the data hold more
+    than the model (complex modes, a frequency-dependent stiffness, sensors)."""
+    if not lam.size:
+        return np.ones(0)
+    f_lines = fit.s.imag / (2 * np.pi)
+    e = fit.line_energy(lam) / (2 * fit.n_channels)
+    fn = pole_to_modal(lam)[0]
+    out = np.ones(lam.size)
+    for k, (fr, b) in enumerate(zip(fn, _bandwidth_hz(lam, df))):
+        near = np.abs(f_lines - fr) <= 1.5 * b
+        if near.any():
+            out[k] = max(1.0, float(np.mean(e[near])))
+    return out
 
 
 def guard_band(frequency_hz, band) -> tuple:
