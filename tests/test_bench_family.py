@@ -86,9 +86,10 @@ def test_an_in_class_case_is_identified_by_hammerlab():
 
 
 def test_modes_just_below_the_band_do_not_bias_the_band_s_modes(monkeypatch):
-    """bodies-030 has modes at 9.7 and 18.8 Hz below its 20 Hz band: fitted over the band
-    alone (GUARD_RATIO 1), its residual terms leave their tails for the band's modes to
-    absorb, 3-7 std off; over the guard band the reported std covers the error."""
+    """bodies-030 has modes at 9.7 and 18.8 Hz below its 20 Hz band. Fitted over the band
+    alone (GUARD_RATIO 1), its residual terms leave their tails to the band's modes: two of
+    its 16 modes are lost and the misfit they leave inflates the others' std; over the guard
+    band every mode is found and the reported std covers the error."""
     import hammerlab.identification.wideband as wb
     from hammerlab.identification import identify
     case = fam.make_case(30, 2024)
@@ -101,6 +102,6 @@ def test_modes_just_below_the_band_do_not_bias_the_band_s_modes(monkeypatch):
         return float(np.mean(np.abs(z) <= 3)), len(z)
 
     share, n = covered()
-    assert n >= 15 and share >= 0.9
+    assert n == case.truth_f.size == 16 and share >= 0.9
     monkeypatch.setattr(wb, "GUARD_RATIO", 1.0)
-    assert covered()[0] < 0.75
+    assert covered()[1] < n
