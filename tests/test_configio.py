@@ -5,6 +5,7 @@ from __future__ import annotations
 import os
 import subprocess
 import sys
+import sysconfig
 import textwrap
 from pathlib import Path
 
@@ -162,9 +163,16 @@ def test_non_editable_install_runs_from_another_folder(tmp_path):
     if os.environ.get("HAMMERLAB_SKIP_INSTALL_TEST"):
         pytest.skip("HAMMERLAB_SKIP_INSTALL_TEST is set")
     venv = tmp_path / "venv"
-    subprocess.run([sys.executable, "-m", "venv", "--system-site-packages", str(venv)],
-                   check=True)
+    subprocess.run([sys.executable, "-m", "venv", str(venv)], check=True)
     py = venv / "bin" / "python"
+    # the dependencies are those of the environment running the tests (a venv's own
+    # site-packages, not the base interpreter's): a .pth file makes them visible, and
+    # the checkout itself is kept off the path so the wheel is what runs
+    inner = subprocess.run([str(py), "-c", "import sysconfig; print(sysconfig.get_paths()['purelib'])"],
+                           capture_output=True, text=True, check=True).stdout.strip()
+    outer = {sysconfig.get_paths()["purelib"], sysconfig.get_paths()["platlib"]}
+    Path(inner, "outer-env.pth").write_text("\n".join(sorted(outer)) + "\n")
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
     r = subprocess.run([str(py), "-m", "pip", "install", "-q", "--no-deps", str(ROOT)],
                        capture_output=True, text=True)
     if r.returncode != 0:
@@ -174,14 +182,15 @@ def test_non_editable_install_runs_from_another_folder(tmp_path):
     exe = venv / "bin" / "hammerlab"
     code = ("import hammerlab, sys; from hammerlab.configio import shipped; "
             "print(hammerlab.__file__); print(shipped('test', 'test3'))")
-    where = subprocess.run([str(py), "-c", code], capture_output=True, text=True, cwd=elsewhere)
+    where = subprocess.run([str(py), "-c", code], capture_output=True, text=True, cwd=elsewhere,
+                           env=env)
     assert str(venv) in where.stdout, where.stdout + where.stderr   # the wheel, not the checkout
     m = subprocess.run([str(exe), "modes", "--format", "csv"], capture_output=True, text=True,
-                       cwd=elsewhere)
+                       cwd=elsewhere, env=env)
     assert m.returncode == 0, m.stderr
     assert len(m.stdout.strip().splitlines()) > 20
     r = subprocess.run([str(exe), "run", "test3", "--runs", "1", "--hits", "2", "--no-plots",
                         "--out", str(elsewhere / "out"), "--format", "csv"],
-                       capture_output=True, text=True, cwd=elsewhere)
+                       capture_output=True, text=True, cwd=elsewhere, env=env)
     assert r.returncode == 0, r.stderr
     assert (elsewhere / "out" / "test3" / "test3.h5").is_file()
