@@ -55,7 +55,7 @@ def h1_variance(H, coherence, n_averages, rel_floor: float = REL_FLOOR) -> np.nd
 
     >>> v = h1_variance(np.array([1.0 + 0j]), np.array([0.99]), 20)
     >>> print(f"{float(np.sqrt(v[0])):.4f}")
-    0.0224
+    0.0225
     """
     H = np.asarray(H)
     g2 = np.clip(np.asarray(coherence, dtype=float), 0.0, 1.0)
