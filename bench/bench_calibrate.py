@@ -1,4 +1,4 @@
-"""Benchmark of `hammerlab calibrate` (issue 15, goal 6): the objective evaluation and the
+"""Benchmark of `hammerlab calibrate`: the objective evaluation and the
 whole default calibration, each against the old code path measured in the same run.
 
     python bench/bench_calibrate.py [--starts 8] [--seed 2016] [--repeat 3] [--no-whole]

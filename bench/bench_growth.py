@@ -1,4 +1,4 @@
-"""Benchmark (issue 15, goal 5): how the time of one virtual test grows with hits per run,
+"""Benchmark: how the time of one virtual test grows with hits per run,
 record length, model size and response channels, against the expected order.
 
     python bench/bench_growth.py [--quick] [--repeats 5] [--out results/bench/growth.png]

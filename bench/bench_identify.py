@@ -1,6 +1,6 @@
-"""Benchmark of the wide-band identification (issue 12): the accuracy items 1-6 and the
+"""Benchmark of the wide-band identification: the accuracy items 1-6 and the
 speed, each against its stated truth, with ratios to baselines run in the same process;
-and (``--family``, issue 24) the family of random cases of `identify_family`, hammerlab
+and (``--family``) the family of random cases of `identify_family`, hammerlab
 beside sdypy-EMA, per class, with the issue's goals.
 
     python bench/bench_identify.py [--items 1,2,3,4,5,6] [--png results/bench_identify_noise.png]
@@ -532,7 +532,7 @@ def main(argv=None):
     ap.add_argument("--items", default="1,2,3,4,5,6")
     ap.add_argument("--png", default=str(ROOT / "results" / "bench_identify_noise.png"))
     ap.add_argument("--family", action="store_true",
-                    help="run the benchmark family of issue 24 (bench/identify_family.py) "
+                    help="run the benchmark family (bench/identify_family.py) "
                          "instead of the items")
     ap.add_argument("--cases", type=int, default=72, help="cases of the family")
     ap.add_argument("--seed", type=int, default=2024, help="seed of the family")

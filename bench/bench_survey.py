@@ -1,4 +1,4 @@
-"""The modal survey's figures (issue 13): speed, memory, accuracy on the shipped stage, and
+"""The modal survey's figures: speed, memory, accuracy on the shipped stage, and
 the paper's table from the virtual lab alone.
 
 Run: ``python bench/bench_survey.py [--quick]``. Items:

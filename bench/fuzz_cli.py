@@ -1,4 +1,4 @@
-"""The full hostile-input fuzz of the hammerlab CLI (issue 11): every mutant of every
+"""The full hostile-input fuzz of the hammerlab CLI: every mutant of every
 shipped config kind, run through the real command, judged by the oracle.
 
     python bench/fuzz_cli.py                    # all ~1200 mutants, 2 at a time (~25 min)

@@ -1,4 +1,4 @@
-"""Dynamic film coefficients (issue 16): the linearised unsteady Reynolds equation.
+"""Dynamic film coefficients: the linearised unsteady Reynolds equation.
 
 Checked against the limits the theory fixes and against independent computations:
 

@@ -1,4 +1,4 @@
-"""Gas-film solver against closed forms and grid-converged benchmarks (issue 7)."""
+"""Gas-film solver against closed forms and grid-converged benchmarks."""
 
 from __future__ import annotations
 

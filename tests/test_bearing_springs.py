@@ -1,4 +1,4 @@
-"""The sliding-spring check (issue 16): springs' 3x3 stiffness against closed forms and
+"""The sliding-spring check: springs' 3x3 stiffness against closed forms and
 the stage model's layouts, and the CLI's --compare-springs / --dynamic output."""
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""Tilted gas films (issue 16): symmetry, grid convergence and the linearised film.
+"""Tilted gas films: symmetry, grid convergence and the linearised film.
 
 The steady Reynolds solver with a gap varying linearly over the land (`bearing.tilt`) is
 checked against what must hold whatever the numbers: a symmetric pad has no first-order

@@ -1,4 +1,4 @@
-"""Model updating (issue 4): recovery of known parameters, identifiability, bad inputs."""
+"""Model updating: recovery of known parameters, identifiability, bad inputs."""
 
 from __future__ import annotations
 

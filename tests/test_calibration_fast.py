@@ -1,4 +1,4 @@
-"""The cached calibration objective (issue 15, goal 6) against the plain one and physics.
+"""The cached calibration objective against the plain one and physics.
 
 The fast path (`calibration.fast.StageCache`) must give the plain path's modes to the last
 bit (it does the same arithmetic on the same numbers), so objective, Jacobian and fit are

@@ -1,4 +1,4 @@
-"""`hammerlab campaign-report` plots (issue 14, item 5): no panel without data, a unit on
+"""`hammerlab campaign-report` plots: no panel without data, a unit on
 every axis, error bars with caps whose visibility the panel states truthfully.
 
 The campaign folders are written here by hand (``index.csv`` + ``campaign.json``, the two

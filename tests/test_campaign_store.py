@@ -1,4 +1,4 @@
-"""Campaign storage modes (issue 15, goal 2): ``store: full | frf | summary``.
+"""Campaign storage modes: ``store: full | frf | summary``.
 
 The same case (same config and seed) written in each mode: the frf file is under 1 MB
 for a whole test3 case (4 runs x 20 hits) and its FRFs, spectra and coherence read back

@@ -1,4 +1,4 @@
-"""Campaigns (issue 6): same numbers serially, on local workers and on a Dask cluster;
+"""Campaigns: same numbers serially, on local workers and on a Dask cluster;
 resume after kill -9; failing cases recorded; bad campaign files rejected before running.
 
 Cases are short test3 runs (1-2 runs of 3-10 hits) to keep the file quick on 2 cores.

@@ -1,4 +1,4 @@
-"""A stage whose bearing stiffness depends on frequency (issue 16, into the model): the
+"""A stage whose bearing stiffness depends on frequency: the
 per-mode iteration against the scalar root of omega^2 = k(omega) / m, the direct FRF, and
 the virtual test's FRF route against the exact pole-residue route in the static limit."""
 

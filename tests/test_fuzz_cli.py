@@ -1,4 +1,4 @@
-"""The hostile-input fuzz of issue 11 in CI: a bounded, seeded sample of the mutants of
+"""The hostile-input fuzz in CI: a bounded, seeded sample of the mutants of
 every shipped config kind, run through the real CLI two at a time, each judged by the
 oracle (``tests/fuzzing/oracle.py``). ``bench/fuzz_cli.py`` runs the full set.
 
@@ -20,7 +20,7 @@ from fuzzing.oracle import CONFIGS
 
 SEED = 11
 SAMPLE_SIZE = 80
-#: the mutation kinds issue 11 lists, each present in the full set
+#: the mutation kinds, each present in the full set
 ISSUE_KINDS = {"unknown_key", "missing_key", "renamed_key", "drop_unit", "wrong_unit",
                "misspelt_unit", "nan", "inf", "zero", "negative", "huge", "tiny", "wrong_type",
                "duplicate_key", "alias_bomb", "deep_nesting", "garbage", "bad_name",

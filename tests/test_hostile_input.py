@@ -1,4 +1,4 @@
-"""Issue 11: hostile input, faults and paths. One regression test per numbered finding
+"""Hostile input, faults and paths. One regression test per numbered finding
 (1-10) and per bullet of "Paths and files" and "Faults and integrity".
 
 Each test states the behaviour the issue demands and asserts outcomes, not wording: the
@@ -32,7 +32,7 @@ from fuzzing.mutant import REJECT, Mutant
 
 ROOT = Path(__file__).resolve().parents[1]
 CONFIGS = ROOT / "configs"
-#: a refusal comes within this time (issue 11: "no run over 10 s ... before the error")
+#: a refusal comes within this time ("no run over 10 s ... before the error")
 REFUSAL_S = 10.0
 #: after the kill -9 of a campaign's parent its workers exit within this time
 PARENT_DEATH_GRACE_S = 5.0
@@ -277,7 +277,7 @@ def test_04_nan_is_refused_by_every_bound_check(tmp_path):
 
 
 def test_05_sizes_beyond_the_documented_limits_are_refused_before_allocating(tmp_path):
-    """Refused within 10 s and under 1 GiB, naming the key (issue 11, item 5)."""
+    """Refused within 10 s and under 1 GiB, naming the key."""
     assert_all_refused([
         refusal("resolution 1e-5 Hz", "tests/common.yaml",
                 setter("acquisition.resolution", "1e-5 Hz"), run_cmd(), key="resolution"),

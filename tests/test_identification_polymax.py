@@ -1,4 +1,4 @@
-"""Wide-band modal identification (issue 12): pLSCF, stabilization, selection, ML
+"""Wide-band modal identification: pLSCF, stabilization, selection, ML
 refinement, LSFD, run aggregation, against closed-form and independently simulated truths.
 
 Truths:
@@ -38,7 +38,7 @@ from hammerlab.identification.variance import fit_line_step, window_noise_correl
 
 sys.path.insert(0, str(Path(__file__).parent))
 
-# physical tolerances, named once (issue 12)
+# physical tolerances, named once
 MIMO_FREQ_REL = 1e-3          # 0.1 %
 MIMO_DAMP_REL = 0.02          # 2 %
 MIMO_MAC = 0.995
@@ -439,7 +439,7 @@ def test_shape_indicators_of_real_and_complex_shapes():
         np.linspace(0, 2 * np.pi, 8, endpoint=False) - 0.0)))))) < 25.0
 
 
-# --------------------------------------------------------------------- issue 12, item 1
+# ---------------------------------------------------------- accuracy, item 1
 def test_mimo_frequencies_damping_shapes_and_participation(mimo):
     f, H, var, phi, idf = mimo
     assert isinstance(idf, Identification)
@@ -508,7 +508,7 @@ def test_identification_is_read_only(mimo):
         idf.frequency_hz = np.zeros(3)
 
 
-# --------------------------------------------------------------------- issue 12, item 2
+# ---------------------------------------------------------- accuracy, item 2
 PAIR_HZ = np.array([400.0, 404.0])         # 4 Hz apart: half of the 8 Hz half-power band
 PAIR_ZETA = np.array([0.01, 0.01])
 # modal constants, 1/kg: peaks of 0.5 and 0.3 (m/s^2)/N, the stage's levels
@@ -637,7 +637,7 @@ def _stage_test(name, stage):
 
 @pytest.mark.parametrize("name,stage,named_hz,freq_tol,damp_tol", [
     # the servo extension: the case these tolerances were set on (its heavily damped
-    # low modes are met within their reported std since issue 24's sub-bands)
+    # low modes are met within their reported std with the sub-bands)
     ("test3", "stage.servo.yaml", (), STAGE_FREQ_HZ, STAGE_DAMP_REL),
     ("test7", "stage.calibrated.yaml", (), CAL_FREQ_HZ, CAL_DAMP_REL),
 ])
@@ -658,7 +658,7 @@ def test_stage_visible_modes_are_identified(name, stage, named_hz, freq_tol, dam
     zs = np.array([mo.damping_ratio_std for mo in modes])
     for j in sorted(want):
         # within the tolerance, or within the 3 standard deviations the test reports for
-        # the mode (issue 24: a poorly determined mode of a heavily damped cluster says so)
+        # the mode (a poorly determined mode of a heavily damped cluster says so)
         k = int(np.argmin(np.abs(fm - m.frequency_hz[j])))
         assert abs(fm[k] - m.frequency_hz[j]) <= max(freq_tol, 3 * fs[k]), \
             (m.frequency_hz[j], fm[k], fs[k])

@@ -45,7 +45,7 @@ def test_identify_json_finds_the_model_modes(stored, tmp_path):
     m = res.modes
     for r in rows:
         assert r["model_mode"] is not None
-        # within MODEL_HZ, or within its 3 reported std, or flagged doubtful (issue 24)
+        # within MODEL_HZ, or within its 3 reported std, or flagged doubtful
         assert abs(r["frequency_hz"] - m.frequency_hz[r["model_mode"] - 1]) < \
             max(MODEL_HZ, 3 * r["frequency_hz_std"]) or r["doubtful"], r
         assert 0 < r["damping_ratio"] < 0.5

@@ -60,7 +60,7 @@ def test_virtual_test_recovers_the_model_modes(name):
               row.peak_hz_mean, row.peak_hz_std) for row in res.summary}
     for c, fm in shown:
         # within RECOVERY_HZ, or within the 3 standard deviations the test reports for it
-        # (issue 24: the reported std covers the error)
+        # (the reported std covers the error)
         best = min((abs(fp - fm) - max(RECOVERY_HZ, 3 * np.nan_to_num(sd))
                     for cc, fp, sd in found if cc == c), default=np.inf)
         assert best < 0, f"{name}: model mode {fm:.2f} Hz not recovered ({best:+.2f} Hz " \

@@ -1,4 +1,4 @@
-"""The modal survey (issue 13): geometry, observability, the survey's chain, rigid fits and
+"""The modal survey: geometry, observability, the survey's chain, rigid fits and
 labels, MAC and pairing, a close mode pair separated by shape, the outputs (modes.csv,
 PNGs, survey.h5 and its layout document, survey.uff read by pyuff), the roving
 accelerometer's consistency table, the CLI, and the report's animation in a browser.

@@ -1,4 +1,4 @@
-"""FRF synthesis of the identified model (issue 24, item 6): closed-form truths, noise of
+"""FRF synthesis of the identified model: closed-form truths, noise of
 known variance, the real CLI run's files (HDF5, CSV, JSON, frf.png, the report), the
 UFF's identified modes read back with pyuff, and peak picking (no synthesis).
 

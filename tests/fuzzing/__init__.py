@@ -1,4 +1,4 @@
-"""A hostile-input harness for the hammerlab CLI (issue 11).
+"""A hostile-input harness for the hammerlab CLI.
 
 `generate` makes seeded mutants of every shipped config kind, each with the command that
 reads it and the outcome it must have; `run_mutant` / `run_all` run the real CLI as a

@@ -1,4 +1,4 @@
-"""The seeded mutant generator over every shipped config kind (issue 11).
+"""The seeded mutant generator over every shipped config kind.
 
 `generate(seed)` returns the full, deterministic set: for each shipped file
 (configs/tests/*.yaml including common.yaml, configs/stage*.yaml, configs/campaigns/*.yaml,
@@ -516,7 +516,7 @@ class Generator:
             self.add(src, rng, "control", data, A, keypath="name",
                      description=f"{src.base}: name = {value!r}")
 
-    # -- issue 11's own findings, where the generic rules do not produce them ---------------
+    # -- known hostile inputs the generic rules do not produce --------------------
     def specific(self, src: Source, rng: random.Random):
         d = copy.deepcopy
         if src.rel == "tests/test3.yaml":
@@ -526,7 +526,7 @@ class Generator:
                 data = d(src.data)
                 data["pose"] = value
                 self.add(src, rng, "bad_value", data, R, keypath="pose", keys=keys,
-                         description=f"test3.yaml {what} (issue 11 item 9)")
+                         description=f"test3.yaml {what}")
             data = d(src.data)
             data["stage_overrides"] = {"bearings": {"coarse_vertical": {"stiffness": "1e300 N/um"}}}
             self.add(src, rng, "huge", data, R, keypath="stage_overrides",
@@ -554,7 +554,7 @@ class Generator:
             new = lines[:i + 1] + [lines[i].replace("75 N/um", "80 N/um")] + lines[i + 1:]
             self.add(src, rng, "duplicate_key", "\n".join(new) + "\n", R, keypath="stiffness",
                      keys=("stiffness",), description="stage.yaml: a second stiffness: 80 N/um "
-                     "under coarse_vertical (issue 11 item 7)")
+                     "under coarse_vertical")
             for value, what in (("1e-300 kg/m^3", "density 1e-300"), ("1e300 kg/m^3",
                                                                      "density 1e300")):
                 data = d(src.data)
@@ -584,8 +584,7 @@ class Generator:
                     study["set"][key] = value
                 self.add(src, rng, "campaign_case", data, R, keypath=f"{where}.{key}",
                          keys=(key.split(".")[-1],),
-                         description=f"smoke.yaml studies[0].{where}: {key}: {_show(value)} "
-                                     "(issue 11 item 8)")
+                         description=f"smoke.yaml studies[0].{where}: {key}: {_show(value)}")
             data = d(src.data)
             data["studies"][1]["sweep"]["random"]["parameters"][
                 "stage.bearings.coarse_vertical.stiffness"]["mean"] = "1e300 N/um"
@@ -775,7 +774,7 @@ def generate(seed: int = 11) -> list[Mutant]:
 PRIMARY = {"tests/common.yaml", "tests/test3.yaml", "stage.yaml", "stage.film.yaml",
            "campaigns/smoke.yaml", "campaigns/paper.yaml", "calibration.yaml",
            *KIND_FILES["bearing"]}
-#: categories kept whole in the primary files (issue 11 lists each of them)
+#: categories kept whole in the primary files (each a kind of hostile input)
 UNCAPPED = {"bad_name", "campaign_case", "absurd_size", "alias_bomb", "deep_nesting",
             "long_value", "duplicate_key"}
 

@@ -11,7 +11,7 @@ ACCEPT = "accept"
 #: placeholder for the sandbox's absolute path inside file contents and arguments
 SANDBOX = "@SANDBOX@"
 
-#: wall-clock limits: a refusal must come within 10 s (issue 11); a control mutant runs
+#: wall-clock limits: a refusal must come within 10 s; a control mutant runs
 #: a short test (1 run of 3 hits), a short campaign or a one-parameter calibration
 REJECT_TIMEOUT_S = 10.0
 ACCEPT_TIMEOUT_S = 60.0

@@ -1,4 +1,4 @@
-"""The oracle of issue 11, applied to every run of a mutant.
+"""The oracle, applied to every run of a mutant.
 
 For every run: no traceback, no exit code other than 0 and 2, no death by signal, no hang
 (`mutant.REJECT_TIMEOUT_S` before the refusal), peak resident memory under
@@ -25,7 +25,7 @@ ROOT = Path(__file__).resolve().parents[2]
 CONFIGS = ROOT / "configs"
 
 MAX_RSS_BYTES = proc.GIB
-#: "about 200 characters" (issue 11, item 1), counted without the sandbox's own path
+#: "about 200 characters", counted without the sandbox's own path
 MAX_LINE_CHARS = 250
 
 
@@ -167,7 +167,7 @@ def _error_line(run: proc.Run) -> str:
 
 
 def judge(m: Mutant, r: proc.Run, changes: tuple, sb: Path) -> list[Failure]:
-    """Every promise of issue 11 that this run broke."""
+    """Every promise that this run broke."""
     out: list[Failure] = []
     err_line = _error_line(r)
     shown = err_line.replace(str(sb), "")

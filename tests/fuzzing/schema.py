@@ -25,7 +25,7 @@ negative, a tiny or a huge number, a NaN, a dropped or wrong unit must give. Cla
 ==========  ====================================================================
 
 "Huge" is 1e300 and always wrong: no key of a bench-scale modal test holds such a value
-(issue 11, item 6: values that pass validation and crash later, or give 1e150 Hz modes).
+(values that pass validation and crash later, or give 1e150 Hz modes).
 """
 
 from __future__ import annotations
@@ -43,7 +43,7 @@ class Rule:
 
     ``outcomes`` override the class defaults (`DEFAULTS`) per mutation (``zero``,
     ``negative``, ``tiny``, ``fraction`` ...) with `REJECT`, `ACCEPT` or None (do not
-    generate). ``absurd`` are extra sizes that must be refused (issue 11, item 5),
+    generate). ``absurd`` are extra sizes that must be refused,
     ``bad`` extra wrong values, ``good`` valid alternatives (accept controls).
     ``optional``: deleting the key is valid (a default applies).
     """
