@@ -27,7 +27,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.optimize import least_squares
 
-from ..comparison.matching import mass_mac
+from ..modal_metrics import mass_mac
 from .objective import Evaluation, Problem
 from .parameters import ParameterSet
 
@@ -38,7 +38,7 @@ ROBUST_STEP = 0.01
 SAME_MODE_MAC = 0.9
 
 
-mac = mass_mac        # mass-weighted MAC (`comparison.matching.mass_mac`)
+mac = mass_mac        # mass-weighted MAC (`modal_metrics.mass_mac`)
 
 
 @dataclass(frozen=True)

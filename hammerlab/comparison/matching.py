@@ -25,11 +25,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..modal_metrics import mac_matrix, mass_mac
 from .assignment import linear_sum_assignment
 from .table import MAX_REL_ERROR, Match, match
 
-__all__ = ["RowAssignment", "assign_rows", "partner", "partner_from_arrays", "track",
-           "mass_mac", "near_macs", "PARTNER_HZ", "PARTNER_REL", "TRACK_MAC"]
+__all__ = ["RowAssignment", "assign_rows", "comparison_rows", "partner", "partner_from_arrays",
+           "track", "mass_mac", "near_macs", "PARTNER_HZ", "PARTNER_REL", "TRACK_MAC"]
 
 #: a measured mode names the model mode within this distance ...
 PARTNER_HZ = 5.0
@@ -78,6 +79,28 @@ def assign_rows(table, modes, *, measured: dict | None = None, rows=None,
     return RowAssignment(row_of, tuple(matches))
 
 
+def comparison_rows(modes, table) -> list[dict]:
+    """Each row of the table against the model's ``modes`` by the one rule (`assign_rows`),
+    as plain rows: the table's row, shape and frequencies (Hz), the model mode (1-based, or
+    None), its frequency (Hz), the errors against the paper's experiment and simulation (%),
+    whether its shape agrees, and its label. What ``hammerlab modes --compare`` prints and
+    the results index shows."""
+    assignment = assign_rows(table, modes)
+    mode_of = {mt.table.row: i for i, mt in assignment.row_of.items()}
+    rows = []
+    for mt in assignment.matches:
+        i = mode_of.get(mt.table.row)
+        rows.append({"table_row": mt.table.row, "table_shape": mt.table.shape_text,
+                     "table_simulation_hz": mt.table.simulation_hz,
+                     "table_experiment_hz": mt.table.experiment_hz,
+                     "model_mode": None if i is None else i + 1,
+                     "model_hz": mt.frequency_hz, "error_pct": mt.error_pct,
+                     "error_sim_pct": mt.error_sim_pct,
+                     "shape_agrees": mt.shape_ok,
+                     "model_label": None if i is None else modes.labels[i].text()})
+    return rows
+
+
 def partner(modes, frequency_hz: float, *, shape=None, shape_rows=None,
             min_mac: float = TRACK_MAC) -> int | None:
     """The model mode a measured mode is: with a measured ``shape`` over the DOFs of
@@ -104,7 +127,7 @@ def partner_from_arrays(model_frequency_hz, rigid, model_shapes, frequency_hz: f
     if not near.size:
         return None
     if shape is not None and shape_rows is not None and np.size(shape) >= 3:
-        macs = _macs(shape, np.asarray(shape_rows) @ np.asarray(model_shapes)[:, near])
+        macs = mac_matrix(shape, np.asarray(shape_rows) @ np.asarray(model_shapes)[:, near])[0]
         k = int(np.argmax(macs))
         return int(near[k]) if macs[k] >= min_mac else None
     return int(near[np.argmin(np.abs(f[near] - frequency_hz))])
@@ -124,24 +147,8 @@ def near_macs(model_frequency_hz, rigid, model_shapes, frequency_hz: float, shap
     near = np.flatnonzero(~np.asarray(rigid, bool) & (np.abs(f - frequency_hz) <= gate))
     if not near.size:
         return ()
-    macs = _macs(shape, np.asarray(shape_rows) @ np.asarray(model_shapes)[:, near])
+    macs = mac_matrix(shape, np.asarray(shape_rows) @ np.asarray(model_shapes)[:, near])[0]
     return tuple((int(j) + 1, float(m)) for j, m in zip(near, macs))
-
-
-def _macs(shape, model) -> np.ndarray:
-    """MAC of a complex ``shape`` (n_meas,) with each column of ``model`` (n_meas, n)."""
-    a = np.asarray(shape, complex)
-    num = np.abs(np.conj(a) @ model) ** 2
-    den = np.real(np.vdot(a, a)) * np.sum(np.abs(model) ** 2, axis=0)
-    return np.where(den > 0, num / np.where(den > 0, den, 1.0), 0.0)
-
-
-def mass_mac(phi_a: np.ndarray, phi_b: np.ndarray, M: np.ndarray) -> np.ndarray:
-    """Mass-weighted MAC between the columns of ``phi_a`` and ``phi_b`` (same DOFs)."""
-    num = (phi_a.T @ M @ phi_b) ** 2
-    da = np.einsum("ir,ij,jr->r", phi_a, M, phi_a)
-    db = np.einsum("ir,ij,jr->r", phi_b, M, phi_b)
-    return num / np.outer(da, db)
 
 
 def track(modes, nominal, min_mac: float = TRACK_MAC) -> dict:

@@ -25,7 +25,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from ..arrays import readonly
-from .stabilization import mac
+from ..modal_metrics import mac
 
 __all__ = ["ModeStatistics", "combine_runs", "combine_refined_runs", "PAIR_SIGMAS",
            "PAIR_REL", "PAIR_MAC"]

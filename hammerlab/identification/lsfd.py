@@ -1,5 +1,5 @@
 """Least-squares frequency-domain (LSFD) estimation of residues, mode shapes and residual
-terms at every measured DOF, for given poles; modal phase collinearity and complexity.
+terms at every measured DOF, for given poles.
 
 With the poles fixed, every FRF ``H_oi`` is linear in its residues ``R_oir`` and residual
 terms (Peeters et al. 2004, eq. (11); Ewins 2000, sec. 4.4-4.5)::
@@ -21,19 +21,8 @@ triplet into ``psi_r l_r^T`` (mode shape times participation factor): the shape 
 so that its largest component is 1, the participation factor carries the scale. Its
 *rank-one share* ``s1^2 / sum s_k^2`` says how well one mode explains the residues.
 
-Indicators of a shape ``psi`` (over the outputs):
-
-* **MPC**, modal phase collinearity (Pappa, Elliott & Schenk 1993): with the 2 x 2 matrix
-  of ``[Re psi, Im psi]``'s scatter and its eigenvalues ``e1 >= e2``,
-  ``MPC = ((e1 - e2) / (e1 + e2))^2``: 1 for a real (monophase) shape, 0 for phases spread
-  evenly around the circle;
-* **MPD**, mean phase deviation (Reynders et al. 2012, eq. (6)), degrees: the
-  ``|psi_o|``-weighted mean angle between each component and the best straight line
-  through the shape in the complex plane, 0 for a real shape, at most 90;
-* **complexity**: the share of the shape's energy in quadrature with that line,
-  ``|Im(psi e^-i theta)|^2 / |psi|^2``, 0 (real) to 0.5.
-
-With one output these are trivially 1, 0 and 0.
+The indicators of a shape over the outputs (MPC, MPD, complexity) are those of
+`hammerlab.modal_metrics`, re-exported here.
 """
 
 from __future__ import annotations
@@ -44,6 +33,8 @@ import numpy as np
 from scipy.linalg import lstsq as scipy_lstsq
 
 from ..arrays import readonly
+from ..modal_metrics import complexity, mpc, mpd_deg
+from ..poleres import accelerance_terms
 from . import cholesky
 from .refine import laplace_variable, residual_basis, stacked_columns
 
@@ -217,50 +208,10 @@ def synthesize(frequency_hz, poles_rad_s, residues, lower_residual=None, upper_r
     s = laplace_variable(frequency_hz, exp_window_tau_s)
     lam = np.asarray(poles_rad_s, dtype=complex).reshape(-1)
     R = np.asarray(residues, dtype=complex)
-    s2 = s ** 2
-    b1 = s2[:, None] / (s[:, None] - lam[None, :])
-    b2 = s2[:, None] / (s[:, None] - np.conj(lam)[None, :])
+    b1, b2 = accelerance_terms(s, lam)
     out = np.einsum("oir,fr->oif", R, b1) + np.einsum("oir,fr->oif", np.conj(R), b2)
     if lower_residual is not None:
         out = out + np.asarray(lower_residual)[..., None]
     if upper_residual is not None:
-        out = out + np.asarray(upper_residual)[..., None] * s2
+        out = out + np.asarray(upper_residual)[..., None] * s ** 2
     return out
-
-
-def _principal_angle(psi):
-    """Angle (rad) of the best straight line through the components of psi."""
-    a, b = psi.real, psi.imag
-    sxx, syy, sxy = a @ a, b @ b, a @ b
-    return 0.5 * np.arctan2(2 * sxy, sxx - syy)
-
-
-def mpc(psi) -> float:
-    """Modal phase collinearity of a shape (module doc), 0..1."""
-    psi = np.asarray(psi, dtype=complex).ravel()
-    a, b = psi.real, psi.imag
-    C = np.array([[a @ a, a @ b], [a @ b, b @ b]])
-    e = np.linalg.eigvalsh(C)
-    tot = e.sum()
-    return float(((e[1] - e[0]) / tot) ** 2) if tot > 0 else 1.0
-
-
-def mpd_deg(psi) -> float:
-    """Mean phase deviation of a shape from its principal line (module doc), degrees."""
-    psi = np.asarray(psi, dtype=complex).ravel()
-    mag = np.abs(psi)
-    if not mag.sum() > 0:
-        return 0.0
-    theta = _principal_angle(psi)
-    dev = np.arccos(np.clip(np.abs(np.cos(np.angle(psi) - theta)), 0.0, 1.0))
-    return float(np.degrees(np.sum(mag * dev) / mag.sum()))
-
-
-def complexity(psi) -> float:
-    """Energy share of the shape in quadrature with its principal line (module doc)."""
-    psi = np.asarray(psi, dtype=complex).ravel()
-    tot = float(np.sum(np.abs(psi) ** 2))
-    if not tot > 0:
-        return 0.0
-    rot = psi * np.exp(-1j * _principal_angle(psi))
-    return float(np.sum(rot.imag ** 2) / tot)

@@ -34,13 +34,14 @@ from __future__ import annotations
 
 import numpy as np
 
-from .lsfd import complexity, lsfd, mpc, mpd_deg
+from ..modal_metrics import complexity, mpc, mpd_deg
+from .lsfd import lsfd
 from .polymax import pole_to_modal
 from .refine import fit_problem, laplace_variable, refine_poles, stacked_columns
-from .selection import ZETA_MAX
+from .selection import MERGE_REL, RESOLVE_SIGMAS, ZETA_MAX
 from .variance import fit_line_step, window_noise_correlation
-from .wideband import (MERGE_REL, RESOLVE_SIGMAS, Identification, IdentificationSettings,
-                       _frf_layout, line_variance, mode_indicator)
+from .wideband import (Identification, IdentificationSettings, _frf_layout, line_variance,
+                       mode_indicator)
 
 __all__ = ["refine_run", "background_columns", "RUN_ITERATIONS"]
 

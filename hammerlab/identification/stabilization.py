@@ -26,6 +26,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..arrays import readonly
+from ..modal_metrics import mac
 from .classes import DAMPING, FREQUENCY, NEW, STABILITY_NAMES, VECTOR
 from .polymax import pole_to_modal
 
@@ -49,19 +50,6 @@ class Stability:
 
     def __post_init__(self):
         object.__setattr__(self, "code", readonly(self.code))
-
-
-def mac(a, b) -> np.ndarray:
-    """Modal assurance criterion ``|a^H b|^2 / (|a|^2 |b|^2)`` over the last axis.
-
-    ``a`` and ``b`` broadcast against each other; zero vectors give 0.
-    """
-    a = np.asarray(a, dtype=complex)
-    b = np.asarray(b, dtype=complex)
-    num = np.abs(np.sum(np.conj(a) * b, axis=-1)) ** 2
-    den = np.sum(np.abs(a) ** 2, axis=-1) * np.sum(np.abs(b) ** 2, axis=-1)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        return np.where(den > 0, num / np.where(den > 0, den, 1.0), 0.0)
 
 
 def pole_distance(lam_a, part_a, lam_b, part_b) -> np.ndarray:

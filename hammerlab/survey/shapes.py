@@ -17,7 +17,7 @@ Label. The 24 fitted coordinates ``q`` get the model's label rule, with the mode
 matrix: `structure.modal.kinetic_energy_shares` and `structure.modal.label_from_energy`
 (docs/modal-labels.md), the functions that label the model's own modes.
 
-Correlation. MAC ``|a^H b|^2 / (|a|^2 |b|^2)`` (`identification.stabilization.mac`)
+Correlation. MAC ``|a^H b|^2 / (|a|^2 |b|^2)`` (`modal_metrics.mac_matrix`)
 over the measured DOFs, test against model (the model's shapes at the same DOFs) and test
 against test (AutoMAC). Test modes are paired one-to-one with model modes by a Hungarian
 assignment on ``(1 - MAC) + |f_test - f_model| / f_model``, pairs with MAC below
@@ -42,7 +42,7 @@ import numpy as np
 from ..arrays import readonly
 from ..comparison.assignment import linear_sum_assignment
 from ..identification.prominence import find_peaks_prominence
-from ..identification.stabilization import mac
+from ..modal_metrics import mac_matrix
 from ..structure.modal import Modes, frf, kinetic_energy_shares, label_from_energy
 from ..structure.model import Stage
 from .geometry import OBSERVABLE_MIN, body_block, dof_rows, radius_of_gyration_m
@@ -164,13 +164,6 @@ def measured_labels(modes: Modes, q) -> tuple:
         return ()
     ke = kinetic_energy_shares(modes.assembly.M, q)
     return tuple(label_from_energy(modes.assembly, ke[:, r]) for r in range(q.shape[1]))
-
-
-def mac_matrix(a, b) -> np.ndarray:
-    """MAC of every column of ``a`` (n, ma) with every column of ``b`` (n, mb): (ma, mb)."""
-    a = np.asarray(a, complex)
-    b = np.asarray(b, complex)
-    return mac(a.T[:, None, :], b.T[None, :, :])
 
 
 def pair_modes(test_hz, model_hz, mac_tm) -> list:
