@@ -40,7 +40,7 @@ from hammerlab.arrays import readonly as _readonly
 
 from hammerlab.errors import HammerlabError, invalid
 
-__all__ = ["PoleResidue", "pulse_response"]
+__all__ = ["PoleResidue", "pulse_response", "accelerance_terms", "accelerance_columns"]
 
 # Relative closeness of two poles below which they count as one (repeated) pole: the
 # partial-fraction form with simple poles is then ill-conditioned.
@@ -208,6 +208,44 @@ def _check_distinct(p: np.ndarray, where: str) -> None:
     if np.any(diff <= POLE_COINCIDENCE_RTOL * scale):
         i, j = np.argwhere(diff <= POLE_COINCIDENCE_RTOL * scale)[0]
         raise invalid(f"{where}: repeated pole {p[i]!r} ~ {p[j]!r}; simple poles required")
+
+
+# ---------------------------------------------------------------------- accelerance basis
+def accelerance_terms(s, poles_rad_s, *, slopes: bool = False):
+    """The accelerance terms of modes at the Laplace values ``s`` (rad/s, (n_lines,)):
+    ``b1 = s^2 / (s - lambda)`` and ``b2 = s^2 / (s - conj(lambda))`` for each pole
+    ``lambda`` of ``poles_rad_s`` (rad/s, (n_poles,)), (n_lines, n_poles) each.
+
+    A mode with the receptance residue ``R`` (m/(N s)) at ``lambda`` has the accelerance
+    ``R b1 + conj(R) b2`` ((m/s^2)/N), the form the identification fits and synthesises
+    (Ewins 2000, sec. 4.4). A single DOF of mass ``m``, damping ``c`` and stiffness ``k``
+    has ``lambda = -zeta w_n + i w_d`` and ``R = 1 / (2 i m w_d)``: ``R b1 + conj(R) b2 =
+    s^2 / (m s^2 + c s + k)``, at ``s = i w`` the accelerance ``-w^2 / (k - w^2 m + i w c)``.
+
+    With ``slopes`` also ``d b1 / d lambda = s^2 / (s - lambda)^2`` and ``d b2 / d
+    conj(lambda) = s^2 / (s - conj(lambda))^2``: returns ``(b1, b2, db1, db2)``.
+    """
+    s = np.asarray(s, dtype=complex).reshape(-1)[:, None]
+    lam = np.asarray(poles_rad_s, dtype=complex).reshape(-1)[None, :]
+    s2 = s * s
+    if not slopes:
+        return s2 / (s - lam), s2 / (s - np.conj(lam))
+    inv1 = 1.0 / (s - lam)             # the reciprocals serve the terms and their slopes
+    inv2 = 1.0 / (s - np.conj(lam))
+    b1 = s2 * inv1
+    b2 = s2 * inv2
+    return b1, b2, b1 * inv1, b2 * inv2
+
+
+def accelerance_columns(s, poles_rad_s) -> np.ndarray:
+    """The accelerance of each mode (`accelerance_terms`) as two columns with real
+    coefficients, (n_lines, 2 n_poles): ``b1 + b2`` and ``i (b1 - b2)`` per mode, in pole
+    order, so that ``Re(R) (b1 + b2) + Im(R) i (b1 - b2) = R b1 + conj(R) b2``."""
+    b1, b2 = accelerance_terms(s, poles_rad_s)
+    cols = np.empty((b1.shape[0], 2 * b1.shape[1]), complex)
+    cols[:, 0::2] = b1 + b2
+    cols[:, 1::2] = 1j * (b1 - b2)
+    return cols
 
 
 # ---------------------------------------------------------------------- pulse response

@@ -320,3 +320,38 @@ def test_bad_pulse_inputs():
         pulse_response(g, 4096.0, 100, [0.0], [1.0], [0.0])
     with pytest.raises(ValueError):
         pulse_response(g, 4096.0, 100, [0.0, 1.0], [1.0, 2.0, 3.0], [1e-3])
+
+
+# ------------------------------------------------------------------ accelerance basis
+def test_accelerance_terms_of_a_single_dof_are_its_closed_form_accelerance():
+    """``R b1 + conj(R) b2`` with the SDOF's pole and residue ``R = 1 / (2 i m w_d)`` is
+    ``-w^2 / (k - w^2 m + i w c)``; the real-coefficient columns give the same, and the
+    slopes are the derivatives in the pole."""
+    from hammerlab.poleres import accelerance_columns, accelerance_terms
+    m, c, k = 2.0, 30.0, 2.0e6                      # kg, N s/m, N/m
+    w_n = np.sqrt(k / m)
+    zeta = c / (2 * np.sqrt(k * m))
+    w_d = w_n * np.sqrt(1 - zeta ** 2)
+    lam = complex(-zeta * w_n, w_d)
+    R = 1 / (2j * m * w_d)
+    w = 2 * np.pi * np.array([0.0, 10.0, 150.0, w_n / (2 * np.pi), 400.0, 3000.0])
+    want = -w ** 2 / (k - w ** 2 * m + 1j * w * c)
+    b1, b2 = accelerance_terms(1j * w, [lam])
+    assert b1.shape == b2.shape == (w.size, 1)
+    np.testing.assert_allclose(R * b1[:, 0] + np.conj(R) * b2[:, 0], want,
+                               rtol=1e-12, atol=1e-15)
+    cols = accelerance_columns(1j * w, [lam])
+    np.testing.assert_allclose(cols @ np.array([R.real, R.imag]), want, rtol=1e-12, atol=1e-15)
+    # with a window the terms are evaluated at s = i w + 1/tau (poles shifted by -1/tau)
+    tau = 0.05
+    s = 1j * w + 1 / tau
+    bw1, bw2 = accelerance_terms(s, [lam])
+    np.testing.assert_allclose(R * bw1[:, 0] + np.conj(R) * bw2[:, 0],
+                               s ** 2 / (m * s ** 2 + c * s + k), rtol=1e-12)
+    # the slopes: d b1/d lambda and d b2/d conj(lambda), against a central difference
+    _, _, d1, d2 = accelerance_terms(1j * w, [lam], slopes=True)
+    h = 1e-3 * abs(lam.real)
+    p1, p2 = accelerance_terms(1j * w, [lam + h])
+    q1, q2 = accelerance_terms(1j * w, [lam - h])
+    np.testing.assert_allclose(d1[:, 0], (p1 - q1)[:, 0] / (2 * h), rtol=1e-6)
+    np.testing.assert_allclose(d2[:, 0], (p2 - q2)[:, 0] / (2 * h), rtol=1e-6)

@@ -52,6 +52,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import invalid
+from ..poleres import accelerance_columns
 from ..frf.windows import correct_exponential_damping
 from .prominence import find_peaks_prominence
 
@@ -193,14 +194,10 @@ def half_power_damping(frequency_hz, magnitude, line_index: int) -> float:
 
 def _basis(omega, fn_hz, zeta, omega_mid):
     """Real least-squares matrix (2 lines, unknowns) of the modal + residual model."""
-    s = 1j * omega
-    cols = []
-    for f_r, z_r in zip(fn_hz, zeta):
-        w_r = 2 * np.pi * f_r
-        lam = complex(-z_r * w_r, w_r * np.sqrt(1 - z_r ** 2))
-        b1 = s ** 2 / (s - lam)
-        b2 = s ** 2 / (s - np.conj(lam))
-        cols += [b1 + b2, 1j * (b1 - b2)]       # Re R, Im R
+    w_r = 2 * np.pi * np.asarray(fn_hz, float)
+    z_r = np.asarray(zeta, float)
+    lam = -z_r * w_r + 1j * w_r * np.sqrt(1 - z_r ** 2)
+    cols = list(accelerance_columns(1j * omega, lam).T)     # Re R, Im R per mode
     u = (omega - omega_mid) / omega_mid
     one = np.ones_like(omega)
     # complex constant + slope + curvature residual: the curvature takes up the skirts of

@@ -42,6 +42,7 @@ from dataclasses import dataclass
 
 import numpy as np
 from ..arrays import readonly
+from ..poleres import accelerance_columns, accelerance_terms
 from . import cholesky
 
 __all__ = ["Refinement", "ModalFit", "fit_problem", "refine_poles", "modal_basis",
@@ -97,32 +98,17 @@ def laplace_variable(frequency_hz, exp_window_tau_s=None) -> np.ndarray:
     return s
 
 
-def modal_basis(s, poles_rad_s) -> np.ndarray:
-    """Complex basis of the modes of the accelerance model, (n_lines, 2 n_modes).
-
-    Columns per mode: ``b1 + b2`` and ``i (b1 - b2)`` with ``b1 = s^2/(s - lambda)``,
-    ``b2 = s^2/(s - conj(lambda))``: the coefficients are the real and imaginary part of
-    the residue ``R`` (m/(N s)), ``R b1 + conj(R) b2`` being the mode's accelerance.
-    """
-    s = np.asarray(s, dtype=complex)[:, None]
-    lam = np.asarray(poles_rad_s, dtype=complex)[None, :]
-    s2 = s * s
-    b1 = s2 / (s - lam)
-    b2 = s2 / (s - np.conj(lam))
-    cols = np.empty((s.shape[0], 2 * lam.shape[1]), complex)
-    cols[:, 0::2] = b1 + b2
-    cols[:, 1::2] = 1j * (b1 - b2)
-    return cols
+#: complex basis of the modes of the accelerance model, (n_lines, 2 n_modes): per mode
+#: ``b1 + b2`` and ``i (b1 - b2)``, the coefficients the real and imaginary part of the
+#: residue (`poleres.accelerance_columns`)
+modal_basis = accelerance_columns
 
 
-def _stacked_basis(s, s2, lam):
+def _stacked_basis(s, lam):
     """The real-stacked mode columns of `modal_basis` (``[Re; Im]``, (2 n_lines, 2 n_modes))
-    and the pieces the Jacobian reuses: ``b1, b2`` (n_lines, n_modes) and ``1/(s - lambda)``,
-    ``1/(s - conj(lambda))``."""
-    inv1 = 1.0 / (s[:, None] - lam[None, :])
-    inv2 = 1.0 / (s[:, None] - np.conj(lam)[None, :])
-    b1 = s2[:, None] * inv1
-    b2 = s2[:, None] * inv2
+    and the pieces the Jacobian reuses: ``d b1 / d lambda`` and ``d b2 / d conj(lambda)``
+    (n_lines, n_modes) (`poleres.accelerance_terms`)."""
+    b1, b2, d1, d2 = accelerance_terms(s, lam, slopes=True)
     u = b1 + b2
     v = b1 - b2
     n, m = b1.shape
@@ -131,14 +117,14 @@ def _stacked_basis(s, s2, lam):
     Pr[:n, 1::2] = -v.imag          # Re(i v)
     Pr[n:, 0::2] = u.imag
     Pr[n:, 1::2] = v.real           # Im(i v)
-    return Pr, b1, b2, inv1, inv2
+    return Pr, d1, d2
 
 
 def stacked_columns(s, poles_rad_s) -> np.ndarray:
     """`modal_basis` of ``poles_rad_s`` at ``s``, real parts stacked over imaginary parts,
     (2 n_lines, 2 n_poles): the form `ModalFit` and `lsfd.lsfd` solve with."""
     s = np.asarray(s, dtype=complex)
-    return _stacked_basis(s, s * s, np.asarray(poles_rad_s, dtype=complex).reshape(-1))[0]
+    return _stacked_basis(s, np.asarray(poles_rad_s, dtype=complex).reshape(-1))[0]
 
 
 def residual_basis(s, lower: bool = True, upper: bool = True) -> np.ndarray:
@@ -203,7 +189,6 @@ class ModalFit:
         self.n_extra = self._blocks[0].shape[1]
         self._cols: dict = {}
         self.n_background = 0
-        self.s2 = s * s
 
     def with_background(self, poles) -> "ModalFit":
         """The same problem with the columns of fixed ``poles`` (residues free) added to the
@@ -218,7 +203,7 @@ class ModalFit:
         lines and the background (the runs of a test)."""
         out = ModalFit.__new__(ModalFit)
         out.s, out.Y, out.w, out.E = self.s, self.Y, self.w, self.E
-        out.w2, out.y, out._cols, out.s2 = self.w2, self.y, self._cols, self.s2
+        out.w2, out.y, out._cols = self.w2, self.y, self._cols
         n = 0 if columns is None else columns.shape[1] // 2
         out._blocks = ((columns,) + self._blocks) if n else self._blocks
         out.n_extra = sum(b.shape[1] for b in out._blocks)
@@ -246,7 +231,7 @@ class ModalFit:
         poles that will be seen again: the background, candidates)."""
         lam = np.asarray(lam, dtype=complex).reshape(-1)
         if not cache:
-            return _stacked_basis(self.s, self.s2, lam)[0]
+            return _stacked_basis(self.s, lam)[0]
         missing = [p for p in lam if p not in self._cols]
         if missing:
             B = modal_basis(self.s, np.array(missing))
@@ -350,10 +335,8 @@ class ModalFit:
         lam = np.asarray(lam, dtype=complex)
         n_m = lam.size
         R = coef[:, 0:2 * n_m:2] + 1j * coef[:, 1:2 * n_m:2]
-        s2 = (self.s ** 2)[None, :]
-        b1 = s2 / (self.s[None, :] - lam[:, None])
-        b2 = s2 / (self.s[None, :] - np.conj(lam)[:, None])
-        return R[:, :, None] * b1[None] + np.conj(R)[:, :, None] * b2[None]
+        b1, b2 = accelerance_terms(self.s, lam)
+        return R[:, :, None] * b1.T[None] + np.conj(R)[:, :, None] * b2.T[None]
 
 
 class _Factor:
@@ -534,8 +517,8 @@ def refine_poles(fit: ModalFit, poles_rad_s, *, zeta_max: float = 0.95,
         if key not in cache:
             lam = unpack(x)
             cache.clear()
-            Pr, b1, b2, inv1, inv2 = _stacked_basis(s, fit.s2, lam)
-            cache[key] = (lam,) + fit.solve_columns(Pr) + (b1 * inv1, b2 * inv2)
+            Pr, d1, d2 = _stacked_basis(s, lam)
+            cache[key] = (lam,) + fit.solve_columns(Pr) + (d1, d2)
         return cache[key]
 
     def cost(x):
