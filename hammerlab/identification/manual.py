@@ -56,7 +56,7 @@ from .aggregate import ModeStatistics, combine_refined_runs
 from .classes import FREQUENCY, STABILITY_NAMES
 from .polymax import pole_to_modal
 from .refine import refine_poles
-from .selection import ZETA_MAX
+from .selection import MERGE_REL, RESOLVE_SIGMAS, ZETA_MAX, background_poles
 
 __all__ = ["PickError", "Picks", "pick_poles", "given_poles", "refine_picks",
            "combine_picked_runs", "PICK_LINES", "PICK_MIN_CLASS"]
@@ -201,7 +201,6 @@ def given_poles(poles_rad_s, band_hz) -> Picks:
 def _lost(lam, std, start, band, correlation, df_hz) -> np.ndarray:
     """The picks the refinement lost (module doc 3): out of the band, at the damping bound,
     out of their start's reach, or met another (the one that moved further)."""
-    from .wideband import MERGE_REL, RESOLVE_SIGMAS
     fn, zeta = pole_to_modal(lam)
     f0, z0 = pole_to_modal(start)
     lost = ~((fn >= band[0]) & (fn <= band[1]) & (zeta > 0) & (zeta < 0.99 * ZETA_MAX))
@@ -220,11 +219,10 @@ def _lost(lam, std, start, band, correlation, df_hz) -> np.ndarray:
 
 def _background(lam_top, start, band, df_hz):
     """The complete model's other poles (module doc 3): those of the highest order in the
-    band widened by half (`wideband._nuisance`) that no pick reaches. Not
-    `wideband._nuisance`'s half-power bandwidth: a mode the user did not pick, next to one
+    band widened by half (`selection.background_poles`) that no pick reaches. Not
+    `selection.background_poles`'s half-power bandwidth: a mode the user did not pick, next to one
     picked, must stay in the model, or the pick slides onto it."""
-    from .wideband import _nuisance
-    top = _nuisance(lam_top, np.zeros(0, complex), df_hz, band)
+    top = background_poles(lam_top, np.zeros(0, complex), df_hz, band)
     if not (top.size and start.size):
         return top
     fn = pole_to_modal(top)[0]

@@ -44,10 +44,15 @@ from .linkage import average_linkage_clusters
 from .polymax import pole_to_modal
 from .stabilization import nearest_neighbour_distance, pole_distance
 
-__all__ = ["Selection", "select_poles", "two_means_split", "ZETA_MAX", "MIN_CLUSTER"]
+__all__ = ["Selection", "select_poles", "two_means_split", "half_power_bandwidth_hz",
+           "background_poles", "ZETA_MAX", "MIN_CLUSTER", "MERGE_REL", "RESOLVE_SIGMAS"]
 
 ZETA_MAX = 0.5
 MIN_CLUSTER = 3
+#: two poles closer than this (relative), or than RESOLVE_SIGMAS combined standard
+#: deviations, are one
+MERGE_REL = 1e-4
+RESOLVE_SIGMAS = 2.0
 _SAME_ORDER_PENALTY = 1.0
 
 
@@ -202,3 +207,28 @@ def select_poles(order, pole_rad_s, participation, *, band_hz, orders=None) -> S
                      cluster_size=np.array(sizes)[order_f],
                      first_order=np.array(firsts)[order_f], pole_cluster=pole_cluster,
                      possibly_physical=possibly, cutoff_distance=cutoff)
+
+
+def half_power_bandwidth_hz(lam, df):
+    """Half-power bandwidth ``2 zeta f_n`` (Hz) of each pole ``lam`` (rad/s), at least two
+    lines of spacing ``df`` (Hz)."""
+    fn, zeta = pole_to_modal(lam)
+    return np.maximum(2.0 * zeta * fn, 2.0 * df)
+
+
+def background_poles(lam_top, lam_sel, df, band):
+    """The background poles: those of ``lam_top`` (the highest order, rad/s) that are not
+    near a selected pole of ``lam_sel`` (within its half-power bandwidth) and whose
+    frequency is within the ``band`` (Hz) widened by half: the rest of the rational model
+    that fits the data, so that the selected poles are refined against a complete model
+    (`wideband` module doc 6a)."""
+    if lam_top.size == 0:
+        return lam_top
+    fn = pole_to_modal(lam_top)[0]
+    keep = (fn >= 0.5 * band[0]) & (fn <= 1.5 * band[1]) & (lam_top.imag > 0)
+    if lam_sel.size:
+        fs = pole_to_modal(lam_sel)[0]
+        bw = half_power_bandwidth_hz(lam_sel, df)
+        near = np.abs(fn[:, None] - fs[None, :]) <= bw[None, :]
+        keep &= ~near.any(axis=1)
+    return lam_top[keep]

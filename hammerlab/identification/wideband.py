@@ -89,10 +89,12 @@ import numpy as np
 
 from ..arrays import readonly
 from ..threads import single_thread_blas
-from .lsfd import complexity, lsfd, mpc, mpd_deg, synthesize
+from ..modal_metrics import complexity, mpc, mpd_deg
+from .lsfd import lsfd, synthesize
 from .polymax import plscf, pole_to_modal
 from .refine import fit_problem, refine_poles
-from .selection import ZETA_MAX, select_poles
+from .selection import (MERGE_REL, RESOLVE_SIGMAS, ZETA_MAX, background_poles,
+                        half_power_bandwidth_hz, select_poles)
 from .stabilization import classify
 from .variance import (fit_line_step, h1_variance, smoothed_variance, weights_from_variance,
                        window_noise_correlation)
@@ -134,10 +136,6 @@ VARIANCE_SMOOTHING_LINES = 5
 #: unit weights: the estimated noise standard deviation is at least this fraction of the
 #: FRF's rms magnitude (a 120 dB dynamic range, a good measurement's)
 UNIT_NOISE_FLOOR = 1e-6
-#: two poles closer than this (relative), or than RESOLVE_SIGMAS combined standard
-#: deviations, are one
-MERGE_REL = 1e-4
-RESOLVE_SIGMAS = 2.0
 #: iterations of the maximum-likelihood refinement, and of its polish after a removal
 ML_ITERATIONS = 30
 ML_POLISH = 8
@@ -430,29 +428,6 @@ def _bic_price(n_real: int, n_ch: int, correlation: float = 1.0) -> float:
     return correlation * (2 + 2 * n_ch) * np.log(n_eff)
 
 
-def _bandwidth_hz(lam, df):
-    """Half-power bandwidth ``2 zeta f_n`` of each pole, at least two lines."""
-    fn, zeta = pole_to_modal(lam)
-    return np.maximum(2.0 * zeta * fn, 2.0 * df)
-
-
-def _nuisance(lam_top, lam_sel, df, band):
-    """The background poles: those of the highest order that are not near a selected pole
-    (within its half-power bandwidth) and whose frequency is within the band widened by
-    half: the rest of the rational model that fits the data, so that the selected poles
-    are refined against a complete model (module doc 6a)."""
-    if lam_top.size == 0:
-        return lam_top
-    fn = pole_to_modal(lam_top)[0]
-    keep = (fn >= 0.5 * band[0]) & (fn <= 1.5 * band[1]) & (lam_top.imag > 0)
-    if lam_sel.size:
-        fs = pole_to_modal(lam_sel)[0]
-        bw = _bandwidth_hz(lam_sel, df)
-        near = np.abs(fn[:, None] - fs[None, :]) <= bw[None, :]
-        keep &= ~near.any(axis=1)
-    return lam_top[keep]
-
-
 def _with_background(fit0, nuisance):
     """The fit with the background poles' columns (residues free) among the extra terms."""
     return fit0.with_background(nuisance)
@@ -475,7 +450,7 @@ def _away_from(nuis, lam, df, share: float = 1.0):
         return nuis
     fn = pole_to_modal(nuis)[0]
     fs = pole_to_modal(lam)[0]
-    near = np.abs(fn[:, None] - fs[None, :]) <= share * _bandwidth_hz(lam, df)[None, :]
+    near = np.abs(fn[:, None] - fs[None, :]) <= share * half_power_bandwidth_hz(lam, df)[None, :]
     return nuis[~near.any(axis=1)]
 
 
@@ -499,7 +474,7 @@ def _unit_noise_variance(f, H, lam_sel, lam_all, order, max_order, band, df,
     fit0 = fit_problem(f, H, None, exp_window_tau_s=exp_window_tau_s,
                        lower_residual=lower_residual, upper_residual=upper_residual)
     lam = _clean(np.asarray(lam_sel, complex), np.zeros((len(lam_sel), 2)), band)[0]
-    fit = _with_background(fit0, _nuisance(lam_all[order == max_order], lam, df, band))
+    fit = _with_background(fit0, background_poles(lam_all[order == max_order], lam, df, band))
     floor = (UNIT_NOISE_FLOOR * float(np.sqrt(np.mean(np.abs(H) ** 2)))) ** 2
     if lam.size:
         lam = refine_poles(fit, lam, zeta_max=ZETA_MAX, max_nfev=ML_ITERATIONS).pole_rad_s
@@ -516,7 +491,7 @@ def _build_model(fit0, lam_sel, lam_all, order, max_order, band, correlation, df
     lam_top = lam_all[order == max_order]
     price = _bic_price(fit0.n_real, fit0.n_channels, correlation)
     lam = np.asarray(lam_sel, complex)
-    nuis = _nuisance(lam_top, lam, df, band)
+    nuis = background_poles(lam_top, lam, df, band)
     fit = _with_background(fit0, nuis)
 
     def refined(p, fit, n_iter=ML_ITERATIONS):
@@ -529,8 +504,8 @@ def _build_model(fit0, lam_sel, lam_all, order, max_order, band, correlation, df
         then all together (ML_POLISH). Returns (poles, fit, BIC excess over the current
         model, every mode pays) or None when poles were lost."""
         new = np.asarray(new, complex)
-        fk, bk = pole_to_modal(kept)[0], _bandwidth_hz(kept, df)
-        fn_, bn = pole_to_modal(new)[0], _bandwidth_hz(new, df)
+        fk, bk = pole_to_modal(kept)[0], half_power_bandwidth_hz(kept, df)
+        fn_, bn = pole_to_modal(new)[0], half_power_bandwidth_hz(new, df)
         near = np.zeros(kept.size, bool)
         for fq, bq in zip(fn_, bn):
             near |= np.abs(fk - fq) <= LOCAL_BANDWIDTHS * (bk + bq)
@@ -587,14 +562,14 @@ def _build_model(fit0, lam_sel, lam_all, order, max_order, band, correlation, df
         e = fit.line_energy(lam)
         mu = np.median(e) / (1 - 2 / (9 * 2 * fit.n_channels)) ** 3
         fn, zeta = pole_to_modal(lam)
-        bw = _bandwidth_hz(lam, df)
+        bw = half_power_bandwidth_hz(lam, df)
         ratio = np.array([np.mean(e[np.abs(f_lines - fr) <= 1.5 * b]) / mu
                           if np.any(np.abs(f_lines - fr) <= 1.5 * b) else 0.0
                           for fr, b in zip(fn, bw)])
         screened = [lam[r] for r in np.argsort(-ratio)[:MAX_SPLIT] if ratio[r] >= SPLIT_SCREEN]
         ft, zt = pole_to_modal(lam_top)
         for p0 in screened:
-            f0, b0 = abs(p0) / (2 * np.pi), float(_bandwidth_hz(np.array([p0]), df)[0])
+            f0, b0 = abs(p0) / (2 * np.pi), float(half_power_bandwidth_hz(np.array([p0]), df)[0])
             fl = pole_to_modal(lam)[0]
             here = np.flatnonzero(np.abs(fl - f0) <= 1.5 * b0)
             if not here.size:
@@ -634,7 +609,7 @@ def _local_misfit(fit, lam, df):
     e = fit.line_energy(lam) / (2 * fit.n_channels)
     fn = pole_to_modal(lam)[0]
     out = np.ones(lam.size)
-    for k, (fr, b) in enumerate(zip(fn, _bandwidth_hz(lam, df))):
+    for k, (fr, b) in enumerate(zip(fn, half_power_bandwidth_hz(lam, df))):
         near = np.abs(f_lines - fr) <= 1.5 * b
         if near.any():
             out[k] = max(1.0, float(np.mean(e[near])))
@@ -698,7 +673,7 @@ def _with_subband_candidates(sel_poles, f, Hb, W, band, max_order, tau):
                 continue                # not a column of most of the sub-band's orders
             if out.size:
                 fo = pole_to_modal(out)[0]
-                if np.any(np.abs(fo - fp) <= _bandwidth_hz(out, df)):
+                if np.any(np.abs(fo - fp) <= half_power_bandwidth_hz(out, df)):
                     continue
             out = np.append(out, p)
     return out
