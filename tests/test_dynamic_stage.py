@@ -87,3 +87,40 @@ def test_frf_route_equals_the_pole_residue_route_in_the_static_limit(tmp_path):
     peak = np.max(np.abs(a.response_v))
     assert np.max(np.abs(a.response_v - b.response_v)) < 1e-4 * peak
     np.testing.assert_array_equal(a.force_v, b.force_v)
+
+
+def test_direct_frf_of_a_single_dof_is_the_closed_form():
+    """One coordinate of mass m, damping c and stiffness k: receptance 1/(k - w^2 m + i w c),
+    mobility i w times it, accelerance -w^2 times it; with a window's shift the same at
+    s = i w + 1/tau; and the stage's direct solve equals numpy.linalg.solve line by line."""
+    from types import SimpleNamespace
+    mass, c, k = 2.0, 30.0, 2.0e6
+    asm = SimpleNamespace(M=np.array([[mass]]),
+                          stiffness_at=lambda f: np.full((np.size(f), 1, 1), k))
+    m = SimpleNamespace(assembly=asm, rigid=np.array([False]),
+                        damping_matrix=lambda: np.array([[c]]))
+    f = np.array([0.0, 10.0, 159.15, 400.0, 3000.0])
+    w = 2 * np.pi * f
+    rec = 1 / (k - w ** 2 * mass + 1j * w * c)
+    row = np.array([1.0])
+    np.testing.assert_allclose(direct_frf(m, row, row, f, "receptance"), rec, rtol=1e-13)
+    np.testing.assert_allclose(direct_frf(m, row, row, f, "mobility"), 1j * w * rec, rtol=1e-13)
+    np.testing.assert_allclose(direct_frf(m, row, row, f), -w ** 2 * rec, rtol=1e-13, atol=0)
+    tau = 0.05
+    s = 1j * w + 1 / tau
+    np.testing.assert_allclose(direct_frf(m, row, row, f, exp_window_tau_s=tau),
+                               s ** 2 / (mass * s ** 2 + c * s + k), rtol=1e-13)
+
+    st = block_stage()
+    md = modes(assemble(st))
+    a = md.assembly
+    r_out = np.stack([a.point_row("corner", [0, 0, 1]), a.point_row("top", [1, 0, 0])])
+    r_in = a.point_row("top", [0, 0, 1])
+    lines = np.array([7.0, 55.0, 240.0])
+    C = md.damping_matrix()
+    got = direct_frf(md, r_out, r_in[None, :], lines)
+    for i, fl in enumerate(lines):
+        wl = 2 * np.pi * fl
+        A = a.stiffness_at(np.array([fl]))[0] - wl ** 2 * a.M + 1j * wl * C
+        x = np.linalg.solve(A, r_in)
+        np.testing.assert_allclose(got[:, 0, i], -wl ** 2 * (r_out @ x), rtol=1e-10)

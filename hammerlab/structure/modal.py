@@ -275,32 +275,39 @@ def frf(m: Modes, response_row: np.ndarray, excitation_row: np.ndarray, frequenc
 
 
 def direct_frf(m: Modes, response_rows: np.ndarray, excitation_rows: np.ndarray, frequency_hz,
-               kind: str = "accelerance") -> np.ndarray:
-    """The FRF by a direct solve at every line, H = c_out (K(f) - w^2 M + i w C)^-1 c_in^T,
-    with K(f) the stiffness at each line (frequency-dependent bearings) and C the modes'
-    equivalent viscous damping (`Modes.damping_matrix`). Rows (n_dof) or (k, n_dof) each;
-    the result is (lines,), or (n_out, n_in, lines) for 2-D rows."""
+               kind: str = "accelerance", *, exp_window_tau_s=None) -> np.ndarray:
+    """The FRF by a direct solve at every line, H = c_out (K(f) + s^2 M + s C)^-1 c_in^T
+    (receptance; times s mobility, times s^2 accelerance) at s = i w, with K(f) the
+    stiffness at each line (frequency-dependent bearings) and C the modes' equivalent
+    viscous damping (`Modes.damping_matrix`). Rows (n_dof) or (k, n_dof) each; the result
+    is (lines,), or (n_out, n_in, lines) for 2-D rows.
+
+    ``exp_window_tau_s``: what an exponential window of that time constant shows, the same
+    at ``s = i w + 1/tau`` (every pole shifted by ``-1/tau``); K(f) is known on the real
+    axis only and is taken at the line's own frequency (an error second order in
+    ``1/(tau w)``)."""
     f = np.asarray(frequency_hz, float)
     w = 2 * np.pi * f
+    s = 1j * w + (1.0 / float(exp_window_tau_s) if exp_window_tau_s else 0.0)
     out = np.atleast_2d(np.asarray(response_rows, float))
     inn = np.atleast_2d(np.asarray(excitation_rows, float))
     asm = m.assembly
     C = m.damping_matrix()
     H = np.zeros((out.shape[0], inn.shape[0], f.size), complex)
-    # a stage with rigid-body modes (open-loop travel axes) is singular at 0 Hz: there the
+    # a stage with rigid-body modes (open-loop travel axes) is singular at s = 0: there the
     # accelerance is its limit, the rigid modes' mass line, and the other kinds diverge
-    dc = (w == 0.0) & bool(np.any(m.rigid))
+    dc = (s == 0.0) & bool(np.any(m.rigid))
     live = ~dc
     if np.any(live):
-        wl = w[live]
-        A = (asm.stiffness_at(f[live]) - (wl ** 2)[:, None, None] * asm.M[None]
-             + 1j * wl[:, None, None] * C[None])
-        X = np.linalg.solve(A, np.broadcast_to(inn.T, (wl.size,) + inn.T.shape))  # (L, dof, in)
+        sl = s[live]
+        A = (asm.stiffness_at(f[live]) + (sl * sl)[:, None, None] * asm.M[None]
+             + sl[:, None, None] * C[None])
+        X = np.linalg.solve(A, np.broadcast_to(inn.T, (sl.size,) + inn.T.shape))  # (L, dof, in)
         H[:, :, live] = np.einsum("od,ldi->oil", out, X)
     if kind == "mobility":
-        H = 1j * w * H
+        H = s * H
     elif kind == "accelerance":
-        H = -(w ** 2) * H
+        H = (s * s) * H
     if np.any(dc):
         if kind == "accelerance":
             phi = m.shapes[:, m.rigid]

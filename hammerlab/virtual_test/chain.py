@@ -251,16 +251,11 @@ def expected_h1(chain: Chain, frequency_hz) -> np.ndarray:
     s = 2j * np.pi * f + (1.0 / tau if tau else 0.0)
     if chain.frequency_route is not None:
         # K(f) is known on the real axis only: the window's shift is applied to everything
-        # but the bearings' k(f), taken at |w| (an error second order in 1/(tau w))
-        asm = chain.modes.assembly
-        m = chain.modes
-        C = m.damping_matrix()
-        A = asm.stiffness_at(f) + (s ** 2)[:, None, None] * asm.M[None] + s[:, None, None] * C
-        X = np.linalg.solve(A, np.broadcast_to(chain.excitation_row[:, None],
-                                               (f.size, asm.M.shape[0], 1)))
+        # but the bearings' k(f), taken at |w| (`direct_frf`)
         _, out = response_rows(chain.stage, chain.spec.responses, chain.sensor,
                                chain.spec.sensor.transverse_angle_rad)
-        G = (s ** 2)[None, :] * np.einsum("od,ld->ol", out, X[..., 0])
+        G = direct_frf(chain.modes, np.atleast_2d(out), chain.excitation_row[None, :], f,
+                       "accelerance", exp_window_tau_s=tau)[:, 0]
         sens = sensor_transfer(chain.sensor, chain.amplifier)(s)
         return G * sens[None, :] / chain.response_v_per_ms2
     G = chain.response_sys(s)[:, 0] / chain.force_sys(s)[None, :]
