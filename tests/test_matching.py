@@ -8,8 +8,7 @@ import dataclasses
 import numpy as np
 import pytest
 
-from hammerlab.cli.modes import comparison_rows
-from hammerlab.comparison.matching import assign_rows, track
+from hammerlab.comparison.matching import assign_rows, comparison_rows, track
 from hammerlab.comparison.table import load_table
 from hammerlab.structure.config import load_stage
 from hammerlab.structure.modal import modes

@@ -13,8 +13,7 @@ import numpy as np
 import pytest
 
 from hammerlab.calibration.objective import pair_modes
-from hammerlab.cli.modes import comparison_rows
-from hammerlab.comparison.matching import assign_rows
+from hammerlab.comparison.matching import assign_rows, comparison_rows
 from hammerlab.comparison.table import MIN_MOTION_SHARE, TableMode, load_table, match, shape_agrees
 from hammerlab.structure.config import load_stage
 from hammerlab.structure.modal import ModeLabel, modes

@@ -19,25 +19,6 @@ def model_mode_rows(m) -> list[dict]:
     return rows
 
 
-def comparison_rows(m, table) -> list[dict]:
-    """Table 2 against the model's modes, by the one rule (`comparison.matching.assign_rows`)."""
-    from ..comparison.matching import assign_rows
-    assignment = assign_rows(table, m)
-    mode_of = {mt.table.row: i for i, mt in assignment.row_of.items()}
-    rows = []
-    for mt in assignment.matches:
-        i = mode_of.get(mt.table.row)
-        rows.append({"table_row": mt.table.row, "table_shape": mt.table.shape_text,
-                     "table_simulation_hz": mt.table.simulation_hz,
-                     "table_experiment_hz": mt.table.experiment_hz,
-                     "model_mode": None if i is None else i + 1,
-                     "model_hz": mt.frequency_hz, "error_pct": mt.error_pct,
-                     "error_sim_pct": mt.error_sim_pct,
-                     "shape_agrees": mt.shape_ok,
-                     "model_label": None if i is None else m.labels[i].text()})
-    return rows
-
-
 MODE_COLUMNS = [("index", "mode"), ("frequency_hz", "frequency [Hz]"),
                 ("damping_ratio", "damping [%]"), ("label", "dominant body and motion (KE)")]
 COMPARE_COLUMNS = [("table_row", "row"), ("table_shape", "table shape"),
@@ -73,6 +54,7 @@ def modes(config_path, pose, fmt, motors, compare, table_path):
     m = solve(assemble(stage))
     pose_txt = ", ".join(f"{k}={v * 1e3:g} mm" for k, v in stage.pose_m.items())
     if compare:
+        from ..comparison.matching import comparison_rows
         from ..comparison.table import load_table
         rows = comparison_rows(m, load_table(table_path))
         if fmt == "table":

@@ -100,7 +100,7 @@ def _summary(path: Path) -> dict:
 def _model_rows(stage_yaml: str, stage_file: str) -> dict:
     """Table row -> (model Hz, shape agrees) of the stage's own modes (no sensors), as
     ``hammerlab modes --compare`` matches them."""
-    from ..cli.modes import comparison_rows
+    from ..comparison.matching import comparison_rows
     from ..comparison.table import load_table
     from ..structure.config import load_stage
     from ..structure.modal import modes
