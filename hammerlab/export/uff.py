@@ -11,8 +11,8 @@ export has them:
   node, axes parallel to the global axes (Testlab writes one system per node too);
 * 15, nodes: the rigid bodies as nodes 1..4 (their body numbers, at their centre of
   mass at the pose) and the named points as nodes 101, 102, ... in ``/model/points`` order
-  (the ``uff_node`` column); coordinates in m in the global system 0, displacement system
-  = the node's own system from dataset 18, colour = body number;
+  (the ``uff_node`` column, `uffnodes.point_nodes`); coordinates in m in the global system
+  0, displacement system = the node's own system from dataset 18, colour = body number;
 * 82, trace lines: one per body, a closed loop through the body's points in point-table
   order (`body_trace_lines`), so a geometry shows wireframes; the writer takes any list of
   `TraceLine` node sequences;
@@ -120,14 +120,11 @@ from ..atomic import atomic_path
 from ..errors import invalid
 from ..frf.estimators import pool
 
-__all__ = ["write_uff", "uff_records", "UFF_POINT_NODE_BASE", "DIRECTION_CODES",
-           "point_nodes", "direction_code", "dof_label", "TraceLine", "body_trace_lines",
+__all__ = ["write_uff", "uff_records", "dof_label", "TraceLine", "body_trace_lines",
            "AxisSpec", "Function58", "dataset58", "dataset82", "uff_date", "modal_a",
            "dataset55_complex", "identified_modes55",
            "FUNC_AUTO_SPECTRUM", "FUNC_CROSS_SPECTRUM", "FUNC_FRF", "FUNC_COHERENCE"]
 
-UFF_POINT_NODE_BASE = 100    # point i (0-based, in /model/points order) is UFF node 101 + i
-DIRECTION_CODES = {"X": 1, "Y": 2, "Z": 3}
 _AXIS_OF_CODE = {1: "X", 2: "Y", 3: "Z", 4: "RX", 5: "RY", 6: "RZ"}
 
 # dataset 58 record 6 field 1, function types
@@ -143,18 +140,6 @@ LINE_CHARS = 80              # ID lines, 151 text records, 82 identification: 80
 MAX_TRACE_NODES = 250        # dataset 82 record 1 field 2
 E_MIN_ABS = 1e-99            # below: written as 0 (an E field has a two-digit exponent)
 E_MAX_ABS = 1e100            # at or above: refused
-
-
-def point_nodes(n_points: int) -> np.ndarray:
-    """UFF node numbers of the measurement points: 101, 102, ... in point-table order
-    (bodies are nodes 1..4, their body numbers)."""
-    return UFF_POINT_NODE_BASE + 1 + np.arange(n_points)
-
-
-def direction_code(direction_name: str) -> int:
-    """UFF direction code: +X 1, +Y 2, +Z 3, negative for -X, -Y, -Z."""
-    sign = -1 if direction_name.startswith("-") else 1
-    return sign * DIRECTION_CODES[direction_name.lstrip("+-").upper()]
 
 
 def dof_label(node: int, direction: int) -> str:
@@ -676,7 +661,8 @@ def uff_records(h5_path, *, runs: bool = False, binary: bool = False, trace_line
         Time the universal file is written (dataset 151); default now, or
         ``SOURCE_DATE_EPOCH`` when set.
     """
-    from .hdf5 import FORMAT, read_result   # the UFF is made from the file, not the result
+    from .hdf5.layout import FORMAT
+    from .hdf5.reader import read_result    # the UFF is made from the file, not the result
     s = read_result(h5_path)
     a = s.attrs
     mdl = s.model

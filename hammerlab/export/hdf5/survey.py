@@ -154,7 +154,7 @@ def _ref_code(spec, c) -> int:
     else global (a named point of the stage)."""
     if c.point in spec.geometry.names:
         return local_direction_code(spec.geometry.point(c.point).frame, c.direction_name)
-    from ..uff import direction_code
+    from ..uffnodes import direction_code
     return direction_code(c.direction_name)
 
 

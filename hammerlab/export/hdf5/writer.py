@@ -24,7 +24,7 @@ from ...atomic import atomic_path
 from ...identification.peaks import Peak
 from ...sensors.accelerometer import sensor_overload_acceleration_ms2
 from ...virtual_test.result import SummaryRow, TestResult
-from ..uff import direction_code, point_nodes
+from ..uffnodes import direction_code, point_nodes
 from ...configio import plain, portable_ref
 from ...errors import InputError
 from .codec import (ATTRS_DIGEST_ATTR, COMPRESS_ABOVE, attributes_digest, compact_datasets,
