@@ -251,7 +251,7 @@ def mode_moves(stage_path=STAGE, film_path=FILM_STAGE) -> dict:
     --compare` rows of each (None for a missing film stage); ``scaled``: the names of the
     bearings whose stiffness depends on frequency.
     """
-    from hammerlab.cli.modes import comparison_rows
+    from hammerlab.comparison.matching import comparison_rows
     from hammerlab.comparison.matching import mass_mac, track
     from hammerlab.comparison.table import load_table
     from hammerlab.structure.config import load_stage
