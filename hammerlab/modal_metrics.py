@@ -41,18 +41,19 @@ import numpy as np
 __all__ = ["mac", "mac_matrix", "mass_mac", "mpc", "mpd_deg", "complexity"]
 
 
-def mac(a, b) -> np.ndarray:
+def mac(a, b, *, zero: float = 0.0) -> np.ndarray:
     """MAC ``|a^H b|^2 / ((a^H a)(b^H b))`` of shapes along the last axis (module doc).
 
     ``a`` and ``b`` (..., n_dof), complex or real, broadcast against each other; the result
-    has the broadcast leading shape. Zero vectors give 0.
+    has the broadcast leading shape. A zero vector gives ``zero``. Over the lines of two
+    FRFs the same formula is their correlation (`identification.synthesis.correlation`).
     """
     a = np.asarray(a, dtype=complex)
     b = np.asarray(b, dtype=complex)
     num = np.abs(np.sum(np.conj(a) * b, axis=-1)) ** 2
     den = np.sum(np.abs(a) ** 2, axis=-1) * np.sum(np.abs(b) ** 2, axis=-1)
     with np.errstate(invalid="ignore", divide="ignore"):
-        return np.where(den > 0, num / np.where(den > 0, den, 1.0), 0.0)
+        return np.where(den > 0, num / np.where(den > 0, den, 1.0), zero)
 
 
 def mac_matrix(a, b) -> np.ndarray:

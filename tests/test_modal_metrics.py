@@ -31,8 +31,10 @@ def test_mac_of_two_known_vectors_is_the_hand_value():
     assert mac([1.0, 1j], [1.0, 1.0]) == pytest.approx(0.5, rel=1e-14)
 
 
-def test_mac_of_a_zero_shape_is_zero():
+def test_mac_of_a_zero_shape_is_zero_or_what_the_caller_says():
     assert mac([0.0, 0.0], [1.0, 2.0]) == 0.0
+    assert np.isnan(mac([1.0, 2.0], [0.0, 0.0], zero=np.nan))
+    assert mac([1.0, 2.0], [2.0, 1.0], zero=np.nan) == pytest.approx(16 / 25, rel=1e-14)
 
 
 def test_mac_matrix_is_the_mac_of_every_pair_of_columns():
@@ -97,9 +99,10 @@ def test_one_component_and_zero_shapes():
 def test_every_user_calls_the_one_home():
     from hammerlab.calibration import fit
     from hammerlab.comparison import matching
-    from hammerlab.identification import aggregate, lsfd, runfit, stabilization, wideband
+    from hammerlab.identification import (aggregate, lsfd, runfit, stabilization, synthesis,
+                                          wideband)
     from hammerlab.survey import shapes
-    assert stabilization.mac is aggregate.mac is mm.mac
+    assert stabilization.mac is aggregate.mac is synthesis.mac is mm.mac
     assert shapes.mac_matrix is matching.mac_matrix is mm.mac_matrix
     assert matching.mass_mac is fit.mac is mm.mass_mac
     for module in (lsfd, runfit, wideband):

@@ -34,6 +34,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..arrays import readonly
+from ..modal_metrics import mac
 
 __all__ = ["Synthesis", "model_frf", "frf_synthesis", "correlation", "synthesis_error",
            "band_lines"]
@@ -128,12 +129,9 @@ def model_frf(identification, frequency_hz, *, window: bool = True) -> np.ndarra
 
 def correlation(H_measured, H_synthesis) -> np.ndarray:
     """Testlab's synthesis correlation per FRF over the last axis (module doc), 0..1;
-    NaN for an FRF that is zero on every line."""
-    Hm, Hs = np.asarray(H_measured), np.asarray(H_synthesis)
-    num = np.abs(np.sum(Hm * np.conj(Hs), axis=-1)) ** 2
-    den = np.sum(np.abs(Hm) ** 2, axis=-1) * np.sum(np.abs(Hs) ** 2, axis=-1)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        return np.where(den > 0, num / np.where(den > 0, den, 1.0), np.nan)
+    NaN for an FRF that is zero on every line: the MAC of the two as vectors over the lines
+    (`modal_metrics.mac`)."""
+    return mac(H_measured, H_synthesis, zero=np.nan)
 
 
 def synthesis_error(H_measured, H_synthesis) -> np.ndarray:
