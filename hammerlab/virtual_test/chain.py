@@ -6,11 +6,22 @@ the sensor masses and its modes, the hammer and tip, the accelerometer and charg
 amplifier, the DAQ, and the two linear systems of the measurement in pole-residue form,
 cascaded (structure accelerance x sensor x anti-alias filter; load cell x anti-alias
 filter). The DAQ's analog anti-alias filter is part of both, so a mode above the Nyquist
-frequency is attenuated before sampling instead of folding back. `run_test` then records
-every run (`records`), screens the hits (`screening`), estimates the FRFs
-(`frf.estimators`), identifies the modes (`identification.testwide`, or picks the peaks,
-`identification.peaks`), synthesises the pooled FRF from the identified model
-(`identification.synthesis`) and summarises (`summary`).
+frequency is attenuated before sampling instead of folding back.
+
+The measurement pipeline is four stages, each a function with plain inputs and outputs:
+
+1. `measure`: a chain's records, run by run (`records`: trigger, noise, overloads, ADC,
+   and the hit screening of `screening`);
+2. `estimate`: a run's FRFs (`frf.estimators.h1_h2` over the accepted hits);
+3. `identify`: the modes of the runs' and the pooled FRFs by the method of
+   `IdentifySettings` (`identification.testwide`, or the peaks of
+   `identification.peaks`);
+4. `compare`: each mode with its model partner and its row of the paper's table
+   (`summary`).
+
+`run_test` composes them for a test (and synthesises the pooled FRF from the identified
+model, `identification.synthesis`); the survey (`survey.runner`) composes the same stages
+per measurement, and `hammerlab identify` runs `identify` on a stored file's FRFs.
 """
 
 from __future__ import annotations
@@ -40,17 +51,26 @@ from ..structure.model import AddedMass, Stage, assemble, position_row
 from .config import TestSpec
 from .records import autorange, record_run
 from .result import RunResult, TestResult
-from .summary import (estimates_from_identification, estimates_from_peaks,
+from .summary import (estimates_from_identification, estimates_from_peak_lists,
                       peaks_outside_band, summarise)
 
 __all__ = ["Chain", "build_chain", "stage_with_sensors", "instruments", "response_rows",
            "excitation_rows", "measurement_systems", "windows", "expected_h1",
-           "run_peaks", "identified_peaks", "rejection_summary", "run_test"]
+           "pick_run_peaks", "identified_peaks", "rejection_summary",
+           "RunRecords", "test_stream", "measure", "estimate", "IdentifySettings",
+           "identify_settings", "Identified", "identify", "table_rows", "compare",
+           "run_test"]
 
 
 @dataclass(frozen=True)
 class Chain:
-    """Everything fixed for a test: model, transfer functions, DAQ."""
+    """Everything fixed for one measurement: model, transfer functions, DAQ.
+
+    ``spec`` holds the settings the records are made with (acquisition, hammer scatter,
+    noise, processing); what is measured (the excitation and response rows) is the chain's
+    own, so one test's settings serve every measurement of a survey. ``measurement``
+    names the measurement in messages (the spec's name when empty).
+    """
 
     spec: TestSpec
     stage: Stage
@@ -63,11 +83,22 @@ class Chain:
     force_sys: PoleResidue       # N -> V at the ADC (hammer sensitivity x anti-alias)
     response_sys: PoleResidue    # N -> V, channels (responses, 3): nominal, d/dx1, d/dx2
     axis_rows: np.ndarray        # responses x n_dof: displacement along each sensor axis
+    sensor_rows: np.ndarray      # responses x n_dof: what each sensor reads (axis + transverse)
     excitation_row: np.ndarray   # n_dof: displacement of the hit point along the hit
     plane_axes: np.ndarray       # 2 x 3: the surface directions of the position scatter
     force_v_per_n: float
     response_v_per_ms2: float
     frequency_route: FrequencyRoute | None = None   # frequency-dependent stiffness
+    measurement: str = ""
+
+    @property
+    def name(self) -> str:
+        """The measurement's name in messages."""
+        return self.measurement or self.spec.name
+
+    @property
+    def n_responses(self) -> int:
+        return int(self.axis_rows.shape[0])
 
 
 @dataclass(frozen=True)
@@ -224,9 +255,11 @@ def build_chain(spec: TestSpec) -> Chain:
         response_sys = None
     else:
         force_sys, response_sys = measurement_systems(m, out, in_rows, sensor, amp, daq, hammer)
-    return Chain(spec, stage, m, hammer, tip, sensor, amp, daq, force_sys, response_sys,
-                 axis_rows, r0, plane, hammer.sensitivity_v_per_n, v_per_ms2,
-                 route)
+    return Chain(spec=spec, stage=stage, modes=m, hammer=hammer, tip=tip, sensor=sensor,
+                 amplifier=amp, daq=daq, force_sys=force_sys, response_sys=response_sys,
+                 axis_rows=axis_rows, sensor_rows=out, excitation_row=r0, plane_axes=plane,
+                 force_v_per_n=hammer.sensitivity_v_per_n, response_v_per_ms2=v_per_ms2,
+                 frequency_route=route)
 
 
 def windows(spec: TestSpec, n: int, fs: float) -> tuple[np.ndarray, np.ndarray]:
@@ -258,9 +291,7 @@ def expected_h1(chain: Chain, frequency_hz) -> np.ndarray:
         A = asm.stiffness_at(f) + (s ** 2)[:, None, None] * asm.M[None] + s[:, None, None] * C
         X = np.linalg.solve(A, np.broadcast_to(chain.excitation_row[:, None],
                                                (f.size, asm.M.shape[0], 1)))
-        _, out = response_rows(chain.stage, chain.spec.responses, chain.sensor,
-                               chain.spec.sensor.transverse_angle_rad)
-        G = (s ** 2)[None, :] * np.einsum("od,ld->ol", out, X[..., 0])
+        G = (s ** 2)[None, :] * np.einsum("od,ld->ol", chain.sensor_rows, X[..., 0])
         sens = sensor_transfer(chain.sensor, chain.amplifier)(s)
         return G * sens[None, :] / chain.response_v_per_ms2
     G = chain.response_sys(s)[:, 0] / chain.force_sys(s)[None, :]
@@ -270,14 +301,14 @@ def expected_h1(chain: Chain, frequency_hz) -> np.ndarray:
 
 
 
-def run_peaks(spec: TestSpec, est) -> tuple:
-    """Peak picking on one run's FRFs, per channel (``processing.method: peaks``)."""
-    p = spec.processing
+def pick_run_peaks(est, settings: IdentifySettings) -> tuple:
+    """Peak picking on one FRF estimate, per channel: a tuple of `Peak` tuples."""
     return tuple(
         tuple(pick_peaks(est.frequency_hz, est.H1[c], est.coherence[c],
-                         f_min_hz=p.f_min_hz, f_max_hz=p.f_max_hz,
-                         prominence_db=p.prominence_db, min_coherence=p.min_coherence,
-                         exp_window_tau_s=p.exponential_tau_s))
+                         f_min_hz=settings.band_hz[0], f_max_hz=settings.band_hz[1],
+                         prominence_db=settings.prominence_db,
+                         min_coherence=settings.min_coherence,
+                         exp_window_tau_s=settings.exp_window_tau_s))
         for c in range(est.H1.shape[0]))
 
 
@@ -317,9 +348,142 @@ def rejection_summary(rows) -> str:
     return ", ".join(f"{n} {why}" for why, n in counts.items())
 
 
+# ----------------------------------------------------------------------------- stages
+# The measurement pipeline, one function per stage with plain inputs and outputs:
+# measure (records) -> estimate (FRF per run) -> identify (modes) -> compare (rows).
+# `run_test` composes them for a test, `survey.runner.run_survey` per measurement of a
+# survey, `hammerlab identify` from a stored file.
+
+@dataclass(frozen=True)
+class RunRecords:
+    """One run's records as the ADC read them (`records.record_run`): every hit's force
+    (hits x samples, N) and response (hits x channels x samples, m/s^2), its `HitRow`s
+    and whether each hit was accepted."""
+
+    run: int
+    force_n: np.ndarray
+    response_ms2: np.ndarray
+    hits: tuple
+    accepted: np.ndarray
+
+
+def test_stream(spec: TestSpec) -> np.random.SeedSequence:
+    """A test's random stream: its seed and its name (the same seed in two tests must not
+    give the same hits)."""
+    return np.random.SeedSequence([spec.seed, zlib.crc32(spec.name.encode())])
+
+
+def measure(chain: Chain, stream: np.random.SeedSequence, runs: int):
+    """The records of one measurement: `TRIAL_HITS` ranging hits (`records.autorange`),
+    then ``runs`` runs of hits until each has its accepted hits (`records.record_run`).
+
+    ``stream`` spawns one generator for the ranging and one per run, in that order.
+    Returns ``(ranges_v, records)``: the (force, response) ADC ranges, V, and an iterator
+    over the runs' `RunRecords`, each made when the iterator reaches it (a caller may
+    reduce a run to its spectra before the next one is recorded)."""
+    rng_range, *rng_runs = [np.random.default_rng(s) for s in stream.spawn(1 + runs)]
+    ranges = autorange(chain, rng_range)
+
+    def records():
+        for r, rng in enumerate(rng_runs, start=1):
+            force, resp, rows = record_run(chain, r, rng, ranges)
+            yield RunRecords(r, force, resp, tuple(rows),
+                             np.array([row.accepted for row in rows]))
+    return ranges, records()
+
+
+def estimate(records: RunRecords, *, windows: tuple, sample_rate_hz: float,
+             bandwidth_hz: float):
+    """A run's FRF estimate (`frf.estimators.h1_h2`) over its accepted hits, with the
+    ``(force, response)`` ``windows`` (`windows`), from 0 to ``bandwidth_hz``."""
+    wf, wr = windows
+    return h1_h2(records.force_n, records.response_ms2, sample_rate_hz, wf, wr,
+                 bandwidth_hz=bandwidth_hz, use=records.accepted)
+
+
+@dataclass(frozen=True)
+class IdentifySettings:
+    """How modes are identified from FRFs: ``method`` ``polymax`` (the wide-band
+    identification, `identification.testwide.identify_test`) or ``peaks`` (peak picking,
+    `identification.peaks.pick_peaks`); the band (Hz), the exponential window's time
+    constant (s, None without), the highest pLSCF order, the peak picking's prominence
+    (dB) and coherence threshold, and the user's pick for the wide-band method
+    (``select_hz`` or ``poles_rad_s``, None: the automatic selection)."""
+
+    method: str
+    band_hz: tuple
+    exp_window_tau_s: float | None
+    max_order: int
+    prominence_db: float
+    min_coherence: float
+    select_hz: tuple | None = None
+    poles_rad_s: np.ndarray | None = None
+
+
+def identify_settings(processing, **changes) -> IdentifySettings:
+    """The `IdentifySettings` of a test's ``processing`` section, with ``changes``."""
+    p = processing
+    return replace(IdentifySettings(method=p.method, band_hz=(p.f_min_hz, p.f_max_hz),
+                                    exp_window_tau_s=p.exponential_tau_s,
+                                    max_order=p.max_order, prominence_db=p.prominence_db,
+                                    min_coherence=p.min_coherence), **changes)
+
+
+@dataclass(frozen=True)
+class Identified:
+    """The modes of a measurement by its method: the `summary.ModeEstimate`s, each run's
+    picked peaks (per run, per channel; peak picking only, else empty) and the wide-band
+    identification (None for peak picking)."""
+
+    method: str
+    estimates: tuple
+    run_peaks: tuple = ()
+    identification: object = None
+
+
+def identify(run_frfs, pooled, settings: IdentifySettings) -> Identified:
+    """The modes of FRFs measured in runs (``run_frfs``) and pooled (``pooled``): the one
+    place that decides the method. Peak picking picks each run's channels
+    (`pick_run_peaks`) and groups the peaks over the runs
+    (`summary.estimates_from_peak_lists`); the wide-band method identifies the runs and
+    the pooled FRF together (`identification.testwide.identify_test`,
+    `summary.estimates_from_identification`). Each estimate's ``channel`` indexes the
+    FRFs' first axis."""
+    run_frfs = list(run_frfs)
+    if settings.method == "peaks":
+        peaks = tuple(pick_run_peaks(est, settings) for est in run_frfs)
+        n_channels = pooled.H1.shape[0]
+        found = estimates_from_peak_lists([[rp[c] for rp in peaks]
+                                           for c in range(n_channels)])
+        return Identified("peaks", tuple(found), peaks, None)
+    ident = identify_test(run_frfs, pooled, band_hz=settings.band_hz,
+                          exp_window_tau_s=settings.exp_window_tau_s,
+                          max_order=settings.max_order, select_hz=settings.select_hz,
+                          poles_rad_s=settings.poles_rad_s)
+    return Identified(settings.method, tuple(estimates_from_identification(ident)), (), ident)
+
+
+def table_rows(spec: TestSpec) -> tuple:
+    """The rows of the paper's table a test is compared with (its ``table_rows``, or all)."""
+    return tuple(t for t in load_table(spec.table_path)
+                 if spec.table_rows is None or t.row in spec.table_rows)
+
+
+def compare(spec: TestSpec, chain: Chain, identified: Identified, table, *, nominal=None,
+            synthesis=None) -> tuple:
+    """The summary rows of a test (`summary.summarise`): each identified mode with its model
+    partner in the chain's model (by MAC over the response axes) and its row of ``table``
+    through ``nominal`` (`bare_rows` of the test's spec when None)."""
+    if nominal is None:
+        nominal = bare_rows(spec, table)
+    return summarise(spec, chain.modes, list(identified.estimates), table, identified.method,
+                     nominal=nominal, shape_rows=chain.axis_rows, synthesis=synthesis)
+
+
 def run_test(spec: TestSpec, progress=None, chain: Chain | None = None,
              nominal=None, on_records=None, on_run=None) -> TestResult:
-    """Run the whole virtual test: all runs, FRFs, peaks, comparison.
+    """Run the whole virtual test: `measure` -> `estimate` (per run) -> `identify` ->
+    `compare`.
 
     ``chain`` may be passed when it was already built (by validation) for this spec.
     ``nominal`` (``(Modes, comparison.matching.RowAssignment)`` of a campaign's nominal
@@ -328,64 +492,53 @@ def run_test(spec: TestSpec, progress=None, chain: Chain | None = None,
     says why hits were rejected (``"2 double hit, 1 force overload"``, empty if none).
     ``on_records(force_n, response_ms2)`` is called with each run's records as soon as
     they are made (`hammerlab run` starts compressing them for the file meanwhile).
-    ``on_run(run, sample_rate_hz)`` is called with each `RunResult` as soon as it is
-    complete (its FRF estimated; `hammerlab run` has the first run's force figure drawn
-    while the test goes on). The runs of the result are these, with their picked peaks.
+    ``on_run(run, sample_rate_hz)`` is called with each `RunResult` as soon as its FRF is
+    estimated (`hammerlab run` has the first run's force figure drawn while the test goes
+    on); its ``peaks`` are empty. The runs of the result are these, with their peaks.
     """
     t_start = time.perf_counter()
     if chain is None or chain.spec is not spec:
         chain = build_chain(spec)
-    # each test its own stream (the same seed in two tests must not give the same hits)
-    ss = np.random.SeedSequence([spec.seed, zlib.crc32(spec.name.encode())])
-    rng_range, *rng_runs = [np.random.default_rng(s) for s in ss.spawn(1 + spec.acquisition.runs)]
-    ranges = autorange(chain, rng_range)
+    ranges, records = measure(chain, test_stream(spec), spec.acquisition.runs)
     fs = chain.daq.sample_rate_hz
     wf, wr = windows(spec, chain.daq.n_samples, fs)
-    p = spec.processing
     runs = []
-    for r, rng in enumerate(rng_runs, start=1):
-        t_run = time.perf_counter()
-        force, resp, rows = record_run(chain, r, rng, ranges)
-        acc = np.array([row.accepted for row in rows])
-        est = h1_h2(force, resp, fs, wf, wr, bandwidth_hz=spec.acquisition.bandwidth_hz,
-                    use=acc)
-        peaks = run_peaks(spec, est) if p.method == "peaks" else ()
-        runs.append(RunResult(r, force, resp, acc, tuple(rows), wf, wr, est, peaks))
+    t_run = time.perf_counter()
+    for rec in records:
+        est = estimate(rec, windows=(wf, wr), sample_rate_hz=fs,
+                       bandwidth_hz=spec.acquisition.bandwidth_hz)
+        runs.append(RunResult(rec.run, rec.force_n, rec.response_ms2, rec.accepted,
+                              rec.hits, wf, wr, est, ()))
         if on_records is not None:       # the result's own (read-only) records
             on_records(runs[-1].force_n, runs[-1].response_ms2)
         if on_run is not None:
             on_run(runs[-1], fs)
         if progress:
-            progress(r, spec.acquisition.runs, int(acc.sum()), len(rows),
-                     time.perf_counter() - t_run, rejection_summary(rows))
+            progress(rec.run, spec.acquisition.runs, int(rec.accepted.sum()), len(rec.hits),
+                     time.perf_counter() - t_run, rejection_summary(rec.hits))
+        t_run = time.perf_counter()
     average = pool(run.frf for run in runs)
-    ident = synthesis = None
-    if p.method == "peaks":
-        estimates = estimates_from_peaks(spec, runs)
+    found = identify([run.frf for run in runs], average, identify_settings(spec.processing))
+    ident = found.identification
+    synthesis = None
+    if ident is None:
+        runs = [replace(run, peaks=peaks) for run, peaks in zip(runs, found.run_peaks)]
     else:
-        ident = identify_test([run.frf for run in runs], average,
-                              band_hz=(p.f_min_hz, p.f_max_hz),
-                              exp_window_tau_s=p.exponential_tau_s, max_order=p.max_order)
         runs = [replace(run, peaks=identified_peaks(run.frf, idf))
                 for run, idf in zip(runs, ident.runs)]
-        estimates = estimates_from_identification(ident)
         synthesis = frf_synthesis(ident.diagram, average.frequency_hz, average.H1)
     f = average.frequency_hz
-    table = tuple(t for t in load_table(spec.table_path)
-                  if spec.table_rows is None or t.row in spec.table_rows)
+    table = table_rows(spec)
     axis = np.array([modal_frf(chain.modes, row, chain.excitation_row, f, "accelerance")
                      for row in chain.axis_rows])
-    if nominal is None:
-        nominal = bare_rows(spec, table)
     return TestResult(spec=spec, stage=chain.stage, modes=chain.modes, hammer=chain.hammer,
                       tip=chain.tip, sensor=chain.sensor, amplifier=chain.amplifier,
                       daq=chain.daq, ranges_v=ranges, force_v_per_n=chain.force_v_per_n,
                       response_v_per_ms2=chain.response_v_per_ms2, runs=tuple(runs),
                       average=average, expected_h1=expected_h1(chain, f), model_axis=axis,
                       table=table,
-                      summary=summarise(spec, chain.modes, estimates, table, p.method,
-                                        nominal=nominal, shape_rows=chain.axis_rows,
-                                        synthesis=synthesis),
+                      summary=compare(spec, chain, found, table, nominal=nominal,
+                                      synthesis=synthesis),
                       outside_band=peaks_outside_band(spec, average), identification=ident,
                       synthesis=synthesis,
                       elapsed_s=time.perf_counter() - t_start)

@@ -164,7 +164,7 @@ def record_run(chain, run: int, rng: np.random.Generator, ranges_v,
     rows = []
     accepted = 0
     hit_no = 0
-    n_resp = len(spec.responses)
+    n_resp = chain.n_responses
     with fresh_records(acq.hits_per_run * n * (1 + n_resp) * 8.0):   # bytes of records
         forces = np.empty((acq.max_hits_per_run, n))
         responses = np.empty((acq.max_hits_per_run, n_resp, n))
@@ -172,7 +172,7 @@ def record_run(chain, run: int, rng: np.random.Generator, ranges_v,
             need = acq.hits_per_run - accepted
             if hit_no + need > acq.max_hits_per_run:
                 raise HammerlabError(
-                    f"{spec.name} run {run}: only {accepted} of {acq.hits_per_run} hits "
+                    f"{chain.name} run {run}: only {accepted} of {acq.hits_per_run} hits "
                     f"accepted after {hit_no} hits (max_hits_per_run "
                     f"{acq.max_hits_per_run})")
             # at most MAX_BATCH_HITS at a time (bounded work arrays); a run of no more

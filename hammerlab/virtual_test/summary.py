@@ -25,7 +25,7 @@ from ..identification.peaks import peak_candidates, summarise_runs
 from .result import SummaryRow
 
 __all__ = ["TABLE_MATCH_REL", "MODEL_MATCH_HZ", "MODEL_MATCH_REL", "RUN_GROUP_TOL_HZ",
-           "ModeEstimate", "estimates_from_peaks", "estimates_from_peak_lists",
+           "ModeEstimate", "estimates_from_peak_lists",
            "estimates_from_identification", "estimate_doubt", "shared_partner",
            "summarise", "peaks_outside_band"]
 
@@ -53,12 +53,6 @@ class ModeEstimate:
     n_channels: int = 1          # channels its MPC and shape are measured over
     band_hz: tuple | None = None         # half-power band (low, high), Hz
     candidates_hz: tuple = ()            # candidate poles in that band, Hz
-
-
-def estimates_from_peaks(spec, runs) -> list[ModeEstimate]:
-    """Peak picking: each channel's peaks grouped over the runs (`summarise_runs`)."""
-    return estimates_from_peak_lists([[run.peaks[c] for run in runs]
-                                      for c in range(len(spec.responses))])
 
 
 def estimates_from_peak_lists(per_channel) -> list[ModeEstimate]:
