@@ -14,11 +14,12 @@ runs over the points:
 For each structure `build_set` makes the chain's systems once (`virtual_test.chain`'s
 `instruments`, `response_rows`, `excitation_rows`, `measurement_systems`): all
 excitation rows of the set are the inputs of one pole-residue system, whose channels
-``(responses, excitations, 3)`` are then cut per excitation into the `Chain` that
-`virtual_test.records.record_run` hits (the trigger, noise, overloads, ADC and screening
-of every virtual test). Each measurement autoranges on its own trial hits (Testlab's
-autorange per point), and its records are reduced to the run's averaged spectra
-(`frf.estimators.h1_h2`) before the next measurement: memory does not grow with the
+``(responses, excitations, 3)`` are then cut per excitation into the `Chain` of each
+measurement (the survey's test settings, its own excitation and responses). Each
+measurement runs the test's own stages (`virtual_test.chain.measure`: autorange on its own
+trial hits, as Testlab ranges per point, then the trigger, noise, overloads, ADC and
+screening of every virtual test; `virtual_test.chain.estimate`), and each run's records
+are reduced to its averaged spectra before the next run: memory does not grow with the
 number of points. Measurements are independent (each its own random stream, from the
 seed and the measurement's DOF id), so they run on local worker processes.
 """
@@ -32,16 +33,16 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from ..arrays import readonly
-from ..frf.estimators import h1_h2, pool
+from ..frf.estimators import pool
 from ..poleres import PoleResidue
 from ..structure.modal import Modes
 from ..structure.modal import modes as solve_modes
 from ..structure.model import AddedMass, Stage, assemble
 from ..threads import scoped_environ
-from ..virtual_test.chain import (Chain, excitation_rows, instruments, measurement_systems,
-                                  response_rows, windows)
+from ..virtual_test.chain import (Chain, estimate, excitation_rows, instruments,
+                                  measurement_systems, response_rows, windows)
+from ..virtual_test.chain import measure as measure_records
 from ..virtual_test.config import ChannelSpec
-from ..virtual_test.records import autorange, record_run
 from ..structure.config import DIRECTIONS, load_stage
 from .config import SurveySpec
 from .geometry import stage_with_geometry
@@ -179,12 +180,14 @@ def build_set(spec: SurveySpec, index: int, roving_points, measurements) -> Surv
     v_per_ms2 = sensor.charge_sensitivity_c_per_ms2 * amp.gain_v_per_c
     chains = []
     for k, mm in enumerate(measurements):
-        sub = PoleResidue(resp_sys.poles, res[:, k], direct[:, k])
-        tspec = replace(spec.base, name=f"{spec.name} {mm.name}", excitation=mm.excitation,
-                        responses=responses)
         r0, _, plane = ex[k]
-        chains.append(Chain(tspec, stage, m, hammer, tip, sensor, amp, daq, force_sys, sub,
-                            axis_rows, r0, plane, hammer.sensitivity_v_per_n, v_per_ms2))
+        chains.append(Chain(
+            spec=spec.base, stage=stage, modes=m, hammer=hammer, tip=tip, sensor=sensor,
+            amplifier=amp, daq=daq, force_sys=force_sys,
+            response_sys=PoleResidue(resp_sys.poles, res[:, k], direct[:, k]),
+            axis_rows=axis_rows, sensor_rows=out, excitation_row=r0, plane_axes=plane,
+            force_v_per_n=hammer.sensitivity_v_per_n, response_v_per_ms2=v_per_ms2,
+            measurement=f"{spec.name} {mm.name}"))
     return SurveySet(index, stage, m, tuple(roving_points), tuple(chains), tuple(measurements))
 
 
@@ -197,22 +200,19 @@ def _stream(spec: SurveySpec, mm: Measurement) -> np.random.SeedSequence:
 
 def measure(spec: SurveySpec, chain: Chain, mm: Measurement) -> MeasuredSpectra:
     """Hit one measurement ``runs x hits_per_run`` times (autoranged first) and keep each
-    run's averaged spectra (`frf.estimators.h1_h2` on the accepted hits)."""
+    run's averaged spectra: the test's stages `virtual_test.chain.measure` and
+    `virtual_test.chain.estimate`, each run reduced before the next is recorded."""
     import time
     t0 = time.process_time()
     acq = spec.base.acquisition
-    rng_range, *rng_runs = [np.random.default_rng(s)
-                            for s in _stream(spec, mm).spawn(1 + acq.runs)]
-    ranges = autorange(chain, rng_range)
     fs = chain.daq.sample_rate_hz
-    wf, wr = windows(chain.spec, chain.daq.n_samples, fs)
+    wins = windows(spec.base, chain.daq.n_samples, fs)
+    ranges, records = measure_records(chain, _stream(spec, mm), acq.runs)
     runs, hits = [], []
-    for r, rng in enumerate(rng_runs, start=1):
-        force, resp, rows = record_run(chain, r, rng, ranges)
-        acc = np.array([row.accepted for row in rows])
-        runs.append(h1_h2(force, resp, fs, wf, wr, bandwidth_hz=acq.bandwidth_hz,
-                          use=acc))
-        hits.append(tuple(rows))
+    for rec in records:
+        runs.append(estimate(rec, windows=wins, sample_rate_hz=fs,
+                             bandwidth_hz=acq.bandwidth_hz))
+        hits.append(rec.hits)
     return MeasuredSpectra(mm.index, ranges, tuple(runs), tuple(hits),
                            time.process_time() - t0)
 

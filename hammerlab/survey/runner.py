@@ -1,11 +1,12 @@
 """`run_survey`: a survey config in, a `SurveyResult` out.
 
 1. the measurements (`acquisition`): the structures, one pole-residue system each, every
-   measurement's hits reduced to its runs' spectra, on local processes;
+   measurement's hits reduced to its runs' spectra by the test's stages
+   (`virtual_test.chain.measure`, `estimate`), on local processes;
 2. the FRF matrix of every run and of all runs pooled (outputs x references x lines);
-3. ONE poly-reference identification of the whole survey
-   (`identification.identify_test`: the pooled matrix's stabilization diagram and modes,
-   every run, the modes over the runs) with shapes at every measured DOF;
+3. ONE poly-reference identification of the whole survey, the test's own stage
+   (`virtual_test.chain.identify`, wide-band: the pooled matrix's stabilization diagram and
+   modes, every run, the modes over the runs) with shapes at every measured DOF;
 4. the shapes (`shapes`): each body's rigid fit and residual, the measured label by the
    model's kinetic-energy rule, MAC against the model and AutoMAC, pairs with the model's
    modes, the visible model modes, the paper's table by frequency and measured shape;
@@ -16,22 +17,20 @@
 from __future__ import annotations
 
 import time
+from dataclasses import dataclass
 
 import numpy as np
 
-from ..comparison.table import load_table
-from ..identification.testwide import identify_test
 from ..structure.config import DIRECTIONS
 from ..structure.modal import modes as solve_modes
 from ..structure.model import assemble
-from ..virtual_test.chain import rejection_summary
+from ..virtual_test.chain import identify, identify_settings, rejection_summary, table_rows
 from .acquisition import build_set, frf_matrix, measure_all, survey_sets, tested_stage
 from .config import SurveySpec
 from .geometry import dof_rows
 from .result import ConsistencyRow, MeasurementRow, SurveyModeRow, SurveyResult, TableSummary
 from ..comparison.matching import assign_rows
-from ..virtual_test.summary import (estimate_doubt, estimates_from_identification,
-                                    shared_partner)
+from ..virtual_test.summary import estimate_doubt, shared_partner
 from .shapes import (mac_matrix, measured_labels, pair_modes, rigid_fit,
                      visible_modes)
 
@@ -107,123 +106,174 @@ def _test_matches(assignment, partner: dict, blends: set) -> list:
     return out
 
 
+def _measure(spec: SurveySpec, progress):
+    """Stages 1-2: the sets, the measurements, their spectra, and the FRF matrix of every
+    run and of all runs pooled."""
+    groups, measurements = survey_sets(spec)
+    sets = tuple(build_set(spec, i, pts, ms) for i, (pts, ms) in enumerate(groups))
+    spectra = measure_all(spec, sets, progress)
+    runs = [frf_matrix(spec, measurements, spectra, r)
+            for r in range(1, spec.base.acquisition.runs + 1)]
+    return sets, measurements, spectra, runs, frf_matrix(spec, measurements, spectra)
+
+
+def _reference_model(spec: SurveySpec, sets):
+    """The structure the shapes are compared with and its modes: the tested one (roving
+    hammer); for a roving accelerometer the stage without its roving sensors (the sets
+    differ)."""
+    if spec.method == "roving_hammer":
+        return sets[0].stage, sets[0].modes
+    stage = tested_stage(spec, ())
+    return stage, solve_modes(assemble(stage))
+
+
+@dataclass(frozen=True)
+class _Shapes:
+    """The measured shapes against the model (stage 4's arrays)."""
+
+    directions: np.ndarray
+    shapes: np.ndarray
+    fit: object
+    labels: tuple
+    band: np.ndarray
+    out_rows: np.ndarray
+    model_shapes: np.ndarray
+    mac: np.ndarray
+    automac: np.ndarray
+    f_test: np.ndarray
+    pairs: list
+    visible: dict
+
+
+def _shapes(spec: SurveySpec, stage, modes, ms) -> _Shapes:
+    """Each identified mode's shape at the measured DOFs: its rigid fit and label, MAC
+    against the model's band modes and AutoMAC, the pairs, the visible model modes."""
+    p = spec.base.processing
+    outputs = spec.outputs
+    directions = np.array([DIRECTIONS[d] for _, d in outputs], float)
+    dofs = [(pt, d) for (pt, _), d in zip(outputs, directions)]
+    shapes = np.array([m.shape for m in ms], complex).reshape(len(ms), len(outputs)).T
+    fit = rigid_fit(stage, dofs, shapes)
+    band = model_band(modes, (p.f_min_hz, p.f_max_hz))
+    out_rows = dof_rows(stage, dofs)
+    model_shapes = out_rows @ modes.shapes[:, band]
+    mac_tm = mac_matrix(shapes, model_shapes)
+    f_test = np.array([m.frequency_hz for m in ms])
+    ref_rows = dof_rows(stage, [(r.point, r.direction) for r in spec.references])
+    if spec.method == "roving_hammer":   # FRFs: references respond, the hammer DOFs excite
+        visible = visible_modes(modes, ref_rows, out_rows, list(band))
+    else:
+        visible = visible_modes(modes, out_rows, ref_rows, list(band))
+    return _Shapes(directions, shapes, fit, tuple(measured_labels(modes, fit.q)), band,
+                   out_rows, model_shapes, mac_tm, mac_matrix(shapes, shapes), f_test,
+                   pair_modes(f_test, modes.frequency_hz[band], mac_tm), visible)
+
+
+def _match_table(spec: SurveySpec, modes, estimates, sh: _Shapes, partner: dict):
+    """The one matcher: every model mode competes for the rows; a measured mode enters
+    through its partner, with its measured frequency and the label of its measured shape;
+    a doubtful mode (`identification.doubt`, as `hammerlab run` judges it) gets none, nor
+    does its partner. Returns ``(table, doubts, matches)``."""
+    table = table_rows(spec.base)
+    doubts = shared_partner([estimate_doubt(modes.frequency_hz, modes.rigid, modes.shapes,
+                                            e, sh.out_rows) for e in estimates],
+                            [partner.get(i) for i in range(len(estimates))], estimates)
+    blends = {i for i, d in enumerate(doubts) if d.doubtful}
+    measured = {partner[i]: (float(sh.f_test[i]), sh.labels[i])
+                for i in partner if i not in blends}
+    doubtful = {partner[i] for i in partner if i in blends}
+    assignment = assign_rows(table, modes, measured=measured, doubtful=doubtful)
+    return table, doubts, tuple(_test_matches(assignment, partner, blends))
+
+
+def _model_fields(m, lab, j, modes) -> dict:
+    """The row fields of an identified mode ``m`` (measured label ``lab``) against its
+    model partner ``j`` (all None without one)."""
+    if j is None:
+        return dict(model_mode=None, model_mode_hz=None, model_damping_ratio=None,
+                    model_label=None, model_error_hz=None, damping_error_pct=None,
+                    label_agrees=None)
+    mlab = modes.labels[j]
+    f_model, z_model = float(modes.frequency_hz[j]), float(modes.damping_ratio[j])
+    return dict(model_mode=j + 1, model_mode_hz=f_model, model_damping_ratio=z_model,
+                model_label=mlab.text(), model_error_hz=m.frequency_hz - f_model,
+                damping_error_pct=None if modes.damping_ratio[j] <= 0 else
+                100 * (m.damping_ratio - z_model) / z_model,
+                label_agrees=lab.body == mlab.body and lab.motion == mlab.motion)
+
+
+def _mode_row(i, m, lab, j, modes, fit, mac, mt, doubt) -> SurveyModeRow:
+    """One identified mode's row: ``m`` the mode, ``lab`` its measured label, ``j`` its
+    model partner (or None), ``mac`` their MAC, ``mt`` its table match (or None)."""
+    b = modes.assembly.stage.body_index(lab.body)
+    res = fit.residual[:, i]
+    finite = res[np.isfinite(res)]
+    return SurveyModeRow(
+        mode=i + 1, frequency_hz=m.frequency_hz, frequency_hz_std=m.frequency_hz_std,
+        damping_ratio=m.damping_ratio, damping_ratio_std=m.damping_ratio_std,
+        n_runs=m.n_runs, mpc=m.mpc, body=lab.body, motion=lab.motion,
+        share=lab.share, label=lab.text(),
+        fit_residual=float(res[b]) if np.isfinite(res[b]) else None,
+        fit_residual_max=float(finite.max()) if finite.size else None,
+        mac=mac, **_model_fields(m, lab, j, modes),
+        table_row=mt.table.row if mt else None,
+        table_experiment_hz=mt.table.experiment_hz if mt else None,
+        error_pct=mt.error_pct if mt else None,
+        shape_agrees=mt.shape_ok if mt else None,
+        doubtful=doubt.doubtful, doubt=doubt.text)
+
+
 def run_survey(spec: SurveySpec, progress=None, stage_progress=None) -> SurveyResult:
-    """Run a whole survey (module doc).
+    """Run a whole survey (module doc): the test's stages per measurement
+    (`virtual_test.chain.measure`, `estimate`), ONE `virtual_test.chain.identify` of the
+    whole FRF matrix (the wide-band method), then the shapes against the model.
 
     ``progress(done, total, measurement, spectra)`` is called as each measurement
     finishes; ``stage_progress(text)`` before each later step (identification, shapes).
     """
     t0 = time.perf_counter()
     timings = {}
-    groups, measurements = survey_sets(spec)
-    sets = tuple(build_set(spec, i, pts, ms) for i, (pts, ms) in enumerate(groups))
-    spectra = measure_all(spec, sets, progress)
+    sets, measurements, spectra, runs, pooled = _measure(spec, progress)
     timings["measurements_s"] = time.perf_counter() - t0
     acq, p = spec.base.acquisition, spec.base.processing
-    runs = [frf_matrix(spec, measurements, spectra, r) for r in range(1, acq.runs + 1)]
-    pooled = frf_matrix(spec, measurements, spectra)
     if stage_progress:
         stage_progress(f"identifying the survey: {pooled.H1.shape[0]} outputs x "
                        f"{pooled.H1.shape[1]} references, {acq.runs} runs, "
                        f"{p.f_min_hz:g}-{p.f_max_hz:g} Hz")
     t1 = time.perf_counter()
-    ident = identify_test(runs, pooled, band_hz=(p.f_min_hz, p.f_max_hz),
-                          exp_window_tau_s=p.exponential_tau_s, max_order=p.max_order)
+    found = identify(runs, pooled, identify_settings(p, method="polymax"))
+    ident = found.identification
     timings["identification_s"] = time.perf_counter() - t1
     t2 = time.perf_counter()
-    # the structure the shapes are compared with: the tested one (roving hammer); for a
-    # roving accelerometer the stage without its roving sensors (the sets differ)
-    if spec.method == "roving_hammer":
-        stage, modes = sets[0].stage, sets[0].modes
-    else:
-        stage = tested_stage(spec, ())
-        modes = solve_modes(assemble(stage))
-    outputs = spec.outputs
-    directions = np.array([DIRECTIONS[d] for _, d in outputs], float)
-    dofs = [(pt, d) for (pt, _), d in zip(outputs, directions)]
+    stage, modes = _reference_model(spec, sets)
     ms = ident.modes
-    shapes = np.array([m.shape for m in ms], complex).reshape(len(ms), len(outputs)).T
-    fit = rigid_fit(stage, dofs, shapes)
-    labels = measured_labels(modes, fit.q)
-    band = model_band(modes, (p.f_min_hz, p.f_max_hz))
-    out_rows = dof_rows(stage, dofs)
-    model_shapes = out_rows @ modes.shapes[:, band]
-    mac_tm = mac_matrix(shapes, model_shapes)
-    automac = mac_matrix(shapes, shapes)
-    f_test = np.array([m.frequency_hz for m in ms])
-    pairs = pair_modes(f_test, modes.frequency_hz[band], mac_tm)
-    ref_rows = dof_rows(stage, [(r.point, r.direction) for r in spec.references])
-    if spec.method == "roving_hammer":   # FRFs: references respond, the hammer DOFs excite
-        visible = visible_modes(modes, ref_rows, out_rows, list(band))
-    else:
-        visible = visible_modes(modes, out_rows, ref_rows, list(band))
-    table = tuple(t for t in load_table(spec.base.table_path)
-                  if spec.base.table_rows is None or t.row in spec.base.table_rows)
-    partner = {i: int(band[j]) for i, j in pairs}
-    pair_mac = {i: float(mac_tm[i, j]) for i, j in pairs}
-    # the one matcher: every model mode competes for the rows; a measured mode enters
-    # through its partner, with its measured frequency and the label of its measured
-    # shape; a doubtful mode (`identification.doubt`, as `hammerlab run` judges it) gets
-    # none, nor does its partner
-    estimates = estimates_from_identification(ident)
-    doubts = shared_partner([estimate_doubt(modes.frequency_hz, modes.rigid, modes.shapes,
-                                            e, out_rows) for e in estimates],
-                            [partner.get(i) for i in range(len(ms))], estimates)
-    blends = {i for i, d in enumerate(doubts) if d.doubtful}
-    measured = {partner[i]: (float(f_test[i]), labels[i]) for i in partner if i not in blends}
-    doubtful = {partner[i] for i in partner if i in blends}
-    assignment = assign_rows(table, modes, measured=measured, doubtful=doubtful)
-    matches = tuple(_test_matches(assignment, partner, blends))
+    sh = _shapes(spec, stage, modes, ms)
+    partner = {i: int(sh.band[j]) for i, j in sh.pairs}
+    pair_mac = {i: float(sh.mac[i, j]) for i, j in sh.pairs}
+    table, doubts, matches = _match_table(spec, modes, list(found.estimates), sh, partner)
     by_mode = {mt.index: mt for mt in matches if mt.index is not None}
-    rows = []
-    for i, (m, lab) in enumerate(zip(ms, labels)):
-        j = partner.get(i)
-        b = modes.assembly.stage.body_index(lab.body)
-        res = fit.residual[:, i]
-        finite = res[np.isfinite(res)]
-        mt = by_mode.get(i)
-        mlab = modes.labels[j] if j is not None else None
-        rows.append(SurveyModeRow(
-            mode=i + 1, frequency_hz=m.frequency_hz, frequency_hz_std=m.frequency_hz_std,
-            damping_ratio=m.damping_ratio, damping_ratio_std=m.damping_ratio_std,
-            n_runs=m.n_runs, mpc=m.mpc, body=lab.body, motion=lab.motion,
-            share=lab.share, label=lab.text(),
-            fit_residual=float(res[b]) if np.isfinite(res[b]) else None,
-            fit_residual_max=float(finite.max()) if finite.size else None,
-            model_mode=None if j is None else j + 1,
-            model_mode_hz=None if j is None else float(modes.frequency_hz[j]),
-            model_damping_ratio=None if j is None else float(modes.damping_ratio[j]),
-            model_label=None if mlab is None else mlab.text(),
-            mac=pair_mac.get(i),
-            model_error_hz=None if j is None else m.frequency_hz - float(modes.frequency_hz[j]),
-            damping_error_pct=None if j is None or modes.damping_ratio[j] <= 0 else
-            100 * (m.damping_ratio - float(modes.damping_ratio[j]))
-            / float(modes.damping_ratio[j]),
-            label_agrees=None if mlab is None else
-            (lab.body == mlab.body and lab.motion == mlab.motion),
-            table_row=mt.table.row if mt else None,
-            table_experiment_hz=mt.table.experiment_hz if mt else None,
-            error_pct=mt.error_pct if mt else None,
-            shape_agrees=mt.shape_ok if mt else None,
-            doubtful=doubts[i].doubtful, doubt=doubts[i].text))
+    rows = tuple(_mode_row(i, m, lab, partner.get(i), modes, sh.fit, pair_mac.get(i),
+                           by_mode.get(i), doubts[i])
+                 for i, (m, lab) in enumerate(zip(ms, sh.labels)))
     consistency, set_freq = ((), None)
     if spec.method == "roving_accelerometer":
-        consistency, set_freq = _consistency(sets, modes, band, ms, pairs)
+        consistency, set_freq = _consistency(sets, modes, sh.band, ms, sh.pairs)
     timings["shapes_s"] = time.perf_counter() - t2
     c = sets[0].chains[0]
+    fit = sh.fit
     return SurveyResult(
         spec=spec, stage=stage, modes=modes, hammer=c.hammer, tip=c.tip, sensor=c.sensor,
-        amplifier=c.amplifier, daq=c.daq, outputs=tuple(outputs), output_directions=directions,
-        references=tuple(spec.references),
+        amplifier=c.amplifier, daq=c.daq, outputs=tuple(spec.outputs),
+        output_directions=sh.directions, references=tuple(spec.references),
         measurements=_measurement_rows(measurements, spectra),
         hits=tuple(s.hits for s in spectra), frequency_hz=pooled.frequency_hz,
         H1=pooled.H1, coherence=pooled.coherence, n_averages=pooled.n_averages,
         runs_H1=np.array([r.H1 for r in runs]),
         runs_coherence=np.array([r.coherence for r in runs]),
-        identification=ident, shapes=shapes, rigid_q=fit.q, fit_residual=fit.residual,
-        body_rank=fit.rank, body_dofs=fit.n_dofs, labels=labels, model_band=band,
-        model_shapes=model_shapes, mac=mac_tm, automac=automac, pairs=tuple(pairs),
-        visible=visible, table=table, table_matches=matches,
-        table_summary=_table_summary(matches), rows=tuple(rows), consistency=consistency,
+        identification=ident, shapes=sh.shapes, rigid_q=fit.q, fit_residual=fit.residual,
+        body_rank=fit.rank, body_dofs=fit.n_dofs, labels=sh.labels, model_band=sh.band,
+        model_shapes=sh.model_shapes, mac=sh.mac, automac=sh.automac, pairs=tuple(sh.pairs),
+        visible=sh.visible, table=table, table_matches=matches,
+        table_summary=_table_summary(matches), rows=rows, consistency=consistency,
         set_frequencies_hz=set_freq, timings_s=timings,
         elapsed_s=time.perf_counter() - t0)
