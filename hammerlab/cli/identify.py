@@ -71,60 +71,63 @@ def channel_rows(stored, channels) -> np.ndarray:
     return rows
 
 
+def stored_settings(stored, method: str, band_hz, max_order: int, *, select_hz=None,
+                    poles_rad_s=None):
+    """The `virtual_test.chain.IdentifySettings` of a `read_result`: ``method``,
+    ``band_hz`` and ``max_order`` as given, the exponential window's time constant, the
+    peak prominence and coherence threshold the test used (its section attributes)."""
+    from ..virtual_test.chain import IdentifySettings
+    sec = stored.section_attrs
+    tau = float(sec["exponential_tau_s"])
+    return IdentifySettings(method=method, band_hz=tuple(band_hz),
+                            exp_window_tau_s=tau if np.isfinite(tau) else None,
+                            max_order=max_order,
+                            prominence_db=float(sec.get("prominence_db", 3.0)),
+                            min_coherence=float(sec.get("min_coherence", 0.9)),
+                            select_hz=select_hz, poles_rad_s=poles_rad_s)
+
+
+def stored_pooled(stored):
+    """The pooled `FRFEstimate` of a `read_result` (the mean spectral densities of the
+    runs where the file does not keep the pooled ones)."""
+    from ..frf.estimators import FRFEstimate
+    runs = [r.frf for r in stored.runs]
+    av = stored.average
+    gff = av["Gff"] if "Gff" in av else np.mean([r.Gff for r in runs], axis=0)
+    return FRFEstimate(av["frequency_hz"], av["H1"], av["H2"], av["coherence"], gff,
+                       av.get("Gyy", np.mean([r.Gyy for r in runs], axis=0)),
+                       av.get("Gfy", np.mean([r.Gfy for r in runs], axis=0)),
+                       sum(r.n_averages for r in runs))
+
+
 def identify_stored(stored, method: str, band_hz, max_order: int, *, select_hz=None,
                     poles_rad_s=None):
     """(rows, TestIdentification or None) for a `read_result` of a test file.
 
-    The modes are those `hammerlab run` reports with the same method (`virtual_test.
-    summary`: `estimates_from_identification`, `estimates_from_peak_lists`). Each mode's
-    model partner is the one `hammerlab run` names (`comparison.matching`'s rule): by MAC
-    over the channels where the wide-band shape spans 3 or more of them (`channel_rows`),
-    by frequency otherwise; its doubt is `hammerlab run`'s (`summary.estimate_doubt`,
-    `summary.shared_partner`).
+    The modes are `hammerlab run`'s identify stage (`virtual_test.chain.identify`) on the
+    file's runs and pooled FRF with the same method. Each mode's model partner and doubt
+    are `hammerlab run`'s (`virtual_test.summary.partners_and_doubts`): by MAC over the
+    channels where the wide-band shape spans 3 or more of them (`channel_rows`), by
+    frequency otherwise.
 
     ``select_hz`` or ``poles_rad_s``: the user's pick for the wide-band method
     (`identification.identify_test`; raises `identification.manual.PickError`)."""
-    from ..comparison.matching import partner_from_arrays
-    from ..frf.estimators import FRFEstimate
-    from ..identification.peaks import pick_peaks
-    from ..identification.testwide import identify_test
-    from ..virtual_test.summary import (estimate_doubt, estimates_from_identification,
-                                        estimates_from_peak_lists, shared_partner)
-    sec = stored.section_attrs
-    tau = float(sec["exponential_tau_s"])
-    tau = tau if np.isfinite(tau) else None
-    runs = [r.frf for r in stored.runs]
-    av = stored.average
-    n_avg = sum(r.n_averages for r in runs)
-    gff = av["Gff"] if "Gff" in av else np.mean([r.Gff for r in runs], axis=0)
-    pooled = FRFEstimate(av["frequency_hz"], av["H1"], av["H2"], av["coherence"], gff,
-                         av.get("Gyy", np.mean([r.Gyy for r in runs], axis=0)),
-                         av.get("Gfy", np.mean([r.Gfy for r in runs], axis=0)), n_avg)
+    from ..virtual_test.chain import identify
+    from ..virtual_test.summary import partners_and_doubts
+    settings = stored_settings(stored, method, band_hz, max_order, select_hz=select_hz,
+                               poles_rad_s=poles_rad_s)
+    found = identify([r.frf for r in stored.runs], stored_pooled(stored), settings)
+    ident = found.identification
+    estimates = sorted(found.estimates, key=lambda e: e.frequency_hz)
     channels = [c["dof_id"] for c in stored.channels if c["role"] == "response"]
-    ident = None
-    if method == "polymax":
-        ident = identify_test(runs, pooled, band_hz=band_hz, exp_window_tau_s=tau,
-                              max_order=max_order, select_hz=select_hz,
-                              poles_rad_s=poles_rad_s)
-        found = estimates_from_identification(ident)
-    else:
-        prom = float(sec.get("prominence_db", 3.0))
-        coh = float(sec.get("min_coherence", 0.9))
-        found = estimates_from_peak_lists(
-            [[pick_peaks(r.frequency_hz, r.H1[c], r.coherence[c], f_min_hz=band_hz[0],
-                         f_max_hz=band_hz[1], prominence_db=prom, min_coherence=coh,
-                         exp_window_tau_s=tau) for r in runs] for c in range(len(channels))])
-    found = sorted(found, key=lambda e: e.frequency_hz)
     modes = stored.model["modes"]
     fm = np.asarray(modes["frequency_hz"])
     shape_rows = channel_rows(stored, channels) if len(channels) >= 3 else None
     selection = ident.diagram.selection if ident is not None else "auto"
-    part = [partner_from_arrays(fm, modes["rigid"], modes["shapes"], e.frequency_hz,
-                                shape=e.shape, shape_rows=shape_rows) for e in found]
-    doubts = shared_partner([estimate_doubt(fm, modes["rigid"], modes["shapes"], e,
-                                            shape_rows) for e in found], part, found)
+    part, doubts = partners_and_doubts(fm, modes["rigid"], modes["shapes"], estimates,
+                                       shape_rows)
     rows = []
-    for e, j, d in zip(found, part, doubts):
+    for e, j, d in zip(estimates, part, doubts):
         near = j is not None
         rows.append({"frequency_hz": float(e.frequency_hz),
                      "frequency_hz_std": float(e.frequency_hz_std),

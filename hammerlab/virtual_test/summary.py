@@ -18,7 +18,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..comparison.matching import PARTNER_HZ, PARTNER_REL, near_macs, partner, track
+from ..comparison.matching import (PARTNER_HZ, PARTNER_REL, near_macs,
+                                   partner_from_arrays, track)
 from ..comparison.table import shape_agrees
 from ..identification.doubt import Doubt, judge, model_candidates, picked_candidates
 from ..identification.peaks import peak_candidates, summarise_runs
@@ -27,6 +28,7 @@ from .result import SummaryRow
 __all__ = ["TABLE_MATCH_REL", "MODEL_MATCH_HZ", "MODEL_MATCH_REL", "RUN_GROUP_TOL_HZ",
            "ModeEstimate", "estimates_from_peak_lists",
            "estimates_from_identification", "estimate_doubt", "shared_partner",
+           "partners_and_doubts",
            "summarise", "peaks_outside_band"]
 
 TABLE_MATCH_REL = 0.10          # the paper's claim: every mode within 10 %
@@ -121,6 +123,22 @@ def shared_partner(doubts, partners, estimates) -> list[Doubt]:
     return out
 
 
+def partners_and_doubts(model_frequency_hz, rigid, model_shapes, estimates,
+                        shape_rows) -> tuple[list, list]:
+    """Each mode estimate's model partner (`comparison.matching.partner_from_arrays`: by
+    MAC over the channels of ``shape_rows`` where its shape spans 3 or more, by frequency
+    otherwise; None without one) and its doubt (`estimate_doubt`, `shared_partner`): what
+    every comparison of identified modes with a model starts from (`summarise`,
+    `hammerlab identify`). The model by its arrays: natural frequencies Hz, rigid flags,
+    shapes (n_dof, n_modes)."""
+    part = [partner_from_arrays(model_frequency_hz, rigid, model_shapes, e.frequency_hz,
+                                shape=getattr(e, "shape", None), shape_rows=shape_rows)
+            for e in estimates]
+    doubts = shared_partner([estimate_doubt(model_frequency_hz, rigid, model_shapes, e,
+                                            shape_rows) for e in estimates], part, estimates)
+    return part, doubts
+
+
 def summarise(spec, modes, estimates, table, method: str, *, nominal,
               shape_rows=None, synthesis=None) -> tuple[SummaryRow, ...]:
     """Summary rows of a test: each mode estimate with its model partner and its row of the
@@ -137,12 +155,8 @@ def summarise(spec, modes, estimates, table, method: str, *, nominal,
     each row its FRF's synthesis correlation and error.
     """
     m = modes
-    part = []
-    for e in estimates:
-        shape = getattr(e, "shape", None)
-        part.append(partner(m, e.frequency_hz, shape=shape, shape_rows=shape_rows))
-    doubts = shared_partner([estimate_doubt(m.frequency_hz, m.rigid, m.shapes, e, shape_rows)
-                             for e in estimates], part, estimates)
+    part, doubts = partners_and_doubts(m.frequency_hz, m.rigid, m.shapes, estimates,
+                                       shape_rows)
     doubtful = {j for j, d in zip(part, doubts) if d.doubtful and j is not None}
     nominal_modes, nominal_assignment = nominal
     tracked = track(m, nominal_modes)
