@@ -33,7 +33,8 @@ from .formatting import display_headers, display_rows
 from .frfplot import FRFView, draw_frf
 from .hdf5.codec import read_table
 from .hdf5.layout import SYNTHESIS
-from .hdf5.reader import read_identification
+from .hdf5.reader import read_identification, read_synthesis
+from .plots import build_frf_view
 from .stabilization_plot import plot_stabilization
 from .staging import staged
 
@@ -105,46 +106,31 @@ def _load(path: Path) -> dict:
             if "average" in sec else {},
             "synthesis": {k: sec[SYNTHESIS].attrs[k] for k in sec[SYNTHESIS].attrs}
             if SYNTHESIS in sec else None,
+            "synthesis_model": read_synthesis(sec),
             "runs": runs,
         }
 
 
 # ----------------------------------------------------------------------------- figures
 def _frf_view(d) -> FRFView:
-    """The FRF figure's data from the file (the same figure `hammerlab run` draws)."""
+    """The FRF figure's data from the file, by the builder of the figure `hammerlab run`
+    draws (`plots.build_frf_view`; the file keeps no noise-free H1)."""
     sec, av = d["sec"], d["avg"]
-    dof = [c["dof_id"] for c in d["channels"]]
-    modes = tuple((dof.index(r["channel"]), float(r["peak_hz_mean"])) for r in d["summary"])
-    matched: dict = {}
-    for r in d["comparison"]:
-        matched.setdefault(r["table_row"], set()).add(dof.index(r["channel"]))
-    table = tuple((t["row"], float(t["experiment_hz"]), frozenset(matched.get(t["row"], ())))
-                  for t in d["paper"])
     gff = av["Gff"] if "Gff" in av else np.mean([r["Gff"] for r in d["runs"]], axis=0)
-    syn = d["synthesis"]
-    return FRFView(
-        test=d["test"], title=f"{d['test']}: {sec['description']}",
-        reference=str(sec["excitation_dof_id"]), channels=tuple(dof),
+    return build_frf_view(
+        test=d["test"], description=str(sec["description"]),
+        reference=str(sec["excitation_dof_id"]), channels=[c["dof_id"] for c in d["channels"]],
         frequency_hz=av["frequency_hz"], average_h1=av["H1"], coherence=av["coherence"],
-        gff=gff, n_averages=int(sum(r["n_averages"] for r in d["runs"])),
-        run_names=tuple(r["name"] for r in d["runs"]), runs_h1=tuple(r["H1"] for r in d["runs"]),
-        modes=modes, table=table,
-        analysis_band_hz=(float(sec.get("min_frequency_hz", 0.0)),
-                          float(sec.get("max_frequency_hz", np.inf))),
+        gff=gff, n_averages=sum(r["n_averages"] for r in d["runs"]),
+        runs=[(r["name"], r["H1"]) for r in d["runs"]],
+        modes=[(r["channel"], r["peak_hz_mean"], r["table_row"]) for r in d["summary"]],
+        table=[(t["row"], t["experiment_hz"]) for t in d["paper"]],
+        band_hz=(float(sec.get("min_frequency_hz", 0.0)),
+                 float(sec.get("max_frequency_hz", np.inf))),
         min_coherence=float(sec.get("min_coherence", 0.0)),
-        outside_band=tuple((int(r["channel_index"]), float(r["frequency_hz"]))
-                           for r in d["outside"]),
+        outside_band=[(r["channel_index"], r["frequency_hz"]) for r in d["outside"]],
         method=d["identification"].method if d["identification"] is not None else "peaks",
-        synthesis=av.get(SYNTHESIS.split("/", 1)[1]) if syn is not None else None,
-        synthesis_label="" if syn is None else _synthesis_label(int(syn["n_modes"])),
-        synthesis_fit=() if syn is None else tuple(
-            (float(c), float(e)) for c, e in zip(np.atleast_1d(syn["synthesis_correlation"]),
-                                                 np.atleast_1d(syn["synthesis_error_pct"]))))
-
-
-def _synthesis_label(n_modes: int) -> str:
-    """The legend of a synthesis, as `identification.synthesis.Synthesis.label` says it."""
-    return f"synthesis ({n_modes} mode{'s' if n_modes != 1 else ''} + residuals)"
+        synthesis=d["synthesis_model"])
 
 
 def _frf_figure(d, k: int, unwrapped_phase: bool = False) -> Figure:
@@ -300,7 +286,7 @@ def _synthesis_section(d) -> str:
              "synthesis_error_pct": f"{err:.3g}"}
             for c, corr, err in zip(d["channels"], np.atleast_1d(syn["synthesis_correlation"]),
                                     np.atleast_1d(syn["synthesis_error_pct"]))]
-    lead = (f"{html.escape(_synthesis_label(int(syn['n_modes'])))}, "
+    lead = (f"{html.escape(d['synthesis_model'].label)}, "
             f"{int(syn['n_background_poles'])} "
             f"background poles, over {band[0]:g}-{band[1]:g} Hz against the pooled H1: "
             f"correlation = |&Sigma; H1 conj(Hs)|&sup2; / (&Sigma; |H1|&sup2; &Sigma; "
