@@ -333,6 +333,42 @@ def test_noise_free_measurement_reads_the_exact_chain_and_keeps_no_records(block
         assert all(np.shape(getattr(e, k))[-1] != n for k in ("H1", "Gyy", "Gfy", "Gff"))
 
 
+def test_a_measurement_is_the_test_stages_on_its_own_stream(block_dir):
+    """A survey measurement's spectra are, bit for bit, the records and estimates of the
+    test pipeline's low-level parts composed here by hand (ranging hits, then each run's
+    hits, `h1_h2` over the accepted ones) on the stream of the seed, the survey's name,
+    the measurement's DOF and its set; its chain takes the survey's settings as they are
+    (no test made up per measurement) and names the measurement in messages."""
+    import zlib
+
+    from hammerlab.frf.estimators import h1_h2
+    from hammerlab.virtual_test.chain import windows
+    from hammerlab.virtual_test.records import autorange, record_run
+    spec = load_survey(block_dir / "pair.yaml", {"acquisition": {"runs": 2,
+                                                                  "hits_per_run": 3}})
+    groups, _ = survey_sets(spec)
+    st = build_set(spec, 0, *groups[0])
+    k = 2
+    chain, mm = st.chains[k], st.measurements[k]
+    assert chain.spec is spec.base and chain.name == f"{spec.name} {mm.excitation.dof_id}"
+    got = measure(spec, chain, mm)
+    key = f"{spec.name}|{mm.excitation.dof_id}|{mm.set_index}".encode()
+    seeds = np.random.SeedSequence([spec.base.seed, zlib.crc32(key)]).spawn(3)
+    rngs = [np.random.default_rng(s) for s in seeds]
+    ranges = autorange(chain, rngs[0])
+    assert got.ranges_v == ranges
+    fs = chain.daq.sample_rate_hz
+    wf, wr = windows(spec.base, chain.daq.n_samples, fs)
+    for r in (1, 2):
+        force, resp, rows = record_run(chain, r, rngs[r], ranges)
+        want = h1_h2(force, resp, fs, wf, wr, bandwidth_hz=spec.base.acquisition.bandwidth_hz,
+                     use=np.array([h.accepted for h in rows]))
+        est = got.runs[r - 1]
+        for name in ("H1", "H2", "coherence", "Gff", "Gyy", "Gfy"):
+            assert np.array_equal(getattr(est, name), getattr(want, name)), name
+        assert got.hits[r - 1] == tuple(rows)
+
+
 # ----------------------------------------------------------------------------- the pair
 def test_close_pair_separated_by_shape(pair):
     m = pair.modes

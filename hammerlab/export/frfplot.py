@@ -37,8 +37,8 @@ import numpy as np
 
 from ..frf.estimators import FORCE_DROP_DB, usable_force
 
-__all__ = ["FORCE_DROP_DB", "FRFView", "usable_force", "phase_deg", "draw_frf",
-           "SYNTHESIS_COLOR", "SYNTHESIS_STYLE", "NO_SYNTHESIS_TEXT"]
+__all__ = ["FORCE_DROP_DB", "FRFView", "build_frf_view", "usable_force", "phase_deg",
+           "draw_frf", "SYNTHESIS_COLOR", "SYNTHESIS_STYLE", "NO_SYNTHESIS_TEXT"]
 
 RUN_ALPHA = 0.4
 CHANNEL_COLORS = ("#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b")
@@ -74,6 +74,45 @@ class FRFView:
     synthesis: np.ndarray | None = None   # channels x lines, NaN outside the band
     synthesis_label: str = ""        # "synthesis (10 modes + residuals)"
     synthesis_fit: tuple = ()        # per channel (correlation 0..1, error %)
+
+
+def build_frf_view(*, test: str, description: str, reference: str, channels, frequency_hz,
+                   average_h1, coherence, gff, n_averages: int, runs, modes, table,
+                   band_hz, min_coherence: float, outside_band, method: str,
+                   synthesis=None, expected_h1=None):
+    """The `frfplot.FRFView` of a test, from plain inputs: the one builder of the FRF
+    figure `hammerlab run` draws from its result (`plots.frf_view`) and `hammerlab report`
+    redraws from the file.
+
+    ``channels``: the response point ids; the pooled ``average_h1`` and ``coherence``
+    (channels x lines), force autospectrum ``gff`` (N^2/Hz) and averages; ``runs``:
+    ``(name, H1)`` per run; ``modes``: ``(channel id, frequency Hz, table row or None)``
+    per identified mode (the summary); ``table``: ``(row, experiment Hz)`` per row of
+    the paper's table; ``band_hz``: the analysis band; ``outside_band``: ``(channel
+    index, Hz)`` of the coherent peaks outside it; ``synthesis``: the pooled FRF's
+    `identification.synthesis.Synthesis` (None: peak picking); ``expected_h1``: the
+    noise-free H1 (channels x lines), None where it is not known (a file)."""
+    dof = list(channels)
+    matched: dict = {}
+    for ch, _, row in modes:
+        if row is not None:
+            matched.setdefault(row, set()).add(dof.index(ch))
+    syn = synthesis
+    return FRFView(
+        test=test, title=f"{test}: {description}", reference=reference,
+        channels=tuple(dof), frequency_hz=frequency_hz, average_h1=average_h1,
+        coherence=coherence, gff=gff, n_averages=int(n_averages),
+        run_names=tuple(name for name, _ in runs), runs_h1=tuple(h for _, h in runs),
+        expected_h1=expected_h1,
+        modes=tuple((dof.index(ch), float(f)) for ch, f, _ in modes),
+        table=tuple((row, float(f), frozenset(matched.get(row, ()))) for row, f in table),
+        analysis_band_hz=(float(band_hz[0]), float(band_hz[1])),
+        min_coherence=float(min_coherence),
+        outside_band=tuple((int(c), float(f)) for c, f in outside_band), method=method,
+        synthesis=None if syn is None else syn.full_axis(np.size(frequency_hz))[:, 0, :],
+        synthesis_label="" if syn is None else syn.label,
+        synthesis_fit=() if syn is None else tuple(
+            (float(c), float(e)) for c, e in zip(syn.correlation[:, 0], syn.error_pct[:, 0])))
 
 
 def phase_deg(H, unwrapped: bool = False) -> np.ndarray:

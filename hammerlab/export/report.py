@@ -30,11 +30,10 @@ import yaml
 from matplotlib.figure import Figure
 
 from .formatting import display_headers, display_rows
-from .frfplot import FRFView, draw_frf
+from .frfplot import FRFView, build_frf_view, draw_frf
 from .hdf5.codec import read_table
 from .hdf5.layout import SYNTHESIS
 from .hdf5.reader import read_identification, read_synthesis
-from .plots import build_frf_view
 from .stabilization_plot import plot_stabilization
 from .staging import staged
 
@@ -114,7 +113,7 @@ def _load(path: Path) -> dict:
 # ----------------------------------------------------------------------------- figures
 def _frf_view(d) -> FRFView:
     """The FRF figure's data from the file, by the builder of the figure `hammerlab run`
-    draws (`plots.build_frf_view`; the file keeps no noise-free H1)."""
+    draws (`frfplot.build_frf_view`; the file keeps no noise-free H1)."""
     sec, av = d["sec"], d["avg"]
     gff = av["Gff"] if "Gff" in av else np.mean([r["Gff"] for r in d["runs"]], axis=0)
     return build_frf_view(
