@@ -182,6 +182,22 @@ def _user_pick(select, poles_path, method, band_hz):
     return None, modal_to_pole(f, z), describe
 
 
+def _write_wideband(stored, ident, out: Path, h5file, rows, poles_path) -> list:
+    """The wide-band method's stabilization.png and identification.h5 in ``out``."""
+    from ..export.hdf5.identification import write_identification_file
+    from ..export.stabilization_plot import plot_stabilization
+    manual = ident.diagram.selection == "manual"
+    png = plot_stabilization(ident.diagram, out / "stabilization.png",
+                             title=f"{stored.test}: stabilization diagram of the pooled FRF"
+                                   + (", the user's pick" if manual else ""))
+    channels = [c["dof_id"] for c in stored.channels if c["role"] == "response"]
+    h5 = write_identification_file(out / "identification.h5", ident, source=h5file,
+                                   test=stored.test, run_numbers=[r.run for r in stored.runs],
+                                   channels=channels, rows=rows, units=ROW_UNITS,
+                                   poles_file=poles_path)
+    return [png, h5]
+
+
 @click.command()
 @click.argument("h5file", metavar="FILE.h5", type=click.Path(dir_okay=False))
 @click.option("--method", type=click.Choice(["polymax", "peaks"]), default="polymax",
@@ -244,19 +260,8 @@ def identify(h5file, method, band, max_order, select, poles_path, out_dir, fmt):
     write_rows(out / "modes.csv", cols, rows)
     written = [out / "modes.csv"]
     if ident is not None:
-        from ..export.hdf5.identification import write_identification_file
-        from ..export.stabilization_plot import plot_stabilization
-        manual = ident.diagram.selection == "manual"
-        written.append(plot_stabilization(
-            ident.diagram, out / "stabilization.png",
-            title=f"{stored.test}: stabilization diagram of the pooled FRF"
-                  + (", the user's pick" if manual else "")))
-        channels = [c["dof_id"] for c in stored.channels if c["role"] == "response"]
-        written.append(write_identification_file(
-            h5_out, ident, source=h5file, test=stored.test,
-            run_numbers=[r.run for r in stored.runs], channels=channels,
-            rows=[{k: r[k] for k in cols} for r in rows], units=ROW_UNITS,
-            poles_file=poles_path))
+        written += _write_wideband(stored, ident, out, h5file,
+                                   [{k: r[k] for k in cols} for r in rows], poles_path)
     if fmt == "json":
         click.echo(to_json(rows))
     else:
