@@ -26,35 +26,22 @@ _CYCLE = ("#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b")
 
 
 def frf_view(result):
-    """The `frfplot.FRFView` of a test result (the same figure `hammerlab report` draws from
-    the file)."""
-    from .frfplot import FRFView
+    """The `frfplot.FRFView` of a test result (`frfplot.build_frf_view`, the builder
+    `hammerlab report` uses on the file)."""
+    from .frfplot import build_frf_view
     spec = result.spec
     av = result.average
-    dof = [c.dof_id for c in spec.responses]
-    modes = tuple((dof.index(r.channel), float(r.peak_hz_mean)) for r in result.summary)
-    matched = {}
-    for r in result.summary:
-        if r.table_row is not None:
-            matched.setdefault(r.table_row, set()).add(dof.index(r.channel))
-    table = tuple((t.row, float(t.experiment_hz), frozenset(matched.get(t.row, ())))
-                  for t in result.table)
     p = spec.processing
-    syn = result.synthesis
-    return FRFView(
-        test=spec.name, title=f"{spec.name}: {spec.description}",
-        reference=spec.excitation.dof_id, channels=tuple(dof), frequency_hz=av.frequency_hz,
+    return build_frf_view(
+        test=spec.name, description=spec.description, reference=spec.excitation.dof_id,
+        channels=[c.dof_id for c in spec.responses], frequency_hz=av.frequency_hz,
         average_h1=av.H1, coherence=av.coherence, gff=av.Gff, n_averages=av.n_averages,
-        run_names=tuple(f"run_{r.run:02d}" for r in result.runs),
-        runs_h1=tuple(r.frf.H1 for r in result.runs), expected_h1=result.expected_h1,
-        modes=modes, table=table, analysis_band_hz=(p.f_min_hz, p.f_max_hz),
-        min_coherence=p.min_coherence,
-        outside_band=tuple((c, f) for c, f, _ in result.outside_band),
-        method=p.method,
-        synthesis=None if syn is None else syn.full_axis(av.frequency_hz.size)[:, 0, :],
-        synthesis_label="" if syn is None else syn.label,
-        synthesis_fit=() if syn is None else tuple(
-            (float(c), float(e)) for c, e in zip(syn.correlation[:, 0], syn.error_pct[:, 0])))
+        runs=[(f"run_{r.run:02d}", r.frf.H1) for r in result.runs],
+        modes=[(r.channel, r.peak_hz_mean, r.table_row) for r in result.summary],
+        table=[(t.row, t.experiment_hz) for t in result.table],
+        band_hz=(p.f_min_hz, p.f_max_hz), min_coherence=p.min_coherence,
+        outside_band=[(c, f) for c, f, _ in result.outside_band], method=p.method,
+        synthesis=result.synthesis, expected_h1=result.expected_h1)
 
 
 def plot_frf(result, path: Path, unwrapped_phase: bool = False) -> Path:
