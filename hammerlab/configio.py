@@ -27,6 +27,7 @@ import importlib.resources
 import math
 import os
 import re
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Iterable
 
@@ -35,11 +36,14 @@ import yaml
 
 from . import units
 from .errors import InputError
+from .limits import BOUNDS
 
-__all__ = ["Tree", "Section", "shipped", "shipped_names", "resolve_config", "portable_ref", "load_yaml",
+__all__ = ["Tree", "Section", "Field", "REQUIRED", "shipped", "shipped_names", "resolve_config", "portable_ref", "load_yaml",
            "load_tree", "deep_merge", "plain", "MAX_DEPTH", "KINDS", "COMMAND_LINE"]
 
 _MISSING = object()
+#: the default of a `Field` that must be written
+REQUIRED = _MISSING
 
 #: deepest nesting of mappings and lists a config may have
 MAX_DEPTH = 32
@@ -238,21 +242,37 @@ def deep_merge(base: dict, override: dict, origin: str | None = None) -> Tree:
 
 
 # ----------------------------------------------------------------------------- loading
-# `size: [288, 319, 33] mm` is what an engineer writes, but plain YAML cannot parse a flow
-# list followed by a unit. Such values are quoted before parsing (one line at a time).
-_LIST_WITH_UNIT = re.compile(
-    r"^(?P<head>\s*(?:-\s+)?[^\s#:'\"][^:#]*:\s+|\s*-\s+)"
-    r"(?P<value>\[[^#'\"]*\]\s*[A-Za-z%µμ(][^#'\"]*?)(?P<tail>\s*(?:#.*)?)$")
+# The old dialect wrote a flow list followed by a unit (`size: [288, 319, 33] mm`), which
+# plain YAML rejects. It is no longer read: a file that fails to parse and has such a value
+# is told, in one line, how to write it now (`size: "[288, 319, 33] mm"`).
+_UNIT_START = r"[A-Za-z%µμ(]"
+_OLD_DIALECT = re.compile(
+    r"(?:(?P<key>[^\s:{},\[\]#'\"]+):\s+|(?:^|[\s\[,])-\s+)"
+    rf"(?P<value>\[(?:[^\[\]#'\"]|\[[^\[\]#'\"]*\])*\]\s*{_UNIT_START}[^,{{}}#'\"]*)")
+#: an old-dialect value this long is shown shortened in the message
+_OLD_ECHO = 48
 
 
-def _quote_lists_with_units(text: str) -> str:
-    out = []
-    for line in text.splitlines():
-        m = _LIST_WITH_UNIT.match(line)
+def old_dialect_value(text: str) -> tuple[int, str | None, str] | None:
+    """The first value of ``text`` written in the old dialect (a flow list followed by a
+    unit, outside comments): (line number from 1, its key or None for a list item, the
+    value as written), or None."""
+    for n, line in enumerate(text.splitlines(), 1):
+        body = re.sub(r"(^|\s)#.*$", "", line)
+        m = _OLD_DIALECT.search(body)
         if m:
-            line = f"{m.group('head')}\"{m.group('value')}\"{m.group('tail')}"
-        out.append(line)
-    return "\n".join(out)
+            return n, m.group("key"), m.group("value").strip()
+    return None
+
+
+def _old_dialect_error(file: str, found: tuple[int, str | None, str]) -> InputError:
+    line, key, value = found
+    if len(value) > _OLD_ECHO:
+        unit = value[value.rindex("]") + 1:].strip()
+        value = value[:_OLD_ECHO - len(unit) - 6].rstrip(", ") + ", ...] " + unit
+    write = f'{key}: "{value}"' if key else f'- "{value}"'
+    return InputError(f"line {line}: a list followed by a unit is not YAML; "
+                      f"write it as a string: {write}", file=file, key=key)
 
 
 _BaseLoader = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
@@ -261,6 +281,33 @@ _BaseLoader = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
 class _DuplicateKey(Exception):
     def __init__(self, key, mark):
         self.key, self.mark = key, mark
+
+
+class _TooDeep(Exception):
+    def __init__(self, mark):
+        self.mark = mark
+
+
+def _key_on_line(text: str, line: int) -> str | None:
+    """The mapping key written on line ``line`` (from 0) of ``text``, if any."""
+    lines = text.splitlines()
+    m = re.match(r"\s*(?:-\s+)?([^\s:#'\"{}\[\],]+):(?:\s|$)", lines[line]) \
+        if line < len(lines) else None
+    return m.group(1) if m else None
+
+
+def _check_depth(text: str) -> None:
+    """Raise `_TooDeep` at the first mapping or list nested deeper than `MAX_DEPTH`, from
+    the parser's events (before anything is built, and whatever limit the YAML library
+    has of its own)."""
+    depth = 0
+    for event in yaml.parse(text, Loader=_BaseLoader):
+        if isinstance(event, yaml.CollectionStartEvent):
+            depth += 1
+            if depth > MAX_DEPTH:
+                raise _TooDeep(event.start_mark)
+        elif isinstance(event, yaml.CollectionEndEvent):
+            depth -= 1
 
 
 class _StrictLoader(_BaseLoader):
@@ -311,9 +358,10 @@ def parse_yaml_file(path: str | Path) -> Tree:
     """Load a YAML mapping as a `Tree` (every key's origin is ``path``), turning every
     failure into one `InputError` line.
 
-    Values written as ``[a, b, c] unit`` are accepted (see `_quote_lists_with_units`).
-    Refused: duplicate keys, nesting deeper than `MAX_DEPTH`, anything but a mapping at the
-    top, and non-UTF-8 text.
+    The file is plain YAML (`yaml.safe_load` reads it the same way). Refused: duplicate
+    keys, nesting deeper than `MAX_DEPTH`, anything but a mapping at the top, non-UTF-8
+    text, and the old dialect's unquoted ``[a, b, c] unit`` (the message says how to write
+    it now, `old_dialect_value`).
     """
     path = Path(path)
     file = str(path)
@@ -332,13 +380,20 @@ def parse_yaml_file(path: str | Path) -> Tree:
     if "\x00" in text:
         raise InputError("binary data, not YAML text", file=file)
     try:
-        data = yaml.load(_quote_lists_with_units(text), Loader=_StrictLoader)
+        _check_depth(text)
+        data = yaml.load(text, Loader=_StrictLoader)
+    except _TooDeep as exc:
+        raise InputError(f"line {exc.mark.line + 1}: nested deeper than {MAX_DEPTH} levels",
+                         file=file, key=_key_on_line(text, exc.mark.line)) from None
     except _DuplicateKey as exc:
         raise InputError(f"line {exc.mark.line + 1}: key written twice in one mapping",
                          file=file, key=str(exc.key), value=exc.key) from None
     except RecursionError:
         raise InputError(f"nested deeper than {MAX_DEPTH} levels", file=file) from None
     except yaml.YAMLError as exc:
+        found = old_dialect_value(text)
+        if found is not None:
+            raise _old_dialect_error(file, found) from None
         mark = getattr(exc, "problem_mark", None)
         where = f"line {mark.line + 1}, column {mark.column + 1}: " if mark else ""
         problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
@@ -451,8 +506,9 @@ class Section:
                  nonnegative=False, shape=None, lo=None, hi=None):
         """A value with a unit, returned in SI (float or ndarray).
 
-        ``lo``/``hi`` are plausibility bounds in SI (inclusive); the message gives them in
-        the quantity's SI unit.
+        Written as a text (``"75 N/um"``, ``"[1, 2, 3] mm"``) or a mapping
+        (``{value: [1, 2, 3], unit: mm}``), `units.parse`. ``lo``/``hi`` are plausibility
+        bounds in SI (inclusive); the message gives them in the quantity's SI unit.
         """
         v = self.raw(key, default)
         if v is default and default is not _MISSING:
@@ -461,34 +517,33 @@ class Section:
             out = units.parse(v, quantity)
         except units.UnitError as exc:
             raise self.error(key, str(exc), v) from None
-        if shape is None and isinstance(out, float):      # the common case, without numpy
-            unit = units.SI_UNIT.get(quantity, "")
-            if positive and out <= 0:
-                raise self.error(key, "must be positive", v)
-            if nonnegative and out < 0:
-                raise self.error(key, "must not be negative", v)
-            if lo is not None and out < lo:
-                raise self.error(key, f"below the plausible range (at least {lo:g} {unit})", v)
-            if hi is not None and out > hi:
-                raise self.error(key, f"above the plausible range (at most {hi:g} {unit})", v)
-            return out
-        arr = np.asarray(out)
-        if shape is not None:
-            if arr.ndim == 0 or (shape[-1] is not None and arr.shape[-1] != shape[-1]) \
-                    or arr.ndim != len(shape):
-                raise self.error(key, f"expected {_shape_words(shape)}", v)
-        elif arr.ndim != 0:
-            raise self.error(key, "expected a single value, not a list", v)
-        if positive and np.any(arr <= 0):
-            raise self.error(key, "must be positive", v)
-        if nonnegative and np.any(arr < 0):
-            raise self.error(key, "must not be negative", v)
-        unit = units.SI_UNIT.get(quantity, "")
-        if lo is not None and np.any(arr < lo):
-            raise self.error(key, f"below the plausible range (at least {lo:g} {unit})", v)
-        if hi is not None and np.any(arr > hi):
-            raise self.error(key, f"above the plausible range (at most {hi:g} {unit})", v)
+        if shape is not None or not isinstance(out, float):
+            self._check_shape(key, v, np.asarray(out), shape)
+        if isinstance(out, float):                 # the common case, without numpy
+            least = most = out
+        else:
+            least, most = float(np.min(out)), float(np.max(out))
+        self._check_range(key, v, least, most, units.SI_UNIT.get(quantity, ""),
+                          positive, nonnegative, lo, hi)
         return out
+
+    def _check_shape(self, key, v, arr: np.ndarray, shape) -> None:
+        if shape is None:
+            if arr.ndim != 0:
+                raise self.error(key, "expected a single value, not a list", v)
+        elif arr.ndim != len(shape) or (shape[-1] is not None and arr.shape[-1] != shape[-1]):
+            raise self.error(key, f"expected {_shape_words(shape)}", v)
+
+    def _check_range(self, key, v, least: float, most: float, unit: str, positive: bool,
+                     nonnegative: bool, lo, hi) -> None:
+        if positive and least <= 0:
+            raise self.error(key, "must be positive", v)
+        if nonnegative and least < 0:
+            raise self.error(key, "must not be negative", v)
+        if lo is not None and least < lo:
+            raise self.error(key, f"below the plausible range (at least {lo:g} {unit})", v)
+        if hi is not None and most > hi:
+            raise self.error(key, f"above the plausible range (at most {hi:g} {unit})", v)
 
     def number(self, key: str, default=_MISSING, *, lo=None, hi=None, integer=False):
         """A plain (dimensionless) number, optionally bounded [lo, hi]; finite always."""
@@ -579,6 +634,10 @@ class Section:
             out.append(Section(item, src, _join(_join(self.path, key), i)))
         return out
 
+    def fields(self, table: Iterable["Field"]) -> dict[str, Any]:
+        """Read every `Field` of ``table``, in its order, as {attribute name: value}."""
+        return {f.attr or f.name: f.read(self) for f in table}
+
     def items(self) -> list[tuple[str, Any]]:
         """All (key, value) pairs, marking every key as read."""
         self._read.update(self.data.keys())
@@ -594,6 +653,52 @@ class Section:
         if unknown:
             k = unknown[0]
             raise self.error(k, "unknown key", self.data[k])
+
+
+@dataclass(frozen=True)
+class Field:
+    """One key of a config section, declared instead of read by hand.
+
+    ``kind`` is a quantity of `units.DIMENSIONS` (the value carries its unit and is returned
+    in SI), or ``number``, ``integer``, ``text``, ``name`` or ``boolean``. ``bounds`` is the
+    name of a `limits.BOUNDS` range or an SI ``(lo, hi)`` pair (either end None); values
+    outside are refused with the file, key path and value. ``default`` is `REQUIRED` for a
+    key that must be written. ``attr`` is the name in the result (default: the key).
+    ``provenance`` says where the default and bounds come from, with the tags the shipped
+    configs use (``[paper]``, ``[derived]``, ``[chosen]``, ``[identified]``).
+    """
+
+    name: str
+    kind: str
+    default: Any = REQUIRED
+    bounds: str | tuple | None = None
+    positive: bool = False
+    nonnegative: bool = False
+    shape: tuple | None = None
+    choices: tuple | None = None
+    attr: str = ""
+    provenance: str = ""
+
+    def range(self) -> tuple:
+        """(lo, hi) in SI, None for an open end."""
+        if self.bounds is None:
+            return None, None
+        return BOUNDS[self.bounds] if isinstance(self.bounds, str) else tuple(self.bounds)
+
+    def read(self, sec: Section):
+        """This field's value in ``sec`` (consumed), checked."""
+        kind, key, default = self.kind, self.name, self.default
+        if kind in ("text", "name", "boolean"):
+            if kind == "boolean":
+                return sec.boolean(key, default)
+            if kind == "name":
+                return sec.name(key, default)
+            return sec.string(key, default, choices=self.choices)
+        lo, hi = self.range()
+        if kind in ("number", "integer"):
+            return sec.number(key, default, lo=lo, hi=hi, integer=kind == "integer")
+        return sec.quantity(key, kind, default, positive=self.positive,
+                            nonnegative=self.nonnegative, shape=self.shape, lo=lo, hi=hi)
 
 
 def _shape_words(shape) -> str:

@@ -1,8 +1,8 @@
 """Key paths into a YAML mapping, the one dialect of campaigns and calibration.
 
 ``bodies[1].parts[0].hollow_fraction``: dots separate mapping keys, ``[i]`` indexes lists.
-A path may continue into a value written as a list with a unit (``at: [[-120, -248, 65],
-...] mm``): the indices after the key then pick a number inside that text, e.g.
+A path may continue into a value written as a list with a unit (``at: "[[-120, -248, 65],
+...] mm"``): the indices after the key then pick a number inside that text, e.g.
 ``bearings.coarse_vertical.pads[0].at[1][0]``.
 
 `locate` finds a number to read or rewrite (calibration); `assign` writes any value at a

@@ -1,7 +1,9 @@
 """The units layer: every physical value in a config is a number *with* its unit.
 
 ``parse("75 N/um", "stiffness")`` returns 7.5e7 (N/m). Vectors are written
-``[288, 319, 33] mm`` (one unit for all entries) and come back as float arrays in SI.
+``"[288, 319, 33] mm"`` (one unit for all entries, quoted in YAML: a text) and come back as
+float arrays in SI; ``{value: [288, 319, 33], unit: mm}`` is the same quantity as a
+mapping.
 A dimensional value without a unit, or with a unit of the wrong dimension, is an error,
 and so is a number that is not finite (``.nan``, ``.inf``, or one that overflows in SI).
 
@@ -303,8 +305,9 @@ def parse(value, quantity: str):
     A text is read once per (text, quantity) and remembered (a stage file is read thousands
     of times by a calibration); arrays are returned as fresh copies, refusals never kept.
 
-    Scalars give a float, ``[a, b, c] unit`` gives a 1-D array and ``[[..], [..]] unit``
-    a 2-D array. Dimensionless quantities may be given as plain numbers. Non-finite
+    Scalars give a float, ``"[a, b, c] unit"`` gives a 1-D array and
+    ``"[[..], [..]] unit"`` a 2-D array; a mapping ``{value: ..., unit: ...}`` (a number or
+    a list of numbers, and the unit) is read as the text it equals. Dimensionless quantities may be given as plain numbers. Non-finite
     numbers (NaN, infinity, or an SI value that overflows) are refused.
     """
     if quantity not in DIMENSIONS:
@@ -319,6 +322,8 @@ def parse(value, quantity: str):
             raise UnitError(f"an angle needs a unit (write e.g. '{value} deg' or '{value} rad')")
         raise UnitError(f"{_a(quantity)} needs a unit "
                         f"(write e.g. '{value} {SI_UNIT[quantity]}')")
+    if isinstance(value, dict):
+        return parse(_mapping_text(value), quantity)
     if isinstance(value, (list, tuple)) and value:
         # a YAML list of quantities, each with its unit: [740 mm, 566 mm, 100 mm]
         return np.array([parse(v, quantity) for v in value], dtype=float)
@@ -326,6 +331,31 @@ def parse(value, quantity: str):
         raise UnitError(f"expected a number with a unit, got a {type(value).__name__}")
     out = _parse_text(value, quantity)
     return out.copy() if isinstance(out, np.ndarray) else out
+
+
+def _is_plain_number(x) -> bool:
+    return isinstance(x, (int, float)) and not isinstance(x, bool)
+
+
+def _mapping_text(value: dict) -> str:
+    """``{value: [1, 2], unit: mm}`` -> ``'[1, 2] mm'``: the mapping form of a quantity,
+    written as the text form it equals (so both are read by the one pattern)."""
+    if set(value) != {"value", "unit"}:
+        raise UnitError("a quantity written as a mapping has exactly the keys value and "
+                        f"unit (got {_q(', '.join(map(str, value)))})")
+    num, unit = value["value"], value["unit"]
+    if not isinstance(unit, str):
+        raise UnitError(f"the unit must be a text, e.g. 'mm' (got {_q(unit)})")
+
+    def text(x) -> str:
+        if _is_plain_number(x):
+            return repr(float(x))
+        if isinstance(x, list) and x and all(_is_plain_number(e) or isinstance(e, list)
+                                             for e in x):
+            return "[" + ", ".join(text(e) for e in x) + "]"
+        raise UnitError(f"the value must be a number or a list of numbers (got {_q(x)})")
+
+    return f"{text(num)} {unit}".strip()
 
 
 def _parse_text(text: str, quantity: str):

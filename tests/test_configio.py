@@ -8,10 +8,12 @@ import sys
 import textwrap
 from pathlib import Path
 
+import numpy as np
 import pytest
+import re
 import yaml
 
-from hammerlab import configio
+from hammerlab import configio, units
 from hammerlab.configio import (Section, Tree, deep_merge, load_tree, load_yaml,
                                 resolve_config, shipped, shipped_names)
 from hammerlab.errors import InputError
@@ -107,9 +109,14 @@ def test_strict_yaml_loading(tmp_path):
         load_yaml(dup)
     assert e.value.file == str(dup)
     deep = tmp_path / "deep.yaml"
-    deep.write_text("deep: " + "[" * 5000 + "]" * 5000 + "\n")
-    with pytest.raises(InputError, match="nested deeper"):
+    deep.write_text("a: 1\ndeep: " + "[" * 5000 + "]" * 5000 + "\n")
+    with pytest.raises(InputError) as e:        # our own line, whatever the YAML library's limit
         load_yaml(deep)
+    assert (e.value.file, e.value.key) == (str(deep), "deep")
+    assert e.value.message == f"line 2: nested deeper than {configio.MAX_DEPTH} levels"
+    ok = tmp_path / "ok.yaml"                   # exactly MAX_DEPTH levels are read
+    ok.write_text("a: " + "[" * (configio.MAX_DEPTH - 1) + "1" + "]" * (configio.MAX_DEPTH - 1))
+    assert load_yaml(ok)["a"] is not None
     binary = tmp_path / "bin.yaml"
     binary.write_bytes(b"\x89PNG\r\n\x1a\n\x00\x00")
     with pytest.raises(InputError, match="UTF-8|binary"):
@@ -118,8 +125,149 @@ def test_strict_yaml_loading(tmp_path):
         load_yaml(write(tmp_path / "list.yaml", "- 1\n- 2\n"))
     with pytest.raises(InputError, match="malformed YAML: line 2"):
         load_yaml(write(tmp_path / "bad.yaml", "a: [\n  b: :\n"))
-    assert load_yaml(write(tmp_path / "units.yaml", "size: [1, 2, 3] mm  # c\n")) == \
+    assert load_yaml(write(tmp_path / "units.yaml", 'size: "[1, 2, 3] mm"  # c\n')) == \
         {"size": "[1, 2, 3] mm"}
+
+
+@pytest.mark.parametrize("text, line, key, write_as", [
+    ("a: 1\nsize: [1, 2, 3] mm  # [paper]\n", 2, "size", 'size: "[1, 2, 3] mm"'),
+    ("pads:\n  - name: p\n    at: [[1, 2, 3], [4, 5, 6]] mm\n", 3, "at",
+     'at: "[[1, 2, 3], [4, 5, 6]] mm"'),
+    ("gaps:\n  - [4, 6] um\n", 2, None, '- "[4, 6] um"'),
+    ("dynamic: {frequencies: [1, 100] Hz, ratio: [1, 2]}\n", 1, "frequencies",
+     'frequencies: "[1, 100] Hz"'),
+    ("# size: [9, 9] mm (a comment is not read)\ninertia: [1, 2, 3] kg m^2\n", 2,
+     "inertia", 'inertia: "[1, 2, 3] kg m^2"'),
+])
+def test_old_dialect_is_refused_saying_how_to_write_it(tmp_path, text, line, key, write_as):
+    p = write(tmp_path / "old.yaml", text)
+    with pytest.raises(yaml.YAMLError):          # it is not YAML: nothing else could read it
+        yaml.safe_load(text)
+    with pytest.raises(InputError) as e:
+        load_yaml(p)
+    assert (e.value.file, e.value.key) == (str(p), key)
+    assert e.value.message.startswith(f"line {line}: ")
+    assert e.value.message.endswith(f"write it as a string: {write_as}")
+    assert len(e.value.one_line().splitlines()) == 1
+
+
+def test_a_long_old_dialect_value_is_shortened_but_keeps_its_unit(tmp_path):
+    at = "[" + ", ".join(f"[{i}, {i + 1}, {i + 2}]" for i in range(30)) + "] mm"
+    p = write(tmp_path / "old.yaml", f"at: {at}\n")
+    with pytest.raises(InputError) as e:
+        load_yaml(p)
+    suggestion = e.value.message.split("write it as a string: ")[1]
+    assert suggestion.startswith('at: "[[0, 1, 2], ') and suggestion.endswith(', ...] mm"')
+    assert len(suggestion) < len(at)
+
+
+def test_old_dialect_from_the_command_line_is_one_line_and_exit_2(tmp_path):
+    p = write(tmp_path / "mine.yaml", """\
+        extends: test3
+        hammer:
+          double_hit_delay: [2, 8] ms
+        """)
+    r = subprocess.run([sys.executable, "-m", "hammerlab", "run", str(p), "--out",
+                        str(tmp_path / "out")], capture_output=True, text=True,
+                       env={**os.environ, "PYTHONPATH": str(ROOT)}, cwd=tmp_path, timeout=120)
+    assert r.returncode == 2, r.stderr
+    lines = r.stderr.strip().splitlines()
+    assert len(lines) == 1 and "Traceback" not in r.stderr
+    assert str(p) in lines[0] and "line 3" in lines[0]
+    assert lines[0].endswith('write it as a string: double_hit_delay: "[2, 8] ms"')
+    assert not (tmp_path / "out").exists()
+
+
+def _quantities(node, path=""):
+    """(key path, value) of every value in a parsed config that is written as a quantity:
+    a text starting with a number or ``[``, or a ``{value, unit}`` mapping."""
+    if isinstance(node, dict) and set(node) == {"value", "unit"}:
+        yield path, node
+    elif isinstance(node, dict):
+        for k, v in node.items():
+            yield from _quantities(v, f"{path}.{k}" if path else str(k))
+    elif isinstance(node, list):
+        for i, v in enumerate(node):
+            yield from _quantities(v, f"{path}[{i}]")
+    elif isinstance(node, str) and re.match(r"\s*(?:[-+]?\.?\d|\[)", node):
+        yield path, node
+
+
+def _numbers_and_unit(value):
+    """The numbers and the unit of a quantity, split without `hammerlab.units`."""
+    if isinstance(value, dict):
+        return value["value"], value["unit"]
+    m = re.fullmatch(r"\s*(\[.*\]|[-+0-9.eE]+)\s*(.*?)\s*", value)
+    return yaml.safe_load(m.group(1)), m.group(2)
+
+
+SHIPPED = sorted((ROOT / "configs").glob("**/*.yaml"))
+
+
+@pytest.mark.parametrize("path", SHIPPED, ids=lambda p: str(p.relative_to(ROOT / "configs")))
+def test_every_shipped_config_is_plain_yaml_and_its_quantities_read(path):
+    data = yaml.safe_load(path.read_text(encoding="utf-8"))   # plain YAML, no preprocessing
+    assert isinstance(data, dict)
+    assert load_yaml(path) == data                            # our reader sees the same
+    dims = {tuple(float(x) for x in d): q for q, d in units.DIMENSIONS.items()}
+    for key, value in _quantities(data):
+        nums, unit = _numbers_and_unit(value)
+        u = units.parse_unit(unit) if unit else None
+        quantity = dims.get(tuple(float(x) for x in u.dim)) if u else "dimensionless"
+        assert quantity is not None, f"{path.name}: {key}: no quantity has the unit {unit!r}"
+        got = Section(Tree({"v": value}, {"v": str(path)}), str(path)).quantity(
+            "v", quantity, shape=None if np.ndim(nums) == 0 else (None,) * np.ndim(nums))
+        np.testing.assert_allclose(got, np.asarray(nums, float) * (u.factor if u else 1.0),
+                                   rtol=1e-12, err_msg=f"{path.name}: {key}: {value!r}")
+
+
+def test_shipped_configs_hold_quantities_with_units():
+    """The walk above is not vacuous: the shipped configs hold hundreds of quantities."""
+    total = sum(len(list(_quantities(yaml.safe_load(p.read_text())))) for p in SHIPPED)
+    assert total > 400
+    found = dict(_quantities(yaml.safe_load((ROOT / "configs" / "stage.yaml").read_text())))
+    assert found["bodies[0].parts[0].size"] == "[740, 566, 100] mm"
+
+
+def test_a_quantity_may_be_a_value_unit_mapping(tmp_path):
+    p = write(tmp_path / "q.yaml", """\
+        size: {value: [288, 319, 33], unit: mm}
+        stiffness:
+          value: 75
+          unit: N/um
+        bad: {value: 1, units: mm}
+        """)
+    sec = Section(load_yaml(p), str(p))
+    np.testing.assert_allclose(sec.quantity("size", "length", shape=(3,)),
+                               [0.288, 0.319, 0.033])
+    assert sec.quantity("stiffness", "stiffness") == pytest.approx(7.5e7)
+    with pytest.raises(InputError) as e:
+        sec.quantity("bad", "length")
+    assert (e.value.file, e.value.key, e.value.value) == (str(p), "bad",
+                                                          {"value": 1, "units": "mm"})
+
+
+def test_declared_fields_are_read_by_one_reader(tmp_path):
+    table = (configio.Field("force", "force", bounds="force", positive=True),
+             configio.Field("delay", "time", shape=(2,), nonnegative=True, bounds=(None, 1.0)),
+             configio.Field("runs", "integer", 4, bounds=(1, None)),
+             configio.Field("tip", "text", choices=("soft", "hard")),
+             configio.Field("off", "boolean", False, attr="switched_off"))
+    p = write(tmp_path / "f.yaml", 'force: 2 kN\ndelay: "[2, 8] ms"\ntip: hard\n')
+    sec = Section(load_yaml(p), str(p))
+    got = sec.fields(table)
+    sec.finish()
+    assert got["force"] == 2000.0 and got["runs"] == 4 and got["tip"] == "hard"
+    np.testing.assert_allclose(got["delay"], [0.002, 0.008])
+    assert got["switched_off"] is False
+    for text, key, value in [("force: -1 N", "force", "-1 N"),
+                             ('delay: "[2, 8000] ms"', "delay", "[2, 8000] ms"),
+                             ("runs: 0", "runs", 0), ("tip: medium", "tip", "medium")]:
+        data = {"force": "1 N", "delay": "[1, 2] ms", "tip": "soft", **yaml.safe_load(text)}
+        p.write_text(yaml.safe_dump(data))
+        with pytest.raises(InputError) as e:
+            Section(configio.parse_yaml_file(p), str(p)).fields(table)
+        assert (e.value.file, e.value.key, e.value.value) == (str(p), key, value)
 
 
 def test_alias_bomb_loads_in_linear_time(tmp_path):

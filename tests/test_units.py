@@ -98,6 +98,22 @@ def test_vectors_and_matrices():
         units.parse("[[1, 2], [3]] mm", "length")
 
 
+def test_a_value_unit_mapping_is_the_quantity_its_text_is():
+    np.testing.assert_allclose(units.parse({"value": [288, 319, 33], "unit": "mm"}, "length"),
+                               [0.288, 0.319, 0.033], rtol=REL)
+    assert units.parse({"value": 75, "unit": "N/um"}, "stiffness") == pytest.approx(7.5e7,
+                                                                                     rel=REL)
+    m = units.parse({"value": [[1, 2], [3, 4]], "unit": "um"}, "length")
+    assert m.shape == (2, 2) and m[0, 1] == pytest.approx(2e-6, rel=REL)
+    assert units.parse({"value": 600, "unit": "rad/s"}, "frequency") == \
+        pytest.approx(600 / (2 * math.pi), rel=REL)
+    for bad in ({"value": 1}, {"value": 1, "unit": "mm", "x": 2}, {"value": True, "unit": "mm"},
+                {"value": "1", "unit": "mm"}, {"value": 1, "unit": 3},
+                {"value": 1, "unit": "kg"}):
+        with pytest.raises(UnitError):
+            units.parse(bad, "length")
+
+
 def test_split_quantity_is_the_one_number_with_unit_reader():
     assert units.split_quantity("75 N/um") == (75.0, "N/um")
     assert units.split_quantity("-1.5e-3 Hz") == (-1.5e-3, "Hz")

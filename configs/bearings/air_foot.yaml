@@ -54,10 +54,10 @@ load:
     vacuum_radius: 72 mm          # inside the inner vent groove (74-80 mm) (lost)
 
 analysis:
-  gaps: [4, 6, 8, 10, 12, 14, 16, 20] um
+  gaps: "[4, 6, 8, 10, 12, 14, 16, 20] um"
   gap_step: 0.05 um               # dh of eq. (5)
-  gap_search: [2, 40] um          # where the equilibrium gap is sought
-  frequencies: [80, 896, 1003] Hz # lowest mode, z bounce, highest mode (paper Table 2)
+  gap_search: "[2, 40] um"        # where the equilibrium gap is sought
+  frequencies: "[80, 896, 1003] Hz" # lowest mode, z bounce, highest mode (paper Table 2)
   tilt: 10 urad                   # finite tilt of the restoring moment (--compare-springs, issue 16):
                                   # 1.2 um at the 117 mm rim, small against the gap
   tilt_step: 1 urad               # central-difference step of the tilt-stiffness check

@@ -48,10 +48,10 @@ load:
                                   # pad's push (identical pad, same gap)
 
 analysis:
-  gaps: [4, 6, 8, 10, 12, 14, 16, 20] um
+  gaps: "[4, 6, 8, 10, 12, 14, 16, 20] um"
   gap_step: 0.05 um
-  gap_search: [2, 40] um
-  frequencies: [80, 128, 591] Hz
+  gap_search: "[2, 40] um"
+  frequencies: "[80, 128, 591] Hz"
   tilt: 10 urad                   # finite tilt of the restoring moment (--compare-springs, issue 16):
                                   # 0.4 um at the 40 mm pad ends, small against the gap
   tilt_step: 1 urad               # central-difference step of the tilt-stiffness check

@@ -16,7 +16,7 @@ hammer:
   force_cv: 0.15                # [chosen] hit-to-hit scatter of a practised operator
   position_std: 1 mm            # [chosen] aiming scatter at a marked point
   double_hit_probability: 0.05  # [chosen] ~1 in 20 hits bounces on a light structure
-  double_hit_delay: [2, 8] ms   # [chosen] rebound after the first contact ends
+  double_hit_delay: "[2, 8] ms" # [chosen] rebound after the first contact ends
   double_hit_ratio: [0.1, 0.5]  # [chosen] rebound amplitude / first amplitude
   overload_probability: 0.03    # [chosen] too-hard hits that clip the response range
   overload_factor: 4            # [chosen] such a hit is ~4x the nominal force
