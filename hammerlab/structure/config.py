@@ -8,7 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..configio import Section, Tree, deep_merge, load_tree, load_yaml, shipped
+from ..configio import Field, Section, Tree, deep_merge, load_tree, load_yaml, shipped
 from ..errors import InputError
 from .. import units
 from ..limits import BOUNDS as B
@@ -38,34 +38,40 @@ def parse_direction(sec: Section, key: str, default=None) -> tuple[str, np.ndarr
     raise sec.error(key, "direction must be one of +X, -X, +Y, -Y, +Z, -Z", v)
 
 
+# the keys of a part, by shape: (name, quantity, default, bounds ...)
+_EXPLICIT = (Field("mass", "mass", positive=True, bounds="mass"),
+             Field("center", "length", shape=(3,), bounds="length"),
+             Field("inertia", "inertia", shape=(3,), nonnegative=True, bounds=(None, 1e6)))
+_SOLID = (Field("density", "density", positive=True, bounds="density"),
+          Field("hollow_fraction", "number", 0.0, bounds=(0.0, 0.95),
+                provenance="[chosen] solid unless the config says how much is hollow"),
+          Field("center", "length", shape=(3,), bounds="length"))
+_BOX = (Field("size", "length", shape=(3,), positive=True, bounds="size"),)
+_ROUND = (Field("axis", "text", "z", choices=("x", "y", "z")),
+          Field("length", "length", positive=True, bounds="size"))
+_CYLINDER = (Field("diameter", "length", positive=True, bounds="size"),)
+_ANNULUS = (Field("outer_diameter", "length", positive=True, bounds="size"),
+            Field("inner_diameter", "length", positive=True, bounds="size"))
+
+
 def _part(sec: Section) -> tuple[str, inertia.MassProperties]:
     name = sec.string("name")
     shape = sec.string("shape", choices=["box", "cylinder", "annulus", "explicit"])
     if shape == "explicit":
-        mass = sec.quantity("mass", "mass", positive=True, **_b("mass"))
-        center = sec.quantity("center", "length", shape=(3,), **_b("length"))
-        I = sec.quantity("inertia", "inertia", shape=(3,), nonnegative=True, hi=1e6)
-        props = inertia.MassProperties(mass, center, np.diag(I))
+        f = sec.fields(_EXPLICIT)
+        props = inertia.MassProperties(f["mass"], f["center"], np.diag(f["inertia"]))
+    elif shape == "box":
+        f = sec.fields(_SOLID + _BOX)
+        props = inertia.box(f["size"], f["density"], f["center"], f["hollow_fraction"])
     else:
-        density = sec.quantity("density", "density", positive=True, **_b("density"))
-        hollow = sec.number("hollow_fraction", 0.0, lo=0.0, hi=0.95)
-        center = sec.quantity("center", "length", shape=(3,), **_b("length"))
-        if shape == "box":
-            size = sec.quantity("size", "length", shape=(3,), positive=True, **_b("size"))
-            props = inertia.box(size, density, center, hollow)
-        else:
-            axis = sec.string("axis", "z", choices=["x", "y", "z"])
-            length = sec.quantity("length", "length", positive=True, **_b("size"))
-            if shape == "cylinder":
-                r2 = sec.quantity("diameter", "length", positive=True, **_b("size")) / 2
-                r1 = 0.0
-            else:
-                r2 = sec.quantity("outer_diameter", "length", positive=True, **_b("size")) / 2
-                r1 = sec.quantity("inner_diameter", "length", positive=True, **_b("size")) / 2
-                if r1 >= r2:
-                    raise sec.error("inner_diameter", "must be smaller than outer_diameter",
-                                    sec.data["inner_diameter"])
-            props = inertia.annulus(r1, r2, length, density, center, axis, hollow)
+        f = sec.fields(_SOLID + _ROUND + (_CYLINDER if shape == "cylinder" else _ANNULUS))
+        r2 = f.get("diameter", f.get("outer_diameter")) / 2
+        r1 = f.get("inner_diameter", 0.0) / 2
+        if r1 >= r2:
+            raise sec.error("inner_diameter", "must be smaller than outer_diameter",
+                            sec.data["inner_diameter"])
+        props = inertia.annulus(r1, r2, f["length"], f["density"], f["center"], f["axis"],
+                                f["hollow_fraction"])
     sec.finish()
     return name, props
 
@@ -145,7 +151,7 @@ def _bearing_stiffness(sec: Section) -> float:
     film solver's stiffness per sliding spring (`film_stiffness_n_per_m`), the path
     relative to the file that writes it, or a shipped bearing by name."""
     v = sec.data.get("stiffness")
-    if not isinstance(v, dict):
+    if not isinstance(v, dict) or set(v) == {"value", "unit"}:
         return sec.quantity("stiffness", "stiffness", positive=True, **_b("stiffness"))
     s = sec.section("stiffness")
     cfg = s.config_path("solver", "bearing")
@@ -188,15 +194,40 @@ def _dynamic_stiffness(sec: Section) -> StiffnessCurve:
     return StiffnessCurve(f, r, f"table in {sec.file}")
 
 
+_RING = (Field("center", "length", shape=(3,), bounds="length"),
+         Field("radius", "length", positive=True, bounds="size"),
+         Field("count", "integer", bounds=(1, MAX_RING_POINTS)),
+         Field("start_angle", "angle", 0.0, bounds="angle"))
+
+
 def _ring(sec: Section) -> np.ndarray:
     """Points equally spaced on a horizontal circle: ``ring: {center, radius, count, start}``."""
-    c = sec.quantity("center", "length", shape=(3,), **_b("length"))
-    r = sec.quantity("radius", "length", positive=True, **_b("size"))
-    n = sec.number("count", lo=1, hi=MAX_RING_POINTS, integer=True)
-    a0 = sec.quantity("start_angle", "angle", 0.0, **_b("angle"))
+    f = sec.fields(_RING)
     sec.finish()
-    a = a0 + 2 * np.pi * np.arange(n) / n
-    return c + r * np.stack([np.cos(a), np.sin(a), np.zeros(n)], axis=1)
+    n = f["count"]
+    a = f["start_angle"] + 2 * np.pi * np.arange(n) / n
+    return f["center"] + f["radius"] * np.stack([np.cos(a), np.sin(a), np.zeros(n)], axis=1)
+
+
+_HEAD = (Field("name", "text"), Field("source", "text", ""), Field("description", "text", ""))
+_MODE = (Field("motors", "text", "servo", choices=("servo", "free")),
+         Field("table_column", "text", "experiment", choices=("experiment", "simulation")))
+
+
+def _stage_tree(path: Path, data: dict | None, overrides: dict | None,
+                settings: tuple) -> Tree:
+    """The stage mapping: the file (or ``data``) over what it extends, ``overrides``
+    merged over that, then each ``(key path, value, origin)`` of ``settings`` written."""
+    from .. import keypath
+    data = load_tree(path, "stage") if data is None else _with_extends(data, path)
+    if overrides:
+        data = deep_merge(data, overrides, str(path))
+    if settings:
+        data = copy.deepcopy(data)          # never edit the caller's mapping
+    for kp, value, origin in settings:
+        keypath.assign(data, kp, value, origin=origin, key=f"stage.{kp}",
+                       what=f"the stage config {path.name}")
+    return data
 
 
 def load_stage(path: str | Path | None = None, data: dict | None = None,
@@ -209,34 +240,35 @@ def load_stage(path: str | Path | None = None, data: dict | None = None,
     ``(key path, value, origin)`` of ``settings`` (a campaign's ``stage.*`` sweep) is
     written at its path (`keypath.assign`).
     """
-    from .. import keypath
     path = Path(path) if path is not None else DEFAULT_STAGE
-    data = load_tree(path, "stage") if data is None else _with_extends(data, path)
-    if overrides:
-        data = deep_merge(data, overrides, str(path))
-    if settings:
-        data = copy.deepcopy(data)          # never edit the caller's mapping
-    for kp, value, origin in settings:
-        keypath.assign(data, kp, value, origin=origin, key=f"stage.{kp}",
-                       what=f"the stage config {path.name}")
+    data = _stage_tree(path, data, overrides, settings)
     root = Section(data, str(path))
-    name = root.string("name")
-    source = root.string("source", "")
-    root.string("description", "")
+    head = root.fields(_HEAD)
     # the survey's measurement geometry (configs/geometry.yaml), read by `hammerlab.survey`
     geometry = root.config_path("geometry", "geometry") if root.has("geometry") else None
-    motors = root.string("motors", "servo", choices=["servo", "free"])
-    table_column = root.string("table_column", "experiment", choices=["experiment", "simulation"])
-    if motors_override:
-        motors = motors_override
+    mode = root.fields(_MODE)
+    motors = motors_override or mode["motors"]
     bodies = tuple(_body(s) for s in root.sections("bodies"))
     names = [b.name for b in bodies]
     if len(set(names)) != len(names):
         raise root.error("bodies", "body names must be unique", names)
-    # pose axes and pose
+    axes = _pose_axes(root.section("pose_axes"), names)
+    pose, pose_where = _pose(root.section("pose", None), axes, pose_override)
+    points = _points(root.section("points"), names)
+    bearings = _bearings(root.section("bearings"), names)
+    joints = _joints(root.section("joints", None), names)
+    added = _added_masses(root.sections("added_masses", None), points)
+    root.finish()
+    stage = Stage(head["name"], bodies, points, bearings, joints, axes, pose, added, motors,
+                  head["source"] or str(path), data, geometry, mode["table_column"])
+    _check_pose(axes, pose, pose_where, path)
+    return stage
+
+
+def _pose_axes(sec: Section, names: list) -> tuple[PoseAxis, ...]:
     axes = []
-    for ax_name, _ in root.section("pose_axes").items():
-        s = root.section("pose_axes").section(ax_name)
+    for ax_name, _ in sec.items():
+        s = sec.section(ax_name)
         _, direction = parse_direction(s, "direction")
         carried = s.raw("bodies")
         if not isinstance(carried, list) or not carried:
@@ -248,121 +280,151 @@ def load_stage(path: str | Path | None = None, data: dict | None = None,
             raise s.error("travel", "lower end above upper end", s.data["travel"])
         s.finish()
         axes.append(PoseAxis(ax_name, direction, tuple(carried), (travel[0], travel[1])))
-    pose_sec = root.section("pose", None)
-    pose = {}
-    # where each pose value was written, for the travel check below
-    pose_where = {}
-    known_axes = ", ".join(a.name for a in axes)
-    for k, _ in pose_sec.items():
-        if k not in [a.name for a in axes]:
-            raise pose_sec.error(k, f"no pose axis of that name; known: {known_axes}",
-                                 pose_sec.data[k])
-        pose[k] = pose_sec.quantity(k, "length", **_b("length"))
-        pose_where[k] = (pose_sec.source(k), f"pose.{k}")
-    if pose_override:
-        # a test file's pose (a Tree naming its file) or the command line's --pose
-        for k, v in pose_override.items():
-            src = pose_override.source(k) if isinstance(pose_override, Tree) else None
-            where = (src, f"pose.{k}") if src else (None, "--pose")
-            if k not in [a.name for a in axes]:
-                raise InputError(f"no pose axis of that name; known: {known_axes}",
-                                 file=where[0], key=where[1], value=k)
-            pose[k] = v
-            pose_where[k] = where
-    # points
+    return tuple(axes)
+
+
+def _pose(sec: Section, axes, override: dict | None) -> tuple[dict, dict]:
+    """The pose {axis: m} and, per axis, where its value was written (file, key), for the
+    travel check (`_check_pose`): the stage's ``pose``, then the test file's pose (a Tree
+    naming its file) or the command line's ``--pose``."""
+    pose, where = {}, {}
+    known = [a.name for a in axes]
+    for k, _ in sec.items():
+        if k not in known:
+            raise sec.error(k, f"no pose axis of that name; known: {', '.join(known)}",
+                            sec.data[k])
+        pose[k] = sec.quantity(k, "length", **_b("length"))
+        where[k] = (sec.source(k), f"pose.{k}")
+    for k, v in (override or {}).items():
+        src = override.source(k) if isinstance(override, Tree) else None
+        where[k] = (src, f"pose.{k}") if src else (None, "--pose")
+        if k not in known:
+            raise InputError(f"no pose axis of that name; known: {', '.join(known)}",
+                             file=where[k][0], key=where[k][1], value=k)
+        pose[k] = v
+    return pose, where
+
+
+def _check_pose(axes, pose: dict, where: dict, path: Path) -> None:
+    """Refuse a pose outside an axis's travel, naming the file that wrote it."""
+    for ax in axes:
+        v = pose.get(ax.name, 0.0)
+        if not ax.travel_m[0] <= v <= ax.travel_m[1]:
+            file, key = where.get(ax.name, (str(path), f"pose.{ax.name}"))
+            raise InputError(f"outside the travel [{ax.travel_m[0] * 1e3:g}, "
+                             f"{ax.travel_m[1] * 1e3:g}] mm of {ax.name}", file=file,
+                             key=key, value=f"{v * 1e3:g} mm")
+
+
+_POINT = (Field("at", "length", shape=(3,), bounds="length"),
+          Field("description", "text", ""))
+
+
+def _points(sec: Section, names: list) -> dict[str, Point]:
     points = {}
-    psec = root.section("points")
-    for pname, _ in psec.items():
-        s = psec.section(pname)
+    for pname, _ in sec.items():
+        s = sec.section(pname)
         body = _check_body(s, "body", s.string("body"), names, allow_ground=False)
-        at = s.quantity("at", "length", shape=(3,), **_b("length"))
-        desc = s.string("description", "")
+        f = s.fields(_POINT)
         s.finish()
-        points[pname] = Point(pname, body, at, desc)
-    # bearings
-    bearings = []
-    bsec = root.section("bearings")
-    for kind, _ in bsec.items():
-        s = bsec.section(kind)
+        points[pname] = Point(pname, body, f["at"], f["description"])
+    return points
+
+
+def _bearings(sec: Section, names: list) -> tuple[SlidingSpring, ...]:
+    out = []
+    for kind, _ in sec.items():
+        s = sec.section(kind)
         k = _bearing_stiffness(s)
         dyn = _dynamic_stiffness(s.section("dynamic")) if s.has("dynamic") else None
         zeta = s.number("damping_ratio", lo=0.0, hi=1.0)
         s.string("description", "")
         for pad in s.sections("pads"):
-            pname = pad.string("name")
-            stator = _check_body(pad, "stator", pad.string("stator"), names)
-            slider = _check_body(pad, "slider", pad.string("slider"), names, allow_ground=False)
-            if stator == slider:
-                raise pad.error("slider", "stator and slider must be different bodies", slider)
-            carrier = _check_body(pad, "carried_by", pad.string("carried_by", slider), names)
-            if carrier not in (stator, slider):
-                raise pad.error("carried_by", "must be the stator or the slider", carrier)
-            _, normal = parse_direction(pad, "normal")
-            at = _points_list(pad, "at")
-            if pad.has("offset"):
-                # a pattern written about its own centre (symmetric pads: +-x, +-y)
-                at = at + pad.quantity("offset", "length", shape=(3,), **_b("length"))
-            pad.string("description", "")
-            pad.finish()
+            pname, stator, slider, carrier, normal, at = _pad(pad, names)
             for i, p in enumerate(at):
-                bearings.append(SlidingSpring(f"{pname}_{i + 1}", kind, stator, slider, carrier,
-                                              normal, p, k, zeta, dyn))
+                out.append(SlidingSpring(f"{pname}_{i + 1}", kind, stator, slider, carrier,
+                                         normal, p, k, zeta, dyn))
         s.finish()
-    # joints
+    return tuple(out)
+
+
+def _pad(pad: Section, names: list) -> tuple:
+    """(name, stator, slider, carried_by, normal, points) of one bearing pad pattern."""
+    pname = pad.string("name")
+    stator = _check_body(pad, "stator", pad.string("stator"), names)
+    slider = _check_body(pad, "slider", pad.string("slider"), names, allow_ground=False)
+    if stator == slider:
+        raise pad.error("slider", "stator and slider must be different bodies", slider)
+    carrier = _check_body(pad, "carried_by", pad.string("carried_by", slider), names)
+    if carrier not in (stator, slider):
+        raise pad.error("carried_by", "must be the stator or the slider", carrier)
+    _, normal = parse_direction(pad, "normal")
+    at = _points_list(pad, "at")
+    if pad.has("offset"):
+        # a pattern written about its own centre (symmetric pads: +-x, +-y)
+        at = at + pad.quantity("offset", "length", shape=(3,), **_b("length"))
+    pad.string("description", "")
+    pad.finish()
+    return pname, stator, slider, carrier, normal, at
+
+
+_TRANSLATION = tuple(Field(ax, "stiffness", 0.0, nonnegative=True,
+                           bounds=(None, B["stiffness"][1])) for ax in "xyz")
+_ROTATION = tuple(Field(ax, "rotational_stiffness", 0.0, nonnegative=True,
+                        bounds=(None, B["rotational_stiffness"][1])) for ax in ("rx", "ry", "rz"))
+_JOINT_TAIL = (Field("damping_ratio", "number", bounds="damping_ratio"),
+               Field("description", "text", ""))
+
+
+def _joints(sec: Section, names: list) -> tuple[Joint, ...]:
     joints = []
-    jsec = root.section("joints", None)
-    for jname, _ in jsec.items():
-        s = jsec.section(jname)
+    for jname, _ in sec.items():
+        s = sec.section(jname)
         role = s.string("role", choices=["structural", "mount", "motor"])
-        between = s.raw("between")
-        if not (isinstance(between, list) and len(between) == 2):
-            raise s.error("between", "expected two body names [a, b]", between)
-        a = _check_body(s, "between[0]", between[0], names)
-        b = _check_body(s, "between[1]", between[1], names)
-        if a == b:
-            raise s.error("between", "a joint needs two different bodies", between)
+        a, b = _between(s, names)
         carrier = _check_body(s, "carried_by", s.string("carried_by", b), names)
         at = _points_list(s, "at")
-        kt = np.zeros(3)
-        kr = np.zeros(3)
-        ts = s.section("stiffness", None)
-        for i, ax in enumerate("xyz"):
-            kt[i] = ts.quantity(ax, "stiffness", 0.0, nonnegative=True, hi=B["stiffness"][1])
-        ts.finish()
-        rs = s.section("rotational_stiffness", None)
-        for i, ax in enumerate(("rx", "ry", "rz")):
-            kr[i] = rs.quantity(ax, "rotational_stiffness", 0.0, nonnegative=True,
-                                 hi=B["rotational_stiffness"][1])
-        rs.finish()
-        if not np.any(kt) and not np.any(kr):
+        k = np.array([*_stiffnesses(s, "stiffness", _TRANSLATION),
+                      *_stiffnesses(s, "rotational_stiffness", _ROTATION)])
+        if not np.any(k):
             raise s.error("stiffness", "a joint needs at least one non-zero stiffness",
                           s.data.get("stiffness"))
-        zeta = s.number("damping_ratio", lo=0.0, hi=1.0)
-        s.string("description", "")
+        zeta = s.fields(_JOINT_TAIL)["damping_ratio"]
         s.finish()
         for i, p in enumerate(at):
-            joints.append(Joint(f"{jname}_{i + 1}" if len(at) > 1 else jname, jname, role, a, b,
-                                carrier, p, np.concatenate([kt, kr]), zeta))
+            joints.append(Joint(f"{jname}_{i + 1}" if len(at) > 1 else jname, jname, role, a,
+                                b, carrier, p, k, zeta))
+    return tuple(joints)
+
+
+def _between(s: Section, names: list) -> tuple[str, str]:
+    between = s.raw("between")
+    if not (isinstance(between, list) and len(between) == 2):
+        raise s.error("between", "expected two body names [a, b]", between)
+    a = _check_body(s, "between[0]", between[0], names)
+    b = _check_body(s, "between[1]", between[1], names)
+    if a == b:
+        raise s.error("between", "a joint needs two different bodies", between)
+    return a, b
+
+
+def _stiffnesses(s: Section, key: str, table) -> list[float]:
+    sub = s.section(key, None)
+    out = list(sub.fields(table).values())
+    sub.finish()
+    return out
+
+
+def _added_masses(secs: list[Section], points: dict) -> tuple[AddedMass, ...]:
     added = []
-    for i, s in enumerate(root.sections("added_masses", None)):
+    for i, s in enumerate(secs):
         pt = s.string("point")
         if pt not in points:
             raise s.error("point", f"no point of that name; known: {', '.join(points)}", pt)
         m = s.quantity("mass", "mass", positive=True, **_b("mass"))
         s.finish()
         added.append(AddedMass(f"added_{i + 1}", pt, m))
-    root.finish()
-    stage = Stage(name, bodies, points, tuple(bearings), tuple(joints), tuple(axes), pose,
-                  tuple(added), motors, source or str(path), data, geometry, table_column)
-    # validate the pose against the travel now, with the file named
-    for ax in axes:
-        v = pose.get(ax.name, 0.0)
-        if not ax.travel_m[0] <= v <= ax.travel_m[1]:
-            file, key = pose_where.get(ax.name, (str(path), f"pose.{ax.name}"))
-            raise InputError(f"outside the travel [{ax.travel_m[0] * 1e3:g}, "
-                             f"{ax.travel_m[1] * 1e3:g}] mm of {ax.name}", file=file,
-                             key=key, value=f"{v * 1e3:g} mm")
-    return stage
+    return tuple(added)
 
 
 def parse_pose(text: str | None) -> dict:
