@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..configio import COMMAND_LINE, extends_bases, Section, Tree, deep_merge, load_tree, plain, \
+from ..configio import COMMAND_LINE, extends_bases, Field, Section, Tree, deep_merge, load_tree, plain, \
     resolve_config, shipped, shipped_names
 from ..errors import InputError
 from ..limits import BOUNDS as B, MAX_SEED, check_job, estimate_test_job
@@ -241,52 +241,91 @@ def spec_from_tree(path: Path, data: Tree, stage_settings: tuple = (), *,
                          stage_overrides)
     table_path = root.config_path("table", "table")
     seed = root.number("seed", integer=True, lo=0, hi=MAX_SEED)
-    ps = root.section("pose", None)
-    pose = Tree()
-    for k, _ in ps.items():
-        pose[k] = ps.quantity(k, "length", lo=B["length"][0], hi=B["length"][1])
-        pose.origin[k] = ps.source(k)
+    pose = _pose(root.section("pose", None))
     motors = root.string("motors", None, choices=["servo", "free"]) if root.has("motors") else None
     excitation = _channel(root.section("excitation")) if channels else None
     responses = tuple(_channel(s) for s in root.sections("responses")) if channels else ()
     if channels and not responses:
         raise root.error("responses", "at least one response channel is needed", [])
-    shows = root.raw("shows", [])
+    shows = _shows(root)
+    rows = _table_rows(root, table_path)
+    hammer = _hammer(root.section("hammer"))
+    sensor = _sensor(root.section("sensor"))
+    a = root.section("acquisition")
+    acq = _acquisition(a, hammer, path)
+    if channels:
+        _check_size(a, acq, len(responses))
+    n = root.section("noise")
+    noise = n.fields(_NOISE)
+    n.finish()
+    proc = _processing(root.section("processing"), a, acq)
+    root.finish()
+    resolved = plain(data)
+    resolved.pop("extends", None)
+    resolved["stage"], resolved["table"] = str(stage_path), str(table_path)
+    return TestSpec(name, desc, str(path), stage_path, table_path, seed, pose, motors,
+                    excitation, responses, shows, rows, hammer, sensor, acq, noise["force"],
+                    noise["response"], proc, stage_overrides, resolved, stage_settings)
+
+
+def _pose(ps: Section) -> Tree:
+    """The test's pose {axis: m}, each value remembering the file that wrote it."""
+    pose = Tree()
+    for k, _ in ps.items():
+        pose[k] = ps.quantity(k, "length", lo=B["length"][0], hi=B["length"][1])
+        pose.origin[k] = ps.source(k)
+    return pose
+
+
+def _shows(root: Section) -> tuple:
     from ..structure.model import DOF_NAMES
+    shows = root.raw("shows", [])
     if not isinstance(shows, list) or not all(x in DOF_NAMES for x in shows):
         raise root.error("shows", f"expected a list of motions ({', '.join(DOF_NAMES)})",
                          shows)
+    return tuple(shows)
+
+
+def _table_rows(root: Section, table_path: Path) -> tuple | None:
+    """The rows of the modal table the test compares, None for all; the table is read now
+    (a bad table fails here, not later)."""
     rows = root.raw("table_rows", None)
     if rows is not None and not (isinstance(rows, list) and all(isinstance(r, int) for r in rows)):
         raise root.error("table_rows", "expected a list of table row numbers", rows)
     from ..comparison.table import load_table
-    known = [t.row for t in load_table(table_path)]    # a bad table fails now, not later
-    if rows is not None:
-        bad = [r for r in rows if r not in known]
-        if bad:
-            raise root.error("table_rows", f"no such row in {table_path.name}; rows are "
-                                           f"{known[0]}-{known[-1]}", bad)
+    known = [t.row for t in load_table(table_path)]
+    bad = [r for r in rows or () if r not in known]
+    if bad:
+        raise root.error("table_rows", f"no such row in {table_path.name}; rows are "
+                                       f"{known[0]}-{known[-1]}", bad)
+    return None if rows is None else tuple(rows)
 
-    h = root.section("hammer")
-    hammer = HammerSpec(
-        model=h.string("model"),
-        head_mass_kg=h.quantity("head_mass", "mass", positive=True, **_b("mass")),
-        sensitivity_v_per_n=h.quantity("sensitivity", "voltage_per_force", positive=True,
-                                       **_b("voltage_per_force")),
-        range_n=h.quantity("range", "force", positive=True, **_b("force")),
-        tip=h.string("tip"),
-        force_n=h.quantity("force", "force", positive=True, **_b("force")),
-        force_cv=h.number("force_cv", lo=0.0, hi=1.0),
-        position_std_m=h.quantity("position_std", "length", nonnegative=True, hi=0.1),
-        double_hit_probability=h.number("double_hit_probability", lo=0.0, hi=1.0),
-        double_hit_delay_s=tuple(h.quantity("double_hit_delay", "time", shape=(2,),
-                                            nonnegative=True, hi=1.0)),
-        double_hit_ratio=tuple(h.quantity("double_hit_ratio", "dimensionless", shape=(2,),
-                                          nonnegative=True)),
-        overload_probability=h.number("overload_probability", lo=0.0, hi=1.0),
-        overload_factor=h.number("overload_factor", lo=1.0, hi=1000.0),
-    )
+
+_HAMMER = (
+    Field("model", "text"),
+    Field("head_mass", "mass", positive=True, bounds="mass", attr="head_mass_kg"),
+    Field("sensitivity", "voltage_per_force", positive=True, bounds="voltage_per_force",
+          attr="sensitivity_v_per_n"),
+    Field("range", "force", positive=True, bounds="force", attr="range_n"),
+    Field("tip", "text"),
+    Field("force", "force", positive=True, bounds="force", attr="force_n"),
+    Field("force_cv", "number", bounds=(0.0, 1.0)),
+    Field("position_std", "length", nonnegative=True, bounds=(None, 0.1),
+          attr="position_std_m"),
+    Field("double_hit_probability", "number", bounds=(0.0, 1.0)),
+    Field("double_hit_delay", "time", shape=(2,), nonnegative=True, bounds=(None, 1.0),
+          attr="double_hit_delay_s"),
+    Field("double_hit_ratio", "dimensionless", shape=(2,), nonnegative=True),
+    Field("overload_probability", "number", bounds=(0.0, 1.0)),
+    Field("overload_factor", "number", bounds=(1.0, 1000.0)),
+)
+
+
+def _hammer(h: Section) -> HammerSpec:
+    f = h.fields(_HAMMER)
     h.finish()
+    hammer = HammerSpec(**{**f, "double_hit_delay_s": tuple(f["double_hit_delay_s"]),
+                           "double_hit_ratio": tuple(f["double_hit_ratio"])})
     if hammer.force_n > hammer.range_n:
         raise h.error("force", "nominal force above the hammer's range", h.data["force"])
     from ..excitation.hammer import ENDEVCO_2302_10
@@ -300,23 +339,47 @@ def spec_from_tree(path: Path, data: Tree, stage_settings: tuple = (), *,
     if lo_r > hi_r or hi_r > 1.0:
         raise h.error("double_hit_ratio", "must be [min, max] with min <= max <= 1 "
                       "(a rebound is weaker than the hit)", h.data["double_hit_ratio"])
+    return hammer
 
-    s = root.section("sensor")
+
+_SENSOR = (
+    Field("transverse_angle", "angle", 0.0, bounds="angle", attr="transverse_angle_rad"),
+    Field("amplifier_gain", "voltage_per_charge", positive=True, bounds="voltage_per_charge",
+          attr="amplifier_gain_v_per_c"),
+    Field("added_mass", "boolean", True),
+    Field("amplifier_range", "voltage", 10.0, positive=True, bounds="voltage",
+          attr="amplifier_range_v"),
+)
+
+
+def _sensor(s: Section) -> SensorSpec:
     from ..sensors.accelerometer import SENSORS
     model = s.string("model")
     if model not in SENSORS:
         raise s.error("model", f"unknown sensor; known: {', '.join(sorted(SENSORS))}", model)
-    sensor = SensorSpec(model, s.quantity("transverse_angle", "angle", 0.0, **_b("angle")),
-                        s.quantity("amplifier_gain", "voltage_per_charge", positive=True,
-                                   **_b("voltage_per_charge")),
-                        s.boolean("added_mass", True),
-                        s.quantity("amplifier_range", "voltage", 10.0, positive=True,
-                                   **_b("voltage")))
+    sensor = SensorSpec(model, **s.fields(_SENSOR))
     s.finish()
+    return sensor
 
-    a = root.section("acquisition")
-    bw = a.quantity("bandwidth", "frequency", positive=True, **_b("bandwidth"))
-    df = a.quantity("resolution", "frequency", positive=True, **_b("resolution"))
+
+_PLAN = (Field("bandwidth", "frequency", positive=True, bounds="bandwidth", attr="bandwidth_hz"),
+         Field("resolution", "frequency", positive=True, bounds="resolution",
+               attr="resolution_hz"))
+_ADC = (Field("adc_bits", "integer", bounds=(8, 32)),)
+_RUNS = (
+    Field("autorange_headroom", "number", 2.0, bounds=(1.0, 100.0),
+          provenance="[chosen] twice the largest signal of the autorange hits"),
+    Field("trigger_level", "force", bounds="force", attr="trigger_level_n"),
+    Field("pretrigger", "time", nonnegative=True, bounds="time", attr="pretrigger_s"),
+    Field("runs", "integer", bounds=(1, None)),
+    Field("hits_per_run", "integer", bounds=(1, None)),
+    Field("max_hits_per_run", "integer", bounds=(1, None)),
+)
+
+
+def _acquisition(a: Section, hammer: HammerSpec, path: Path) -> AcquisitionSpec:
+    plan = a.fields(_PLAN)
+    bw, df = plan["bandwidth_hz"], plan["resolution_hz"]
     lines = bw / df
     if abs(lines - round(lines)) > 1e-9 * lines:
         raise a.error("resolution", f"does not divide the bandwidth {bw:g} Hz into whole "
@@ -326,69 +389,71 @@ def spec_from_tree(path: Path, data: Tree, stage_settings: tuple = (), *,
         DAQ(bandwidth_hz=bw, resolution_hz=df)
     except ValueError as exc:
         raise a.error("resolution", str(exc), a.data["resolution"]) from None
-    acq = AcquisitionSpec(
-        bandwidth_hz=bw, resolution_hz=df,
-        adc_bits=a.number("adc_bits", integer=True, lo=8, hi=32),
-        force_range_v=_range(a, "force_range"),
-        response_range_v=_range(a, "response_range"),
-        autorange_headroom=a.number("autorange_headroom", 2.0, lo=1.0, hi=100.0),
-        trigger_level_n=a.quantity("trigger_level", "force", **_b("force")),
-        pretrigger_s=a.quantity("pretrigger", "time", nonnegative=True, **_b("time")),
-        runs=a.number("runs", integer=True, lo=1),
-        hits_per_run=a.number("hits_per_run", integer=True, lo=1),
-        max_hits_per_run=a.number("max_hits_per_run", integer=True, lo=1),
-    )
-    record_s = 1.0 / df
+    acq = AcquisitionSpec(**plan, **a.fields(_ADC), force_range_v=_range(a, "force_range"),
+                          response_range_v=_range(a, "response_range"), **a.fields(_RUNS))
+    _check_trigger(a, acq, hammer)
+    _check_hits(a, acq, path)
+    a.finish()
+    return acq
+
+
+def _check_trigger(a: Section, acq: AcquisitionSpec, hammer: HammerSpec) -> None:
+    """The trigger fires on every hit but the rare weak ones, and the pretrigger fits."""
+    import math
     if acq.trigger_level_n <= 0:
         raise a.error("trigger_level", "must be above zero (a trigger needs a rising force)",
                       a.data["trigger_level"])
-    import math
     sigma = math.sqrt(math.log1p(hammer.force_cv ** 2))
     weakest = hammer.force_n * math.exp(-sigma * sigma / 2 - 3 * sigma)  # lognormal, -3 sigma
     if acq.trigger_level_n >= min(hammer.range_n, weakest):
         raise a.error("trigger_level", f"impossible: above the weakest hits "
                                        f"({weakest:.3g} N, 3 sigma below the nominal "
                                        f"{hammer.force_n:g} N)", a.data["trigger_level"])
+    record_s = 1.0 / acq.resolution_hz
     if acq.pretrigger_s >= 0.5 * record_s:
         raise a.error("pretrigger", f"must be shorter than half the {record_s:g} s record",
                       a.data["pretrigger"])
-    if acq.max_hits_per_run < acq.hits_per_run:
-        # of two values from different files, the one a more derived file (or an override)
-        # wrote is named: it is the one just changed
-        bases = extends_bases(path, "test")
-        src_max = a.source("max_hits_per_run")
-        if src_max and src_max != a.source("hits_per_run") \
-                and os.path.realpath(src_max) in bases:
-            raise a.error("hits_per_run", f"must not exceed max_hits_per_run "
-                          f"({acq.max_hits_per_run}, set in {src_max})",
-                          a.data["hits_per_run"])
-        raise a.error("max_hits_per_run", f"must be at least hits_per_run "
-                      f"({acq.hits_per_run}{_set_in(a, 'hits_per_run', a, 'max_hits_per_run')})",
-                      a.data["max_hits_per_run"])
-    a.finish()
-    if channels:
-        _check_size(a, acq, len(responses))
 
-    n = root.section("noise")
-    noise_f = n.quantity("force", "force", nonnegative=True, **_b("force"))
-    noise_a = n.quantity("response", "acceleration", nonnegative=True, **_b("acceleration"))
-    n.finish()
 
-    p = root.section("processing")
-    proc = ProcessingSpec(
-        force_window_s=p.quantity("force_window", "time", positive=True, **_b("time")),
-        force_taper_s=p.quantity("force_taper", "time", nonnegative=True, **_b("time")),
-        exponential_tau_s=None if p.raw("exponential_tau", "off") == "off"
-        else p.quantity("exponential_tau", "time", positive=True, lo=1e-3, hi=3600.0),
-        exponential_on_force=p.boolean("exponential_on_force", True),
-        f_min_hz=p.quantity("min_frequency", "frequency", nonnegative=True, **_b("frequency")),
-        f_max_hz=p.quantity("max_frequency", "frequency", positive=True, **_b("frequency")),
-        prominence_db=p.number("prominence_db", lo=0.0, hi=200.0),
-        min_coherence=p.number("min_coherence", lo=0.0, hi=1.0),
-        double_hit_threshold=p.number("double_hit_threshold", lo=0.0, hi=1.0),
-        method=p.string("method", "polymax", choices=METHODS),
-        max_order=p.number("max_order", 60, lo=4, hi=200, integer=True),
-    )
+def _check_hits(a: Section, acq: AcquisitionSpec, path: Path) -> None:
+    """max_hits_per_run >= hits_per_run; of two values from different files, the one a
+    more derived file (or an override) wrote is named: it is the one just changed."""
+    if acq.max_hits_per_run >= acq.hits_per_run:
+        return
+    bases = extends_bases(path, "test")
+    src_max = a.source("max_hits_per_run")
+    if src_max and src_max != a.source("hits_per_run") and os.path.realpath(src_max) in bases:
+        raise a.error("hits_per_run", f"must not exceed max_hits_per_run "
+                      f"({acq.max_hits_per_run}, set in {src_max})", a.data["hits_per_run"])
+    raise a.error("max_hits_per_run", f"must be at least hits_per_run "
+                  f"({acq.hits_per_run}{_set_in(a, 'hits_per_run', a, 'max_hits_per_run')})",
+                  a.data["max_hits_per_run"])
+
+
+_NOISE = (Field("force", "force", nonnegative=True, bounds="force"),
+          Field("response", "acceleration", nonnegative=True, bounds="acceleration"))
+_WINDOWS = (Field("force_window", "time", positive=True, bounds="time", attr="force_window_s"),
+            Field("force_taper", "time", nonnegative=True, bounds="time", attr="force_taper_s"))
+_TAU = Field("exponential_tau", "time", positive=True, bounds=(1e-3, 3600.0),
+             attr="exponential_tau_s")
+_BAND = (
+    Field("exponential_on_force", "boolean", True),
+    Field("min_frequency", "frequency", nonnegative=True, bounds="frequency", attr="f_min_hz"),
+    Field("max_frequency", "frequency", positive=True, bounds="frequency", attr="f_max_hz"),
+    Field("prominence_db", "number", bounds=(0.0, 200.0)),
+    Field("min_coherence", "number", bounds=(0.0, 1.0)),
+    Field("double_hit_threshold", "number", bounds=(0.0, 1.0)),
+    Field("method", "text", "polymax", choices=METHODS),
+    Field("max_order", "integer", 60, bounds=(4, 200),
+          provenance="[chosen] enough poles for the stage's band with room for noise"),
+)
+
+
+def _processing(p: Section, a: Section, acq: AcquisitionSpec) -> ProcessingSpec:
+    windows = p.fields(_WINDOWS)
+    tau = None if p.raw("exponential_tau", "off") == "off" else _TAU.read(p)
+    proc = ProcessingSpec(**windows, exponential_tau_s=tau, **p.fields(_BAND))
+    bw, record_s = acq.bandwidth_hz, 1.0 / acq.resolution_hz
     if proc.f_max_hz > bw:
         raise p.error("max_frequency", f"above the acquisition bandwidth {bw:g} Hz",
                       p.data["max_frequency"])
@@ -403,11 +468,4 @@ def spec_from_tree(path: Path, data: Tree, stage_settings: tuple = (), *,
     if proc.f_min_hz >= proc.f_max_hz:
         raise p.error("min_frequency", "must be below max_frequency", p.data["min_frequency"])
     p.finish()
-    root.finish()
-    resolved = plain(data)
-    resolved.pop("extends", None)
-    resolved["stage"], resolved["table"] = str(stage_path), str(table_path)
-    return TestSpec(name, desc, str(path), stage_path, table_path, seed, pose, motors,
-                    excitation, responses, tuple(shows), None if rows is None else tuple(rows),
-                    hammer, sensor, acq, noise_f, noise_a, proc, stage_overrides, resolved,
-                    stage_settings)
+    return proc
