@@ -106,12 +106,7 @@ def _check_path(sec: Section, key: str, path) -> str:
 def _read_study(sec: Section, default_name: str, file: str):
     """-> (name, tests, fixed params, list of swept-param dicts, origin of each key path)."""
     name = sec.name("name", default_name)
-    tests = sec.raw("tests")
-    if isinstance(tests, str):
-        tests = [tests]
-    if not isinstance(tests, list) or not tests or not all(isinstance(t, str) for t in tests):
-        raise sec.error("tests", "expected a list of test names (test1 ... test7) or files",
-                        tests)
+    tests = _tests(sec)
     origin: dict = {}
     fixed: dict = {}
     set_sec = sec.section("set", None)
@@ -120,70 +115,101 @@ def _read_study(sec: Section, default_name: str, file: str):
         origin[k] = set_sec.path + "." + k
     points = [{}]
     if sec.has("sweep"):
-        sw = sec.section("sweep")
-        if not sw.keys():
-            raise sw.error(None, "empty sweep (give grid, random or repeats, or leave "
-                                 "sweep out)", {})
-        axes = []
-        grid = sw.section("grid", None)
-        g_items = grid.items()
-        if sw.has("grid") and not g_items:
-            raise grid.error(None, "empty grid", {})
-        for k, v in g_items:
-            _check_path(grid, k, k)
-            if not isinstance(v, list) or not v:
-                raise grid.error(k, "expected a non-empty list of values", v)
-            axes.append([(k, x) for x in v])
-            origin[k] = grid.path + "." + k
-        if sw.has("repeats"):
-            n = sw.number("repeats", integer=True, lo=1, hi=MAX_CAMPAIGN_CASES)
-            if "seed" in origin:
-                raise sw.error("repeats", "repeats sweeps seed, which is already set or swept",
-                               n)
-            axes.append([("seed", s) for s in range(1, n + 1)])
-            origin["seed"] = sw.path + ".repeats"
-        draws = []
-        if sw.has("random"):
-            rs = sw.section("random")
-            n = rs.number("draws", integer=True, lo=1, hi=MAX_CAMPAIGN_CASES)
-            seed = rs.number("seed", integer=True, lo=0, hi=MAX_SEED)
-            ps = rs.section("parameters")
-            p_items = ps.items()
-            if not p_items:
-                raise ps.error(None, "no random parameters", {})
-            dists = []
-            for k, v in p_items:
-                _check_path(ps, k, k)
-                if k in origin:
-                    raise ps.error(k, "key path also set or swept elsewhere in this study", v)
-                dist = parse_distribution(v, file=file, key=f"{ps.path}.{k}")
-                dists.append((k, dist))
-                # the draws take their unit from the location value (mean, low, median):
-                # a value error of a draw is that key's
-                loc = next((x for x in ("mean", "low", "median") if isinstance(v, dict)
-                            and x in v), None)
-                # a normal whose spread outweighs its mean makes implausible draws by its std
-                if dist.kind == "normal" and dist.params["std"] > abs(dist.params["mean"]):
-                    loc = "std"
-                origin[k] = ps.path + "." + k + (f".{loc}" if loc and dist.kind != "choice"
-                                                  else "")
-            rng = np.random.default_rng(seed)
-            columns = [(k, d.draw(rng, n)) for k, d in dists]
-            draws = [[(k, col[i]) for k, col in columns] for i in range(n)]
-            rs.finish()
-        sw.finish()
-        for k in fixed:
-            if k in origin and origin[k] != set_sec.path + "." + k:
-                raise sec.error("set", f"key path {k} is both set and swept", fixed[k])
-        n_cases = math.prod(len(ax) for ax in axes) * max(1, len(draws)) * len(tests)
-        if n_cases > MAX_CAMPAIGN_CASES and not allow_large():
-            raise sw.error(None, f"{n_cases:.3g} cases in this study (limit "
-                                 f"{MAX_CAMPAIGN_CASES}; set HAMMERLAB_ALLOW_LARGE=1 if you "
-                                 f"mean it)", n_cases)
-        combos = [dict(c) for c in itertools.product(*axes)] if axes else [{}]
-        points = [{**c, **dict(d)} for c in combos for d in (draws or [[]])]
+        points = _sweep(sec, sec.section("sweep"), set_sec.path, fixed, origin,
+                        len(tests), file)
     sec.finish()
     return name, tests, fixed, points, origin
+
+
+def _tests(sec: Section) -> list[str]:
+    tests = sec.raw("tests")
+    if isinstance(tests, str):
+        tests = [tests]
+    if not isinstance(tests, list) or not tests or not all(isinstance(t, str) for t in tests):
+        raise sec.error("tests", "expected a list of test names (test1 ... test7) or files",
+                        tests)
+    return tests
+
+
+def _sweep(sec: Section, sw: Section, set_path: str, fixed: dict, origin: dict,
+           n_tests: int, file: str) -> list[dict]:
+    """The points of a study's ``sweep`` (grid x repeats x random draws), each a
+    {key path: value}; ``origin`` gets the campaign key that sweeps each key path."""
+    if not sw.keys():
+        raise sw.error(None, "empty sweep (give grid, random or repeats, or leave "
+                             "sweep out)", {})
+    axes = _grid_axes(sw, origin)
+    if sw.has("repeats"):
+        n = sw.number("repeats", integer=True, lo=1, hi=MAX_CAMPAIGN_CASES)
+        if "seed" in origin:
+            raise sw.error("repeats", "repeats sweeps seed, which is already set or swept", n)
+        axes.append([("seed", s) for s in range(1, n + 1)])
+        origin["seed"] = sw.path + ".repeats"
+    draws = _random_draws(sw.section("random"), origin, file) if sw.has("random") else []
+    sw.finish()
+    for k in fixed:
+        if k in origin and origin[k] != set_path + "." + k:
+            raise sec.error("set", f"key path {k} is both set and swept", fixed[k])
+    _check_cases(sw, math.prod(len(ax) for ax in axes) * max(1, len(draws)) * n_tests)
+    combos = [dict(c) for c in itertools.product(*axes)] if axes else [{}]
+    return [{**c, **dict(d)} for c in combos for d in (draws or [[]])]
+
+
+def _check_cases(sw: Section, n_cases: int) -> None:
+    if n_cases > MAX_CAMPAIGN_CASES and not allow_large():
+        raise sw.error(None, f"{n_cases:.3g} cases in this study (limit "
+                             f"{MAX_CAMPAIGN_CASES}; set HAMMERLAB_ALLOW_LARGE=1 if you "
+                             f"mean it)", n_cases)
+
+
+def _grid_axes(sw: Section, origin: dict) -> list[list[tuple]]:
+    grid = sw.section("grid", None)
+    g_items = grid.items()
+    if sw.has("grid") and not g_items:
+        raise grid.error(None, "empty grid", {})
+    axes = []
+    for k, v in g_items:
+        _check_path(grid, k, k)
+        if not isinstance(v, list) or not v:
+            raise grid.error(k, "expected a non-empty list of values", v)
+        axes.append([(k, x) for x in v])
+        origin[k] = grid.path + "." + k
+    return axes
+
+
+def _random_draws(rs: Section, origin: dict, file: str) -> list[list[tuple]]:
+    """``draws`` seeded draws of the ``parameters`` (`distributions`), each a list of
+    (key path, value)."""
+    n = rs.number("draws", integer=True, lo=1, hi=MAX_CAMPAIGN_CASES)
+    seed = rs.number("seed", integer=True, lo=0, hi=MAX_SEED)
+    ps = rs.section("parameters")
+    p_items = ps.items()
+    if not p_items:
+        raise ps.error(None, "no random parameters", {})
+    dists = []
+    for k, v in p_items:
+        _check_path(ps, k, k)
+        if k in origin:
+            raise ps.error(k, "key path also set or swept elsewhere in this study", v)
+        dist = parse_distribution(v, file=file, key=f"{ps.path}.{k}")
+        dists.append((k, dist))
+        origin[k] = ps.path + "." + k + _blamed_parameter(v, dist)
+    rng = np.random.default_rng(seed)
+    columns = [(k, d.draw(rng, n)) for k, d in dists]
+    rs.finish()
+    return [[(k, col[i]) for k, col in columns] for i in range(n)]
+
+
+def _blamed_parameter(v, dist) -> str:
+    """The key under a random parameter that an implausible draw is blamed on: the draws
+    take their unit from the location value (mean, low, median), but a normal whose spread
+    outweighs its mean makes implausible draws by its std."""
+    if dist.kind == "choice":
+        return ""
+    if dist.kind == "normal" and dist.params["std"] > abs(dist.params["mean"]):
+        return ".std"
+    loc = next((x for x in ("mean", "low", "median") if isinstance(v, dict) and x in v), None)
+    return f".{loc}" if loc else ""
 
 
 def _attribute(exc: InputError, origin: dict, test: str, file: str,
@@ -232,9 +258,6 @@ def _join_key(prefix: str, key: str) -> str:
 
 def load_campaign(name_or_path: str | Path, validate: bool = True) -> Campaign:
     """Read a campaign file and expand it into validated cases (nothing is run)."""
-    from ..virtual_test.chain import build_chain
-    from ..virtual_test.config import load_test
-
     path = resolve_campaign_path(str(name_or_path))
     file = str(path)
     root = Section(load_yaml(path), file)
@@ -248,50 +271,73 @@ def load_campaign(name_or_path: str | Path, validate: bool = True) -> Campaign:
             raise root.error("studies", "no studies", [])
     else:
         study_secs = [root]
-    cases, swept, seen, studies = [], [], {}, []
-    chain_cache: dict = {}
-    table_path = ""
+    out = _Cases(path, validate)
     for si, sec in enumerate(study_secs):
-        study_key = sec.path or ""
-        sname, tests, fixed, points, origin = _read_study(sec, name if sec is root else
-                                                          f"study{si + 1}", file)
-        studies.append(sname)
-        for k in origin:
-            if k not in fixed and k not in swept:
-                swept.append(k)
+        study = _read_study(sec, name if sec is root else f"study{si + 1}", file)
+        out.add_study(sec.path or "", *study)
+    root.finish()
+    if not out.cases:
+        raise root.error(None, "the campaign has no cases")
+    return Campaign(name, desc, file, tuple(out.cases), tuple(out.swept), out.table_path,
+                    tuple(out.studies), store)
+
+
+class _Cases:
+    """The cases of a campaign as its studies are added: each validated (its `TestSpec`
+    built and, once per distinct chain, its chain), a case two studies share kept once."""
+
+    def __init__(self, path: Path, validate: bool):
+        self.path, self.file, self.validate = path, str(path), validate
+        self.cases: list[Case] = []
+        self.swept: list[str] = []
+        self.studies: list[str] = []
+        self.seen: set[str] = set()
+        self.chains: set[str] = set()
+        self.table_path = ""
+
+    def add_study(self, study_key: str, sname: str, tests: list, fixed: dict, points: list,
+                  origin: dict) -> None:
+        self.studies.append(sname)
+        self.swept += [k for k in origin if k not in fixed and k not in self.swept]
         for test in tests:
-            try:
-                tpath = resolve_config(test, "test", base_dir=path.parent, file=file,
-                                       key=_join_key(study_key, "tests"))
-            except InputError as exc:
-                raise InputError(exc.message, file=file, key=_join_key(study_key, "tests"),
-                                 value=test) from None
+            tpath = self._test_path(test, study_key)
             for point in points:
                 params = {**fixed, **point}
                 ov = overrides_for(params)
                 cid = case_id(test, ov)
-                if cid in seen:
+                if cid in self.seen:
                     continue                # the same case from two studies: run once
-                if validate:
-                    try:
-                        spec = load_test(tpath, ov, origin=file)
-                        key = chain_key(spec)
-                        if key not in chain_cache:     # build it, short of simulating
-                            chain_cache[key] = True
-                            build_chain(spec)
-                    except InputError as exc:
-                        raise _attribute(exc, origin, test, file, params) from None
-                    except (ValueError, ArithmeticError, np.linalg.LinAlgError) as exc:
-                        raise InputError(f"the case cannot be built: {exc} (test {test})",
-                                         file=file, key=_join_key(study_key, "sweep"),
-                                         value=params, has_value=True) from None
-                    table_path = table_path or str(spec.table_path)
-                seen[cid] = True
-                cases.append(Case(cid, sname, str(test),
-                                  {k: v for k, v in params.items() if k not in fixed}, ov,
-                                  str(tpath)))
-    root.finish()
-    if not cases:
-        raise root.error(None, "the campaign has no cases")
-    return Campaign(name, desc, file, tuple(cases), tuple(swept), table_path, tuple(studies),
-                    store)
+                if self.validate:
+                    self._check(tpath, test, ov, params, origin, study_key)
+                self.seen.add(cid)
+                self.cases.append(Case(cid, sname, str(test),
+                                       {k: v for k, v in params.items() if k not in fixed},
+                                       ov, str(tpath)))
+
+    def _test_path(self, test: str, study_key: str) -> Path:
+        key = _join_key(study_key, "tests")
+        try:
+            return resolve_config(test, "test", base_dir=self.path.parent, file=self.file,
+                                  key=key)
+        except InputError as exc:
+            raise InputError(exc.message, file=self.file, key=key, value=test) from None
+
+    def _check(self, tpath: Path, test: str, ov: dict, params: dict, origin: dict,
+               study_key: str) -> None:
+        """Build the case's spec and (once per distinct chain) its chain, short of
+        simulating; an error names the campaign key that set the bad value."""
+        from ..virtual_test.chain import build_chain
+        from ..virtual_test.config import load_test
+        try:
+            spec = load_test(tpath, ov, origin=self.file)
+            key = chain_key(spec)
+            if key not in self.chains:
+                self.chains.add(key)
+                build_chain(spec)
+        except InputError as exc:
+            raise _attribute(exc, origin, test, self.file, params) from None
+        except (ValueError, ArithmeticError, np.linalg.LinAlgError) as exc:
+            raise InputError(f"the case cannot be built: {exc} (test {test})",
+                             file=self.file, key=_join_key(study_key, "sweep"),
+                             value=params, has_value=True) from None
+        self.table_path = self.table_path or str(spec.table_path)
