@@ -22,7 +22,7 @@ from pathlib import Path
 import numpy as np
 
 from ..arrays import readonly
-from ..configio import Section, load_tree
+from ..configio import Field, Section, load_tree
 from ..errors import InputError
 from ..structure.config import DIRECTIONS, parse_direction
 from ..structure.model import DOF_NAMES, Point, Stage, position_row
@@ -119,58 +119,74 @@ def load_geometry(path, stage: Stage) -> Geometry:
     path = Path(path)
     root = Section(load_tree(path, "geometry"), str(path))
     name = root.string("name", path.stem)
-    bodies = [b.name for b in stage.bodies]
-    points, seen = [], set()
     secs = root.sections("points")
     if not secs:
         raise root.error("points", "a geometry needs points", [])
     if len(secs) > MAX_POINTS:
         raise root.error("points", f"more than {MAX_POINTS} points", len(secs))
-    from ..limits import BOUNDS
+    points, seen = [], set()
     for s in secs:
-        pname = s.name("name")
-        if pname in seen:
-            raise s.error("name", "two points have this name", pname)
-        if pname in stage.points:
-            raise s.error("name", "is a named point of the stage already", pname)
-        seen.add(pname)
-        body = s.string("body")
-        if body not in bodies:
-            raise s.error("body", f"no body of that name; known: {', '.join(bodies)}", body)
-        at = s.quantity("at", "length", shape=(3,), lo=BOUNDS["length"][0],
-                        hi=BOUNDS["length"][1])
-        normal, _ = parse_direction(s, "normal")
-        hits = s.raw("hits", [])
-        if not isinstance(hits, list):
-            raise s.error("hits", "expected a list of directions (-Z, +X, ...)", hits)
-        hit_names = []
-        for i, h in enumerate(hits):
-            if not (isinstance(h, str) and h.upper() in DIRECTIONS and h[:1] in "+-"):
-                raise s.error(f"hits[{i}]", "direction must be one of +X, -X, +Y, -Y, +Z, -Z",
-                              h)
-            if h.upper() in hit_names:
-                raise s.error(f"hits[{i}]", "listed twice", h)
-            hit_names.append(h.upper())
-        block = s.quantity("block", "mass", 0.0, nonnegative=True, hi=10.0)
-        desc = s.string("description", "")
-        s.finish()
-        points.append(GeometryPoint(pname, body, at, normal, local_frame(normal),
-                                    tuple(hit_names), float(block), desc))
-    lines = []
-    for s in root.sections("trace_lines", None):
-        label = s.string("label", f"line {len(lines) + 1}")
-        seq = s.raw("points")
-        if not isinstance(seq, list) or len(seq) < 2:
-            raise s.error("points", "a trace line needs at least two entries", seq)
-        for i, p in enumerate(seq):
-            if p is not None and p not in seen:
-                raise s.error(f"points[{i}]", "no point of that name in the geometry", p)
-        if seq[0] is None:
-            raise s.error("points", "a trace line starts at a point, not a pen lift", seq)
-        s.finish()
-        lines.append(GeometryTraceLine(label, tuple(seq)))
+        points.append(_point(s, stage, seen))
+        seen.add(points[-1].name)
+    lines = [_trace_line(s, k, seen) for k, s in enumerate(root.sections("trace_lines", None))]
     root.finish()
     return Geometry(name, str(path), tuple(points), tuple(lines))
+
+
+_POINT = (Field("at", "length", shape=(3,), bounds="length"),)
+_POINT_TAIL = (Field("block", "mass", 0.0, nonnegative=True, bounds=(None, 10.0),
+                     provenance="[chosen] a hitting block bonded at the point is far below 10 kg"),
+               Field("description", "text", ""))
+
+
+def _point(s: Section, stage: Stage, seen: set) -> GeometryPoint:
+    """One measurement point: a new name, on a body of ``stage``."""
+    pname = s.name("name")
+    if pname in seen:
+        raise s.error("name", "two points have this name", pname)
+    if pname in stage.points:
+        raise s.error("name", "is a named point of the stage already", pname)
+    bodies = [b.name for b in stage.bodies]
+    body = s.string("body")
+    if body not in bodies:
+        raise s.error("body", f"no body of that name; known: {', '.join(bodies)}", body)
+    at = s.fields(_POINT)["at"]
+    normal, _ = parse_direction(s, "normal")
+    hits = _hits(s)
+    tail = s.fields(_POINT_TAIL)
+    s.finish()
+    return GeometryPoint(pname, body, at, normal, local_frame(normal), hits,
+                         float(tail["block"]), tail["description"])
+
+
+def _hits(s: Section) -> tuple[str, ...]:
+    """The directions a point is hit in, each once (``[-Z, +X]``)."""
+    hits = s.raw("hits", [])
+    if not isinstance(hits, list):
+        raise s.error("hits", "expected a list of directions (-Z, +X, ...)", hits)
+    names = []
+    for i, h in enumerate(hits):
+        if not (isinstance(h, str) and h.upper() in DIRECTIONS and h[:1] in "+-"):
+            raise s.error(f"hits[{i}]", "direction must be one of +X, -X, +Y, -Y, +Z, -Z", h)
+        if h.upper() in names:
+            raise s.error(f"hits[{i}]", "listed twice", h)
+        names.append(h.upper())
+    return tuple(names)
+
+
+def _trace_line(s: Section, k: int, seen: set) -> GeometryTraceLine:
+    """A trace line through known points (None lifts the pen)."""
+    label = s.string("label", f"line {k + 1}")
+    seq = s.raw("points")
+    if not isinstance(seq, list) or len(seq) < 2:
+        raise s.error("points", "a trace line needs at least two entries", seq)
+    for i, p in enumerate(seq):
+        if p is not None and p not in seen:
+            raise s.error(f"points[{i}]", "no point of that name in the geometry", p)
+    if seq[0] is None:
+        raise s.error("points", "a trace line starts at a point, not a pen lift", seq)
+    s.finish()
+    return GeometryTraceLine(label, tuple(seq))
 
 
 def stage_with_geometry(stage: Stage, geometry: Geometry) -> Stage:
