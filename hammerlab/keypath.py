@@ -3,7 +3,9 @@
 ``bodies[1].parts[0].hollow_fraction``: dots separate mapping keys, ``[i]`` indexes lists.
 A path may continue into a value written as a list with a unit (``at: "[[-120, -248, 65],
 ...] mm"``): the indices after the key then pick a number inside that text, e.g.
-``bearings.coarse_vertical.pads[0].at[1][0]``.
+``bearings.coarse_vertical.pads[0].at[1][0]``. A value written as a mapping
+(``stiffness: {value: 75, unit: N/um}``) is addressed by its key alone
+(``...stiffness``, ``...at[1][0]``): the path goes into its ``value``.
 
 `locate` finds a number to read or rewrite (calibration); `assign` writes any value at a
 path, creating missing mapping levels (campaign sweeps, command-line settings), and records
@@ -94,12 +96,15 @@ def split_scalar(value):
 class Target:
     """Where a key path lands: the container and key, plus indices inside a unit list."""
 
-    def __init__(self, container, key, inner: tuple):
+    def __init__(self, container, key, inner: tuple, unit: str | None = None):
         self.container, self.key, self.inner = container, key, inner
+        self.unit = unit           # the unit of a {value, unit} mapping the path went into
 
     def read(self) -> tuple[float, str]:
         """The current number at the path and the unit it is written in ('' if none)."""
         v = self.container[self.key]
+        if self.unit is not None:
+            return float(v), self.unit
         if self.inner:
             nums, unit = split_unit_list(v)
             x = nums
@@ -111,7 +116,9 @@ class Target:
     def write(self, number: float, unit: str) -> None:
         """Write ``number`` (in ``unit``) back: as ``'<n> <unit>'`` or a plain number."""
         v = self.container[self.key]
-        if self.inner:
+        if self.unit is not None:
+            self.container[self.key] = float(f"{number:.10g}")
+        elif self.inner:
             nums, u = split_unit_list(v)
             x = nums
             for i in self.inner[:-1]:
@@ -122,6 +129,10 @@ class Target:
             self.container[self.key] = f"{number:.10g} {unit}"
         else:
             self.container[self.key] = float(f"{number:.10g}")
+
+
+def _is_quantity_mapping(x) -> bool:
+    return isinstance(x, dict) and set(x) == {"value", "unit"} and isinstance(x["unit"], str)
 
 
 def _fmt_nested(x) -> str:
@@ -144,8 +155,10 @@ def locate(data: dict, path: str, *, file: str | None = None, key: str | None = 
     where = key or path
     tokens = _tokens(path, file, where)
     node = data
-    parent = pkey = None
+    parent = pkey = unit = None
     for n, t in enumerate(tokens):
+        if _is_quantity_mapping(node):       # {value: [..], unit: mm}: into its value
+            parent, pkey, unit, node = node, "value", node["unit"], node["value"]
         if isinstance(node, str) and isinstance(t, int):
             parsed = split_unit_list(node)
             inner = tokens[n:]
@@ -168,7 +181,11 @@ def locate(data: dict, path: str, *, file: str | None = None, key: str | None = 
         parent, pkey = node, t
         node = node[t]
     else:
-        if split_scalar(node) is not None:
+        if _is_quantity_mapping(node):
+            parent, pkey, unit, node = node, "value", node["unit"], node["value"]
+        if unit is not None and isinstance(node, (int, float)) and not isinstance(node, bool):
+            return Target(parent, pkey, (), unit)
+        if unit is None and split_scalar(node) is not None:
             return Target(parent, pkey, ())
         raise InputError("the key path does not end at a single number", file=file,
                          key=where, value=node)

@@ -124,6 +124,24 @@ def test_keypath_edits_numbers_inside_unit_lists(stage_data):
     assert st.bearings[1].at_m[0] == pytest.approx(0.130)
 
 
+def test_keypath_edits_numbers_inside_value_unit_mappings(stage_data):
+    import copy
+    d = copy.deepcopy(stage_data)
+    d["bearings"]["coarse_vertical"]["stiffness"] = {"value": 75, "unit": "N/um"}
+    d["bearings"]["coarse_vertical"]["pads"][0]["at"] = {
+        "value": [[-120, -248, 65], [120, -248, 65], [-120, -108, 65], [120, -108, 65]],
+        "unit": "mm"}
+    k = keypath.locate(d, "bearings.coarse_vertical.stiffness")
+    at = keypath.locate(d, "bearings.coarse_vertical.pads[0].at[1][0]")
+    assert k.read() == (75.0, "N/um") and at.read() == (120.0, "mm")
+    k.write(60.0, "N/um")
+    at.write(130.0, "mm")
+    assert d["bearings"]["coarse_vertical"]["stiffness"] == {"value": 60.0, "unit": "N/um"}
+    st = load_stage(DEFAULT_STAGE, data=d)
+    cv = [b for b in st.bearings if b.kind == "coarse_vertical"]
+    assert cv[1].at_m[0] == pytest.approx(0.130) and cv[1].stiffness_n_per_m == pytest.approx(6e7)
+
+
 @pytest.mark.parametrize("text, key, value", [
     ("parameters:\n  bearings.coarse_vertical.stiffnes: {lower: 50 N/um, upper: 90 N/um}\n",
      "parameters.bearings.coarse_vertical.stiffnes", "bearings.coarse_vertical.stiffnes"),

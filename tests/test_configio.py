@@ -333,3 +333,16 @@ def test_non_editable_install_runs_from_another_folder(tmp_path):
                        capture_output=True, text=True, cwd=elsewhere)
     assert r.returncode == 0, r.stderr
     assert (elsewhere / "out" / "test3" / "test3.h5").is_file()
+
+
+def test_a_value_unit_mapping_in_a_test_file_or_an_override_is_its_text(tmp_path):
+    text = load_test("test3", {"hammer.double_hit_delay": "[3, 7] ms"})
+    p = write(tmp_path / "mine.yaml", """\
+        extends: test3
+        hammer:
+          double_hit_delay: {value: [3, 7], unit: ms}
+        """)
+    assert load_test(p).hammer == text.hammer
+    nested = load_test("test3", {"hammer": {"double_hit_delay": {"value": [3, 7], "unit": "ms"}}})
+    assert nested.hammer == text.hammer
+    assert text.hammer.double_hit_delay_s == pytest.approx((0.003, 0.007))

@@ -221,11 +221,11 @@ def load_bearing(path: str | Path) -> Bearing:
 def _dynamics(sec: Section) -> Dynamics:
     """The ``dynamic:`` section: frequencies of k(f), c(f), feed volume, pocket-gas exponent.
 
-    ``frequencies`` is a list with a unit (``[80, 896] Hz``) or ``{from, to, count}``
+    ``frequencies`` is a list with a unit (``"[80, 896] Hz"``) or ``{from, to, count}``
     (log-spaced, default 1 Hz to 2 kHz, 50 lines).
     """
     raw = sec.raw("frequencies", None)
-    if isinstance(raw, dict):
+    if isinstance(raw, dict) and set(raw) != {"value", "unit"}:
         fs = sec.section("frequencies")
         _AF = BOUNDS["analysis_frequency"]
         lo = fs.quantity("from", "frequency", 1.0, positive=True, lo=_AF[0], hi=_AF[1])

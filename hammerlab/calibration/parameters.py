@@ -128,9 +128,8 @@ def load_parameters(path: str | Path, stage_data: dict) -> ParameterSet:
     path = str(path)
     root = Section(load_yaml(path), path)
     root.string("description", "")
-    sigma = DEFAULT_MEASUREMENT_UNCERTAINTY
-    if root.has("measurement_uncertainty"):
-        sigma = root.number("measurement_uncertainty", lo=1e-6, hi=0.5)
+    sigma = root.number("measurement_uncertainty", DEFAULT_MEASUREMENT_UNCERTAINTY,
+                        lo=1e-6, hi=0.5)
     psec = root.section("parameters")
     items = psec.items()
     if not items:
@@ -138,54 +137,62 @@ def load_parameters(path: str | Path, stage_data: dict) -> ParameterSet:
     if len(items) > MAX_PARAMETERS:
         raise psec.error(None, f"{len(items)} parameters; at most {MAX_PARAMETERS} are "
                                "allowed (fewer explain a table better)", len(items))
-    out = []
-    for key, spec in items:
-        where = f"parameters.{key}"
-        target = keypath.locate(stage_data, key, file=path, key=where)
-        current, target_unit = target.read()
-        if target.inner:       # a number inside '[...] unit'
-            target_unit = target_unit
-        s = Section(spec if isinstance(spec, dict) else {"_": spec}, path, where)
-        if not isinstance(spec, dict):
-            raise InputError("expected a mapping with lower and upper", file=path, key=where,
-                             value=spec)
-        lo, lo_unit = _bound(s, "lower", target_unit)
-        hi, hi_unit = _bound(s, "upper", target_unit)
-        if lo > hi:
-            raise s.error("lower", f"lower bound above the upper bound "
-                                   f"{s.data['upper']}", s.data["lower"])
-        if lo == hi:
-            raise s.error("upper", "upper bound equals the lower bound: the parameter is "
-                                   "not free", s.data["upper"])
-        unit = lo_unit or hi_unit or target_unit
-        start = current * _factor(target_unit)
-        if s.has("start"):
-            start, _ = _bound(s, "start", target_unit)
-        if not lo <= start <= hi:
-            raise s.error("start" if s.has("start") else "lower",
-                          f"the start value {start / _factor(unit):g} {unit} lies outside "
-                          f"[{s.data['lower']}, {s.data['upper']}]",
-                          s.data.get("start", current))
-        also = []
-        raw_also = s.raw("also", [])
-        if not isinstance(raw_also, list):
-            raise s.error("also", "expected a list of key paths", raw_also)
-        for i, a in enumerate(raw_also):
-            if not isinstance(a, str):
-                raise s.error(f"also[{i}]", "expected a key path", a)
-            sign = -1.0 if a.startswith("-") else 1.0
-            apath = a.lstrip("-").strip()
-            t = keypath.locate(stage_data, apath, file=path, key=f"{where}.also[{i}]")
-            _, u = t.read()
-            if _dim(u) != _dim(target_unit):
-                raise s.error(f"also[{i}]", f"tied value has unit '{u}', the parameter "
-                                            f"'{target_unit}'", a)
-            also.append((apath, sign))
-        reason = s.string("reason", "")
-        s.finish()
-        out.append(Parameter(key, unit, lo, hi, start, tuple(also), reason))
+    out = [_parameter(key, spec, stage_data, path) for key, spec in items]
     root.finish()
     return ParameterSet(tuple(out), sigma, path)
+
+
+def _parameter(key: str, spec, stage_data: dict, path: str) -> Parameter:
+    """One free parameter: the stage value at key path ``key``, its bounds and start in
+    the stage value's dimension, and the values tied to it."""
+    where = f"parameters.{key}"
+    target = keypath.locate(stage_data, key, file=path, key=where)
+    current, target_unit = target.read()
+    if not isinstance(spec, dict):
+        raise InputError("expected a mapping with lower and upper", file=path, key=where,
+                         value=spec)
+    s = Section(spec, path, where)
+    lo, lo_unit = _bound(s, "lower", target_unit)
+    hi, hi_unit = _bound(s, "upper", target_unit)
+    if lo > hi:
+        raise s.error("lower", f"lower bound above the upper bound "
+                               f"{s.data['upper']}", s.data["lower"])
+    if lo == hi:
+        raise s.error("upper", "upper bound equals the lower bound: the parameter is "
+                               "not free", s.data["upper"])
+    unit = lo_unit or hi_unit or target_unit
+    start = _bound(s, "start", target_unit)[0] if s.has("start") \
+        else current * _factor(target_unit)
+    if not lo <= start <= hi:
+        raise s.error("start" if s.has("start") else "lower",
+                      f"the start value {start / _factor(unit):g} {unit} lies outside "
+                      f"[{s.data['lower']}, {s.data['upper']}]",
+                      s.data.get("start", current))
+    also = _also(s, stage_data, path, where, target_unit)
+    reason = s.string("reason", "")
+    s.finish()
+    return Parameter(key, unit, lo, hi, start, also, reason)
+
+
+def _also(s: Section, stage_data: dict, path: str, where: str, target_unit: str) -> tuple:
+    """The key paths tied to a parameter (``-path`` moves against it), each of the
+    parameter's dimension: ((path, sign), ...)."""
+    raw = s.raw("also", [])
+    if not isinstance(raw, list):
+        raise s.error("also", "expected a list of key paths", raw)
+    also = []
+    for i, a in enumerate(raw):
+        if not isinstance(a, str):
+            raise s.error(f"also[{i}]", "expected a key path", a)
+        sign = -1.0 if a.startswith("-") else 1.0
+        apath = a.lstrip("-").strip()
+        t = keypath.locate(stage_data, apath, file=path, key=f"{where}.also[{i}]")
+        _, u = t.read()
+        if _dim(u) != _dim(target_unit):
+            raise s.error(f"also[{i}]", f"tied value has unit '{u}', the parameter "
+                                        f"'{target_unit}'", a)
+        also.append((apath, sign))
+    return tuple(also)
 
 
 def check_bounds(params: ParameterSet, stage_path, stage_data: dict) -> None:

@@ -150,7 +150,7 @@ def flatten_overrides(overrides: dict | None, prefix: str = "") -> list[tuple[st
     out = []
     for k, v in (overrides or {}).items():
         path = f"{prefix}.{k}" if prefix else str(k)
-        if isinstance(v, dict) and v:
+        if isinstance(v, dict) and v and set(v) != {"value", "unit"}:    # not a quantity
             out += flatten_overrides(v, path)
         else:
             out.append((path, v))
