@@ -14,10 +14,16 @@
   the file that wrote its value, through ``extends`` and overrides. A wrong value written in
   ``common.yaml`` is therefore reported against ``common.yaml``, not the test file that
   extends it, and a relative path is read relative to the file that wrote it.
+* **Plain YAML**: `yaml.safe_load` reads every config. A quantity is a text
+  (``"75 N/um"``, ``"[100, 100, -50] mm"``) or a mapping (``{value: [100, 100, -50],
+  unit: mm}``), `units.parse`. The old dialect (an unquoted ``[..] mm``, which is not
+  YAML) is refused with one line saying how to write it now.
 * **Strict reading**: a `Section` wraps one mapping; reading a key consumes it and
   `Section.finish` reports any key nobody read, so a typo never passes silently. Duplicate
   keys are refused at load time. Every error is an `InputError` carrying the file, the
   dotted key path and the (shortened) bad value.
+* **Declared fields**: a loader lists its keys as `Field`s (name, quantity, default,
+  bounds, provenance) and reads them with `Section.fields`, one reader for all of them.
 """
 
 from __future__ import annotations
@@ -354,16 +360,8 @@ def load_yaml(path: str | Path) -> Tree:
     return copy.deepcopy(_PARSED[key])
 
 
-def parse_yaml_file(path: str | Path) -> Tree:
-    """Load a YAML mapping as a `Tree` (every key's origin is ``path``), turning every
-    failure into one `InputError` line.
-
-    The file is plain YAML (`yaml.safe_load` reads it the same way). Refused: duplicate
-    keys, nesting deeper than `MAX_DEPTH`, anything but a mapping at the top, non-UTF-8
-    text, and the old dialect's unquoted ``[a, b, c] unit`` (the message says how to write
-    it now, `old_dialect_value`).
-    """
-    path = Path(path)
+def _read_text(path: Path) -> str:
+    """The UTF-8 text of a file, every failure one `InputError` naming it."""
     file = str(path)
     try:
         raw = path.read_bytes()
@@ -379,6 +377,21 @@ def parse_yaml_file(path: str | Path) -> Tree:
         raise InputError(f"not UTF-8 text (byte {exc.start + 1})", file=file) from None
     if "\x00" in text:
         raise InputError("binary data, not YAML text", file=file)
+    return text
+
+
+def parse_yaml_file(path: str | Path) -> Tree:
+    """Load a YAML mapping as a `Tree` (every key's origin is ``path``), turning every
+    failure into one `InputError` line.
+
+    The file is plain YAML (`yaml.safe_load` reads it the same way). Refused: duplicate
+    keys, nesting deeper than `MAX_DEPTH`, anything but a mapping at the top, non-UTF-8
+    text, and the old dialect's unquoted ``[a, b, c] unit`` (the message says how to write
+    it now, `old_dialect_value`).
+    """
+    path = Path(path)
+    file = str(path)
+    text = _read_text(path)
     try:
         _check_depth(text)
         data = yaml.load(text, Loader=_StrictLoader)

@@ -160,37 +160,47 @@ def locate(data: dict, path: str, *, file: str | None = None, key: str | None = 
         if _is_quantity_mapping(node):       # {value: [..], unit: mm}: into its value
             parent, pkey, unit, node = node, "value", node["unit"], node["value"]
         if isinstance(node, str) and isinstance(t, int):
-            parsed = split_unit_list(node)
             inner = tokens[n:]
-            if parsed is None or not all(isinstance(i, int) for i in inner):
-                break
-            x = parsed[0]
-            try:
-                for i in inner:
-                    x = x[i]
-            except (IndexError, TypeError):
-                break
-            if isinstance(x, list):
-                break
-            return Target(parent, pkey, inner)
+            if _number_in_unit_list(node, inner):
+                return Target(parent, pkey, inner)
+            break
         ok = (isinstance(t, int) and isinstance(node, list) and t < len(node)) or \
              (isinstance(t, str) and isinstance(node, dict) and t in node)
         if not ok:
-            raise InputError(f"no such key path in {what} (stops at "
-                             f"'{text(tokens[:n + 1])}')", file=file, key=where, value=path)
+            break
         parent, pkey = node, t
         node = node[t]
     else:
-        if _is_quantity_mapping(node):
-            parent, pkey, unit, node = node, "value", node["unit"], node["value"]
-        if unit is not None and isinstance(node, (int, float)) and not isinstance(node, bool):
-            return Target(parent, pkey, (), unit)
-        if unit is None and split_scalar(node) is not None:
-            return Target(parent, pkey, ())
-        raise InputError("the key path does not end at a single number", file=file,
-                         key=where, value=node)
+        return _number_target(parent, pkey, node, unit, file, where)
     raise InputError(f"no such key path in {what} (stops at '{text(tokens[:n + 1])}')",
                      file=file, key=where, value=path)
+
+
+def _number_in_unit_list(value: str, inner: tuple) -> bool:
+    """Whether the indices ``inner`` pick one number inside ``'[...] unit'``."""
+    parsed = split_unit_list(value)
+    if parsed is None or not all(isinstance(i, int) for i in inner):
+        return False
+    x = parsed[0]
+    try:
+        for i in inner:
+            x = x[i]
+    except (IndexError, TypeError):
+        return False
+    return not isinstance(x, list)
+
+
+def _number_target(parent, pkey, node, unit: str | None, file, where) -> Target:
+    """The `Target` of a path that ends at ``node`` (``parent[pkey]``): a number with a
+    unit, a plain number, or the value of a {value, unit} mapping."""
+    if _is_quantity_mapping(node):
+        parent, pkey, unit, node = node, "value", node["unit"], node["value"]
+    if unit is not None and isinstance(node, (int, float)) and not isinstance(node, bool):
+        return Target(parent, pkey, (), unit)
+    if unit is None and split_scalar(node) is not None:
+        return Target(parent, pkey, ())
+    raise InputError("the key path does not end at a single number", file=file, key=where,
+                     value=node)
 
 
 def assign(data: Tree, path: str, value, *, origin: str | None, key: str | None = None,

@@ -1,9 +1,8 @@
 """Reading and writing the shipped configs as text, independently of hammerlab's loader.
 
-The harness must not depend on the config layer it attacks (the lead is rewriting it), so
-it has its own reader: plain YAML after quoting the ``key: [a, b, c] unit`` lines that
-plain YAML cannot parse. Mutants are written back with `dump`, which quotes such values
-(``size: '[740, 566, 100] mm'``), a form hammerlab reads the same way.
+The harness must not depend on the config layer it attacks, so it reads the configs with
+plain `yaml.safe_load` (they are plain YAML) and writes mutants back with `dump`
+(``size: '[740, 566, 100] mm'``).
 """
 
 from __future__ import annotations
@@ -13,29 +12,13 @@ import re
 
 import yaml
 
-# ``size: [288, 319, 33] mm   # comment`` or ``- [1, 2] mm``: a flow list followed by a unit
-_LIST_WITH_UNIT = re.compile(
-    r"^(?P<head>\s*(?:-\s+)?[A-Za-z_][\w.\[\]-]*:\s+|\s*-\s+)"
-    r"(?P<value>\[[^#'\"]*\]\s*[A-Za-z%µμ(][^#'\"]*?)(?P<tail>\s*(?:#.*)?)$")
-
 _SCALAR = re.compile(r"^\s*(?P<num>[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s*(?P<unit>.*?)\s*$")
 _VECTOR = re.compile(r"^\s*(?P<body>\[.*\])\s*(?P<unit>[^\]]*?)\s*$", re.S)
 
 
-def quote_unit_lists(text: str) -> str:
-    """Quote every ``[..] unit`` value so that plain YAML reads it as one string."""
-    out = []
-    for line in text.splitlines():
-        m = _LIST_WITH_UNIT.match(line)
-        if m:
-            line = f"{m.group('head')}\"{m.group('value')}\"{m.group('tail')}"
-        out.append(line)
-    return "\n".join(out) + "\n"
-
-
 def load(text: str):
-    """The mapping a shipped config file holds (lists with units as strings)."""
-    return yaml.safe_load(quote_unit_lists(text))
+    """The mapping a shipped config file holds (plain YAML; lists with units are strings)."""
+    return yaml.safe_load(text)
 
 
 #: libyaml's emitter when PyYAML has it (a 4 MB string in pure Python takes seconds)
