@@ -44,8 +44,8 @@ from . import units
 from .errors import InputError
 from .limits import BOUNDS
 
-__all__ = ["Tree", "Section", "Field", "REQUIRED", "shipped", "shipped_names", "resolve_config", "portable_ref", "load_yaml",
-           "load_tree", "deep_merge", "plain", "MAX_DEPTH", "KINDS", "COMMAND_LINE"]
+__all__ = ["Tree", "Section", "Field", "REQUIRED", "shipped", "shipped_names", "resolve_config",
+           "portable_ref", "load_yaml", "load_tree", "deep_merge", "plain", "MAX_DEPTH", "KINDS", "COMMAND_LINE"]
 
 _MISSING = object()
 #: the default of a `Field` that must be written
@@ -273,9 +273,11 @@ def old_dialect_value(text: str) -> tuple[int, str | None, str] | None:
 
 def _old_dialect_error(file: str, found: tuple[int, str | None, str]) -> InputError:
     line, key, value = found
-    if len(value) > _OLD_ECHO:
+    if len(value) > _OLD_ECHO:          # cut after a whole row, or a whole number
         unit = value[value.rindex("]") + 1:].strip()
-        value = value[:_OLD_ECHO - len(unit) - 6].rstrip(", ") + ", ...] " + unit
+        head = value[:_OLD_ECHO - len(unit) - 6]
+        cut = head.rfind("]") + 1 if "]" in head else head.rfind(",")
+        value = head[:max(cut, 2)].rstrip(", ") + ", ...] " + unit
     write = f'{key}: "{value}"' if key else f'- "{value}"'
     return InputError(f"line {line}: a list followed by a unit is not YAML; "
                       f"write it as a string: {write}", file=file, key=key)
