@@ -259,28 +259,31 @@ _OLD_DIALECT = re.compile(
 _OLD_ECHO = 48
 
 
-def old_dialect_value(text: str) -> tuple[int, str | None, str] | None:
-    """The first value of ``text`` written in the old dialect (a flow list followed by a
-    unit, outside comments): (line number from 1, its key or None for a list item, the
-    value as written), or None."""
+def old_dialect_values(text: str) -> list[tuple[int, str | None, str]]:
+    """The values of ``text`` written in the old dialect (a flow list followed by a unit,
+    outside comments), the first of each line: (line number from 1, its key or None for a
+    list item, the value as written)."""
+    out = []
     for n, line in enumerate(text.splitlines(), 1):
         body = re.sub(r"(^|\s)#.*$", "", line)
         m = _OLD_DIALECT.search(body)
         if m:
-            return n, m.group("key"), m.group("value").strip()
-    return None
+            out.append((n, m.group("key"), m.group("value").strip()))
+    return out
 
 
-def _old_dialect_error(file: str, found: tuple[int, str | None, str]) -> InputError:
-    line, key, value = found
+def _old_dialect_error(file: str, found: list[tuple[int, str | None, str]]) -> InputError:
+    """One line: the first old-dialect value, how to write it, how many more lines have one."""
+    line, key, value = found[0]
     if len(value) > _OLD_ECHO:          # cut after a whole row, or a whole number
         unit = value[value.rindex("]") + 1:].strip()
         head = value[:_OLD_ECHO - len(unit) - 6]
         cut = head.rfind("]") + 1 if "]" in head else head.rfind(",")
         value = head[:max(cut, 2)].rstrip(", ") + ", ...] " + unit
     write = f'{key}: "{value}"' if key else f'- "{value}"'
+    more = f" ({len(found) - 1} more lines like it)" if len(found) > 1 else ""
     return InputError(f"line {line}: a list followed by a unit is not YAML; "
-                      f"write it as a string: {write}", file=file, key=key)
+                      f"write it as a string: {write}{more}", file=file, key=key)
 
 
 _BaseLoader = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
@@ -389,7 +392,7 @@ def parse_yaml_file(path: str | Path) -> Tree:
     The file is plain YAML (`yaml.safe_load` reads it the same way). Refused: duplicate
     keys, nesting deeper than `MAX_DEPTH`, anything but a mapping at the top, non-UTF-8
     text, and the old dialect's unquoted ``[a, b, c] unit`` (the message says how to write
-    it now, `old_dialect_value`).
+    it now, `old_dialect_values`).
     """
     path = Path(path)
     file = str(path)
@@ -406,8 +409,8 @@ def parse_yaml_file(path: str | Path) -> Tree:
     except RecursionError:
         raise InputError(f"nested deeper than {MAX_DEPTH} levels", file=file) from None
     except yaml.YAMLError as exc:
-        found = old_dialect_value(text)
-        if found is not None:
+        found = old_dialect_values(text)
+        if found:
             raise _old_dialect_error(file, found) from None
         mark = getattr(exc, "problem_mark", None)
         where = f"line {mark.line + 1}, column {mark.column + 1}: " if mark else ""

@@ -151,12 +151,23 @@ def test_old_dialect_is_refused_saying_how_to_write_it(tmp_path, text, line, key
     assert len(e.value.one_line().splitlines()) == 1
 
 
+def test_an_old_dialect_file_is_told_how_many_lines_to_convert(tmp_path):
+    p = write(tmp_path / "old.yaml", 'a: "[1, 2] mm"\nb: [1, 2] mm\nc:\n  - [3] s\n'
+                                     '# d: [4] s\ne: {f: [5, 6] Hz}\n')
+    with pytest.raises(InputError) as e:
+        load_yaml(p)
+    assert e.value.key == "b"
+    assert e.value.message == ('line 2: a list followed by a unit is not YAML; write it as a '
+                               'string: b: "[1, 2] mm" (2 more lines like it)')
+
+
 def test_a_long_old_dialect_value_is_shortened_but_keeps_its_unit(tmp_path):
     at = "[" + ", ".join(f"[{i}, {i + 1}, {i + 2}]" for i in range(30)) + "] mm"
     p = write(tmp_path / "old.yaml", f"at: {at}\n")
     with pytest.raises(InputError) as e:
         load_yaml(p)
     suggestion = e.value.message.split("write it as a string: ")[1]
+    assert "more lines" not in suggestion
     assert suggestion.startswith('at: "[[0, 1, 2], ') and suggestion.endswith(', ...] mm"')
     assert len(suggestion) < len(at)
 
