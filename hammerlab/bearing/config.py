@@ -12,7 +12,7 @@ import numpy as np
 
 from .. import units
 from ..limits import BOUNDS, FILM_BYTES_PER_CELL, FILM_SECONDS_PER_CELL, check_job
-from ..configio import Section, load_yaml
+from ..configio import Field, Section, load_yaml
 from ..errors import InputError
 from .film import (DEFAULT_DYNAMIC_FREQUENCIES_HZ, Bearing, Dynamics, FilmSolver, Gas,
                    Operating, Restrictor)
@@ -26,26 +26,26 @@ _P = BOUNDS["pressure"]
 MAX_GAPS = 10_000
 
 
+_PRESSURES = (Field("ambient_pressure", "pressure", 101325.0, positive=True, bounds="pressure",
+                     attr="ambient_pa", provenance="[chosen] standard atmosphere"),
+              Field("supply_pressure", "pressure", positive=True, bounds="pressure",
+                    attr="supply_pa"))
+_AIR = (Field("viscosity", "viscosity", 1.81e-5, positive=True, bounds="viscosity",
+              attr="viscosity_pa_s", provenance="[chosen] air at 20 C"),
+        Field("temperature", "temperature", 293.15, positive=True, bounds="temperature",
+              attr="temperature_k", provenance="[chosen] 20 C"),
+        Field("gas_constant", "gas_constant", 287.05, positive=True, bounds="gas_constant",
+              attr="gas_constant_j_per_kg_k", provenance="[chosen] dry air"),
+        Field("gamma", "number", 1.4, bounds=(1.0001, 2.0), provenance="[chosen] dry air"))
+
+
 def _gas(sec: Section) -> Gas:
-    ambient = sec.quantity("ambient_pressure", "pressure", 101325.0, positive=True,
-                           lo=_P[0], hi=_P[1])
-    supply = sec.quantity("supply_pressure", "pressure", positive=True, lo=_P[0], hi=_P[1])
-    if supply <= ambient:
+    p = sec.fields(_PRESSURES)
+    if p["supply_pa"] <= p["ambient_pa"]:
         raise sec.error("supply_pressure", f"must exceed the ambient pressure "
-                        f"({ambient:g} Pa); supply pressures are absolute",
+                        f"({p['ambient_pa']:g} Pa); supply pressures are absolute",
                         sec.data["supply_pressure"])
-    gas = Gas(ambient_pa=ambient, supply_pa=supply,
-              viscosity_pa_s=sec.quantity("viscosity", "viscosity", 1.81e-5, positive=True,
-                                          lo=BOUNDS["viscosity"][0],
-                                          hi=BOUNDS["viscosity"][1]),
-              temperature_k=sec.quantity("temperature", "temperature", 293.15, positive=True,
-                                         lo=BOUNDS["temperature"][0],
-                                         hi=BOUNDS["temperature"][1]),
-              gas_constant_j_per_kg_k=sec.quantity("gas_constant", "gas_constant", 287.05,
-                                                   positive=True,
-                                                   lo=BOUNDS["gas_constant"][0],
-                                                   hi=BOUNDS["gas_constant"][1]),
-              gamma=sec.number("gamma", 1.4, lo=1.0001, hi=2.0))
+    gas = Gas(**p, **sec.fields(_AIR))
     sec.finish()
     return gas
 
@@ -163,6 +163,18 @@ def _check_grid(grid: Section, keys: tuple[str, ...], cells: int) -> None:
               value=grid.data.get(key))
 
 
+_ANALYSIS = (
+    Field("gap_step", "length", 0.05e-6, positive=True, bounds="gap_step",
+          provenance="[chosen] dh of eq. (5)"),
+    Field("gap_search", "length", (1e-6, 60e-6), shape=(2,), bounds="gap",
+          provenance="[chosen] where the equilibrium gap is sought"),
+    Field("frequencies", "frequency", (100.0, 1000.0), shape=(None,), positive=True,
+          bounds="analysis_frequency"),
+    Field("tilt", "angle", 10e-6, positive=True),
+    Field("tilt_step", "angle", 1e-6, positive=True),
+)
+
+
 def load_bearing(path: str | Path) -> Bearing:
     """Read and validate a bearing config; every mistake is an `InputError` naming the key."""
     path = str(path)
@@ -195,26 +207,21 @@ def load_bearing(path: str | Path) -> Bearing:
     an = root.section("analysis", None)
     gaps = parse_gaps(an.raw("gaps", "[4, 6, 8, 10, 12, 15, 20] um"), "analysis.gaps",
                       file=path, key="analysis.gaps")
-    step = an.quantity("gap_step", "length", 0.05e-6, positive=True,
-                       lo=BOUNDS["gap_step"][0], hi=BOUNDS["gap_step"][1])
-    search = an.quantity("gap_search", "length", np.array([1e-6, 60e-6]), shape=(2,),
-                         lo=BOUNDS["gap"][0], hi=BOUNDS["gap"][1])
+    a = an.fields(_ANALYSIS)
+    search, freqs = a["gap_search"], a["frequencies"]
     if not 0 < search[0] < search[1]:
         raise an.error("gap_search", "expected [smallest, largest] with 0 < smallest < largest",
                        an.data.get("gap_search"))
-    freqs = an.quantity("frequencies", "frequency", np.array([100.0, 1000.0]), shape=(None,),
-                        positive=True, lo=BOUNDS["analysis_frequency"][0],
-                        hi=BOUNDS["analysis_frequency"][1])
-    tilt = an.quantity("tilt", "angle", 10e-6, positive=True)
-    tilt_step = an.quantity("tilt_step", "angle", 1e-6, positive=True)
     an.finish()
     dynamics = _dynamics(root.section("dynamic", None))
     springs = root.number("springs", 1, lo=1, hi=10_000, integer=True)
     root.finish()
-    op = Operating(supported_weight_n=weight, preload_n=preload, gaps_m=gaps, gap_step_m=step,
+    op = Operating(supported_weight_n=weight, preload_n=preload, gaps_m=gaps,
+                   gap_step_m=a["gap_step"],
                    gap_search_m=(float(search[0]), float(search[1])),
                    frequencies_hz=tuple(float(f) for f in np.atleast_1d(freqs)),
-                   springs=springs, tilt_rad=float(tilt), tilt_step_rad=float(tilt_step))
+                   springs=springs, tilt_rad=float(a["tilt"]),
+                   tilt_step_rad=float(a["tilt_step"]))
     return Bearing(name, geometry, gas, restrictor, op, description, dynamics)
 
 
