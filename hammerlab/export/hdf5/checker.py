@@ -21,10 +21,9 @@ from ... import __version__
 from ...errors import InputError
 from .codec import (ATTRS_DIGEST_ATTR, DIGEST_ATTR, attributes_digest, content_digest,
                     file_digest)
-from .layout import (DERIVED_H2_ATTR, FORMAT, FORMAT_NAME, FORMAT_VERSION, REQUIRED_MODEL,
-                     REQUIRED_ROOT_ATTRS, REQUIRED_SECTION_ATTRS, STORE_ATTR, STORE_MODES,
-                     SYNTHESIS, SYNTHESIS_ATTRS, SYNTHESIS_MODEL, TIME_RECORDS,
-                     USERBLOCK_MAGIC, USERBLOCK_SIZE, required_run, required_section)
+from .layout import (FORMAT, FORMAT_NAME, FORMAT_VERSION, IMPACT, STORE_ATTR, STORE_MODES,
+                     SYNTHESIS, SYNTHESIS_MODEL, TIME_RECORDS, USERBLOCK_MAGIC,
+                     USERBLOCK_SIZE, concrete)
 
 __all__ = ["check_file", "verify", "store_mode"]
 
@@ -145,64 +144,68 @@ def _locate_damage(p: Path) -> str:
     return text
 
 
-def _missing(group, names) -> str | None:
-    for n in names:
-        if n not in group:
-            return f"{group.name.rstrip('/')}/{n}"
+def _present(f, path: str) -> bool:
+    if "@" in path:
+        obj, attr = path.split("@", 1)
+        return (obj or "/") in f and attr in f[obj or "/"].attrs
+    return path in f
+
+
+def _missing(f, store: str) -> str | None:
+    """The first object or attribute of the layout (`layout.IMPACT`) the store mode
+    ``store`` requires and the file lacks: an entry is required where its parent is there
+    (a run group is there for each ``run_NN``; a reduced file's group may stand for its H2
+    by the `layout.DERIVED_H2_ATTR` attribute)."""
+    test = next(iter(f["sections"]))
+    runs_path = f"/sections/{test}/runs"
+    runs = sorted(f[runs_path]) if runs_path in f else []
+    for e in IMPACT:
+        if not (e.required and e.kept(store)):
+            continue
+        for run in (runs or ["run_01"]) if "run_NN" in e.path else [None]:
+            path = concrete(e.path, test, run or "")
+            parent = concrete(e.parent, test, run or "")
+            if not _present(f, parent) or _present(f, path):
+                continue
+            if e.derived and store != "full" and e.derived in f[parent].attrs:
+                continue
+            return path
     return None
 
 
-def _required(group, names, store: str) -> list:
-    """``names`` less an H2 the group of a reduced file derives from its spectra."""
-    if store != "full" and DERIVED_H2_ATTR in group.attrs:
-        return [n for n in names if n.rsplit("/", 1)[-1] != "H2"]
-    return list(names)
+def _extra(f, store: str) -> str | None:
+    """The first time record (`layout.TIME_RECORDS`) in a run of a reduced file."""
+    sec = f["sections"][next(iter(f["sections"]))]
+    for r in sec.get("runs", {}):
+        rg = sec["runs"][r]
+        extra = next((n for n in TIME_RECORDS if n in rg), None)
+        if extra:
+            return f"{rg.name}/{extra}"
+    return None
 
 
 def _complete(f, file: str) -> None:
-    """Every object the readers use is there (what the file's store mode keeps), and the
-    YAML attributes are plain YAML."""
-    for a in REQUIRED_ROOT_ATTRS:
-        if a not in f.attrs:
-            raise InputError("incomplete hammerlab-impact file: missing attribute",
-                             file=file, key=f"/@{a}")
-    store = store_mode(f)
+    """Every object the readers use is there (what the file's store mode keeps, by the
+    layout table), and the YAML attributes are plain YAML."""
+    store = store_mode(f) if STORE_ATTR in f.attrs else "full"
+    gone = next((f"/@{e.path[2:]}" for e in IMPACT
+                 if e.parent == "/" and e.kind == "attribute" and e.required
+                 and e.path[2:] not in f.attrs), None)
+    if gone:
+        raise InputError("incomplete hammerlab-impact file: missing attribute",
+                         file=file, key=gone)
     if store not in STORE_MODES:
         raise InputError(f"unknown store mode; expected one of {', '.join(STORE_MODES)}",
                          file=file, key=f"/@{STORE_ATTR}", value=store)
-    gone = _missing(f["model"], REQUIRED_MODEL)
-    sec = f["sections"][next(iter(f["sections"]))]
-    need = required_section(store)
-    if "average" in sec:
-        need = [n for n in need if not n.startswith("average/")] + \
-            ["average/" + n for n in _required(sec["average"],
-                                               [x[8:] for x in need if x.startswith("average/")],
-                                               store)]
-    gone = gone or _missing(sec, need)
-    if gone is None:
-        for a in REQUIRED_SECTION_ATTRS:
-            if a not in sec.attrs:
-                gone = f"{sec.name}@{a}"
-                break
-    if gone is None:
-        runs = sec["runs"]
-        if not len(runs):
-            gone = f"{runs.name}/run_01"
-        for r in runs:
-            rg = runs[r]
-            names = required_run(store)
-            if "frf" in rg:
-                names = [n for n in names if not n.startswith("frf/")] + \
-                    ["frf/" + n for n in _required(rg["frf"], [x[4:] for x in names
-                                                              if x.startswith("frf/")], store)]
-            gone = gone or _missing(rg, names)
-            if store != "full" and gone is None:
-                extra = next((n for n in TIME_RECORDS if n in rg), None)
-                if extra:
-                    raise InputError(f"holds time records although its store mode is "
-                                     f"{store}", file=file, key=f"{rg.name}/{extra}")
+    gone = _missing(f, store)
     if gone:
-        raise InputError("incomplete hammerlab-impact file: missing", file=file, key=gone)
+        raise InputError("incomplete hammerlab-impact file: missing", file=file,
+                         key=gone.replace("/@", "@") if gone.startswith("/@") else gone)
+    extra = _extra(f, store) if store != "full" else None
+    if extra:
+        raise InputError(f"holds time records although its store mode is {store}",
+                         file=file, key=extra)
+    sec = f["sections"][next(iter(f["sections"]))]
     _synthesis_complete(sec, file)
     for a in ("config_yaml", "stage_yaml"):
         text = f.attrs[a]
@@ -218,16 +221,13 @@ def _complete(f, file: str) -> None:
 
 
 def _synthesis_complete(sec, file: str) -> None:
-    """A synthesis (`layout.SYNTHESIS`, optional: the wide-band method's) is H1's shape,
-    carries one correlation and one error per channel, and its model is in the file."""
+    """A synthesis (`layout.SYNTHESIS`, optional: the wide-band method's; its attributes
+    are checked with the layout) is H1's shape, carries one correlation and one error per
+    channel, and its model is in the file."""
     if SYNTHESIS not in sec:
         return
     ds = sec[SYNTHESIS]
     key = ds.name
-    for a in SYNTHESIS_ATTRS:
-        if a not in ds.attrs:
-            raise InputError("incomplete hammerlab-impact file: missing", file=file,
-                             key=f"{key}@{a}")
     h1 = sec["average/H1"]
     if ds.shape != h1.shape or ds.dtype.kind != "c":
         raise InputError(f"inconsistent file: the synthesis {ds.shape} {ds.dtype} is not "

@@ -32,7 +32,7 @@ from .codec import (ATTRS_DIGEST_ATTR, COMPRESS_ABOVE, attributes_digest, compac
                     put_attr, set_attrs, strings, write_table)
 from .layout import (CORRELATION_TEXT, DERIVED_H2_ATTR, DERIVED_H2_TEXT, ERROR_TEXT, FORMAT,
                      H1_RECIPE, STORE_ATTR, STORE_MODES, SYNTHESIS, USERBLOCK_MAGIC,
-                     USERBLOCK_SIZE)
+                     USERBLOCK_SIZE, entry_for)
 
 __all__ = ["write_result", "STORE_COMPRESSION"]
 
@@ -51,6 +51,21 @@ STORE_LIBVER = {"full": "earliest", "frf": "v110", "summary": "v110"}
 #: datasets up to this many bytes are compact (`codec.compact_datasets`) where the format's
 #: object headers are checksummed (1.10); a full file keeps fletcher32 on every one
 STORE_COMPACT_BYTES = {"full": 0, "frf": 4096, "summary": 4096}
+
+
+def _put(group, name: str, data, *, fields: dict | None = None, **kw):
+    """``codec.dataset`` with the ``unit`` and ``quantity`` of the path's entry in the
+    layout table (`layout.entry_for`; ``fields`` fill the quantity's ``{name}`` fields)."""
+    e = entry_for(f"{group.name.rstrip('/')}/{name}")
+    q = e.quantity.format(**fields) if fields else e.quantity
+    return dataset(group, name, data, e.unit, q, **kw)
+
+
+def _table(group, name: str, rows, *, fields: dict | None = None, **kw):
+    """``codec.write_table`` with the ``quantity`` of the path's entry (as `_put`)."""
+    e = entry_for(f"{group.name.rstrip('/')}/{name}")
+    q = e.quantity.format(**fields) if fields else e.quantity
+    return write_table(group, name, rows, q, **kw)
 
 
 def write_result(result: TestResult, path, store: str = "full",
@@ -170,35 +185,27 @@ def _write_model(g, result: TestResult) -> None:
         "pose_m": np.array([float(pose.get(a.name, 0.0)) for a in stage.pose_axes]),
         "n_dof": int(asm.M.shape[0]),
     })
-    si = ("; SI by DOF pair: translation rows/columns in m, rotation in rad (dof_units), "
-          "rotations about global axes through the body reference point")
-    dataset(g, "M", asm.M, "kg | kg m | kg m^2", "mass matrix, sensor masses included" + si)
-    dataset(g, "K", asm.K, "N/m | N/rad | N m/rad", "stiffness matrix at the pose" + si)
-    dataset(g, "C", m.damping_matrix(), "N s/m | N s/rad | N m s/rad",
-            "equivalent viscous damping C = M Phi diag(2 zeta w) Phi^T M" + si)
+    _put(g, "M", asm.M)
+    _put(g, "K", asm.K)
+    _put(g, "C", m.damping_matrix())
     labels = stage.dof_labels()
-    dataset(g, "dof_labels", strings(labels), "", "DOF names <body>.<x|y|z|rx|ry|rz>")
-    dataset(g, "dof_units", strings("rad" if lab.rsplit(".", 1)[1].startswith("r") else "m"
-                                    for lab in labels), "", "unit of each DOF")
+    _put(g, "dof_labels", strings(labels))
+    _put(g, "dof_units", strings("rad" if lab.rsplit(".", 1)[1].startswith("r") else "m"
+                                 for lab in labels))
     mg = g.create_group("modes")
-    dataset(mg, "frequency_hz", m.frequency_hz, "Hz", "undamped natural frequency")
-    dataset(mg, "damping_ratio", m.damping_ratio, "1",
-            "modal damping ratio (modal strain energy)")
-    dataset(mg, "label", strings(lab.text() for lab in m.labels), "",
-            "dominant body and motion by kinetic energy share")
-    dataset(mg, "shapes", m.shapes, "mass-normalised",
-            "mode shapes, DOFs x modes, phi^T M phi = I (DOF units: dof_units)")
-    dataset(mg, "kinetic_energy", m.kinetic_energy, "1",
-            "kinetic energy share of each DOF, DOFs x modes")
-    dataset(mg, "rigid", np.asarray(m.rigid, bool), "", "rigid-body (mechanism) mode")
+    _put(mg, "frequency_hz", m.frequency_hz)
+    _put(mg, "damping_ratio", m.damping_ratio)
+    _put(mg, "label", strings(lab.text() for lab in m.labels))
+    _put(mg, "shapes", m.shapes)
+    _put(mg, "kinetic_energy", m.kinetic_energy)
+    _put(mg, "rigid", np.asarray(m.rigid, bool))
     bodies = []
     for i, b in enumerate(stage.bodies):
         ref = stage.reference_m(b.name, pose)
         bodies.append({"number": i + 1, "name": b.name, "label": b.label,
                        "mass_kg": float(b.props.mass_kg), "x_m": float(ref[0]),
                        "y_m": float(ref[1]), "z_m": float(ref[2]), "uff_node": i + 1})
-    write_table(g, "bodies", bodies,
-                "rigid bodies; x/y/z: reference point (centre of mass) at the pose")
+    _table(g, "bodies", bodies)
     pts = []
     nodes = point_nodes(len(stage.points))
     for node, (name, p) in zip(nodes, stage.points.items()):
@@ -206,13 +213,12 @@ def _write_model(g, result: TestResult) -> None:
         pts.append({"name": name, "body": p.body, "x_m": float(pos[0]), "y_m": float(pos[1]),
                     "z_m": float(pos[2]), "description": p.description,
                     "uff_node": int(node)})
-    write_table(g, "points", pts, "named points; x/y/z: position at the pose, global")
-    write_table(g, "added_masses",
-                [{"name": a.name, "point": a.point, "mass_kg": float(a.mass_kg)}
-                 for a in stage.added_masses],
-                "point masses added to the bodies (the accelerometers)",
-                columns=["name", "point", "mass_kg"],
-                kinds={"name": "str", "point": "str", "mass_kg": "float"})
+    _table(g, "points", pts)
+    _table(g, "added_masses",
+           [{"name": a.name, "point": a.point, "mass_kg": float(a.mass_kg)}
+            for a in stage.added_masses],
+           columns=["name", "point", "mass_kg"],
+           kinds={"name": "str", "point": "str", "mass_kg": "float"})
 
 
 def _section_attrs(result: TestResult) -> dict:
@@ -268,10 +274,10 @@ def _range_mode(acq) -> str:
     return f if f == r else f"force {f}, response {r}"
 
 
-def _write_summary(sec, name: str, rows, quantity: str) -> None:
-    write_table(sec, name, [r.as_dict() for r in rows], quantity,
-                columns=list(SummaryRow.columns()), kinds=SummaryRow.kinds(),
-                units=SummaryRow.units())
+def _write_summary(sec, name: str, rows) -> None:
+    _table(sec, name, [r.as_dict() for r in rows],
+           columns=list(SummaryRow.columns()), kinds=SummaryRow.kinds(),
+           units=SummaryRow.units())
 
 
 def _write_section(sec, result: TestResult, store: str = "full") -> None:
@@ -280,36 +286,32 @@ def _write_section(sec, result: TestResult, store: str = "full") -> None:
     dof_ids = [c.dof_id for c in spec.responses]
     stage = result.stage
     node_of = dict(zip(stage.points, (int(n) for n in point_nodes(len(stage.points)))))
-    write_table(sec, "channels", [
+    _table(sec, "channels", [
         {"index": i, "dof_id": c.dof_id, "point": c.point, "direction": c.direction_name,
-         "role": "response", "uff_node": node_of[c.point],
-         "uff_dir": direction_code(c.direction_name),
-         "transducer": result.sensor.model,
-         "sensitivity_v_per_unit": float(result.response_v_per_ms2), "unit": "m/s^2"}
+    "role": "response", "uff_node": node_of[c.point],
+    "uff_dir": direction_code(c.direction_name),
+    "transducer": result.sensor.model,
+    "sensitivity_v_per_unit": float(result.response_v_per_ms2), "unit": "m/s^2"}
         for i, c in enumerate(spec.responses)] + [
         {"index": -1, "dof_id": spec.excitation.dof_id, "point": spec.excitation.point,
-         "direction": spec.excitation.direction_name, "role": "reference",
-         "uff_node": node_of[spec.excitation.point],
-         "uff_dir": direction_code(spec.excitation.direction_name),
-         "transducer": result.hammer.name,
-         "sensitivity_v_per_unit": float(result.force_v_per_n), "unit": "N"}],
-        "measurement channels (responses in data order, index -1: the force reference)",
+    "direction": spec.excitation.direction_name, "role": "reference",
+    "uff_node": node_of[spec.excitation.point],
+    "uff_dir": direction_code(spec.excitation.direction_name),
+    "transducer": result.hammer.name,
+    "sensitivity_v_per_unit": float(result.force_v_per_n), "unit": "N"}],
         units={"sensitivity_v_per_unit": "V/N or V/(m/s^2): V per the channel's unit"})
-    write_table(sec, "paper_table", [
+    _table(sec, "paper_table", [
         {"row": t.row, "simulation_hz": t.simulation_hz, "experiment_hz": t.experiment_hz,
-         "shape": " ".join(t.shape), "shape_text": t.shape_text} for t in result.table],
-        f"the paper's modal table rows this test is compared with "
-        f"({Path(spec.table_path).name})")
-    _write_summary(sec, "summary", result.summary, "modes seen across the runs (summary.csv)")
-    _write_summary(sec, "comparison", result.comparison,
-                   "summary rows with a table partner (the comparison)")
-    write_table(sec, "outside_band",
-                [{"channel_index": c, "channel": dof_ids[c], "frequency_hz": f,
-                  "coherence": coh} for c, f, coh in result.outside_band],
-                "peaks of the pooled FRF outside the analysis band (coherent, not identified)",
-                columns=["channel_index", "channel", "frequency_hz", "coherence"],
-                kinds={"channel_index": "int", "channel": "str", "frequency_hz": "float",
-                       "coherence": "float"}, units={"coherence": "1"})
+    "shape": " ".join(t.shape), "shape_text": t.shape_text} for t in result.table],
+        fields={"table_file": Path(spec.table_path).name})
+    _write_summary(sec, "summary", result.summary)
+    _write_summary(sec, "comparison", result.comparison)
+    _table(sec, "outside_band",
+           [{"channel_index": c, "channel": dof_ids[c], "frequency_hz": f,
+             "coherence": coh} for c, f, coh in result.outside_band],
+           columns=["channel_index", "channel", "frequency_hz", "coherence"],
+           kinds={"channel_index": "int", "channel": "str", "frequency_hz": "float",
+                  "coherence": "float"}, units={"coherence": "1"})
     if store == "summary":              # the tables and each run's peaks and hits only
         runs = sec.create_group("runs")
         for run in result.runs:
@@ -321,15 +323,13 @@ def _write_section(sec, result: TestResult, store: str = "full") -> None:
     avg = sec.create_group("average")
     set_attrs(avg, {"n_runs": len(result.runs), "reference": spec.excitation.dof_id,
                     "channels": dof_ids, "n_averages": int(av.n_averages)})
-    dataset(avg, "frequency_hz", av.frequency_hz, "Hz", "spectral lines")
-    dataset(avg, "H1", av.H1, "(m/s^2)/N",
-            "accelerance H1, all runs pooled (their averaged spectra averaged again)")
-    _write_h2(avg, av, "accelerance H2, all runs pooled", store)
-    dataset(avg, "coherence", av.coherence, "1", "ordinary coherence of all runs pooled")
-    dataset(avg, "Gff", av.Gff, "N^2/Hz", "force auto spectral density, all runs pooled")
-    dataset(avg, "Gyy", av.Gyy, "(m/s^2)^2/Hz",
-            "response auto spectral densities, all runs pooled")
-    dataset(avg, "Gfy", av.Gfy, "N (m/s^2)/Hz", "cross spectral densities, all runs pooled")
+    _put(avg, "frequency_hz", av.frequency_hz)
+    _put(avg, "H1", av.H1)
+    _write_h2(avg, av, store)
+    _put(avg, "coherence", av.coherence)
+    _put(avg, "Gff", av.Gff)
+    _put(avg, "Gyy", av.Gyy)
+    _put(avg, "Gfy", av.Gfy)
     if result.synthesis is not None:
         _write_synthesis(avg, result.synthesis)
     runs = sec.create_group("runs")
@@ -343,33 +343,26 @@ def _write_synthesis(avg, syn) -> None:
     (`layout.SYNTHESIS`): channels x lines, NaN outside the band, with the correlation and
     error per channel."""
     name = SYNTHESIS.split("/", 1)[1]
-    dataset(avg, name, syn.full_axis()[:, 0, :], "(m/s^2)/N",
-            f"accelerance H1 synthesised from the identified model ({syn.label}), "
-            f"exponential window included, NaN outside band_hz",
-            synthesis_correlation=np.asarray(syn.correlation[:, 0], float),
-            synthesis_error_pct=np.asarray(syn.error_pct[:, 0], float),
-            band_hz=np.array(syn.band_hz, float), n_modes=int(syn.n_modes),
-            n_background_poles=int(syn.n_background),
-            model=(f"identification/diagram/modes: {syn.n_modes} modes (modal_pole_rad_s, "
-                   f"residues), {syn.n_background} background poles (background_pole_rad_s, "
-                   f"background_residues), residual terms lower_residual + upper_residual "
-                   f"s^2, s = i w + 1/exp_window_tau_s (identification.lsfd.synthesize)"),
-            correlation_definition=CORRELATION_TEXT, error_definition=ERROR_TEXT)
+    _put(avg, name, syn.full_axis()[:, 0, :], fields={"label": syn.label},
+         synthesis_correlation=np.asarray(syn.correlation[:, 0], float),
+         synthesis_error_pct=np.asarray(syn.error_pct[:, 0], float),
+         band_hz=np.array(syn.band_hz, float), n_modes=int(syn.n_modes),
+         n_background_poles=int(syn.n_background),
+         model=(f"identification/diagram/modes: {syn.n_modes} modes (modal_pole_rad_s, "
+                f"residues), {syn.n_background} background poles (background_pole_rad_s, "
+                f"background_residues), residual terms lower_residual + upper_residual "
+                f"s^2, s = i w + 1/exp_window_tau_s (identification.lsfd.synthesize)"),
+         correlation_definition=CORRELATION_TEXT, error_definition=ERROR_TEXT)
 
 
 def write_mode_statistics(mg, ms) -> None:
     """The modes' mean and run-to-run spread (`ModeStatistics`) as datasets of ``mg``."""
-    dataset(mg, "frequency_hz", np.array([m.frequency_hz for m in ms]), "Hz",
-            "natural frequency, mean over the runs")
-    dataset(mg, "frequency_hz_std", np.array([m.frequency_hz_std for m in ms]), "Hz",
-            "run-to-run standard deviation (ddof 1)")
-    dataset(mg, "damping_ratio", np.array([m.damping_ratio for m in ms]), "1",
-            "damping ratio, mean over the runs")
-    dataset(mg, "damping_ratio_std", np.array([m.damping_ratio_std for m in ms]), "1",
-            "run-to-run standard deviation (ddof 1)")
-    dataset(mg, "n_runs", np.array([m.n_runs for m in ms], np.int64), "1",
-            "runs the mode was found in")
-    dataset(mg, "mpc", np.array([m.mpc for m in ms]), "1", "modal phase collinearity, mean")
+    _put(mg, "frequency_hz", np.array([m.frequency_hz for m in ms]))
+    _put(mg, "frequency_hz_std", np.array([m.frequency_hz_std for m in ms]))
+    _put(mg, "damping_ratio", np.array([m.damping_ratio for m in ms]))
+    _put(mg, "damping_ratio_std", np.array([m.damping_ratio_std for m in ms]))
+    _put(mg, "n_runs", np.array([m.n_runs for m in ms], np.int64))
+    _put(mg, "mpc", np.array([m.mpc for m in ms]))
 
 
 def write_diagram(g, d, frf: str) -> None:
@@ -378,42 +371,30 @@ def write_diagram(g, d, frf: str) -> None:
     modes; ``frf`` says which FRF it was computed from (the test's and the survey's)."""
     dg = g.create_group("diagram")
     set_attrs(dg, {"frf": frf, "indicator_kind": d.indicator_kind})
-    dataset(dg, "pole_order", d.pole_order, "1", "model order of each pole")
-    dataset(dg, "pole_frequency_hz", d.pole_frequency_hz, "Hz",
-            "natural frequency of each pole (window removed)")
-    dataset(dg, "pole_damping_ratio", d.pole_damping_ratio, "1", "damping ratio of each pole")
-    dataset(dg, "pole_stability", d.pole_stability, "1",
-            "stability class against the previous order: 0 new, 1 f, 2 f+d, 3 f+d+vector")
-    dataset(dg, "pole_selected", d.pole_selected, "1",
-            "index of the selected mode the pole's cluster gave, -1 none")
-    dataset(dg, "indicator_frequency_hz", d.indicator_frequency_hz, "Hz",
-            "lines of the mode indicator")
-    dataset(dg, "mode_indicator", d.mode_indicator, "(m/s^2)/N",
-            "sum of |H| (one curve) or CMIF singular values, curves x lines")
+    _put(dg, "pole_order", d.pole_order)
+    _put(dg, "pole_frequency_hz", d.pole_frequency_hz)
+    _put(dg, "pole_damping_ratio", d.pole_damping_ratio)
+    _put(dg, "pole_stability", d.pole_stability)
+    _put(dg, "pole_selected", d.pole_selected)
+    _put(dg, "indicator_frequency_hz", d.indicator_frequency_hz)
+    _put(dg, "mode_indicator", d.mode_indicator)
     _modes_datasets(dg.create_group("modes"), d)
 
 
 def _modes_datasets(g, idf) -> None:
     """The selected modes of one `Identification` (units as docs/hdf5-layout.md)."""
-    dataset(g, "frequency_hz", idf.frequency_hz, "Hz", "natural frequency (window removed)")
-    dataset(g, "damping_ratio", idf.damping_ratio, "1", "viscous damping ratio (window removed)")
-    dataset(g, "frequency_hz_std", idf.frequency_hz_std, "Hz",
-            "standard deviation from the maximum-likelihood covariance")
-    dataset(g, "damping_ratio_std", idf.damping_ratio_std, "1",
-            "standard deviation from the maximum-likelihood covariance")
-    dataset(g, "mpc", idf.mpc, "1", "modal phase collinearity")
-    dataset(g, "mpd_deg", idf.mpd_deg, "deg", "mean phase deviation")
-    dataset(g, "complexity", idf.complexity, "1", "mode complexity (0 real, 1 circular)")
-    dataset(g, "cluster_size", idf.cluster_size, "1",
-            "poles of the stabilization diagram in the mode's cluster")
-    dataset(g, "shapes", idf.shapes, "1",
-            "mode shapes at the response channels, largest component 1, channels x modes")
-    dataset(g, "residues", idf.residues, "m/(N s)",
-            "residues, channels x references x modes")
-    dataset(g, "lower_residual", idf.lower_residual, "(m/s^2)/N",
-            "lower residual (mass line), channels x references")
-    dataset(g, "upper_residual", idf.upper_residual, "m/N",
-            "upper residual (stiffness line), channels x references")
+    _put(g, "frequency_hz", idf.frequency_hz)
+    _put(g, "damping_ratio", idf.damping_ratio)
+    _put(g, "frequency_hz_std", idf.frequency_hz_std)
+    _put(g, "damping_ratio_std", idf.damping_ratio_std)
+    _put(g, "mpc", idf.mpc)
+    _put(g, "mpd_deg", idf.mpd_deg)
+    _put(g, "complexity", idf.complexity)
+    _put(g, "cluster_size", idf.cluster_size)
+    _put(g, "shapes", idf.shapes)
+    _put(g, "residues", idf.residues)
+    _put(g, "lower_residual", idf.lower_residual)
+    _put(g, "upper_residual", idf.upper_residual)
 
 
 def _write_identification(g, result: TestResult, dof_ids) -> None:
@@ -442,12 +423,9 @@ def write_identification_group(g, ident, run_numbers, method: str, dof_ids) -> N
         write_picks(g, d)
     # the rest of the model the synthesis is made of (`layout.SYNTHESIS_MODEL`)
     dm = g["diagram"]["modes"]
-    dataset(dm, "modal_pole_rad_s", d.modal_pole_rad_s, "rad/s",
-            "pole of each mode, -zeta w_n + i w_n sqrt(1 - zeta^2) (window removed)")
-    dataset(dm, "background_pole_rad_s", d.background_pole_rad_s, "rad/s",
-            "poles of the model not reported as modes (window removed)")
-    dataset(dm, "background_residues", d.background_residues, "m/(N s)",
-            "their residues, channels x references x background poles")
+    _put(dm, "modal_pole_rad_s", d.modal_pole_rad_s)
+    _put(dm, "background_pole_rad_s", d.background_pole_rad_s)
+    _put(dm, "background_residues", d.background_residues)
     mg = g.create_group("modes")
     set_attrs(mg, {"paired_over": "runs: each run re-estimates the pooled FRF's model "
                                   "(identification.identify_test); a mode is the pooled "
@@ -455,8 +433,7 @@ def write_identification_group(g, ident, run_numbers, method: str, dof_ids) -> N
                                   "the pooled estimate's own"})
     ms = ident.modes
     write_mode_statistics(mg, ms)
-    dataset(mg, "shapes", np.array([m.shape for m in ms], complex).reshape(len(ms), -1).T,
-            "1", "mean mode shapes at the response channels, channels x modes")
+    _put(mg, "shapes", np.array([m.shape for m in ms], complex).reshape(len(ms), -1).T)
     rg = g.create_group("runs")
     for run, idf in zip(run_numbers, ident.runs):
         _modes_datasets(rg.create_group(f"run_{int(run):02d}"), idf)
@@ -472,14 +449,11 @@ def write_picks(g, d) -> None:
                            "it (identification.manual); the picks replace the automatic "
                            "selection, refined by maximum likelihood"})
     f0, z0 = pole_to_modal(d.pick_pole_rad_s)
-    dataset(pg, "frequency_hz", d.pick_hz, "Hz",
-            "the frequency picked (or the given pole's natural frequency)")
-    dataset(pg, "pole_index", d.pick_pole_index, "1",
-            "the diagram pole picked (index into diagram/pole_*), -1 a given pole")
-    dataset(pg, "pole_frequency_hz", f0, "Hz", "natural frequency of the starting pole")
-    dataset(pg, "pole_damping_ratio", z0, "1", "damping ratio of the starting pole")
-    dataset(pg, "refined", np.asarray(d.pick_refined, bool), "",
-            "refined by maximum likelihood (false: held at its starting pole)")
+    _put(pg, "frequency_hz", d.pick_hz)
+    _put(pg, "pole_index", d.pick_pole_index)
+    _put(pg, "pole_frequency_hz", f0)
+    _put(pg, "pole_damping_ratio", z0)
+    _put(pg, "refined", np.asarray(d.pick_refined, bool))
 
 
 def _run_attrs(g, run) -> None:
@@ -487,14 +461,14 @@ def _run_attrs(g, run) -> None:
                   "n_accepted": int(np.sum(run.accepted))})
 
 
-def _write_h2(g, est, quantity: str, store: str) -> None:
+def _write_h2(g, est, store: str) -> None:
     """H2, or, in a reduced file, the note that it is left out because the stored spectra
     give it back bit for bit (``Gyy / conj(Gfy)``, `estimate_from_spectra`): checked here,
     so a file never relies on a recomputation that would differ."""
     if store != "full" and _h2_derivable(est):
         put_attr(g, DERIVED_H2_ATTR, DERIVED_H2_TEXT)
         return
-    dataset(g, "H2", est.H2, "(m/s^2)/N", quantity)
+    _put(g, "H2", est.H2)
 
 
 def _h2_derivable(est) -> bool:
@@ -538,19 +512,16 @@ def _write_run(g, run, result: TestResult, dof_ids, store: str = "full") -> None
                   "trigger_level_n": float(spec.acquisition.trigger_level_n)})
     n = run.force_n.shape[-1]
     if time_records:
-        dataset(t, "time_s", np.arange(n) / fs, "s",
-                "time from the record start (trigger at pretrigger_s)")
-        dataset(t, "force", run.force_n, "N", "hammer force, hits x samples (every hit)",
-                shuffle=FORCE_SHUFFLE,
-                channel=ref, transducer=result.hammer.name,
-                sensitivity_v_per_n=float(result.force_v_per_n))
-        dataset(t, "response", run.response_ms2, "m/s^2",
-                "acceleration, hits x channels x samples (every hit)",
-                shuffle=RESPONSE_SHUFFLE, channels=dof_ids, transducer=result.sensor.model,
-                sensitivity_v_per_ms2=float(result.response_v_per_ms2))
-    dataset(t, "accepted", np.asarray(run.accepted, bool), "", "hit accepted into the average")
-    dataset(t, "reject_reason", strings(h.reason for h in run.hits), "",
-            "why a hit was rejected ('' if accepted)")
+        _put(t, "time_s", np.arange(n) / fs)
+        _put(t, "force", run.force_n,
+             shuffle=FORCE_SHUFFLE,
+             channel=ref, transducer=result.hammer.name,
+             sensitivity_v_per_n=float(result.force_v_per_n))
+        _put(t, "response", run.response_ms2,
+             shuffle=RESPONSE_SHUFFLE, channels=dof_ids, transducer=result.sensor.model,
+             sensitivity_v_per_ms2=float(result.response_v_per_ms2))
+    _put(t, "accepted", np.asarray(run.accepted, bool))
+    _put(t, "reject_reason", strings(h.reason for h in run.hits))
     est = run.frf
     fg = g.create_group("frf")
     set_attrs(fg, {"estimator": "hammerlab.frf.estimators.h1_h2", "recipe": H1_RECIPE,
@@ -562,18 +533,16 @@ def _write_run(g, run, result: TestResult, dof_ids, store: str = "full") -> None
             np.array_equal(avg["frequency_hz"][()], est.frequency_hz):
         fg["frequency_hz"] = avg["frequency_hz"]    # a hard link: the same lines, stored once
     else:
-        dataset(fg, "frequency_hz", est.frequency_hz, "Hz", "spectral lines 0..bandwidth")
-    dataset(fg, "H1", est.H1, "(m/s^2)/N", "accelerance H1 = Gfy/Gff, channels x lines")
-    _write_h2(fg, est, "accelerance H2 = Gyy/Gyf, channels x lines", store)
-    dataset(fg, "coherence", est.coherence, "1", "ordinary coherence, channels x lines")
-    dataset(fg, "Gff", est.Gff, "N^2/Hz", "force auto spectral density, one-sided")
-    dataset(fg, "Gyy", est.Gyy, "(m/s^2)^2/Hz", "response auto spectral densities, one-sided")
-    dataset(fg, "Gfy", est.Gfy, "N (m/s^2)/Hz", "cross spectral densities <conj(F) Y>, one-sided")
+        _put(fg, "frequency_hz", est.frequency_hz)
+    _put(fg, "H1", est.H1)
+    _write_h2(fg, est, store)
+    _put(fg, "coherence", est.coherence)
+    _put(fg, "Gff", est.Gff)
+    _put(fg, "Gyy", est.Gyy)
+    _put(fg, "Gfy", est.Gfy)
     if time_records:
-        dataset(fg, "window_force", run.window_force, "1",
-                "window applied to the force records")
-        dataset(fg, "window_response", run.window_response, "1",
-                "window applied to the response records")
+        _put(fg, "window_force", run.window_force)
+        _put(fg, "window_response", run.window_response)
     _write_run_tables(g, run, dof_ids)
 
 
@@ -585,9 +554,8 @@ def _write_run_tables(g, run, dof_ids) -> None:
             rows.append({"channel_index": c, "channel": dof_ids[c], **dataclasses.asdict(p)})
     kinds = {"channel_index": "int", "channel": "str"}
     kinds.update({f.name: ("int" if f.type in ("int", int) else "float") for f in peak_fields})
-    write_table(g, "peaks", rows, "picked and refined peaks per channel",
-                columns=["channel_index", "channel"] + [f.name for f in peak_fields],
-                kinds=kinds, units={"magnitude": "(m/s^2)/N", "line_index": "1"})
-    write_table(g, "hits", [h.as_dict() for h in run.hits],
-                "every hit: acceptance and why (HitRow)",
-                units={"trigger_shift_samples": "1"})
+    _table(g, "peaks", rows,
+           columns=["channel_index", "channel"] + [f.name for f in peak_fields],
+           kinds=kinds, units={"magnitude": "(m/s^2)/N", "line_index": "1"})
+    _table(g, "hits", [h.as_dict() for h in run.hits],
+           units={"trigger_shift_samples": "1"})
