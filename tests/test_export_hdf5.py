@@ -252,13 +252,22 @@ def _normalise(name: str, test: str) -> str:
     return re.sub(r"/run_\d\d(?=/|@|$)", "/run_NN", name)
 
 
+def _linked(group, prefix=""):
+    """Every object of ``group`` by every name it has (a hard link too), with that name."""
+    for key in group:
+        obj = group[key]
+        yield f"{prefix}/{key}", obj
+        if isinstance(obj, h5py.Group):
+            yield from _linked(obj, f"{prefix}/{key}")
+
+
 def _written_layout(path):
     paths, columns = set(), {}
     with h5py.File(path) as f:
         test = f.attrs["test"]
         paths |= {"/"} | {f"/@{a}" for a in f.attrs}
-        for obj in _objects(f):
-            name = _normalise(obj.name, test)
+        for full, obj in _linked(f):
+            name = _normalise(full, test)
             paths.add(name)
             paths |= {f"{name}@{a}" for a in obj.attrs
                       if not (isinstance(obj, h5py.Dataset) and
@@ -269,25 +278,52 @@ def _written_layout(path):
     return paths, columns
 
 
-def _documented_layout():
-    text = DOC.read_text().split("\n## The survey file")[0]   # the test file's sections
-    paths = set(re.findall(r"`(/[^`\s]*)`", text))
-    columns = {}
-    for m in re.finditer(r"^- columns of `([^`]+)`:(.*?)(?=\n- |\n\n|\Z)", text, re.S | re.M):
-        head = m.group(2).split("(")[0]
-        columns[m.group(1)] = re.findall(r"`([^`]+)`", head)
+def _declared_layout(store: str):
+    """The test file's paths and table columns as the layout table declares them for a
+    file of store mode ``store`` written by the wide-band method (no picks: `hammerlab
+    run`'s automatic selection)."""
+    from hammerlab.export.hdf5.layout import DERIVED_H2_ATTR, IMPACT
+    paths, columns = set(), {}
+    for e in IMPACT:
+        if not e.kept(store) or e.path.endswith(("@pick_hz", "/picks")) or "/picks" in e.path:
+            continue
+        paths.add(e.path)
+        if e.columns:
+            columns[e.path] = e.columns.split()
+    if store == "frf":      # H2 is exactly Gyy / conj(Gfy) of test3's spectra: derived
+        paths -= {p for p in paths if p.endswith("/H2")}
+    else:
+        paths -= {p for p in paths if p.endswith("@" + DERIVED_H2_ATTR)}
     return paths, columns
 
 
-def test_layout_document_and_writer_agree(h5file):
-    written, wcols = _written_layout(h5file)
-    documented, dcols = _documented_layout()
-    assert sorted(written - documented) == [], "written but not documented"
-    assert sorted(documented - written) == [], "documented but not written"
+@pytest.mark.parametrize("store", ["full", "frf", "summary"])
+def test_a_written_file_holds_exactly_the_layout_tables_paths(result, tmp_path, store):
+    written, wcols = _written_layout(write_result(result, tmp_path / "test3.h5", store=store))
+    declared, dcols = _declared_layout(store)
+    assert sorted(written - declared) == [], "written but not in the layout table"
+    assert sorted(declared - written) == [], "in the layout table but not written"
+    assert {k: wcols[k] for k in dcols} == dcols
     untabled = {"/sections/<test>/summary", "/sections/<test>/comparison"}  # summary.csv's
     assert set(dcols) == set(wcols) - untabled
-    for name, cols in dcols.items():
-        assert cols == wcols[name], name
+
+
+def test_every_dataset_carries_the_unit_and_quantity_of_its_entry(h5file):
+    from hammerlab.export.hdf5.layout import entry_for
+    with h5py.File(h5file) as f:
+        for ds in (o for o in _objects(f) if isinstance(o, h5py.Dataset)):
+            e = entry_for(ds.name)
+            assert e.kind == ("table" if ds.dtype.names else "dataset"), ds.name
+            if not ds.dtype.names:
+                assert ds.attrs["unit"] == e.unit, ds.name
+            if "{" not in e.quantity:
+                assert ds.attrs["quantity"] == e.quantity, ds.name
+
+
+def test_the_layout_document_is_the_one_generated_from_the_table():
+    from hammerlab.export.hdf5.layout_doc import markdown
+    assert DOC.read_text(encoding="utf-8") == markdown(), \
+        "run: python -m hammerlab.export.hdf5.layout_doc --markdown docs/hdf5-layout.md"
 
 
 # ----------------------------------------------------------------------------- atomic writes
