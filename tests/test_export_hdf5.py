@@ -648,3 +648,41 @@ def test_direct_path_edge_values_are_the_bytes_h5py_writes(tmp_path, monkeypatch
         assert f["g/d8"][()].tolist() == np.arange(12.0).reshape(3, 4).tolist()
         assert h5py.check_enum_dtype(f["g/d9"].dtype) == {"a": 0, "b": 1}
         assert h5py.check_enum_dtype(f["g/d10"].dtype) is None
+
+
+# ----------------------------------------------------------------------------- index page
+def test_index_page_shows_the_stage_rows_the_file_stores_and_solves_no_model(
+        result, h5file, tmp_path, monkeypatch):
+    """The index's model column is the file's ``model_rows`` (the stage without its
+    accelerometers against the table, as `hammerlab modes --compare` matches it): no
+    eigenproblem is solved while the page is made."""
+    import html
+    import shutil
+    import hammerlab.structure.modal as modal
+    from hammerlab.comparison.matching import assign_rows
+    from hammerlab.comparison.table import load_table
+    from hammerlab.export.index import write_index
+    from hammerlab.structure.config import load_stage
+    from hammerlab.structure.model import assemble
+    bare = modal.modes(assemble(load_stage(result.spec.stage_path)))
+    want = {mt.table.row: mt.frequency_hz
+            for mt in assign_rows(load_table(result.spec.table_path), bare).matches}
+    stored = {r["table_row"]: r["model_hz"] for r in read_result(h5file).model_rows}
+    assert stored == want
+    (tmp_path / "res" / "test3").mkdir(parents=True)
+    shutil.copy(h5file, tmp_path / "res" / "test3" / "test3.h5")
+
+    def no_solve(*a, **k):
+        raise AssertionError("the index solved a model")
+    monkeypatch.setattr(modal, "modes", no_solve)
+    write_index(tmp_path / "res", tmp_path / "page")
+    page = (tmp_path / "page" / "index.html").read_text(encoding="utf-8")
+    table = next(t for t in re.findall(r"<table>(.*?)</table>", page, re.S)
+                 if "paper experiment" in t)
+    for tr in re.findall(r"<tr>(.*?)</tr>", table, re.S)[1:]:
+        c = [html.unescape(re.sub("<[^>]+>", "", x)).strip()
+             for x in re.findall(r"<td[^>]*>(.*?)</td>", tr, re.S)]
+        hz = want[int(c[0])]
+        assert (c[4] == "-") == (hz is None)
+        if hz is not None:
+            assert float(c[4].split()[0]) == pytest.approx(hz, abs=0.05)

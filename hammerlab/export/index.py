@@ -22,11 +22,10 @@ from pathlib import Path
 
 import h5py
 import numpy as np
-import yaml
 
 from ..errors import InputError
 from .formatting import MISSING, decimals_for, fmt_fixed
-from .hdf5 import check_file
+from .hdf5 import read_result
 from .hdf5.codec import read_table
 from .staging import staged
 
@@ -85,42 +84,23 @@ def _survey_summary(path: Path) -> dict:
                 "paper": read_table(sv["paper_table"]), "rows": rows}
 
 
-def _summary(path: Path) -> dict:
-    with h5py.File(path, "r") as f:
-        test = next(iter(f["sections"]))
-        sec = f["sections"][test]
-        return {"file": path, "test": test, "attrs": {k: sec.attrs[k] for k in sec.attrs},
-                "comparison": read_table(sec["comparison"]),
-                "summary": read_table(sec["summary"]),
-                "paper": read_table(sec["paper_table"]),
-                "stage_yaml": str(f.attrs["stage_yaml"]), "stage_file": str(f.attrs["stage_file"]),
-                "created": str(f.attrs["created_utc"])}
+def _summary(path: Path, verify_content: bool = True):
+    """What the index shows of a test file: as much as a summary file keeps (the
+    section's attributes and tables, the stage's own rows; `hdf5.read_result`)."""
+    return read_result(path, store="summary", verify_content=verify_content)
 
 
-def _model_rows(stage_yaml: str, stage_file: str) -> dict:
+def _model_rows(s) -> dict:
     """Table row -> (model Hz, shape agrees) of the stage's own modes (no sensors), as
-    ``hammerlab modes --compare`` matches them."""
-    from ..cli.modes import comparison_rows
-    from ..comparison.table import load_table
-    from ..structure.config import load_stage
-    from ..structure.modal import modes
-    from ..structure.model import assemble
-    data = yaml.safe_load(stage_yaml)
-    m = modes(assemble(load_stage(Path(stage_file), data=data)))
-    return {r["table_row"]: (r["model_hz"], r["shape_agrees"])
-            for r in comparison_rows(m, load_table())}
+    ``hammerlab modes --compare`` matches them: the file's ``model_rows`` (a file written
+    before it had them gives none)."""
+    return {int(r["table_row"]): (r["model_hz"], r["shape_agrees"]) for r in s.model_rows}
 
 
 def _reference(summaries) -> str:
     """The table column the tests' stages model (`Stage.table_column`): "simulation" when
     every stage says so, else "experiment"."""
-    cols = set()
-    for s in summaries:
-        try:
-            cols.add(str((yaml.safe_load(s["stage_yaml"]) or {}).get("table_column",
-                                                                    "experiment")))
-        except yaml.YAMLError:
-            cols.add("experiment")
+    cols = {str((s.stage_config or {}).get("table_column", "experiment")) for s in summaries}
     return "simulation" if cols == {"simulation"} else "experiment"
 
 
@@ -165,9 +145,9 @@ def _doubtful_table(summaries, surveys) -> str:
     are, their model partner and why; none of them has a row in Table 2 above."""
     rows = []
     for s in summaries:
-        for r in s.get("summary", ()):
+        for r in s.summary:
             if r.get("doubtful"):
-                rows.append((s["test"], str(r["channel"]), float(r["peak_hz_mean"]),
+                rows.append((s.test, str(r["channel"]), float(r["peak_hz_mean"]),
                              r.get("model_mode"), str(r.get("doubt") or "")))
     for s in surveys:
         for r in s.get("doubtful", ()):
@@ -191,7 +171,7 @@ def _doubtful_table(summaries, surveys) -> str:
 
 def _test_rows(s: dict) -> dict:
     out = {}
-    for r in s["comparison"]:
+    for r in s.comparison:
         out.setdefault(r["table_row"], (r["peak_hz_mean"], r["peak_hz_std"], r["shape_agrees"]))
     return out
 
@@ -217,35 +197,35 @@ def _tests_index(folder: Path, files, out: Path, surveys=()) -> list[Path]:
     from .survey_report import write_survey_report
     written, summaries, survey_rows = [], [], []
     for f in files:
-        check_file(f)
         s = _summary(f)
         summaries.append(s)
-        written += write_report(f, out / s["test"])
+        written += write_report(f, out / s.test)
     for f in surveys:
         check_survey_file(f)
         s = _survey_summary(f)
         survey_rows.append(s)
         written += write_survey_report(f, out / s["name"])
-    paper = (summaries or survey_rows)[0]["paper"]
+    paper = summaries[0].paper_table if summaries else survey_rows[0]["paper"]
     reference = _reference(summaries)
-    stages = {}
-    for s in summaries:
-        stages.setdefault((s["stage_yaml"], s["stage_file"]), []).append(s["test"])
+    stages: dict = {}
+    for s in summaries:       # the tests of one stage config share its model's rows
+        rows = stages.setdefault((s.attrs["stage_yaml"], s.attrs["stage_file"]), {})
+        for r, v in _model_rows(s).items():
+            rows.setdefault(r, v)
     columns = []
-    for (text, ref), tests in stages.items():
+    for (_, ref), rows in stages.items():
         name = Path(ref).stem or ref
         label = f"model {name}" if len(stages) > 1 else "this model"
-        columns.append((label, {r: (hz, None, ok) for r, (hz, ok) in
-                                _model_rows(text, ref).items()}))
+        columns.append((label, {r: (hz, None, ok) for r, (hz, ok) in rows.items()}))
     for s in summaries:
-        columns.append((s["test"], _test_rows(s)))
+        columns.append((s.test, _test_rows(s)))
     for s in survey_rows:
         columns.append((f"survey {s['name']}", s["rows"]))
     rows = []
     for s in summaries:
-        a = s["attrs"]
+        a = s.section_attrs
         rows.append(
-            f"<tr><td><a href='{html.escape(s['test'])}/index.html'>{html.escape(s['test'])}"
+            f"<tr><td><a href='{html.escape(s.test)}/index.html'>{html.escape(s.test)}"
             f"</a></td><td>{html.escape(str(a['description']))}</td>"
             f"<td>{html.escape(str(a['excitation_dof_id']))}</td>"
             f"<td>{html.escape(', '.join(str(x) for x in np.atleast_1d(a['response_dof_ids'])))}"
@@ -255,10 +235,11 @@ def _tests_index(folder: Path, files, out: Path, surveys=()) -> list[Path]:
                    "</th><th>responses</th><th>sensor</th><th>runs x hits</th></tr>"
                    + "\n".join(rows) + "</table></div>")
     figs = "\n".join(
-        f"<figure><a href='{html.escape(s['test'])}/index.html'><img "
-        f"src='{html.escape(s['test'])}/frf_ch01.png' alt='FRF of {html.escape(s['test'])}'>"
-        f"</a><figcaption>{html.escape(s['test'])}: {html.escape(str(s['attrs']['description']))}"
-        f"</figcaption></figure>" for s in summaries)
+        f"<figure><a href='{html.escape(s.test)}/index.html'><img "
+        f"src='{html.escape(s.test)}/frf_ch01.png' alt='FRF of {html.escape(s.test)}'>"
+        f"</a><figcaption>{html.escape(s.test)}: "
+        f"{html.escape(str(s.section_attrs['description']))}</figcaption></figure>"
+        for s in summaries)
     if survey_rows:
         srows = "\n".join(
             f"<tr><td><a href='{html.escape(s['name'])}/index.html'>{html.escape(s['name'])}"
@@ -296,13 +277,12 @@ def _campaign_index(folder: Path, files, out: Path) -> list[Path]:
     paper = None
     for f in files:
         try:
-            check_file(f, verify_content=False)
+            s = _summary(f, verify_content=False)
         except InputError:
             continue
-        s = _summary(f)
-        paper = paper or s["paper"]
+        paper = paper or s.paper_table
         for row, (hz, _, _) in _test_rows(s).items():
-            by_test.setdefault(s["test"], {}).setdefault(row, []).append(hz)
+            by_test.setdefault(s.test, {}).setdefault(row, []).append(hz)
     columns = [(f"{t} (mean over {max(len(v) for v in rows.values())} cases)",
                 {r: (float(np.mean(v)), float(np.std(v)) if len(v) > 1 else None, None)
                  for r, v in rows.items()}) for t, rows in sorted(by_test.items())]

@@ -143,6 +143,9 @@ class TestResult:
     outside_band: tuple = ()     # (channel index, Hz, coherence) peaks outside the band
     identification: TestIdentification | None = None   # the wide-band identification
     synthesis: Synthesis | None = None   # the pooled FRF's synthesis from its identification
+    # (Modes, comparison.matching.RowAssignment) of the stage without the accelerometers
+    # against the table (`chain.bare_rows`: `hammerlab modes --compare`), None if not made
+    bare: tuple | None = None
 
     __test__ = False             # not a pytest test class
 

@@ -465,6 +465,14 @@ IMPACT = (
       doc='one row per mode seen across the runs: the rows of `summary.csv`', required=True),
     E('/sections/<test>/comparison', 'table',
       quantity='summary rows with a table partner (the comparison)', required=True),
+    E('/sections/<test>/model_rows', 'table',
+      quantity="the table's rows against the stage's own modes, without the "
+               "accelerometers (hammerlab modes --compare)",
+      doc="the table's rows against the stage's own modes without the accelerometers, "
+          "as `hammerlab modes --compare` matches them (the model's column of `hammerlab "
+          "report DIR`'s Table 2): `table_row`, `model_mode` (1-based, empty: no mode), "
+          "`model_hz` (Hz), `shape_agrees`, `model_label`",
+      columns='table_row model_mode model_hz shape_agrees model_label'),
     E('/sections/<test>/outside_band', 'table',
       quantity='peaks of the pooled FRF outside the analysis band (coherent, not '
                'identified)',

@@ -12,7 +12,7 @@ import yaml
 from ...frf.estimators import FRFEstimate
 from .checker import check_file, store_mode
 from .codec import attrs_dict, read_table
-from .layout import DERIVED_H2_ATTR, SYNTHESIS
+from .layout import DERIVED_H2_ATTR, STORE_MODES, SYNTHESIS, entry_for
 
 __all__ = ["StoredRun", "StoredResult", "read_result", "read_identification",
            "read_synthesis"]
@@ -60,15 +60,21 @@ class StoredResult:
     identification: object = None  # `read_identification` of the section, None without
     store: str = "full"            # what the file keeps: full, frf or summary
     synthesis: object = None       # `read_synthesis`: the average's synthesis, or None
+    model_rows: tuple = ()         # dicts: the table's rows against the stage's own modes
+    outside_band: tuple = ()       # dicts: the pooled FRF's peaks outside the band
 
 
-def read_result(path) -> StoredResult:
+def read_result(path, *, store: str | None = None,
+                verify_content: bool = True) -> StoredResult:
     """Read a file written by `write_result` back into arrays, dicts and tuples.
 
     Arrays come back bit for bit; tables as tuples of dicts (None where the result had
-    None); ``config``/``stage_config`` are the parsed YAML attributes.
+    None); ``config``/``stage_config`` are the parsed YAML attributes. ``store``
+    (`layout.STORE_MODES`) reads no more than a file of that mode keeps (``summary``: the
+    model, the tables and each run's peaks and hits: what an index page shows), whatever
+    the file holds; ``verify_content`` as `check_file`.
     """
-    p = check_file(path)
+    p = check_file(path, verify_content=verify_content)
     with h5py.File(p, "r") as f:
         attrs = attrs_dict(f)
         g = f["model"]
@@ -84,15 +90,18 @@ def read_result(path) -> StoredResult:
             model[k] = read_table(g[k])
         test = next(iter(f["sections"]))
         sec = f["sections"][test]
-        store = store_mode(f)
+        kept = store_mode(f)
+        if store is not None and STORE_MODES.index(store) > STORE_MODES.index(kept):
+            kept = store
+        sec = _Kept(sec, kept)
         avg = _average(sec["average"]) if "average" in sec else {}
         runs = []
         for name in sorted(sec["runs"]):
-            rg = sec["runs"][name]
+            rg = _Kept(sec["runs"][name], kept)
             hits = read_table(rg["hits"])
             peaks_rows = read_table(rg["peaks"])
-            t = rg["time"] if "time" in rg else None
-            fr = rg["frf"] if "frf" in rg else None
+            t = _Kept(rg["time"], kept) if "time" in rg else None
+            fr = _Kept(rg["frf"], kept) if "frf" in rg else None
             n_ch = fr["H1"].shape[0] if fr is not None else len(sec.attrs["response_dof_ids"])
             peaks = tuple(tuple({k: v for k, v in r.items()
                                  if k not in ("channel_index", "channel")}
@@ -124,8 +133,43 @@ def read_result(path) -> StoredResult:
             paper_table=read_table(sec["paper_table"]), average=avg, runs=tuple(runs),
             summary=read_table(sec["summary"]), comparison=read_table(sec["comparison"]),
             identification=read_identification(sec["identification"])
-            if "identification" in sec else None, store=store,
-            synthesis=read_synthesis(sec))
+            if "identification" in sec else None, store=kept,
+            synthesis=read_synthesis(sec) if "average" in sec else None,
+            model_rows=read_table(sec["model_rows"]) if "model_rows" in sec else (),
+            outside_band=read_table(sec["outside_band"]) if "outside_band" in sec else ())
+
+
+class _Kept:
+    """A group as a file of store mode ``store`` would hold it: the members the layout
+    table keeps in that mode, found by name (``in``, ``[]``, iteration
+    and ``attrs`` otherwise as the h5py group's)."""
+
+    def __init__(self, group, store: str):
+        self._g, self._store = group, store
+        self.attrs, self.name = group.attrs, group.name
+
+    def _kept(self, key: str) -> bool:
+        try:
+            return entry_for(f"{self._g.name}/{key}").kept(self._store)
+        except KeyError:                 # not declared (a newer file's): as it is
+            return True
+
+    def __contains__(self, key) -> bool:
+        return key in self._g and self._kept(key)
+
+    def __getitem__(self, key):
+        if not self._kept(key):
+            raise KeyError(key)
+        return self._g[key]
+
+    def __iter__(self):
+        return (k for k in self._g if self._kept(k))
+
+    def __len__(self) -> int:
+        return sum(1 for _ in self)
+
+    def get(self, key, default=None):
+        return self[key] if key in self else default
 
 
 def read_synthesis(sec):

@@ -61,11 +61,13 @@ def _put(group, name: str, data, *, fields: dict | None = None, **kw):
     return dataset(group, name, data, e.unit, q, **kw)
 
 
-def _table(group, name: str, rows, *, fields: dict | None = None, **kw):
-    """``codec.write_table`` with the ``quantity`` of the path's entry (as `_put`)."""
+def _table(group, name: str, rows, *, fields: dict | None = None, columns=None, **kw):
+    """``codec.write_table`` with the ``quantity`` and the columns of the path's entry (as
+    `_put`; ``columns`` where the entry leaves them to a row type, `SummaryRow`)."""
     e = entry_for(f"{group.name.rstrip('/')}/{name}")
     q = e.quantity.format(**fields) if fields else e.quantity
-    return write_table(group, name, rows, q, **kw)
+    return write_table(group, name, rows, q, columns=columns or e.columns.split() or None,
+                       **kw)
 
 
 def write_result(result: TestResult, path, store: str = "full",
@@ -217,7 +219,6 @@ def _write_model(g, result: TestResult) -> None:
     _table(g, "added_masses",
            [{"name": a.name, "point": a.point, "mass_kg": float(a.mass_kg)}
             for a in stage.added_masses],
-           columns=["name", "point", "mass_kg"],
            kinds={"name": "str", "point": "str", "mass_kg": "float"})
 
 
@@ -280,6 +281,27 @@ def _write_summary(sec, name: str, rows) -> None:
            units=SummaryRow.units())
 
 
+def _write_stage_rows(sec, result: TestResult) -> None:
+    """The table's rows against the stage's own modes, without the accelerometers (what
+    ``hammerlab modes --compare`` gives; the index page shows them beside the tests):
+    ``result.bare``, or made here from the spec where the run did not carry it."""
+    if result.bare is not None:
+        m, assignment = result.bare
+    else:
+        from ...virtual_test.chain import bare_rows
+        m, assignment = bare_rows(result.spec, result.table)
+    mode_of = {mt.table.row: i for i, mt in assignment.row_of.items()}
+    rows = []
+    for mt in assignment.matches:
+        i = mode_of.get(mt.table.row)
+        rows.append({"table_row": mt.table.row, "model_mode": None if i is None else i + 1,
+                     "model_hz": mt.frequency_hz, "shape_agrees": mt.shape_ok,
+                     "model_label": None if i is None else m.labels[i].text()})
+    _table(sec, "model_rows", rows,
+           kinds={"table_row": "int", "model_mode": "int", "model_hz": "float",
+                  "shape_agrees": "bool", "model_label": "str"},
+           units={"table_row": "1", "model_mode": "1", "model_hz": "Hz"})
+
 def _write_section(sec, result: TestResult, store: str = "full") -> None:
     spec = result.spec
     set_attrs(sec, _section_attrs(result))
@@ -306,10 +328,10 @@ def _write_section(sec, result: TestResult, store: str = "full") -> None:
         fields={"table_file": Path(spec.table_path).name})
     _write_summary(sec, "summary", result.summary)
     _write_summary(sec, "comparison", result.comparison)
+    _write_stage_rows(sec, result)
     _table(sec, "outside_band",
            [{"channel_index": c, "channel": dof_ids[c], "frequency_hz": f,
              "coherence": coh} for c, f, coh in result.outside_band],
-           columns=["channel_index", "channel", "frequency_hz", "coherence"],
            kinds={"channel_index": "int", "channel": "str", "frequency_hz": "float",
                   "coherence": "float"}, units={"coherence": "1"})
     if store == "summary":              # the tables and each run's peaks and hits only
