@@ -125,6 +125,61 @@ def test_round_trip_brings_back_everything_bit_for_bit(result, h5file):
     assert s.comparison, "test3 matches some of the paper's rows"
 
 
+IDENT_ARRAYS = ("frequency_hz", "damping_ratio", "frequency_hz_std", "damping_ratio_std",
+                "mpc", "mpd_deg", "complexity", "cluster_size", "shapes", "residues",
+                "lower_residual", "upper_residual")
+
+
+def test_round_trip_brings_back_the_identification_and_synthesis(result, h5file):
+    """The wide-band identification read back: the pooled FRF's diagram and its modes,
+    each run's modes and the modes over the runs, bit for bit; the synthesis as the test
+    made it."""
+    s = read_result(h5file)
+    ident, got = result.identification, s.identification
+    assert got.method == result.spec.processing.method == "polymax"
+    d, gd = ident.diagram, got.diagram
+    for k in ("pole_order", "pole_frequency_hz", "pole_damping_ratio", "pole_stability",
+              "pole_selected", "indicator_frequency_hz", "mode_indicator",
+              "modal_pole_rad_s", "background_pole_rad_s", "background_residues",
+              *IDENT_ARRAYS):
+        np.testing.assert_array_equal(getattr(gd, k), np.asarray(getattr(d, k)), err_msg=k)
+    assert gd.settings.band_hz == tuple(d.settings.band_hz)
+    assert gd.settings.max_order == d.settings.max_order
+    assert len(got.runs) == len(ident.runs)
+    for (name, gr), r, run in zip(got.runs.items(), ident.runs, result.runs):
+        assert name == f"run_{run.run:02d}"
+        for k in IDENT_ARRAYS:
+            np.testing.assert_array_equal(gr[k], np.asarray(getattr(r, k)), err_msg=k)
+    for k in ("frequency_hz", "frequency_hz_std", "damping_ratio", "damping_ratio_std",
+              "n_runs", "mpc"):
+        np.testing.assert_array_equal(got.modes[k], [getattr(m, k) for m in ident.modes])
+    syn, want = s.synthesis, result.synthesis
+    np.testing.assert_array_equal(syn.H, want.H)
+    np.testing.assert_array_equal(syn.frequency_hz, want.frequency_hz)
+    np.testing.assert_array_equal(syn.correlation, want.correlation)
+    assert syn.band_hz == tuple(want.band_hz) and syn.n_modes == want.n_modes
+
+
+def test_reading_as_a_summary_file_reads_only_what_one_keeps(result, h5file):
+    """``read_result(store="summary")`` of a full file is what a summary file of the
+    same test reads back: the model and the tables, each run's peaks and hits, no arrays
+    of the runs, no average and no identification."""
+    s = read_result(h5file, store="summary")
+    full = read_result(h5file)
+    assert s.store == "summary" and s.average == {} and s.identification is None
+    assert s.synthesis is None
+    for run, frun in zip(s.runs, full.runs):
+        assert run.frf is None and run.force_n is None and run.window_force is None
+        np.testing.assert_array_equal(run.accepted, frun.accepted)
+        _rows_equal(run.hits, frun.hits)
+        assert len(run.peaks) == len(frun.peaks)
+        for got, want in zip(run.peaks, frun.peaks):
+            _rows_equal(got, want)
+    _rows_equal(s.summary, full.summary)
+    _rows_equal(s.model_rows, full.model_rows)
+    np.testing.assert_array_equal(s.model["K"], full.model["K"])
+
+
 def test_runs_keep_rejected_hits(result, h5file):
     with h5py.File(h5file) as f:
         for run in result.runs:
