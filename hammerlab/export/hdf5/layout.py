@@ -167,7 +167,8 @@ def identification(p: str, outputs: str = "channels", test: bool = True,
           unit='1', quantity='damping ratio of each pole'),
         E(p + '/diagram/pole_stability', 'dataset', shape='poles',
           unit='1',
-          quantity='stability class against the previous order: 0 new, 1 f, 2 f+d, 3 f+d+vector'),
+          quantity='stability class against the previous order: 0 new, 1 f, 2 f+d, '
+                   '3 f+d+vector'),
         E(p + '/diagram/pole_selected', 'dataset', shape='poles',
           unit='1', quantity="index of the selected mode the pole's cluster gave, -1 none"),
         E(p + '/diagram/indicator_frequency_hz', 'dataset',
@@ -198,7 +199,8 @@ def identification(p: str, outputs: str = "channels", test: bool = True,
           doc="poles of the diagram in the mode's cluster (0: added by the misfit search)"),
         E(p + '/diagram/modes/shapes', 'dataset',
           shape=outputs + ' x modes', unit='1',
-          quantity='mode shapes at the response channels, largest component 1, channels x modes'),
+          quantity='mode shapes at the response channels, largest component 1, '
+                   'channels x modes'),
         E(p + '/diagram/modes/residues', 'dataset',
           shape=outputs + ' x references x modes', unit='m/(N s)',
           quantity='residues, channels x references x modes'),
@@ -265,7 +267,8 @@ def identification(p: str, outputs: str = "channels", test: bool = True,
           doc="poles of the diagram in the mode's cluster (0: added by the misfit search)"),
         E(p + '/runs/run_NN/shapes', 'dataset',
           shape=outputs + ' x modes', unit='1',
-          quantity='mode shapes at the response channels, largest component 1, channels x modes'),
+          quantity='mode shapes at the response channels, largest component 1, '
+                   'channels x modes'),
         E(p + '/runs/run_NN/residues', 'dataset',
           shape=outputs + ' x references x modes', unit='m/(N s)',
           quantity='residues, channels x references x modes'),
@@ -481,7 +484,8 @@ IMPACT = (
           '`channel`, `frequency_hz` (Hz), `coherence` (1)',
       required=True, columns='channel_index channel frequency_hz coherence'),
     E('/sections/<test>/average', 'group',
-      quantity='the run average (the paper averaged its repetitions)', stores=FRF, required=True),
+      quantity='the run average (the paper averaged its repetitions)', stores=FRF,
+      required=True),
     E('/sections/<test>/average@n_runs', 'attribute', unit='1', quantity='runs averaged',
       stores=FRF),
     E('/sections/<test>/average@reference', 'attribute', quantity='force reference point id',
@@ -679,17 +683,24 @@ SURVEY = (
     E('/geometry', 'group', quantity="the measurement geometry at the survey's pose"),
     E('/geometry@name', 'attribute', quantity="the geometry's name"),
     E('/geometry@frame', 'attribute', quantity="the rule of the points' local frames"),
-    E('/geometry/points', 'table', quantity='the measurement points',
+    E('/geometry/points', 'table',
+      quantity='measurement points; x/y/z: position at the pose, global',
+      doc='the measurement points',
       columns='name body x_m y_m z_m normal local_x local_y local_z hits block_kg uff_node',
       columns_note='(x/y/z at the pose, global; the local axes as signed global axes; '
                    '`hits`: the hammer directions, space-separated; `uff_node` as in '
                    '`/model/points`)'),
-    E('/geometry/trace_lines', 'table', quantity="the wireframe's pen paths",
+    E('/geometry/trace_lines', 'table',
+      quantity="wireframe: each line's pen path in order (node 0 lifts the pen)",
+      doc="the wireframe's pen paths",
       columns='line label node point',
       columns_note="(one row per entry of a line's pen path, in order; node 0 and point "
                    '"" lift the pen)'),
     E('/geometry/observability', 'table',
-      quantity="each body's rigid motions as the survey's measured DOFs see them",
+      quantity="each body's rigid motions seen from the survey's measured DOFs (singular "
+               'values of the measurement rows, rotations scaled by the radius of '
+               'gyration; observed when >= 0.1)',
+      doc="each body's rigid motions as the survey's measured DOFs see them",
       columns='body measured_dofs observed_motions smallest_singular_value '
               'radius_of_gyration_m unobserved',
       columns_note="(singular values of the body's measurement rows with rotations times "
@@ -730,12 +741,17 @@ SURVEY = (
       quantity='rms noise floor of the force channel'),
     E('/survey@noise_response_ms2', 'attribute', unit='m/s^2',
       quantity='rms noise floor of the response channels'),
-    E('/survey/dofs', 'table', quantity="the measured DOFs, the FRF matrix's rows",
+    E('/survey/dofs', 'table',
+      quantity="the measured DOFs, the identification's outputs (direction: unit vector "
+               "dx, dy, dz, global; uff_dir: in the point's local frame)",
+      doc="the measured DOFs, the FRF matrix's rows",
       columns='index dof_id point body direction dx dy dz uff_node uff_dir',
       columns_note="(the unit direction in global axes; `uff_dir` in the point's local "
                    'frame, as the UFF export writes it)'),
     E('/survey/references', 'table',
-      quantity="the fixed references, the FRF matrix's columns",
+      quantity='the fixed references (accelerometers for a roving hammer, hammer DOFs '
+               "for a roving accelerometer), the FRF matrix's columns",
+      doc="the fixed references, the FRF matrix's columns",
       columns='index dof_id point direction transducer unit uff_node uff_dir',
       columns_note='(`unit`: `m/s^2` for an accelerometer, `N` for a hammer)'),
     E('/survey/measurements', 'table',
@@ -749,24 +765,27 @@ SURVEY = (
     E('/survey/frf@columns', 'attribute', quantity='the columns: `survey/references`'),
     E('/survey/frf@pooled', 'attribute', quantity='how the runs were pooled'),
     E('/survey/frf/frequency_hz', 'dataset', shape='lines', unit='Hz',
-      quantity='0 .. bandwidth'),
+      quantity='spectral lines 0..bandwidth', doc='0 .. bandwidth'),
     E('/survey/frf/H1', 'dataset', shape='outputs x references x lines', unit='(m/s^2)/N',
-      quantity="accelerance H1 (complex); a roving hammer's by reciprocity (the hammer "
-               "DOF's row, the accelerometer's column)"),
+      quantity='accelerance H1, outputs x references x lines, all runs pooled',
+      doc="accelerance H1 (complex); a roving hammer's by reciprocity (the hammer DOF's "
+          "row, the accelerometer's column)"),
     E('/survey/frf/coherence', 'dataset', shape='outputs x references x lines', unit='1',
-      quantity='ordinary coherence'),
+      quantity='ordinary coherence, outputs x references x lines', doc='ordinary coherence'),
     E('/survey/runs', 'group', quantity='the FRF matrix of each run'),
     E('/survey/runs/run_NN', 'group', quantity="one run (every measurement's run NN)"),
     E('/survey/runs/run_NN/H1', 'dataset', shape='outputs x references x lines',
-      unit='(m/s^2)/N', quantity="the run's H1"),
+      unit='(m/s^2)/N', quantity="the run's H1, outputs x references x lines",
+      doc="the run's H1"),
     E('/survey/runs/run_NN/coherence', 'dataset', shape='outputs x references x lines',
-      unit='1', quantity="the run's coherence"),
+      unit='1', quantity="the run's coherence, outputs x references x lines",
+      doc="the run's coherence"),
     *identification('/survey/identification', 'outputs', test=False,
                     stores=STORE_MODES),
     E('/survey/identification@outputs', 'attribute', quantity='where the outputs are listed'),
     E('/survey/identification@references', 'attribute', quantity='reference DOF ids'),
-    E('/survey/modes', 'table',
-      quantity='the identified modes: `modes.csv` (`SurveyModeRow`)',
+    E('/survey/modes', 'table', quantity='the identified modes (modes.csv)',
+      doc='the identified modes: `modes.csv` (`SurveyModeRow`)',
       columns='mode frequency_hz frequency_hz_std damping_ratio damping_ratio_std n_runs '
               'mpc body motion share label fit_residual fit_residual_max model_mode '
               'model_mode_hz model_damping_ratio model_label mac model_error_hz '
@@ -777,39 +796,55 @@ SURVEY = (
                    'docs/doubt.md)'),
     E('/survey/shapes', 'group', quantity='the measured shapes and their rigid fits'),
     E('/survey/shapes/measured', 'dataset', shape='outputs x modes', unit='1',
-      quantity='identified shapes at the measured DOFs (the modes over the runs), '
-               'largest component 1 (complex)'),
-    E('/survey/shapes/rigid_motion', 'dataset', shape='dof x modes', unit='m, rad',
-      quantity="each body's fitted rigid motion (its reference point, "
-               '`/model/dof_labels` order) per unit of the real shape'),
+      quantity='identified mode shapes at the measured DOFs, outputs x modes, largest 1 '
+               '(complex)',
+      doc='identified shapes at the measured DOFs (the modes over the runs), largest '
+          'component 1 (complex)'),
+    E('/survey/shapes/rigid_motion', 'dataset', shape='dof x modes', unit='m | rad',
+      quantity="each body's fitted rigid motion per unit of the real shape, dof x modes "
+               '(/model/dof_labels order)',
+      doc="each body's fitted rigid motion (its reference point, `/model/dof_labels` "
+          'order) per unit of the real shape'),
     E('/survey/shapes/fit_residual', 'dataset', shape='bodies x modes', unit='1',
-      quantity='`abs(psi - A q) / abs(psi)` per body (NaN: no redundant DOF)'),
+      quantity='|psi - A q| / |psi| per body and mode (NaN: no redundant DOF), bodies x '
+               'modes',
+      doc='`abs(psi - A q) / abs(psi)` per body (NaN: no redundant DOF)'),
     E('/survey/shapes/observed_motions', 'dataset', shape='bodies', unit='1',
-      quantity='rigid motions of each body the fit observes (of 6)'),
+      quantity='rigid motions observed per body',
+      doc='rigid motions of each body the fit observes (of 6)'),
     E('/survey/shapes/model', 'dataset', shape='outputs x model modes',
       unit='mass-normalised',
-      quantity="the model's band modes at the measured DOFs (the MAC's columns)"),
+      quantity="the model's band modes at the measured DOFs, outputs x model modes",
+      doc="the model's band modes at the measured DOFs (the MAC's columns)"),
     E('/survey/correlation', 'group', quantity='correlation with the model'),
     E('/survey/correlation/model_modes', 'dataset', shape='model modes', unit='1',
-      quantity="model mode numbers (1-based) of the MAC's columns: elastic modes in the "
-               'band'),
+      quantity='model mode numbers (1-based) of the MAC columns',
+      doc="model mode numbers (1-based) of the MAC's columns: elastic modes in the band"),
     E('/survey/correlation/mac', 'dataset', shape='modes x model modes', unit='1',
-      quantity="MAC of the measured shapes against the model's"),
+      quantity='MAC test x model modes at the measured DOFs',
+      doc="MAC of the measured shapes against the model's"),
     E('/survey/correlation/automac', 'dataset', shape='modes x modes', unit='1',
-      quantity='AutoMAC of the measured shapes'),
+      quantity='AutoMAC of the test modes', doc='AutoMAC of the measured shapes'),
     E('/survey/correlation/model_automac', 'dataset', shape='model modes x model modes',
       unit='1',
-      quantity="AutoMAC of the model's modes at the same DOFs (what the geometry can "
-               'tell apart)'),
-    E('/survey/correlation/pairs', 'table', quantity='test modes paired with model modes',
-      columns='test_mode model_mode mac'),
+      quantity="AutoMAC of the model's band modes at the same DOFs (the geometry's floor)",
+      doc="AutoMAC of the model's modes at the same DOFs (what the geometry can tell apart)"),
+    E('/survey/correlation/pairs', 'table',
+      quantity='test modes paired with model modes by MAC and frequency',
+      doc='test modes paired with model modes', columns='test_mode model_mode mac'),
     E('/survey/visibility', 'table',
-      quantity="the model's band modes: visible in the survey, and their test partner",
+      quantity="the model's band modes: visible in the survey's noise-free FRFs (a 3 dB "
+               'peak within 2 %), and the test mode paired with each',
+      doc="the model's band modes: visible in the survey, and their test partner",
       columns='model_mode frequency_hz damping_ratio label visible prominence_db test_mode',
       columns_note='(visible: a 3 dB peak within 2 % of the mode in a noise-free FRF of '
                    "the survey that the mode's own term lifts by 3 dB)"),
     E('/survey/paper_table', 'table',
-      quantity="the paper's Table 2 by the survey alone (frequency and measured shape)",
+      quantity="the paper's Table 2 measured by the survey alone: every model mode "
+               'competes for the rows, a survey mode through its model partner with its '
+               'measured frequency and shape (comparison.matching.assign_rows); a row '
+               'without an agreeing mode stays empty',
+      doc="the paper's Table 2 by the survey alone (frequency and measured shape)",
       columns='row experiment_hz simulation_hz shape shape_text test_mode frequency_hz '
               'error_pct shape_agrees'),
     E('/survey/paper_table@matched', 'attribute', unit='1', quantity='rows matched'),
@@ -820,14 +855,17 @@ SURVEY = (
     E('/survey/paper_table@mean_abs_error_pct', 'attribute', unit='%',
       quantity='mean abs(error)'),
     E('/survey/consistency', 'table',
-      quantity="roving accelerometer only: each model mode in each sensor set's structure",
+      quantity="each model mode as each sensor set's structure has it (the roving "
+               "sensors' mass loading)",
+      doc="roving accelerometer only: each model mode in each sensor set's structure",
       columns='model_mode model_mode_hz label set_min_hz set_max_hz spread_hz '
               'half_power_bandwidth_hz spread_per_bandwidth identified_hz '
               'identified_std_hz',
       columns_note='(`ConsistencyRow`)'),
     E('/survey/set_frequency_hz', 'dataset', shape='sets x model modes', unit='Hz',
-      quantity="roving accelerometer only: each band mode's frequency with each set's "
-               'sensors'),
+      quantity="each band model mode's frequency in each sensor set's structure, sets x "
+               'modes',
+      doc="roving accelerometer only: each band mode's frequency with each set's sensors"),
 )
 
 #: the file of ``hammerlab identify``, ``hammerlab-identification/1``: its

@@ -29,11 +29,10 @@ from ...errors import InputError
 from ...survey.result import ConsistencyRow, MeasurementRow, SurveyModeRow, SurveyResult
 from ...survey.geometry import local_direction_code
 from .checker import open_checks, reading, root_format, verify
-from .codec import (ATTRS_DIGEST_ATTR, attributes_digest, attrs_dict, dataset, read_table,
-                    set_attrs, write_table)
+from .codec import ATTRS_DIGEST_ATTR, attributes_digest, attrs_dict, read_table, set_attrs
 from .layout import USERBLOCK_SIZE
-from .writer import (_creation_time, _modes_datasets, _write_model, seal, write_diagram,
-                     write_mode_statistics)
+from .writer import (_creation_time, _modes_datasets, _put, _table, _write_model, seal,
+                     write_diagram, write_mode_statistics)
 
 __all__ = ["SURVEY_FORMAT_NAME", "SURVEY_FORMAT", "write_survey", "check_survey_file",
            "read_survey", "StoredSurvey", "survey_uff_nodes", "is_survey_file"]
@@ -110,30 +109,25 @@ def _geometry(g, r: SurveyResult) -> None:
                      "local_x": p.frame[0], "local_y": p.frame[1], "local_z": p.frame[2],
                      "hits": " ".join(p.hits), "block_kg": float(p.block_kg),
                      "uff_node": int(node)})
-    write_table(g, "points", rows, "measurement points; x/y/z: position at the pose, global",
-                kinds={"hits": "str"})
+    _table(g, "points", rows, kinds={"hits": "str"})
     node_of = dict(zip(geo.names, (int(n) for n in nodes)))
     lines = []
     for k, t in enumerate(geo.trace_lines, start=1):
         for p in t.points:
             lines.append({"line": k, "label": t.label, "node": 0 if p is None else node_of[p],
                           "point": "" if p is None else p})
-    write_table(g, "trace_lines", lines,
-                "wireframe: each line's pen path in order (node 0 lifts the pen)",
-                columns=["line", "label", "node", "point"],
-                kinds={"line": "int", "label": "str", "node": "int", "point": "str"},
-                units={"node": "1"})
+    _table(g, "trace_lines", lines,
+           kinds={"line": "int", "label": "str", "node": "int", "point": "str"},
+           units={"node": "1"})
     dofs = [(p, d) for p, d in zip((o[0] for o in r.outputs), r.output_directions)]
     obs = observability(stage, dofs)
-    write_table(g, "observability", [
+    _table(g, "observability", [
         {"body": o.body, "measured_dofs": o.n_dofs, "observed_motions": o.rank,
          "smallest_singular_value": float(o.singular_values[-1]),
          "radius_of_gyration_m": o.radius_of_gyration_m,
          "unobserved": " ".join(o.unobserved)} for o in obs],
-        "each body's rigid motions seen from the survey's measured DOFs (singular values of "
-        "the measurement rows, rotations scaled by the radius of gyration; observed when "
-        ">= 0.1)", units={"smallest_singular_value": "1", "observed_motions": "1",
-                          "measured_dofs": "1"})
+        units={"smallest_singular_value": "1", "observed_motions": "1",
+               "measured_dofs": "1"})
 
 
 def _dof_table(r: SurveyResult) -> list[dict]:
@@ -181,82 +175,62 @@ def _survey(g, r: SurveyResult) -> None:
         "noise_force_n": float(spec.base.noise_force_n),
         "noise_response_ms2": float(spec.base.noise_response_ms2),
     })
-    write_table(g, "dofs", _dof_table(r),
-                "the measured DOFs, the identification's outputs (direction: unit vector "
-                "dx, dy, dz, global; uff_dir: in the point's local frame)",
-                units={"dx": "1", "dy": "1", "dz": "1", "uff_node": "1", "uff_dir": "1"})
+    _table(g, "dofs", _dof_table(r),
+           units={"dx": "1", "dy": "1", "dz": "1", "uff_node": "1", "uff_dir": "1"})
     node_of = {row["point"]: row["uff_node"] for row in _dof_table(r)}
     node_of.update(zip(spec.geometry.names,
                        (int(n) for n in survey_uff_nodes(len(spec.geometry.points)))))
-    write_table(g, "references", [
+    _table(g, "references", [
         {"index": k, "dof_id": c.dof_id, "point": c.point, "direction": c.direction_name,
          "transducer": r.hammer.name if hammer_refs else r.sensor.model,
          "unit": "N" if hammer_refs else "m/s^2", "uff_node": node_of.get(c.point, 0),
          "uff_dir": _ref_code(spec, c)}
         for k, c in enumerate(r.references)],
-        "the fixed references (accelerometers for a roving hammer, hammer DOFs for a "
-        "roving accelerometer), the FRF matrix's columns",
         units={"uff_node": "1", "uff_dir": "1"})
-    write_table(g, "measurements", [m.as_dict() for m in r.measurements],
-                "every measurement: excitation, responses, ADC ranges, hits",
-                columns=list(MeasurementRow.columns()), kinds=MeasurementRow.kinds(),
-                units=MeasurementRow.units())
+    _table(g, "measurements", [m.as_dict() for m in r.measurements],
+           columns=list(MeasurementRow.columns()), kinds=MeasurementRow.kinds(),
+           units=MeasurementRow.units())
     fg = g.create_group("frf")
     set_attrs(fg, {"n_averages": int(r.n_averages),
                    "rows": "outputs (survey/dofs)", "columns": "references (survey/references)",
                    "pooled": "each measurement's runs pooled (frf.estimators.pool)"})
-    dataset(fg, "frequency_hz", r.frequency_hz, "Hz", "spectral lines 0..bandwidth")
-    dataset(fg, "H1", r.H1, "(m/s^2)/N",
-            "accelerance H1, outputs x references x lines, all runs pooled")
-    dataset(fg, "coherence", r.coherence, "1", "ordinary coherence, outputs x references x lines")
+    _put(fg, "frequency_hz", r.frequency_hz)
+    _put(fg, "H1", r.H1)
+    _put(fg, "coherence", r.coherence)
     rg = g.create_group("runs")
     for k in range(r.runs_H1.shape[0]):
         gg = rg.create_group(f"run_{k + 1:02d}")
-        dataset(gg, "H1", r.runs_H1[k], "(m/s^2)/N", "the run's H1, outputs x references x lines")
-        dataset(gg, "coherence", r.runs_coherence[k], "1",
-                "the run's coherence, outputs x references x lines")
+        _put(gg, "H1", r.runs_H1[k])
+        _put(gg, "coherence", r.runs_coherence[k])
     _identification(g.create_group("identification"), r)
-    write_table(g, "modes", [row.as_dict() for row in r.rows],
-                "the identified modes (modes.csv)", columns=list(SurveyModeRow.columns()),
-                kinds=SurveyModeRow.kinds(), units=SurveyModeRow.units())
+    _table(g, "modes", [row.as_dict() for row in r.rows],
+           columns=list(SurveyModeRow.columns()), kinds=SurveyModeRow.kinds(),
+           units=SurveyModeRow.units())
     sg = g.create_group("shapes")
-    dataset(sg, "measured", r.shapes, "1",
-            "identified mode shapes at the measured DOFs, outputs x modes, largest 1 (complex)")
-    dataset(sg, "rigid_motion", r.rigid_q, "m | rad",
-            "each body's fitted rigid motion per unit of the real shape, dof x modes "
-            "(/model/dof_labels order)")
-    dataset(sg, "fit_residual", r.fit_residual, "1",
-            "|psi - A q| / |psi| per body and mode (NaN: no redundant DOF), bodies x modes")
-    dataset(sg, "observed_motions", r.body_rank, "1", "rigid motions observed per body")
-    dataset(sg, "model", r.model_shapes, "mass-normalised",
-            "the model's band modes at the measured DOFs, outputs x model modes")
+    _put(sg, "measured", r.shapes)
+    _put(sg, "rigid_motion", r.rigid_q)
+    _put(sg, "fit_residual", r.fit_residual)
+    _put(sg, "observed_motions", r.body_rank)
+    _put(sg, "model", r.model_shapes)
     cg = g.create_group("correlation")
-    dataset(cg, "model_modes", np.asarray(r.model_band, np.int64) + 1, "1",
-            "model mode numbers (1-based) of the MAC columns")
-    dataset(cg, "mac", r.mac, "1", "MAC test x model modes at the measured DOFs")
-    dataset(cg, "automac", r.automac, "1", "AutoMAC of the test modes")
+    _put(cg, "model_modes", np.asarray(r.model_band, np.int64) + 1)
+    _put(cg, "mac", r.mac)
+    _put(cg, "automac", r.automac)
     from ...survey.shapes import mac_matrix
-    dataset(cg, "model_automac", mac_matrix(r.model_shapes, r.model_shapes), "1",
-            "AutoMAC of the model's band modes at the same DOFs (the geometry's floor)")
-    write_table(cg, "pairs", [{"test_mode": i + 1, "model_mode": int(r.model_band[j]) + 1,
-                               "mac": float(r.mac[i, j])} for i, j in r.pairs],
-                "test modes paired with model modes by MAC and frequency",
-                columns=["test_mode", "model_mode", "mac"],
-                kinds={"test_mode": "int", "model_mode": "int", "mac": "float"},
-                units={"mac": "1", "test_mode": "1", "model_mode": "1"})
+    _put(cg, "model_automac", mac_matrix(r.model_shapes, r.model_shapes))
+    _table(cg, "pairs", [{"test_mode": i + 1, "model_mode": int(r.model_band[j]) + 1,
+                          "mac": float(r.mac[i, j])} for i, j in r.pairs],
+           kinds={"test_mode": "int", "model_mode": "int", "mac": "float"},
+           units={"mac": "1", "test_mode": "1", "model_mode": "1"})
     found = {int(r.model_band[j]): i for i, j in r.pairs}
     m = r.modes
-    write_table(g, "visibility", [
+    _table(g, "visibility", [
         {"model_mode": int(j) + 1, "frequency_hz": float(m.frequency_hz[j]),
          "damping_ratio": float(m.damping_ratio[j]), "label": m.labels[j].text(),
          "visible": int(j) in r.visible,
          "prominence_db": r.visible.get(int(j)),
          "test_mode": None if int(j) not in found else found[int(j)] + 1}
         for j in r.model_band],
-        "the model's band modes: visible in the survey's noise-free FRFs (a 3 dB peak within "
-        "2 %), and the test mode paired with each",
-        columns=["model_mode", "frequency_hz", "damping_ratio", "label", "visible",
-                 "prominence_db", "test_mode"],
         kinds={"model_mode": "int", "frequency_hz": "float", "damping_ratio": "float",
                "label": "str", "visible": "bool", "prominence_db": "float",
                "test_mode": "int"}, units={"test_mode": "1", "model_mode": "1"})
@@ -270,29 +244,21 @@ def _survey(g, r: SurveyResult) -> None:
                         "test_mode": None if mt.index is None else mt.index + 1,
                         "frequency_hz": mt.frequency_hz, "error_pct": mt.error_pct,
                         "shape_agrees": mt.shape_ok})
-    ds = write_table(g, "paper_table", tg_rows,
-                     "the paper's Table 2 measured by the survey alone: every model mode "
-                     "competes for the rows, a survey mode through its model partner with its "
-                     "measured frequency and shape (comparison.matching.assign_rows); a row "
-                     "without an agreeing mode stays empty",
-                     columns=["row", "experiment_hz", "simulation_hz", "shape", "shape_text",
-                              "test_mode", "frequency_hz", "error_pct", "shape_agrees"],
-                     kinds={"row": "int", "experiment_hz": "float", "simulation_hz": "float",
-                            "shape": "str", "shape_text": "str", "test_mode": "int",
-                            "frequency_hz": "float", "error_pct": "float",
-                            "shape_agrees": "bool"}, units={"test_mode": "1"})
+    ds = _table(g, "paper_table", tg_rows,
+                kinds={"row": "int", "experiment_hz": "float", "simulation_hz": "float",
+                       "shape": "str", "shape_text": "str", "test_mode": "int",
+                       "frequency_hz": "float", "error_pct": "float",
+                       "shape_agrees": "bool"}, units={"test_mode": "1"})
     set_attrs(ds, {"matched": ts.matched, "shapes_agree": ts.shapes_agree,
                    "max_abs_error_pct": np.nan if ts.max_abs_error_pct is None
                    else float(ts.max_abs_error_pct),
                    "mean_abs_error_pct": np.nan if ts.mean_abs_error_pct is None
                    else float(ts.mean_abs_error_pct)})
     if spec.method == "roving_accelerometer":
-        write_table(g, "consistency", [c.as_dict() for c in r.consistency],
-                    "each model mode as each sensor set's structure has it (the roving "
-                    "sensors' mass loading)", columns=list(ConsistencyRow.columns()),
-                    kinds=ConsistencyRow.kinds(), units=ConsistencyRow.units())
-        dataset(g, "set_frequency_hz", r.set_frequencies_hz, "Hz",
-                "each band model mode's frequency in each sensor set's structure, sets x modes")
+        _table(g, "consistency", [c.as_dict() for c in r.consistency],
+               columns=list(ConsistencyRow.columns()), kinds=ConsistencyRow.kinds(),
+               units=ConsistencyRow.units())
+        _put(g, "set_frequency_hz", r.set_frequencies_hz)
 
 
 def _identification(g, r: SurveyResult) -> None:
