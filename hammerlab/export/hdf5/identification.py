@@ -23,9 +23,9 @@ import numpy as np
 
 from ... import __version__
 from ...atomic import atomic_path
-from .codec import attrs_dict, read_table, set_attrs, write_table
+from .codec import attrs_dict, read_table, set_attrs
 from .reader import read_identification
-from .writer import _creation_time, write_identification_group
+from .writer import _creation_time, _table, write_identification_group
 
 __all__ = ["IDENTIFICATION_FORMAT", "IDENTIFICATION_FORMAT_NAME", "write_identification_file",
            "read_identification_file"]
@@ -63,8 +63,7 @@ def write_identification_file(path, ident, *, source, test: str, run_numbers, ch
             write_identification_group(g, ident, run_numbers, "polymax", list(channels))
             set_attrs(g, {"poles_file": "" if poles_file is None
                           else _relative(poles_file, base)})
-            write_table(g, "table", rows, "the identified modes, the rows of modes.csv",
-                        units=units)
+            _table(g, "table", rows, units=units)
     return path
 
 

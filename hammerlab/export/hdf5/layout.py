@@ -895,18 +895,22 @@ IDENTIFICATION_FILE = (
     E('/identification/picks@rule', 'attribute',
       quantity='how a pick took its pole (`identification.manual`)'),
     E('/identification/picks/frequency_hz', 'dataset', shape='picks', unit='Hz',
-      quantity="the frequency picked (or the given pole's)"),
+      quantity="the frequency picked (or the given pole's natural frequency)",
+      doc="the frequency picked (or the given pole's)"),
     E('/identification/picks/pole_index', 'dataset', shape='picks', unit='1',
-      quantity='the diagram pole the pick took (index into `diagram/pole_*`), -1 a pole '
-               'of the `--poles` file'),
+      quantity='the diagram pole picked (index into diagram/pole_*), -1 a given pole',
+      doc='the diagram pole the pick took (index into `diagram/pole_*`), -1 a pole of the '
+          '`--poles` file'),
     E('/identification/picks/pole_frequency_hz', 'dataset', shape='picks', unit='Hz',
       quantity='natural frequency of the starting pole'),
     E('/identification/picks/pole_damping_ratio', 'dataset', shape='picks', unit='1',
       quantity='damping ratio of the starting pole'),
     E('/identification/picks/refined', 'dataset', shape='picks',
-      quantity='refined by maximum likelihood (false: held at its starting pole, which '
-               'the refinement would have lost)'),
-    E('/identification/table', 'dataset', shape='modes', quantity='the rows of modes.csv',
+      quantity='refined by maximum likelihood (false: held at its starting pole)',
+      doc='refined by maximum likelihood (false: held at its starting pole, which the '
+          'refinement would have lost)'),
+    E('/identification/table', 'table', shape='modes',
+      quantity='the identified modes, the rows of modes.csv', doc='the rows of modes.csv',
       columns='frequency_hz frequency_hz_std damping_ratio damping_ratio_std mpc n_runs '
               'channel model_mode model_mode_hz model_error_hz model_mode_label doubtful '
               'doubt method selection',

@@ -8,11 +8,15 @@ changing the table; ``tests/test_export_hdf5.py`` fails while the committed page
 from __future__ import annotations
 
 import argparse
+import textwrap
 from pathlib import Path
 
 from .layout import IDENTIFICATION_FILE, IMPACT, STORE_MODES, SURVEY
 
 __all__ = ["markdown", "main"]
+
+#: the width the prose and the column lists are wrapped at
+WIDTH = 92
 
 HEAD = r"""# The result file: HDF5 layout `hammerlab-impact/1`, and its UFF export
 
@@ -289,7 +293,8 @@ def _kept(e) -> str:
 
 
 def _shape(e) -> str:
-    return e.kind if e.kind in ("group", "table") else e.shape
+    return "group" if e.kind == "group" else (e.shape or e.kind if e.kind == "table"
+                                               else e.shape)
 
 
 def _table(entries, stores: bool = False) -> str:
@@ -304,8 +309,11 @@ def _table(entries, stores: bool = False) -> str:
         cells = [f"`{e.path}`", _shape(e), e.unit] + ([_kept(e)] if stores else []) + \
             [e.text()]
         out.append("| " + " | ".join(c.replace("|", "\\|") for c in cells) + " |")
-    bullets = [f"- columns of `{e.path}`: " + ", ".join(f"`{c}`" for c in e.columns.split())
-               + (f"\n  {e.columns_note}" if e.columns_note else "")
+    bullets = [textwrap.fill(f"- columns of `{e.path}`: "
+                             + ", ".join(f"`{c}`" for c in e.columns.split())
+                             + (f" {e.columns_note}" if e.columns_note else ""),
+                             WIDTH, subsequent_indent="  ", break_long_words=False,
+                             break_on_hyphens=False)
                for e in entries if e.listed and e.columns]
     return "\n".join(out) + ("\n\n" + "\n".join(bullets) if bullets else "")
 
