@@ -741,3 +741,61 @@ def test_index_page_shows_the_stage_rows_the_file_stores_and_solves_no_model(
         assert (c[4] == "-") == (hz is None)
         if hz is not None:
             assert float(c[4].split()[0]) == pytest.approx(hz, abs=0.05)
+
+
+# ----------------------------------------------------------------------------- the checker
+def _drop(path: Path, concrete_path: str) -> None:
+    with h5py.File(path, "r+") as f:
+        if "@" in concrete_path:
+            obj, attr = concrete_path.split("@", 1)
+            del f[obj or "/"].attrs[attr]
+        else:
+            del f[concrete_path]
+
+
+#: what the checker looks at before the layout table: the format and the one section
+GATE = {"/", "/@format", "/model", "/sections", "/sections/<test>"}
+
+
+@pytest.mark.parametrize("store", ["full", "frf", "summary"])
+def test_the_checker_names_each_required_path_a_file_lacks(result, tmp_path, store):
+    """Each path the layout table requires in a store mode, taken out of a file of that
+    mode, is what the checker names (the first run's, the last run's), with its message."""
+    import shutil
+    from hammerlab.export.hdf5.layout import IMPACT, concrete
+    src = write_result(result, tmp_path / "src.h5", store=store)
+    check_file(src)
+    last = f"run_{len(result.runs):02d}"
+    checked = 0
+    for e in IMPACT:
+        if not (e.required and e.kept(store)) or e.path in GATE or e.path.endswith("run_NN"):
+            continue                        # (a run group stands for each run there is)
+        where = concrete(e.path, "test3", last)
+        with h5py.File(src) as f:
+            obj, _, attr = where.partition("@")
+            if (obj or "/") not in f or (attr and attr not in f[obj or "/"].attrs):
+                continue                    # left out where derivable (H2), the synthesis's
+        bad = tmp_path / "bad.h5"
+        shutil.copy(src, bad)
+        _drop(bad, where)
+        with pytest.raises(InputError) as exc:
+            check_file(bad, verify_content=False)
+        root_attr = e.path.startswith("/@")
+        assert exc.value.message == ("incomplete hammerlab-impact file: missing"
+                                     + (" attribute" if root_attr else "")), where
+        assert exc.value.key == where, where
+        checked += 1
+    # every one but the H2 a reduced file derives from its spectra (test3's is derivable)
+    want = [e for e in IMPACT if e.required and e.kept(store) and e.path not in GATE
+            and not e.path.endswith("run_NN") and not (store == "frf" and e.derived)]
+    assert checked == len(want) > 30
+
+
+def test_the_checker_refuses_time_records_in_a_reduced_file(result, tmp_path):
+    p = write_result(result, tmp_path / "frf.h5", store="frf")
+    with h5py.File(p, "r+") as f:
+        f["sections/test3/runs/run_01/time"].create_dataset("force", data=np.zeros(3))
+    with pytest.raises(InputError) as exc:
+        check_file(p, verify_content=False)
+    assert exc.value.message == "holds time records although its store mode is frf"
+    assert exc.value.key == "/sections/test3/runs/run_01/time/force"
