@@ -1,10 +1,11 @@
 """A virtual test as one self-describing HDF5 file, laid out like a Testlab project
 (format ``hammerlab-impact/1``, documented path by path in ``docs/hdf5-layout.md``).
 
-One module a job: `layout` (the format name and the H1 recipe), `codec` (datasets with
-units, attributes and tables, both ways), `writer` (`write_result`), `checker`
-(`check_file`), `reader` (`read_result`) and `inspect` (`describe`, the text of
-``hammerlab inspect``).
+One module a job: `layout` (the layout table: every path with its unit, quantity and
+store modes; the format name and the H1 recipe), `layout_doc` (docs/hdf5-layout.md from
+the table), `codec` (datasets with units, attributes and tables, both ways), `writer`
+(`write_result`), `checker` (`check_file`), `reader` (`read_result`) and `inspect`
+(`describe`, the text of ``hammerlab inspect``).
 """
 
 from __future__ import annotations

@@ -7,12 +7,14 @@ file of ``hammerlab identify`` (``hammerlab-identification/1``). Each `Entry` is
 pattern (``<test>``: the section's name; ``run_NN``: every run). What derives from the
 table:
 
-* the writer takes each dataset's ``unit`` and ``quantity`` attributes from its entry
-  (`codec_dataset`, `codec_table`), so a path written without an entry fails;
+* the writers take each dataset's ``unit`` and ``quantity`` attributes, and a table's
+  columns, from its entry (`writer.write_result`, `survey.write_survey`), so a path
+  written without an entry fails;
 * the checker requires every entry `required` in the file's store mode whose parent is
   there (`checker.check_file`), and refuses time records in a reduced file;
-* ``docs/hdf5-layout.md`` is generated from it (`layout_doc`), and a test holds the
-  committed page to the generated one and a written file to the table.
+* the reader reads no more than a store mode keeps (`reader.read_result`);
+* ``docs/hdf5-layout.md`` is generated from it (`layout_doc`); tests hold the committed
+  page to the generated one and a written file of each store mode to the table.
 
 Conventions: every dataset has a ``unit`` attribute (SI; ``"1"`` dimensionless, ``""``
 only for strings and booleans) and a ``quantity`` attribute; tables are compound datasets
