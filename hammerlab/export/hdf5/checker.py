@@ -187,7 +187,7 @@ def _extra(f, store: str) -> str | None:
 def _complete(f, file: str) -> None:
     """Every object the readers use is there (what the file's store mode keeps, by the
     layout table), and the YAML attributes are plain YAML."""
-    store = store_mode(f) if STORE_ATTR in f.attrs else "full"
+    store = store_mode(f)
     gone = next((f"/@{e.path[2:]}" for e in IMPACT
                  if e.parent == "/" and e.kind == "attribute" and e.required
                  and e.path[2:] not in f.attrs), None)
@@ -199,14 +199,17 @@ def _complete(f, file: str) -> None:
                          file=file, key=f"/@{STORE_ATTR}", value=store)
     gone = _missing(f, store)
     if gone:
-        raise InputError("incomplete hammerlab-impact file: missing", file=file,
-                         key=gone.replace("/@", "@") if gone.startswith("/@") else gone)
+        raise InputError("incomplete hammerlab-impact file: missing", file=file, key=gone)
     extra = _extra(f, store) if store != "full" else None
     if extra:
         raise InputError(f"holds time records although its store mode is {store}",
                          file=file, key=extra)
-    sec = f["sections"][next(iter(f["sections"]))]
-    _synthesis_complete(sec, file)
+    _synthesis_complete(f["sections"][next(iter(f["sections"]))], file)
+    _plain_yaml(f, file)
+
+
+def _plain_yaml(f, file: str) -> None:
+    """The stored configs are plain YAML mappings (no Python tags)."""
     for a in ("config_yaml", "stage_yaml"):
         text = f.attrs[a]
         text = text.decode("utf-8", "replace") if isinstance(text, bytes) else str(text)
