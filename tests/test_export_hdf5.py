@@ -125,6 +125,61 @@ def test_round_trip_brings_back_everything_bit_for_bit(result, h5file):
     assert s.comparison, "test3 matches some of the paper's rows"
 
 
+IDENT_ARRAYS = ("frequency_hz", "damping_ratio", "frequency_hz_std", "damping_ratio_std",
+                "mpc", "mpd_deg", "complexity", "cluster_size", "shapes", "residues",
+                "lower_residual", "upper_residual")
+
+
+def test_round_trip_brings_back_the_identification_and_synthesis(result, h5file):
+    """The wide-band identification read back: the pooled FRF's diagram and its modes,
+    each run's modes and the modes over the runs, bit for bit; the synthesis as the test
+    made it."""
+    s = read_result(h5file)
+    ident, got = result.identification, s.identification
+    assert got.method == result.spec.processing.method == "polymax"
+    d, gd = ident.diagram, got.diagram
+    for k in ("pole_order", "pole_frequency_hz", "pole_damping_ratio", "pole_stability",
+              "pole_selected", "indicator_frequency_hz", "mode_indicator",
+              "modal_pole_rad_s", "background_pole_rad_s", "background_residues",
+              *IDENT_ARRAYS):
+        np.testing.assert_array_equal(getattr(gd, k), np.asarray(getattr(d, k)), err_msg=k)
+    assert gd.settings.band_hz == tuple(d.settings.band_hz)
+    assert gd.settings.max_order == d.settings.max_order
+    assert len(got.runs) == len(ident.runs)
+    for (name, gr), r, run in zip(got.runs.items(), ident.runs, result.runs):
+        assert name == f"run_{run.run:02d}"
+        for k in IDENT_ARRAYS:
+            np.testing.assert_array_equal(gr[k], np.asarray(getattr(r, k)), err_msg=k)
+    for k in ("frequency_hz", "frequency_hz_std", "damping_ratio", "damping_ratio_std",
+              "n_runs", "mpc"):
+        np.testing.assert_array_equal(got.modes[k], [getattr(m, k) for m in ident.modes])
+    syn, want = s.synthesis, result.synthesis
+    np.testing.assert_array_equal(syn.H, want.H)
+    np.testing.assert_array_equal(syn.frequency_hz, want.frequency_hz)
+    np.testing.assert_array_equal(syn.correlation, want.correlation)
+    assert syn.band_hz == tuple(want.band_hz) and syn.n_modes == want.n_modes
+
+
+def test_reading_as_a_summary_file_reads_only_what_one_keeps(result, h5file):
+    """``read_result(store="summary")`` of a full file is what a summary file of the
+    same test reads back: the model and the tables, each run's peaks and hits, no arrays
+    of the runs, no average and no identification."""
+    s = read_result(h5file, store="summary")
+    full = read_result(h5file)
+    assert s.store == "summary" and s.average == {} and s.identification is None
+    assert s.synthesis is None
+    for run, frun in zip(s.runs, full.runs):
+        assert run.frf is None and run.force_n is None and run.window_force is None
+        np.testing.assert_array_equal(run.accepted, frun.accepted)
+        _rows_equal(run.hits, frun.hits)
+        assert len(run.peaks) == len(frun.peaks)
+        for got, want in zip(run.peaks, frun.peaks):
+            _rows_equal(got, want)
+    _rows_equal(s.summary, full.summary)
+    _rows_equal(s.model_rows, full.model_rows)
+    np.testing.assert_array_equal(s.model["K"], full.model["K"])
+
+
 def test_runs_keep_rejected_hits(result, h5file):
     with h5py.File(h5file) as f:
         for run in result.runs:
@@ -252,13 +307,22 @@ def _normalise(name: str, test: str) -> str:
     return re.sub(r"/run_\d\d(?=/|@|$)", "/run_NN", name)
 
 
+def _linked(group, prefix=""):
+    """Every object of ``group`` by every name it has (a hard link too), with that name."""
+    for key in group:
+        obj = group[key]
+        yield f"{prefix}/{key}", obj
+        if isinstance(obj, h5py.Group):
+            yield from _linked(obj, f"{prefix}/{key}")
+
+
 def _written_layout(path):
     paths, columns = set(), {}
     with h5py.File(path) as f:
         test = f.attrs["test"]
         paths |= {"/"} | {f"/@{a}" for a in f.attrs}
-        for obj in _objects(f):
-            name = _normalise(obj.name, test)
+        for full, obj in _linked(f):
+            name = _normalise(full, test)
             paths.add(name)
             paths |= {f"{name}@{a}" for a in obj.attrs
                       if not (isinstance(obj, h5py.Dataset) and
@@ -269,25 +333,52 @@ def _written_layout(path):
     return paths, columns
 
 
-def _documented_layout():
-    text = DOC.read_text().split("\n## The survey file")[0]   # the test file's sections
-    paths = set(re.findall(r"`(/[^`\s]*)`", text))
-    columns = {}
-    for m in re.finditer(r"^- columns of `([^`]+)`:(.*?)(?=\n- |\n\n|\Z)", text, re.S | re.M):
-        head = m.group(2).split("(")[0]
-        columns[m.group(1)] = re.findall(r"`([^`]+)`", head)
+def _declared_layout(store: str):
+    """The test file's paths and table columns as the layout table declares them for a
+    file of store mode ``store`` written by the wide-band method (no picks: `hammerlab
+    run`'s automatic selection)."""
+    from hammerlab.export.hdf5.layout import DERIVED_H2_ATTR, IMPACT
+    paths, columns = set(), {}
+    for e in IMPACT:
+        if not e.kept(store) or e.path.endswith(("@pick_hz", "/picks")) or "/picks" in e.path:
+            continue
+        paths.add(e.path)
+        if e.columns:
+            columns[e.path] = e.columns.split()
+    if store == "frf":      # H2 is exactly Gyy / conj(Gfy) of test3's spectra: derived
+        paths -= {p for p in paths if p.endswith("/H2")}
+    else:
+        paths -= {p for p in paths if p.endswith("@" + DERIVED_H2_ATTR)}
     return paths, columns
 
 
-def test_layout_document_and_writer_agree(h5file):
-    written, wcols = _written_layout(h5file)
-    documented, dcols = _documented_layout()
-    assert sorted(written - documented) == [], "written but not documented"
-    assert sorted(documented - written) == [], "documented but not written"
+@pytest.mark.parametrize("store", ["full", "frf", "summary"])
+def test_a_written_file_holds_exactly_the_layout_tables_paths(result, tmp_path, store):
+    written, wcols = _written_layout(write_result(result, tmp_path / "test3.h5", store=store))
+    declared, dcols = _declared_layout(store)
+    assert sorted(written - declared) == [], "written but not in the layout table"
+    assert sorted(declared - written) == [], "in the layout table but not written"
+    assert {k: wcols[k] for k in dcols} == dcols
     untabled = {"/sections/<test>/summary", "/sections/<test>/comparison"}  # summary.csv's
     assert set(dcols) == set(wcols) - untabled
-    for name, cols in dcols.items():
-        assert cols == wcols[name], name
+
+
+def test_every_dataset_carries_the_unit_and_quantity_of_its_entry(h5file):
+    from hammerlab.export.hdf5.layout import entry_for
+    with h5py.File(h5file) as f:
+        for ds in (o for o in _objects(f) if isinstance(o, h5py.Dataset)):
+            e = entry_for(ds.name)
+            assert e.kind == ("table" if ds.dtype.names else "dataset"), ds.name
+            if not ds.dtype.names:
+                assert ds.attrs["unit"] == e.unit, ds.name
+            if "{" not in e.quantity:
+                assert ds.attrs["quantity"] == e.quantity, ds.name
+
+
+def test_the_layout_document_is_the_one_generated_from_the_table():
+    from hammerlab.export.hdf5.layout_doc import markdown
+    assert DOC.read_text(encoding="utf-8") == markdown(), \
+        "run: python -m hammerlab.export.hdf5.layout_doc --markdown docs/hdf5-layout.md"
 
 
 # ----------------------------------------------------------------------------- atomic writes
@@ -612,3 +703,99 @@ def test_direct_path_edge_values_are_the_bytes_h5py_writes(tmp_path, monkeypatch
         assert f["g/d8"][()].tolist() == np.arange(12.0).reshape(3, 4).tolist()
         assert h5py.check_enum_dtype(f["g/d9"].dtype) == {"a": 0, "b": 1}
         assert h5py.check_enum_dtype(f["g/d10"].dtype) is None
+
+
+# ----------------------------------------------------------------------------- index page
+def test_index_page_shows_the_stage_rows_the_file_stores_and_solves_no_model(
+        result, h5file, tmp_path, monkeypatch):
+    """The index's model column is the file's ``model_rows`` (the stage without its
+    accelerometers against the table, as `hammerlab modes --compare` matches it): no
+    eigenproblem is solved while the page is made."""
+    import html
+    import shutil
+    import hammerlab.structure.modal as modal
+    from hammerlab.comparison.matching import assign_rows
+    from hammerlab.comparison.table import load_table
+    from hammerlab.export.index import write_index
+    from hammerlab.structure.config import load_stage
+    from hammerlab.structure.model import assemble
+    bare = modal.modes(assemble(load_stage(result.spec.stage_path)))
+    want = {mt.table.row: mt.frequency_hz
+            for mt in assign_rows(load_table(result.spec.table_path), bare).matches}
+    stored = {r["table_row"]: r["model_hz"] for r in read_result(h5file).model_rows}
+    assert stored == want
+    (tmp_path / "res" / "test3").mkdir(parents=True)
+    shutil.copy(h5file, tmp_path / "res" / "test3" / "test3.h5")
+
+    def no_solve(*a, **k):
+        raise AssertionError("the index solved a model")
+    monkeypatch.setattr(modal, "modes", no_solve)
+    write_index(tmp_path / "res", tmp_path / "page")
+    page = (tmp_path / "page" / "index.html").read_text(encoding="utf-8")
+    table = next(t for t in re.findall(r"<table>(.*?)</table>", page, re.S)
+                 if "paper experiment" in t)
+    for tr in re.findall(r"<tr>(.*?)</tr>", table, re.S)[1:]:
+        c = [html.unescape(re.sub("<[^>]+>", "", x)).strip()
+             for x in re.findall(r"<td[^>]*>(.*?)</td>", tr, re.S)]
+        hz = want[int(c[0])]
+        assert (c[4] == "-") == (hz is None)
+        if hz is not None:
+            assert float(c[4].split()[0]) == pytest.approx(hz, abs=0.05)
+
+
+# ----------------------------------------------------------------------------- the checker
+def _drop(path: Path, concrete_path: str) -> None:
+    with h5py.File(path, "r+") as f:
+        if "@" in concrete_path:
+            obj, attr = concrete_path.split("@", 1)
+            del f[obj or "/"].attrs[attr]
+        else:
+            del f[concrete_path]
+
+
+#: what the checker looks at before the layout table: the format and the one section
+GATE = {"/", "/@format", "/model", "/sections", "/sections/<test>"}
+
+
+@pytest.mark.parametrize("store", ["full", "frf", "summary"])
+def test_the_checker_names_each_required_path_a_file_lacks(result, tmp_path, store):
+    """Each path the layout table requires in a store mode, taken out of a file of that
+    mode, is what the checker names (the first run's, the last run's), with its message."""
+    import shutil
+    from hammerlab.export.hdf5.layout import IMPACT, concrete
+    src = write_result(result, tmp_path / "src.h5", store=store)
+    check_file(src)
+    last = f"run_{len(result.runs):02d}"
+    checked = 0
+    for e in IMPACT:
+        if not (e.required and e.kept(store)) or e.path in GATE or e.path.endswith("run_NN"):
+            continue                        # (a run group stands for each run there is)
+        where = concrete(e.path, "test3", last)
+        with h5py.File(src) as f:
+            obj, _, attr = where.partition("@")
+            if (obj or "/") not in f or (attr and attr not in f[obj or "/"].attrs):
+                continue                    # left out where derivable (H2), the synthesis's
+        bad = tmp_path / "bad.h5"
+        shutil.copy(src, bad)
+        _drop(bad, where)
+        with pytest.raises(InputError) as exc:
+            check_file(bad, verify_content=False)
+        root_attr = e.path.startswith("/@")
+        assert exc.value.message == ("incomplete hammerlab-impact file: missing"
+                                     + (" attribute" if root_attr else "")), where
+        assert exc.value.key == where, where
+        checked += 1
+    # every one but the H2 a reduced file derives from its spectra (test3's is derivable)
+    want = [e for e in IMPACT if e.required and e.kept(store) and e.path not in GATE
+            and not e.path.endswith("run_NN") and not (store == "frf" and e.derived)]
+    assert checked == len(want) > 30
+
+
+def test_the_checker_refuses_time_records_in_a_reduced_file(result, tmp_path):
+    p = write_result(result, tmp_path / "frf.h5", store="frf")
+    with h5py.File(p, "r+") as f:
+        f["sections/test3/runs/run_01/time"].create_dataset("force", data=np.zeros(3))
+    with pytest.raises(InputError) as exc:
+        check_file(p, verify_content=False)
+    assert exc.value.message == "holds time records although its store mode is frf"
+    assert exc.value.key == "/sections/test3/runs/run_01/time/force"
