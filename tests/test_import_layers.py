@@ -181,7 +181,7 @@ def graph():
 def test_the_graph_sees_the_imports_it_must(graph):
     """The walk finds module-level, function-level, relative, package and lazy imports."""
     assert "hammerlab.structure.modal" in graph["hammerlab.virtual_test.chain"]    # module
-    assert "hammerlab.comparison.matching" in graph["hammerlab.export.index"]      # function
+    assert "hammerlab.comparison.matching" in graph["hammerlab.cli.modes"]         # function
     assert "hammerlab.identification.cholesky" in graph["hammerlab.identification.refine"]
     assert "hammerlab.identification.wideband" in graph["hammerlab.identification.doubt"]
     assert "hammerlab.entry" in graph["hammerlab.__main__"]
