@@ -8,7 +8,7 @@ and the bearing geometries of the stage (`geometry`).
 
 The stage model calls `equilibrium_stiffness(config_path)`.
 
-Beyond the parallel, static film (issue 16):
+Beyond the parallel, static film:
 
 - `tilt`: the steady film with a gap that varies linearly over the land
   (`TiltedFilmSolver`, `FilmPose`): restoring moments and the 3x3 stiffness in normal

@@ -1,4 +1,4 @@
-"""Dynamic film coefficients: the linearised unsteady Reynolds equation (issue 16).
+"""Dynamic film coefficients: the linearised unsteady Reynolds equation.
 
 The isothermal compressible Reynolds equation without sliding, in mass-flow form,
 
@@ -302,7 +302,8 @@ def _factorise(A: sp.csc_matrix) -> tuple:
     The matrix has a symmetric pattern and is diagonally dominant by rows and columns
     (film conductances, storage i w D and the orifice's -dm/dp >= 0 all add to the
     diagonal), so SuperLU runs in symmetric mode with a minimum-degree ordering of A^T + A
-    and no row pivoting: about five times faster than the default, and stable.
+    and no row pivoting: stable, and faster than the default ordering with partial pivoting
+    (docs/bearing.md).
     """
     lu = spla.splu(A, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0,
                    options={"SymmetricMode": True})
@@ -473,7 +474,7 @@ def ambient_squeeze_film(net: FilmNetwork, gap_m: float, ambient_pa: float,
 # -- the bearing-level API ----------------------------------------------------------------
 @dataclass(frozen=True)
 class DynamicCoefficients:
-    """Dynamic stiffness and damping of one bearing against frequency (issue 16).
+    """Dynamic stiffness and damping of one bearing against frequency.
 
     Whole-bearing values, normal motion: ``stiffness_n_per_m`` = Re Z(w),
     ``damping_n_s_per_m`` = Im Z(w) / w; per sliding spring of the stage model
@@ -599,7 +600,7 @@ class FilmDynamics:
 
 def dynamic_coefficients(bearing, frequency_hz=None, *, gap_m: float | None = None,
                          tilt: bool = False) -> DynamicCoefficients:
-    """Dynamic stiffness k(f) and damping c(f) of a bearing (issue 16).
+    """Dynamic stiffness k(f) and damping c(f) of a bearing (linearised unsteady film).
 
     Parameters
     ----------

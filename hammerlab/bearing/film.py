@@ -55,13 +55,13 @@ class Operating:
     tilt_step_rad: float = 1e-6       # central-difference step of the tilt stiffness
 
 
-#: 1 Hz to 2 kHz, 50 log-spaced lines: the band of the stage's modes and beyond (issue 16)
+#: 1 Hz to 2 kHz, 50 log-spaced lines: the band of the stage's modes and beyond
 DEFAULT_DYNAMIC_FREQUENCIES_HZ = tuple(float(f) for f in np.geomspace(1.0, 2000.0, 50))
 
 
 @dataclass(frozen=True)
 class Dynamics:
-    """Settings of the linearised unsteady film (`dynamic`, issue 16).
+    """Settings of the linearised unsteady film (`dynamic`).
 
     Attributes
     ----------

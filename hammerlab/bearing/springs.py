@@ -1,4 +1,4 @@
-"""Check of the sliding-spring method: the film's 3x3 stiffness against its springs (issue 16).
+"""Check of the sliding-spring method: the film's 3x3 stiffness against its springs.
 
 Bao & Mao (2016) replace each bearing film by "sliding springs": normal stiffness only,
 at a few points (12 on the air-foot ring, one per coarse pad; their eq. (1)). Springs

@@ -1,4 +1,4 @@
-"""Model updating of the stage against a measured modal table (issue 4).
+"""Model updating of the stage against a measured modal table (configs/modal_table.yaml).
 
 The journey: a parameter file names free physical parameters by key path into the stage
 YAML (`parameters`); each trial value is written into a deep copy of the mapping and the

@@ -1,4 +1,4 @@
-"""Cached stage assembly for the calibration objective (issue 15, goal 6).
+"""Cached stage assembly for the calibration objective: the same result as the plain path.
 
 The plain evaluation rebuilds everything from the YAML: the parameter values are written
 into a deep copy of the stage mapping (`ParameterSet.apply`), the stage is loaded and
@@ -218,7 +218,7 @@ def grouped_assembly(stage, geometry) -> Assembly:
     element matrices summed in the same order), but its elements merged per damping ratio
     and stiffness curve: `structure.modal.modes` then forms the strain energies of a few
     groups instead of every spring (the damping ratios agree with the ungrouped ones to
-    rounding, ~1e-15; frequencies, shapes and labels do not depend on the elements)."""
+    rounding; frequencies, shapes and labels do not depend on the elements)."""
     pose = dict(geometry.pose_m)
     n = stage.n_dof
     K = np.zeros((n, n))

@@ -1,4 +1,4 @@
-"""`hammerlab bearing CONFIG`: gas-film solution of one bearing (issues 7 and 16).
+"""`hammerlab bearing CONFIG`: gas-film solution of one bearing.
 
 Prints gap, load, stiffness (eq. (5) of Bao & Mao 2016), tilt stiffness, mass flow and
 pocket pressure per gap, the equilibrium gap and squeeze numbers; with ``--out`` writes

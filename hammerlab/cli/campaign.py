@@ -1,4 +1,4 @@
-"""`hammerlab campaign FILE` and `hammerlab campaign-report DIR` (issue 6).
+"""`hammerlab campaign FILE` and `hammerlab campaign-report DIR`.
 
 A campaign file is validated completely (every case's config is built) before anything is
 written; a mistake is one line naming file, key path and value, exit code 2.

@@ -178,7 +178,7 @@ def film_stiffness_curve(path: Path) -> StiffnessCurve:
 def _dynamic_stiffness(sec: Section) -> StiffnessCurve:
     """``dynamic: {solver: bearings/air_foot.yaml}`` (the film's k(f)/k(0)) or
     ``dynamic: {frequencies: "[1, 100, 1000] Hz", ratio: [1, 1.2, 1.5]}`` (a table): the
-    bearing's stiffness scaled by the ratio at each frequency (issue 16)."""
+    bearing's stiffness scaled by the ratio at each frequency."""
     if sec.has("solver"):
         cfg = sec.config_path("solver", "bearing")
         sec.finish()

@@ -158,7 +158,7 @@ def element_strain_energy(K_e: np.ndarray, Phi: np.ndarray) -> np.ndarray:
 
 
 def dynamic_modes(assembly: Assembly) -> Modes:
-    """Modes of a stage whose bearing stiffness depends on frequency (issue 16).
+    """Modes of a stage whose bearing stiffness depends on frequency (a film's k(f)).
 
     Mode r starts from the static solution (K at 0 Hz) and is iterated: solve
     K(f) phi = w^2 M phi at the current frequency f, follow the eigenvector of highest

@@ -1,4 +1,4 @@
-"""The modal survey (issue 13): a measurement geometry on every body, a roving hammer or
+"""The modal survey: a measurement geometry on every body, a roving hammer or
 roving accelerometer over it, one poly-reference identification of the whole survey,
 measured shapes with their rigid fits and labels, MAC against the model.
 
