@@ -181,9 +181,9 @@ _GRAM_MIN_PIVOT = 1e-6
 
 def _least_squares(A, rhs):
     """``argmin |A x - rhs|`` for every column of ``rhs``: the column-scaled normal equations
-    by Cholesky (a few times faster than an orthogonal factorisation of these tall
-    matrices), or LAPACK's pivoted QR (``gelsy``, rank-revealing) when they are too badly
-    conditioned to be trusted (close or duplicate background poles)."""
+    by Cholesky (cheaper than an orthogonal factorisation of these tall matrices,
+    docs/identification.md), or LAPACK's pivoted QR (``gelsy``, rank-revealing) when they
+    are too badly conditioned to be trusted (close or duplicate background poles)."""
     scale = np.sqrt(np.sum(A * A, axis=0))
     scale = np.where(scale > 0, scale, 1.0)
     As = A / scale

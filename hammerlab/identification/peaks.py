@@ -202,7 +202,7 @@ def _basis(omega, fn_hz, zeta, omega_mid):
     one = np.ones_like(omega)
     # complex constant + slope + curvature residual: the curvature takes up the skirts of
     # heavily damped neighbours (servo and mount modes, zeta 0.05-0.3), which bias a
-    # constant + slope fit by up to 0.5 Hz on the stage
+    # constant + slope fit (docs/virtual-test.md)
     cols += [one, 1j * one, u, 1j * u, u * u, 1j * u * u]
     B = np.stack(cols, axis=1)
     return np.vstack([B.real, B.imag])

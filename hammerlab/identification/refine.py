@@ -396,8 +396,8 @@ class _Partitioned:
         return self.AP @ x[:self.nP] + self.AE @ x[self.nP:]
 
     def transpose_times(self, M):
-        # (M^T A_E)^T, not A_E^T M: the same products, but OpenBLAS takes the tall A_E
-        # untransposed in about 60 % of the time (measured, 2162 x 56 by 2162 x 12)
+        # (M^T A_E)^T, not A_E^T M: the same products, but OpenBLAS multiplies the tall
+        # A_E faster untransposed (docs/identification.md)
         return np.concatenate([self.AP.T @ M, (M.T @ self.AE).T], axis=0)
 
     def inverse_modes(self):

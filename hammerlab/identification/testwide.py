@@ -1,4 +1,4 @@
-"""One test's identification: its runs, and the modes they share (issue 12's wiring).
+"""One test's identification: its runs, and the modes they share.
 
 `identify_test` is what the virtual test (``processing.method: polymax``), ``hammerlab
 identify`` and the modal survey call. It returns a `TestIdentification`:
@@ -12,15 +12,15 @@ identify`` and the modal survey call. It returns a `TestIdentification`:
   run's own weights, LSFD), so that each run's noise moves its own estimate;
 * ``modes``: per mode of the pooled model that its runs agree on (`_runs_agree`), the
   pooled estimate with the larger of the runs' scatter (sample std) and the pooled
-  estimate's own std (`_pooled_estimate`; issue 24: the mean of the runs drifted from the
-  pooled model, by 0.65 Hz in default test2).
+  estimate's own std (`_pooled_estimate`; the mean of the runs drifts from the pooled
+  model, docs/identification.md).
 
 With the user's pick (``select_hz`` or ``poles_rad_s``, `manual`) the pooled FRF's model is
 the picked one, the runs re-estimate it, and every pick is a mode of the test
 (`manual.combine_picked_runs`: over the runs that kept it, however few).
 
-The pooled FRF is identified once in full (about 0.15-0.2 s); a run costs a few
-Levenberg-Marquardt iterations and one LSFD (about 0.02 s).
+The pooled FRF is identified once in full; a run costs a few Levenberg-Marquardt
+iterations and one LSFD (bench/bench_identify.py prints the CPU time of one test).
 """
 
 from __future__ import annotations
@@ -38,7 +38,7 @@ __all__ = ["TestIdentification", "identify_test", "DEFAULT_MAX_ORDER"]
 
 DEFAULT_MAX_ORDER = 60
 #: a test's runs agree on a mode when their frequencies scatter by at most this share of the
-#: pooled mode's half-power half-width (`_runs_agree`) [chosen, issue 24]
+#: pooled mode's half-power half-width (`_runs_agree`) [chosen, benchmark family]
 RUN_SPREAD_SHARE = 1.5
 
 
@@ -101,8 +101,8 @@ def _pooled_estimate(mode, diagram, runs):
     """The mode as the test reports it: the pooled FRF's estimate (all hits, the lowest
     noise; Testlab identifies the averaged FRF), with the larger of the runs' scatter and
     the pooled estimate's own standard deviation. A run re-estimated from the pooled model
-    can drift from it where the model stands for what no run alone resolves (default
-    test2: 944.49 Hz pooled, 945.14 Hz the mean of the runs, model 944.47 Hz)."""
+    can drift from it where the model stands for what no run alone resolves
+    (docs/identification.md)."""
     ref = int(runs[mode.runs[0]].reference_mode[mode.mode_index[0]])
     return replace(mode, frequency_hz=float(diagram.frequency_hz[ref]),
                    damping_ratio=float(diagram.damping_ratio[ref]),

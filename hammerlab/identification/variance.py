@@ -155,8 +155,7 @@ def fit_line_step(record_s: float, exp_window_tau_s: float | None) -> int:
     sample every windowed feature at least twice per width: keeping every ``q``-th line
     keeps the information. Checked by simulation (tests, docs/identification.md): with
     T = 2 s, tau = 0.5 s (c = 4, q = 2) the scatter of maximum-likelihood frequencies and
-    damping ratios over 60 noise draws is the same with every line and with every second
-    (0.58 / 0.59 Hz, 4.3 / 4.2 % on a close pair; 0.37 / 0.38 Hz on a heavily damped
-    pair), while the fit costs half. Without a window (c = 1) every line is kept.
+    damping ratios over 60 noise draws is the same with every line and with every second,
+    while the fit costs half. Without a window (c = 1) every line is kept.
     """
     return max(1, int(window_noise_correlation(record_s, exp_window_tau_s) // 2))

@@ -60,12 +60,12 @@ automatic selection, maximum-likelihood refinement and LSFD shapes, in one call.
 7. **LSFD** (`lsfd.lsfd`, the background poles included): residues, shapes, participation
    factors and residual terms at every DOF; MPC, MPD, complexity (shown, and a low MPC
    makes a mode doubtful, `doubt`; not a rejection: a non-proportionally damped structure's
-   modes are complex, issue 24's family had one at MPC < 0.5). A refined pole is
-   reported as a mode when its damping ratio is in ``(ZETA_MIN, ZETA_REPORT)``, its
-   frequency is resolved (std at most RESOLVED_SHARE of ``zeta f_n``) and its half-power
-   band ``f_n (1 +- zeta)`` lies in the band (`_reportable`). A rejected mode stays in the model as a background pole
-   (`Identification.background_pole_rad_s`): the other residues are fitted with it. (A
-   test also needs its runs to agree on a mode: `testwide`.)
+   modes are complex, and the benchmark family has such modes). A refined pole is reported
+   as a mode when its damping ratio is in ``(ZETA_MIN, ZETA_REPORT)``, its frequency is
+   resolved (std at most RESOLVED_SHARE of ``zeta f_n``) and its half-power band
+   ``f_n (1 +- zeta)`` lies in the band (`_reportable`). A rejected mode stays in the model
+   as a background pole (`Identification.background_pole_rad_s`): the other residues are
+   fitted with it. (A test also needs its runs to agree on a mode: `testwide`.)
 
 Uncertainties: the maximum-likelihood covariance ``s^2 (J^T J)^-1`` times ``c`` (standard
 deviations times ``sqrt(c)``). A test's runs are re-estimated from this model by
@@ -112,7 +112,7 @@ RECUR_DECAY = 0.25
 #: modes out of the band, never a structure's mode in a hammer test) and below ZETA_REPORT
 #: (above it, a pole that absorbs what the residual terms miss; the selection's ZETA_MAX
 #: keeps such poles in the model), and with its frequency resolved: its standard deviation
-#: at most RESOLVED_SHARE of its half-power half-width [chosen, issue 24's family]
+#: at most RESOLVED_SHARE of its half-power half-width [chosen, benchmark family]
 ZETA_MIN = 1e-4
 
 ZETA_REPORT = 0.2
@@ -620,8 +620,8 @@ def guard_band(frequency_hz, band) -> tuple:
     """The band the model is fitted over: ``band`` widened by GUARD_RATIO either side,
     within the lines the data hold (DC excluded). A mode just outside the band (its tail
     in the band, which the residual terms model only to first order) is then a pole of
-    the model, not a bias of the modes inside: the family's bodies-030, with modes at 9.7
-    and 18.8 Hz below a 20 Hz band, had 7 of its 16 modes 3-7 standard deviations off."""
+    the model, not a bias of the modes inside (the benchmark family's figures:
+    docs/identification.md)."""
     f = np.asarray(frequency_hz, float)
     f = f[f > 0]
     return (max(float(band[0]) / GUARD_RATIO, float(f[0])),
@@ -648,8 +648,7 @@ def _with_subband_candidates(sel_poles, f, Hb, W, band, max_order, tau):
     maximum-likelihood step refines them and every one must pay its price (6b). A sub-band's
     pole counts only when its column holds SUBBAND_MIN_SHARE of the sub-band's orders: a
     narrow band also fits its edges and its heavily damped neighbours with short columns
-    of poles of its own (the servo stage's test3: 16 such columns of 3-20 poles below
-    220 Hz, against 26-37 for the modes of the benchmark family's sub-bands)."""
+    of poles of its own, shorter than a mode's (docs/identification.md)."""
     out = np.asarray(sel_poles, complex)
     df = float(f[1] - f[0])
     for lo, hi in subbands(band):
@@ -782,7 +781,7 @@ def identify(frequency_hz, H, *, variance=None, coherence=None, n_averages=None,
         pole, or a given pole's damping out of ``0 < zeta < ZETA_MAX``.
 
     BLAS runs single-threaded inside (`hammerlab.threads.single_thread_blas`): its threads
-    only slow these small matrices down, by tens of times on a shared machine.
+    only slow these small matrices down (docs/identification.md).
     """
     with single_thread_blas():
         return _identify(frequency_hz, H, variance, coherence, n_averages, band_hz,
