@@ -60,8 +60,8 @@ BOUNDS: dict[str, tuple[float, float]] = {
     "analysis_frequency": (1e-3, 1e6),     # Hz: a film's squeeze frequencies
 }
 
-#: bytes one cell of a film grid takes in the sparse LU (fill included), measured on the
-#: shipped grids (the air-foot sector, 19k cells: about 25 MB with the tilt columns)
+#: bytes and seconds one cell of a film grid takes in the sparse LU (fill included), from
+#: solves of the shipped grids (docs/limits.md)
 FILM_BYTES_PER_CELL = 1500.0
 FILM_SECONDS_PER_CELL = 4e-5
 
@@ -108,16 +108,17 @@ def check_job(what: str, bytes_: float, seconds: float, *, file, key, value) -> 
                          f"mean it)", file=file, key=key, value=value, has_value=True)
 
 
-# cost model of one virtual test, from bench/bench_test3.py on the 2-core machine: the
-# closed-form records cost about 2 ns per (sample x pole pair x output row); ESTIMATE_POLES
-# stands for a stage of a few bodies with its sensor and anti-alias filter
+# cost model of one virtual test, from bench/bench_test3.py (docs/limits.md): the
+# closed-form records cost SECONDS_PER_SAMPLE_POLE_ROW per (sample x pole pair x output
+# row); ESTIMATE_POLE_PAIRS stands for a stage of a few bodies with its sensor and
+# anti-alias filter
 SECONDS_PER_SAMPLE_POLE_ROW = 2e-9
 ESTIMATE_POLE_PAIRS = 48
 HIT_OVERHEAD = 1.15                # rejected hits replaced
 #: hits simulated together (`virtual_test.records.record_run`): a batch's work arrays (the
-#: pulse response of every axis and the noise) stay about 50 MB at 8192 samples, so the
-#: working set grows only with the records kept; 2000 hits in one batch took 1.5 GB and
-#: page faults made the time grow faster than the hits (bench/bench_growth.py)
+#: pulse response of every axis and the noise) are bounded, so the working set grows only
+#: with the records kept; all hits in one batch made page faults grow the time faster than
+#: the hits (bench/bench_growth.py, docs/performance.md)
 MAX_BATCH_HITS = 64
 
 
@@ -127,7 +128,8 @@ def estimate_test_job(n_samples: int, n_responses: int, runs: int, hits_per_run:
 
     Memory: every hit's force and response records are kept (runs x max hits x (1 +
     channels) x samples x 8 B), plus a batch's complex work arrays (3 excitation rows per
-    channel, at most `MAX_BATCH_HITS` hits). Time: the closed-form records, 2 ns per sample, pole pair and output row.
+    channel, at most `MAX_BATCH_HITS` hits). Time: the closed-form records,
+    `SECONDS_PER_SAMPLE_POLE_ROW` per sample, pole pair and output row.
     """
     rows = 3 * n_responses + 1
     kept = float(runs) * max_hits_per_run * (1 + n_responses) * n_samples * 8

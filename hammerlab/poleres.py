@@ -254,8 +254,7 @@ def _half_set(sys: PoleResidue):
 
     ``Re(r z + conj(r) conj(z)) = 2 Re(r z)``: halves the work when the system is real.
     Falls back to the full set (weights 1) if the pairing is not exact. Kept on the
-    (immutable) system: a test hits the same system some 30 times, and the pairing loop
-    was 2 % of a campaign case.
+    (immutable) system: a test hits the same system some 30 times.
     """
     cached = sys.__dict__.get("_half_set_cache")
     if cached is None:
@@ -324,8 +323,8 @@ def _as_events(x, name: str) -> np.ndarray:
 
 
 #: (poles, dt) -> e^{lambda k dt}, k = 0 .. M-1, of the systems hit most recently: a test
-#: or a survey point hits one system a few dozen times, and the exponentials were three
-#: quarters of the work of a call
+#: or a survey point hits one system a few dozen times, and the exponentials are most of
+#: the work of a call (docs/virtual-test.md)
 _DECAY_CACHE: dict = {}
 _DECAY_CACHE_ENTRIES = 16
 #: samples per block of the decay table (`_decay_powers`)
@@ -341,8 +340,8 @@ def _decay_powers(lam: np.ndarray, dt: float, m: int) -> np.ndarray:
     z = _DECAY_CACHE.get(key)
     if z is None or z.shape[1] < m:
         # e^{lambda (j B + i) dt} = e^{lambda j B dt} e^{lambda i dt}: two short tables of
-        # exponentials and one product per sample (10 x faster than an exponential per
-        # sample; the two agree to 6e-12, the rounding of the exponent lambda t itself)
+        # exponentials and one product per sample instead of an exponential per sample;
+        # they differ by the rounding of the exponent lambda t (docs/virtual-test.md)
         nb = -(-m // _DECAY_BLOCK)
         hi = np.exp(lam[:, None] * (np.arange(nb) * (_DECAY_BLOCK * dt))[None, :])
         lo = np.exp(lam[:, None] * (np.arange(_DECAY_BLOCK) * dt)[None, :])

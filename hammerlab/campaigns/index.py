@@ -134,7 +134,7 @@ def csv_text(cases, records: dict, swept, table) -> str:
 class IndexTable:
     """`csv_text` kept up to date record by record: each case's row is formatted when its
     record arrives, so rewriting the table costs a join, not a pass over every record
-    (the runner's CPU stays small next to its workers' at 10,000 cases), and only the
+    (the runner's CPU stays small next to its workers', docs/campaigns.md), and only the
     rows are kept, not the records."""
 
     def __init__(self, cases, records: dict, swept, table):

@@ -18,7 +18,7 @@ canonical JSON of its test name and settings (`case_id`), so a rerun finds it.
 
 ``store: full | frf | summary`` (top level, default ``frf``) says what each case's HDF5
 file keeps (`hammerlab.export.hdf5.layout.STORE_MODES`, docs/hdf5-layout.md): ``frf`` all
-but the time records (~1 MB per test3 case instead of ~10 MB), ``summary`` the tables only.
+but the time records, ``summary`` the tables only (docs/campaigns.md gives the sizes).
 It is no part of the case id: the same case stored differently is the same case.
 """
 

@@ -25,8 +25,8 @@ draw it with `draw_frf`: |H1| (log) over phase over coherence, Testlab's layout,
 Matplotlib is used through `matplotlib.figure.Figure` (the Agg canvas), never pyplot.
 Titles are placed with an explicit ``y=1.0`` (where matplotlib's automatic placement puts
 them when no tick labels are on top): without it matplotlib measures every tick label of
-the axes at each draw to look for top labels (the same pixels, measured; hammerlab's
-figures all do this: frf, force and stabilization).
+the axes at each draw to look for top labels (docs/performance.md). The pixels are the
+same; hammerlab's figures all do this: frf, force and stabilization.
 """
 
 from __future__ import annotations
@@ -157,8 +157,8 @@ def decade_label(y: float, pos=None) -> str:
     """``10⁻³`` for a decade (Unicode superscripts, drawn as plain text), "" otherwise.
 
     matplotlib's default log labels are mathtext (``$10^{-3}$``), which it parses again
-    for every new figure; in the FRF figure that was a tenth of the drawing time. The
-    major ticks of a log axis are decades, so every one gets its label."""
+    for every new figure (docs/performance.md). The major ticks of a log axis are decades,
+    so every one gets its label."""
     if not (y > 0 and np.isfinite(y)):
         return ""
     e = int(round(np.log10(y)))
@@ -173,8 +173,8 @@ def log_decades(axis) -> None:
 
 def _vlines(ax, xs, *, color, lw: float, ls, alpha: float = 1.0) -> None:
     """Full-height vertical lines at ``xs`` (data) as one collection: the picture of one
-    `axvline` each, at a fraction of the drawing time (a Line2D per line and axes was
-    about a tenth of the FRF figure)."""
+    `axvline` each, drawn as one artist instead of a Line2D per line and axes
+    (docs/performance.md)."""
     if len(xs):
         ax.vlines(xs, 0.0, 1.0, transform=ax.get_xaxis_transform(), colors=color,
                   linewidths=lw, linestyles=ls, alpha=alpha, zorder=1)
@@ -187,8 +187,8 @@ def frf_frame(width_in: float = 10.0, height_in: float = 8.5, dpi: int = 100):
     from matplotlib.figure import Figure
     fig = Figure(figsize=(width_in, height_in), dpi=dpi)
     FigureCanvasAgg(fig)
-    # fixed margins in inches (a constrained layout measures every text first: about
-    # half the drawing time): tick labels left, title and table-row labels on top
+    # fixed margins in inches (a constrained layout measures every text first, at each
+    # draw): tick labels left, title and table-row labels on top
     fig.subplots_adjust(left=0.85 / width_in, right=1 - 0.2 / width_in,
                         bottom=0.55 / height_in, top=1 - 0.85 / height_in,
                         hspace=0.25 / (height_in / 3.0))
@@ -200,7 +200,8 @@ def frf_frame(width_in: float = 10.0, height_in: float = 8.5, dpi: int = 100):
 def warm_frame(frame, x_hi: float = 1600.0) -> None:
     """Draw an empty `frf_frame` once over typical limits, so that its tick objects exist
     before the data do (matplotlib keeps an axis's ticks from one draw to the next, and
-    making them was about a sixth of the FRF figure). The plotting child does this while
+    making them is a large part of the FRF figure, docs/performance.md). The plotting
+    child does this while
     it waits for its job. Limits and autoscaling are given back as they were; the figure
     drawn in it afterwards has the pixels of one drawn in a fresh frame (tested)."""
     fig, (ax_m, ax_p, ax_c) = frame

@@ -31,12 +31,12 @@ _STYLE = {  # class: (colour, label); the marker is the class's letter (STABILIT
 def letter_marker(letter: str):
     """The marker ``"$<letter>$"`` (an italic letter), built without mathtext's parser.
 
-    The plotting child otherwise builds mathtext's parser for these four markers alone
-    (70-80 ms). The glyph is the one mathtext draws: DejaVu Sans Oblique, the italic face
-    of its default font set. The outline equals mathtext's up to a translation (measured:
-    1e-15). It is centred on its extents and scaled to a largest side of 1, as matplotlib
-    does for a text marker, and undoes the scaling matplotlib applies to a path marker.
-    The pixels are those of the mathtext marker (tested)."""
+    The plotting child would otherwise build mathtext's parser for these four markers
+    alone (docs/performance.md). The glyph is the one mathtext draws: DejaVu Sans Oblique,
+    the italic face of its default font set, whose outline is mathtext's up to a
+    translation. It is centred on its extents and scaled to a largest side of 1, as
+    matplotlib does for a text marker, and undoes the scaling matplotlib applies to a path
+    marker. The pixels are those of the mathtext marker (tests/test_formatting.py)."""
     import numpy as np
     from matplotlib.font_manager import FontProperties
     from matplotlib.markers import MarkerStyle

@@ -235,9 +235,9 @@ def h1_h2(force, response, fs: float, window_force=None, window_response=None,
     n_hits, n = take.size, force.shape[-1]
     if n_hits == 0:
         raise invalid("no records to average")
-    # the sums over hits, SPECTRA_BLOCK_HITS records at a time: the spectra of 2000 hits
-    # at once took 1 GB and the kernel's page clearing (sys time) outgrew the arithmetic;
-    # up to one block this is the plain mean
+    # the sums over hits, SPECTRA_BLOCK_HITS records at a time: the spectra of every hit
+    # at once made the kernel's page clearing (sys time) outgrow the arithmetic on long
+    # runs (docs/performance.md); up to one block this is the plain mean
     Sff = Syy = Sfy = 0.0
     for i in range(0, n_hits, SPECTRA_BLOCK_HITS):
         block = take[i:i + SPECTRA_BLOCK_HITS]

@@ -128,9 +128,11 @@ def shipped_tests() -> list[str]:
     return shipped_names("test")
 
 
+#: s the force window must reach past the pretrigger: the anti-alias filter rings to 1e-3 of
+#: the peak 10 ms after a pulse (docs/virtual-test.md)
 FORCE_SETTLE_S = 0.010
 #: identification methods: wide-band pLSCF (`identification.identify_test`) or peak picking
-METHODS = ("polymax", "peaks")   # the anti-alias filter rings to 1e-3 of the peak 10 ms after a pulse
+METHODS = ("polymax", "peaks")
 
 
 STAGE_PREFIX = "stage."

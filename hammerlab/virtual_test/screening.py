@@ -26,13 +26,13 @@ def detect_double_hit(force_n: np.ndarray, fs: float, threshold: float) -> np.nd
     """True where a second force lobe above ``threshold`` x the first follows the pulse.
 
     The force (hits x samples, N) is first smoothed over SMOOTH_SAMPLES samples: a short
-    (plastic or metal tip) pulse makes the anti-alias filter ring near the band edge by up
-    to 44 % of the peak, which the boxcar (first zero at 0.85 x bandwidth) takes down to
-    about 6 %, while a rebound lobe keeps its level. After the smoothed peak, once the force
-    falls below DIP_LEVEL x peak (the contact has ended), any later smoothed sample above
-    ``threshold`` x peak within DOUBLE_HIT_HORIZON_S is a rebound. With threshold 0.075:
-    single hits of the rubber, plastic and metal tips peak after the dip at <= 0.027,
-    0.054, 0.063; 10 % rebounds at >= 0.094, 0.083, 0.119 (measured on 60 hits each).
+    (plastic or metal tip) pulse makes the anti-alias filter ring near the band edge, which
+    the boxcar (first zero at 0.85 x bandwidth) mostly removes, while a rebound lobe keeps
+    its level. After the smoothed peak, once the force falls below DIP_LEVEL x peak (the
+    contact has ended), any later smoothed sample above ``threshold`` x peak within
+    DOUBLE_HIT_HORIZON_S is a rebound. With the shipped threshold (0.075) no single hit of
+    the rubber, plastic or metal tip is flagged and every rebound of the configured range
+    is (tests/test_virtual_test.py; the levels are in docs/virtual-test.md).
     """
     x = np.atleast_2d(np.asarray(force_n, float))
     kernel = np.ones(SMOOTH_SAMPLES) / SMOOTH_SAMPLES
