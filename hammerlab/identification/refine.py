@@ -396,8 +396,8 @@ class _Partitioned:
         return self.AP @ x[:self.nP] + self.AE @ x[self.nP:]
 
     def transpose_times(self, M):
-        # (M^T A_E)^T, not A_E^T M: the same products, but OpenBLAS multiplies the tall
-        # A_E faster untransposed (docs/identification.md)
+        # (M^T A_E)^T: the same products as A_E^T M, the tall A_E untransposed
+        # (docs/identification.md compares their time)
         return np.concatenate([self.AP.T @ M, (M.T @ self.AE).T], axis=0)
 
     def inverse_modes(self):
