@@ -201,9 +201,9 @@ def warm_frame(frame, x_hi: float = 1600.0) -> None:
     """Draw an empty `frf_frame` once over typical limits, so that its tick objects exist
     before the data do (matplotlib keeps an axis's ticks from one draw to the next, and
     making them is a large part of the FRF figure, docs/performance.md). The plotting
-    child does this while
-    it waits for its job. Limits and autoscaling are given back as they were; the figure
-    drawn in it afterwards has the pixels of one drawn in a fresh frame (tested)."""
+    child does this while it waits for its job. Limits and autoscaling are given back as
+    they were; the figure drawn in it afterwards has the pixels of one drawn in a fresh
+    frame (tested)."""
     fig, (ax_m, ax_p, ax_c) = frame
     ax_m.set_ylim(1e-4, 10.0)
     ax_c.set_xlim(0.0, x_hi)

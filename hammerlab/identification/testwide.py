@@ -12,7 +12,7 @@ identify`` and the modal survey call. It returns a `TestIdentification`:
   run's own weights, LSFD), so that each run's noise moves its own estimate;
 * ``modes``: per mode of the pooled model that its runs agree on (`_runs_agree`), the
   pooled estimate with the larger of the runs' scatter (sample std) and the pooled
-  estimate's own std (`_pooled_estimate`; the mean of the runs drifts from the pooled
+  estimate's own std (`_pooled_estimate`; the mean of the runs can drift from the pooled
   model, docs/identification.md).
 
 With the user's pick (``select_hz`` or ``poles_rad_s``, `manual`) the pooled FRF's model is

@@ -2,11 +2,11 @@
 
 A full file stores each hit's record as one chunk through HDF5's filters: byte shuffle
 (optional), deflate, fletcher32. That filtering is a large part of the HDF5 write
-(docs/performance.md), and the write comes after the simulation, when the figures are
-drawn on the other core. While the simulation runs, the other core is idle. So the command hands
-each run's records to a `RecordCompressor` as soon as they are made. Its thread builds
-the chunks (zlib releases the GIL), and `codec.dataset` later writes them as they are
-(`write_direct_chunk`).
+(docs/virtual-test.md), and the write comes after the simulation, when the figures are
+drawn on the other core. While the simulation runs, the other core is idle. So the
+command hands each run's records to a `RecordCompressor` as soon as they are made. Its
+thread builds the chunks (zlib releases the GIL), and `codec.dataset` later writes them
+as they are (`write_direct_chunk`).
 
 The chunk bytes are exactly HDF5's:
 - the shuffle is HDF5's byte transposition;
