@@ -16,7 +16,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from hammerlab.campaigns.index import INDEX_CSV, PLAN_JSON, STATS, mode_prefix
+from hammerlab.campaigns.case_index import INDEX_CSV, PLAN_JSON, STATS, mode_prefix
 from hammerlab.campaigns.report import (MARKER_PT, build_report, errors_figure,
                                         mode_panels, param_axis, plot_vs_param,
                                         sensor_shift_figure)

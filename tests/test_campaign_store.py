@@ -20,7 +20,7 @@ import pytest
 
 from hammerlab.campaigns import load_campaign, run_campaign
 from hammerlab.campaigns import runner, worker
-from hammerlab.campaigns.index import INDEX_JSONL
+from hammerlab.campaigns.case_index import INDEX_JSONL
 from hammerlab.errors import InputError
 from hammerlab.export.hdf5 import check_file, describe, read_result, write_result
 from hammerlab.export.uff import uff_records
@@ -241,7 +241,7 @@ def _write(tmp_path, name, store) -> Path:
 
 def test_incremental_index_table_equals_the_full_rewrite(tmp_path):
     """The runner formats each row once (`IndexTable`); its text must be `csv_text`'s."""
-    from hammerlab.campaigns.index import IndexTable, csv_text
+    from hammerlab.campaigns.case_index import IndexTable, csv_text
     from hammerlab.comparison.table import load_table
     camp = load_campaign(_write(tmp_path, "d.yaml", ""))
     table = load_table(camp.table_path or None)

@@ -18,7 +18,7 @@ from pathlib import Path
 import pytest
 
 from hammerlab.campaigns import load_campaign, run_campaign
-from hammerlab.campaigns.index import INDEX_JSONL
+from hammerlab.campaigns.case_index import INDEX_JSONL
 from hammerlab.cli import main
 from hammerlab.export.hdf5 import read_result
 

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from hammerlab.frf.estimators import h1_h2, pool
-from hammerlab.identification.testwide import identify_test
+from hammerlab.identification.pooled_runs import identify_test
 from hammerlab.virtual_test.chain import (build_chain, identify, identify_settings, run_test,
                                           windows)
 from hammerlab.virtual_test.config import load_test

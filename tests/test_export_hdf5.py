@@ -716,7 +716,7 @@ def test_index_page_shows_the_stage_rows_the_file_stores_and_solves_no_model(
     import hammerlab.structure.modal as modal
     from hammerlab.comparison.matching import assign_rows
     from hammerlab.comparison.table import load_table
-    from hammerlab.export.index import write_index
+    from hammerlab.export.index_page import write_index
     from hammerlab.structure.config import load_stage
     from hammerlab.structure.model import assemble
     bare = modal.modes(assemble(load_stage(result.spec.stage_path)))

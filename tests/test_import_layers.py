@@ -29,7 +29,7 @@ LAYERS = (
     # and memory settings, table-row declarations, config reading and key paths
     ("foundation", ("hammerlab", "hammerlab.errors", "hammerlab.units", "hammerlab.arrays",
                     "hammerlab.atomic", "hammerlab.threads", "hammerlab.memory",
-                    "hammerlab.rows", "hammerlab.limits", "hammerlab.configio",
+                    "hammerlab.columns", "hammerlab.limits", "hammerlab.configio",
                     "hammerlab.keypath", "hammerlab.outputs")),
     # formulas every model shares: the pole-residue engine, the shape indicators
     ("formulas", ("hammerlab.poleres", "hammerlab.modal_metrics")),

@@ -99,13 +99,13 @@ def test_one_component_and_zero_shapes():
 def test_every_user_calls_the_one_home():
     from hammerlab.calibration import fit
     from hammerlab.comparison import matching
-    from hammerlab.identification import (aggregate, lsfd, runfit, stabilization, synthesis,
+    from hammerlab.identification import (aggregate, lsfd, run_refit, stabilization, synthesis,
                                           wideband)
     from hammerlab.survey import shapes
     assert stabilization.mac is aggregate.mac is synthesis.mac is mm.mac
     assert shapes.mac_matrix is matching.mac_matrix is mm.mac_matrix
     assert matching.mass_mac is fit.mac is mm.mass_mac
-    for module in (lsfd, runfit, wideband):
+    for module in (lsfd, run_refit, wideband):
         assert (module.mpc, module.mpd_deg, module.complexity) == (mm.mpc, mm.mpd_deg,
                                                                     mm.complexity)
 

@@ -27,7 +27,7 @@ import numpy as np
 import pytest
 import yaml
 
-from hammerlab.campaigns.index import mode_prefix
+from hammerlab.campaigns.case_index import mode_prefix
 from hammerlab.comparison.table import load_table
 
 ROOT = Path(__file__).resolve().parents[1]

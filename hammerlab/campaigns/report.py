@@ -38,7 +38,7 @@ import pandas as pd
 from ..comparison.table import load_table
 from ..errors import InputError
 from .distributions import split_quantity
-from .index import INDEX_CSV, PLAN_JSON, mode_prefix
+from .case_index import INDEX_CSV, PLAN_JSON, mode_prefix
 
 MAX_BINS = 5
 

@@ -19,7 +19,7 @@ from pathlib import Path
 
 from ..comparison.table import load_table
 from ..errors import InputError
-from .index import (INDEX_CSV, INDEX_JSONL, PLAN_JSON, IndexTable, IndexWriter,
+from .case_index import (INDEX_CSV, INDEX_JSONL, PLAN_JSON, IndexTable, IndexWriter,
                     atomic_write_text, read_records, write_plan)
 from .worker import case_path, run_case
 

@@ -38,7 +38,7 @@ def report(h5file, out_dir, phase):
     model and each virtual test as further columns [default: DIR/report/].
     """
     if Path(h5file).is_dir():
-        from ..export.index import write_index
+        from ..export.index_page import write_index
         written = write_index(Path(h5file), out_dir)
         click.echo(str(written[-1]))
         return

@@ -25,10 +25,10 @@ _WHERE = {
     "half_power_damping": "peaks", "mode_indicator": "peaks",
     "quadrature_indicator": "peaks", "pick_peaks": "peaks", "summarise_runs": "peaks",
     "PoleOrders": "polymax", "plscf": "polymax",
-    "refine_run": "runfit",
+    "refine_run": "run_refit",
     "PickError": "manual", "pick_poles": "manual", "given_poles": "manual",
     "Synthesis": "synthesis", "frf_synthesis": "synthesis", "model_frf": "synthesis",
-    "TestIdentification": "testwide", "identify_test": "testwide",
+    "TestIdentification": "pooled_runs", "identify_test": "pooled_runs",
     "h1_variance": "variance",
 }
 

@@ -124,7 +124,7 @@ def combine_runs(identifications, *, min_runs: int | None = None) -> list[ModeSt
 def combine_refined_runs(identifications, *, min_runs: int | None = None
                          ) -> list[ModeStatistics]:
     """Mean and standard deviation per mode of runs re-estimated from one reference model
-    (`runfit.refine_run`): a run's mode is the reference's mode it started from
+    (`run_refit.refine_run`): a run's mode is the reference's mode it started from
     (``Identification.reference_mode``), so no pairing is needed. A mode found in fewer
     than ``min_runs`` runs (default: half of them) is left out.
 

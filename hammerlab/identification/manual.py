@@ -2,7 +2,7 @@
 user clicks the stable columns of a Testlab/PolyMAX stabilization diagram.
 
 `wideband.identify(..., select_hz=...)` or ``(..., poles_rad_s=...)`` (and
-`testwide.identify_test` with the same arguments) replace the automatic selection
+`pooled_runs.identify_test` with the same arguments) replace the automatic selection
 (`selection.select_poles` and the model search of `wideband`'s step 6b-d and the checks of
 step 7) by the user's. The rules, each a decision of this module:
 
@@ -32,7 +32,7 @@ step 7) by the user's. The rules, each a decision of this module:
    is *held* at its picked value, the others are refined again with it held, and its
    standard deviations are the covariance's at the held value
    (`Identification.pick_refined` says which picks were refined).
-4. **The runs re-estimate the picked model** (`runfit.refine_run`, as for an automatic
+4. **The runs re-estimate the picked model** (`run_refit.refine_run`, as for an automatic
    selection); a run may lose a mode as usual, but the test keeps every pick: the modes'
    mean and run-to-run spread are over the runs that kept it, however few
    (`combine_picked_runs`: no ``min_runs``), and a pick no run kept is reported from the

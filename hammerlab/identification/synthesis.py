@@ -1,7 +1,7 @@
 """FRF synthesis of an identified modal model, and how well it explains the measured FRFs.
 
 The synthesis is the model the wide-band identification fitted (`wideband.identify`,
-`runfit.refine_run`), whole: the reported modes, the background poles it kept in its model
+`run_refit.refine_run`), whole: the reported modes, the background poles it kept in its model
 (`Identification.background_pole_rad_s`: the high-order pLSCF poles that stand for what the
 modes do not explain, and the modes the checks rejected) with their residues, and the
 residual terms ``LR + UR s^2``, evaluated by `lsfd.synthesize` (the accelerance of the

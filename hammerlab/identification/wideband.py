@@ -65,11 +65,11 @@ automatic selection, maximum-likelihood refinement and LSFD shapes, in one call.
    resolved (std at most RESOLVED_SHARE of ``zeta f_n``) and its half-power band
    ``f_n (1 +- zeta)`` lies in the band (`_reportable`). A rejected mode stays in the model
    as a background pole (`Identification.background_pole_rad_s`): the other residues are
-   fitted with it. (A test also needs its runs to agree on a mode: `testwide`.)
+   fitted with it. (A test also needs its runs to agree on a mode: `pooled_runs`.)
 
 Uncertainties: the maximum-likelihood covariance ``s^2 (J^T J)^-1`` times ``c`` (standard
 deviations times ``sqrt(c)``). A test's runs are re-estimated from this model by
-`runfit.refine_run` (`testwide.identify_test`).
+`run_refit.refine_run` (`pooled_runs.identify_test`).
 The mode indicator stored with the result is the sum of ``|H|`` over all FRFs, or the
 complex mode indicator function (the singular values of ``H(w)`` per line) with several
 references and outputs.
@@ -239,7 +239,7 @@ class Identification:
         rad/s, (n_background,) complex: the high-order pLSCF poles that stand for what the
         modes do not explain, and modes rejected by the checks of step 7. The modes'
         residues, shapes and residual terms were fitted together with them, and a run
-        re-estimated from this model (`runfit.refine_run`) keeps them.
+        re-estimated from this model (`run_refit.refine_run`) keeps them.
     background_residues:
         Their residues, m/(N s), (n_out, n_ref, n_background) complex: with the modes'
         residues and the residual terms, the whole fitted model (`synthesis.model_frf`).

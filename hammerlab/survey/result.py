@@ -17,10 +17,10 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ..arrays import readonly
-from ..rows import TableRow, column as _col
+from ..columns import TableRow, column as _col
 
 if TYPE_CHECKING:
-    from ..identification.testwide import TestIdentification
+    from ..identification.pooled_runs import TestIdentification
     from ..structure.modal import Modes
     from ..structure.model import Stage
     from .config import SurveySpec

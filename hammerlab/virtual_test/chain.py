@@ -14,7 +14,7 @@ The measurement pipeline is four stages, each a function with plain inputs and o
    and the hit screening of `screening`);
 2. `estimate`: a run's FRFs (`frf.estimators.h1_h2` over the accepted hits);
 3. `identify`: the modes of the runs' and the pooled FRFs by the method of
-   `IdentifySettings` (`identification.testwide`, or the peaks of
+   `IdentifySettings` (`identification.pooled_runs`, or the peaks of
    `identification.peaks`);
 4. `compare`: each mode with its model partner and its row of the paper's table
    (`summary`).
@@ -38,7 +38,7 @@ from ..frf.estimators import h1_h2, pool
 from ..frf.windows import exponential_window, force_window
 from ..identification.peaks import Peak, pick_peaks
 from ..identification.synthesis import frf_synthesis
-from ..identification.testwide import identify_test
+from ..identification.pooled_runs import identify_test
 from ..poleres import PoleResidue
 from ..sensors import daq as daqmod
 from ..sensors.accelerometer import (SENSORS, Accelerometer, ChargeAmplifier,
@@ -399,7 +399,7 @@ def estimate(records: RunRecords, *, windows: tuple, sample_rate_hz: float,
 @dataclass(frozen=True)
 class IdentifySettings:
     """How modes are identified from FRFs: ``method`` ``polymax`` (the wide-band
-    identification, `identification.testwide.identify_test`) or ``peaks`` (peak picking,
+    identification, `identification.pooled_runs.identify_test`) or ``peaks`` (peak picking,
     `identification.peaks.pick_peaks`); the band (Hz), the exponential window's time
     constant (s, None without), the highest pLSCF order, the peak picking's prominence
     (dB) and coherence threshold, and the user's pick for the wide-band method
@@ -441,7 +441,7 @@ def identify(run_frfs, pooled, settings: IdentifySettings) -> Identified:
     place that decides the method. Peak picking picks each run's channels
     (`pick_run_peaks`) and groups the peaks over the runs
     (`summary.estimates_from_peak_lists`); the wide-band method identifies the runs and
-    the pooled FRF together (`identification.testwide.identify_test`,
+    the pooled FRF together (`identification.pooled_runs.identify_test`,
     `summary.estimates_from_identification`). Each estimate's ``channel`` indexes the
     FRFs' first axis."""
     run_frfs = list(run_frfs)

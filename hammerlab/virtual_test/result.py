@@ -18,14 +18,14 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ..arrays import readonly
-from ..rows import TableRow, column as _col
+from ..columns import TableRow, column as _col
 
 if TYPE_CHECKING:
     from ..comparison.table import TableMode
     from ..excitation.hammer import Hammer, Tip
     from ..frf.estimators import FRFEstimate
     from ..identification.synthesis import Synthesis
-    from ..identification.testwide import TestIdentification
+    from ..identification.pooled_runs import TestIdentification
     from ..sensors.accelerometer import Accelerometer, ChargeAmplifier
     from ..sensors.daq import DAQ
     from ..structure.modal import Modes

@@ -8,7 +8,7 @@ identify`` and the modal survey call. It returns a `TestIdentification`:
   FRF), and its model (modes, background poles) is the test's: the pooled FRF's noise is
   the lowest, so it decides which modes the test shows;
 * ``runs``: one `Identification` per run, each the pooled model re-estimated from that
-  run's data alone (`runfit.refine_run`: maximum likelihood from the pooled poles, the
+  run's data alone (`run_refit.refine_run`: maximum likelihood from the pooled poles, the
   run's own weights, LSFD), so that each run's noise moves its own estimate;
 * ``modes``: per mode of the pooled model that its runs agree on (`_runs_agree`), the
   pooled estimate with the larger of the runs' scatter (sample std) and the pooled
@@ -31,7 +31,7 @@ import numpy as np
 
 from ..threads import single_thread_blas
 from .aggregate import ModeStatistics, combine_refined_runs
-from .runfit import background_columns, refine_run
+from .run_refit import background_columns, refine_run
 from .wideband import Identification, identify
 
 __all__ = ["TestIdentification", "identify_test", "DEFAULT_MAX_ORDER"]
