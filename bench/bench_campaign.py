@@ -134,7 +134,7 @@ def run_mode(file: Path, out: Path, workers: int, dask: bool = False,
     cmd = [sys.executable, os.path.abspath(__file__), "--child", str(file), str(out),
            str(workers), "dask" if dask else "local"]
     # one BLAS thread everywhere: the serial baseline uses one core, as each worker does
-    from hammerlab.threads import SINGLE_THREAD_ENV
+    from hammerlab.entry import SINGLE_THREAD_ENV
     env = {**os.environ, **SINGLE_THREAD_ENV}
     if tree is not None:
         env["PYTHONPATH"] = os.pathsep.join([str(tree)] + [p for p in [

@@ -74,7 +74,6 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
 from ..arrays import readonly
-from ..threads import single_thread_blas
 from .film import Bearing, FilmSolver
 from .orifice import (orifice_mass_flow, orifice_mass_flow_slope, restrictor_area,
                       restrictor_area_slope)
@@ -436,8 +435,7 @@ def _sweep(lin: _LinearFilm, frequency_hz, tilt: bool, reference_xy_m=(0.0, 0.0)
                          "circular pad angular_cells")
     harmonics = (0, 1, -1) if tilt else (0,)
     cache: dict = {}
-    with single_thread_blas():
-        Z = np.stack([_impedance_at(lin, 2 * np.pi * fi, harmonics, cache) for fi in f])
+    Z = np.stack([_impedance_at(lin, 2 * np.pi * fi, harmonics, cache) for fi in f])
     if any(reference_xy_m):
         Z = shift_reference(Z, reference_xy_m)
     return FilmImpedance(readonly(f), lin.st.gap_m, tuple(float(v) for v in reference_xy_m),
@@ -570,9 +568,8 @@ class FilmDynamics:
         self.steady = steady_film(solver, self.gap_m)
         self._lin = _LinearFilm(self.steady)
         self._tilt_ok = not is_axisymmetric(self.steady.network)
-        with single_thread_blas():
-            self._static = _impedance_at(self._lin, 0.0,
-                                         (0, 1, -1) if self._tilt_ok else (0,), {}).real
+        self._static = _impedance_at(self._lin, 0.0,
+                                     (0, 1, -1) if self._tilt_ok else (0,), {}).real
 
     @property
     def static_impedance(self) -> np.ndarray:

@@ -38,7 +38,6 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from ..arrays import readonly
-from ..threads import single_thread_blas
 from .film import Bearing
 from .geometry import build_network, known_group_pressures
 from .orifice import orifice_mass_flow, restrictor_area
@@ -147,8 +146,7 @@ class TiltedFilmSolver:
                              f"{pose.tilt_y_rad:.3g}) rad")
         weighted = replace(net, face_coef=net.face_coef * h_face ** 3,
                            boundary_coef=net.boundary_coef * h_bnd ** 3)
-        with single_thread_blas():
-            unit = unit_solution(weighted)
+        unit = unit_solution(weighted)
         F = unit.F
         coef = film_coefficient(1.0, gas.viscosity_pa_s, gas.gas_constant_j_per_kg_k,
                                 gas.temperature_k)

@@ -29,7 +29,6 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from ..threads import single_thread_blas
 from .aggregate import ModeStatistics, combine_refined_runs
 from .runfit import background_columns, refine_run
 from .wideband import Identification, identify
@@ -81,12 +80,11 @@ def identify_test(run_frfs, pooled, *, band_hz, exp_window_tau_s=None,
         frequencies, Hz, or starting poles, rad/s; `manual`). Raises `manual.PickError`.
     """
     kw = dict(band_hz=tuple(band_hz), max_order=max_order, exp_window_tau_s=exp_window_tau_s)
-    with single_thread_blas():
-        diagram = identify(pooled.frequency_hz, pooled.H1, **_frf_args(pooled), **kw,
-                           select_hz=select_hz, poles_rad_s=poles_rad_s)
-        columns = background_columns(diagram)
-        runs = tuple(refine_run(diagram, r.frequency_hz, r.H1, columns=columns, **_frf_args(r))
-                     for r in run_frfs)
+    diagram = identify(pooled.frequency_hz, pooled.H1, **_frf_args(pooled), **kw,
+                       select_hz=select_hz, poles_rad_s=poles_rad_s)
+    columns = background_columns(diagram)
+    runs = tuple(refine_run(diagram, r.frequency_hz, r.H1, columns=columns, **_frf_args(r))
+                 for r in run_frfs)
     if diagram.selection == "manual":
         from .manual import combine_picked_runs
         modes: tuple[ModeStatistics, ...] = tuple(combine_picked_runs(diagram, runs))

@@ -88,7 +88,6 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..arrays import readonly
-from ..threads import single_thread_blas
 from .lsfd import complexity, lsfd, mpc, mpd_deg, synthesize
 from .polymax import plscf, pole_to_modal
 from .refine import fit_problem, refine_poles
@@ -805,14 +804,10 @@ def identify(frequency_hz, H, *, variance=None, coherence=None, n_averages=None,
     manual.PickError
         A pick out of the band, one no pole of a column reaches, two that pick the same
         pole, or a given pole's damping out of ``0 < zeta < ZETA_MAX``.
-
-    BLAS runs single-threaded inside (`hammerlab.threads.single_thread_blas`): its threads
-    only slow these small matrices down, by tens of times on a shared machine.
     """
-    with single_thread_blas():
-        return _identify(frequency_hz, H, variance, coherence, n_averages, band_hz,
-                         max_order, min_order, exp_window_tau_s, lower_residual,
-                         upper_residual, select_hz, poles_rad_s)
+    return _identify(frequency_hz, H, variance, coherence, n_averages, band_hz,
+                     max_order, min_order, exp_window_tau_s, lower_residual,
+                     upper_residual, select_hz, poles_rad_s)
 
 
 def _identify(frequency_hz, H, variance, coherence, n_averages, band_hz, max_order,

@@ -37,7 +37,6 @@ from ..poleres import PoleResidue
 from ..structure.modal import Modes
 from ..structure.modal import modes as solve_modes
 from ..structure.model import AddedMass, Stage, assemble
-from ..threads import scoped_environ
 from ..virtual_test.chain import (Chain, excitation_rows, instruments, measurement_systems,
                                   response_rows, windows)
 from ..virtual_test.config import ChannelSpec
@@ -263,8 +262,7 @@ def measure_all(spec: SurveySpec, sets, progress=None) -> tuple:
     _WORK.update(spec=spec, sets=sets)
     try:
         ctx = mp.get_context("fork")
-        with scoped_environ({"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"}), \
-                ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as pool_:
+        with ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as pool_:
             futures = {pool_.submit(_measure_job, key): key for key in keys}
             for n, fut in enumerate(as_completed(futures), start=1):
                 res = fut.result()
