@@ -47,7 +47,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from hammerlab.threads import SINGLE_THREAD_ENV
+from hammerlab.entry import SINGLE_THREAD_ENV
 
 # BLAS on one thread, as `hammerlab` itself runs (`hammerlab.entry`; a value set by the
 # user wins): with OpenBLAS's second thread the user CPU was about twice the wall time,
@@ -362,16 +362,9 @@ def main(argv=None) -> int:
     ap.add_argument("--out", type=Path, default=Path("results/bench/growth.png"))
     ap.add_argument("--curves", default="hits,record,dof,channels",
                     help="comma-separated subset of hits,record,dof,channels")
-    ap.add_argument("--default-malloc", action="store_true",
-                    help="keep glibc's malloc defaults (every hammerlab command and campaign "
-                         "worker tunes it: hammerlab.memory.tune_malloc)")
     args = ap.parse_args(argv)
-    if not args.default_malloc:
-        from hammerlab.memory import tune_malloc
-        tuned = tune_malloc()
-    print("malloc: " + ("tuned as in hammerlab commands (no per-array mappings, "
-                        "hammerlab.memory)" if not args.default_malloc and tuned
-                        else "glibc defaults"))
+    print("malloc: " + os.environ.get("MALLOC_MMAP_MAX_", "glibc defaults (set "
+                                      "MALLOC_MMAP_MAX_ / MALLOC_TRIM_THRESHOLD_ to tune)"))
     repeats = args.repeats or (2 if args.quick else 5)
     p = plan(args.quick)
     wanted = set(args.curves.split(","))

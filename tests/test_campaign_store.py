@@ -275,17 +275,6 @@ def test_a_campaign_case_draws_nothing(tmp_path):
     assert [p.name for p in tmp_path.rglob("*") if p.is_file()] == ["x.h5"]
 
 
-@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="glibc mallopt")
-def test_workers_fix_their_malloc_thresholds():
-    """`tune_malloc` (run by every case) sets glibc's thresholds once per process; a case's
-    numbers do not depend on it (the serial/local/Dask comparisons of test_campaigns.py
-    run with it)."""
-    from hammerlab import memory
-    assert worker.tune_malloc is memory.tune_malloc       # one setting for CLI and workers
-    assert worker.tune_malloc() is True
-    assert worker.tune_malloc() is True and len(memory._TUNED) == 1
-
-
 def test_small_datasets_of_reduced_files_are_compact_and_a_flipped_byte_is_caught(files,
                                                                                   tmp_path):
     """Reduced files (1.10 format, checksummed object headers) keep their small datasets

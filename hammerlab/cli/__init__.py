@@ -60,8 +60,6 @@ def main(argv=None):
     # numerical warnings (an overflow in a rejected trial, a 0/0 on a line without force)
     # are the code's business, not lines for the user; errors are reported as errors
     warnings.simplefilter("ignore", RuntimeWarning)
-    from ..memory import tune_malloc
-    tune_malloc()
     try:
         cli.main(args=argv, prog_name="hammerlab", standalone_mode=False)
     except InputError as exc:

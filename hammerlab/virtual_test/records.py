@@ -26,7 +26,6 @@ from ..arrays import readonly
 from ..errors import HammerlabError
 from ..excitation.hammer import HitDraws, HitScatter, draw_hits, half_sine_spectrum
 from ..limits import MAX_BATCH_HITS
-from ..memory import fresh_records
 from ..poleres import pulse_response
 from ..sensors import daq as daqmod
 from ..sensors.accelerometer import clip_overload
@@ -165,50 +164,49 @@ def record_run(chain, run: int, rng: np.random.Generator, ranges_v,
     accepted = 0
     hit_no = 0
     n_resp = len(spec.responses)
-    with fresh_records(acq.hits_per_run * n * (1 + n_resp) * 8.0):   # bytes of records
-        forces = np.empty((acq.max_hits_per_run, n))
-        responses = np.empty((acq.max_hits_per_run, n_resp, n))
-        while accepted < acq.hits_per_run:
-            need = acq.hits_per_run - accepted
-            if hit_no + need > acq.max_hits_per_run:
-                raise HammerlabError(
-                    f"{spec.name} run {run}: only {accepted} of {acq.hits_per_run} hits "
-                    f"accepted after {hit_no} hits (max_hits_per_run "
-                    f"{acq.max_hits_per_run})")
-            # at most MAX_BATCH_HITS at a time (bounded work arrays); a run of no more
-            # hits draws exactly as one batch
-            draws = draw_hits(rng, min(need, MAX_BATCH_HITS), scatter, chain.hammer,
-                              chain.tip)
-            b = simulate_batch(chain, draws, acq.pretrigger_s, n)
-            # the noise arrays take the records (in place: the same sums, no temporaries)
-            f_v = daqmod.white_noise(rng, b.force_v.shape, noise_f_v)
-            f_v += b.force_v
-            r_v = daqmod.white_noise(rng, b.response_v.shape, noise_r_v)
-            r_v += b.response_v
-            # the sensor beyond its rated acceleration, then the amplifier's saturation
-            r_v, sensor_over = clip_overload(r_v, sensor_limit_v, axis=(-2, -1))
-            r_v, amp_over = clip_overload(r_v, amplifier_limit_v, axis=(-2, -1))
-            f_q, f_over = daqmod.quantize(f_v, f_range, acq.adc_bits)
-            r_q, r_over = daqmod.quantize(r_v, r_range, acq.adc_bits, axis=(-2, -1))
-            got = slice(hit_no, hit_no + draws.n_hits)
-            force_n = np.divide(f_q, chain.force_v_per_n, out=forces[got])
-            np.divide(r_q, chain.response_v_per_ms2, out=responses[got])
-            double = detect_double_hit(force_n, fs, spec.processing.double_hit_threshold)
-            reasons = reject_reasons({"force overload": f_over, "response overload": r_over,
-                                      "sensor overload": sensor_over,
-                                      "amplifier overload": amp_over, "double hit": double})
-            for i in range(draws.n_hits):
-                hit_no += 1
-                ok = not reasons[i] and accepted < acq.hits_per_run
-                if ok:
-                    accepted += 1
-                rows.append(HitRow(run=run, hit=hit_no, accepted=ok,
-                                   reason="; ".join(reasons[i]),
-                                   peak_force_n=float(np.max(force_n[i])),
-                                   pulse_duration_s=float(draws.duration_s[i, 0]),
-                                   position_offset_m=tuple(float(x) for x in
-                                                           draws.position_offset_m[i]),
-                                   injected_double=bool(draws.is_double[i]),
-                                   injected_overload=bool(draws.is_overload_hit[i]),
-                                   trigger_shift_samples=int(b.trigger_shift[i])))
+    forces = np.empty((acq.max_hits_per_run, n))
+    responses = np.empty((acq.max_hits_per_run, n_resp, n))
+    while accepted < acq.hits_per_run:
+        need = acq.hits_per_run - accepted
+        if hit_no + need > acq.max_hits_per_run:
+            raise HammerlabError(
+                f"{spec.name} run {run}: only {accepted} of {acq.hits_per_run} hits "
+                f"accepted after {hit_no} hits (max_hits_per_run "
+                f"{acq.max_hits_per_run})")
+        # at most MAX_BATCH_HITS at a time (bounded work arrays); a run of no more
+        # hits draws exactly as one batch
+        draws = draw_hits(rng, min(need, MAX_BATCH_HITS), scatter, chain.hammer,
+                          chain.tip)
+        b = simulate_batch(chain, draws, acq.pretrigger_s, n)
+        # the noise arrays take the records (in place: the same sums, no temporaries)
+        f_v = daqmod.white_noise(rng, b.force_v.shape, noise_f_v)
+        f_v += b.force_v
+        r_v = daqmod.white_noise(rng, b.response_v.shape, noise_r_v)
+        r_v += b.response_v
+        # the sensor beyond its rated acceleration, then the amplifier's saturation
+        r_v, sensor_over = clip_overload(r_v, sensor_limit_v, axis=(-2, -1))
+        r_v, amp_over = clip_overload(r_v, amplifier_limit_v, axis=(-2, -1))
+        f_q, f_over = daqmod.quantize(f_v, f_range, acq.adc_bits)
+        r_q, r_over = daqmod.quantize(r_v, r_range, acq.adc_bits, axis=(-2, -1))
+        got = slice(hit_no, hit_no + draws.n_hits)
+        force_n = np.divide(f_q, chain.force_v_per_n, out=forces[got])
+        np.divide(r_q, chain.response_v_per_ms2, out=responses[got])
+        double = detect_double_hit(force_n, fs, spec.processing.double_hit_threshold)
+        reasons = reject_reasons({"force overload": f_over, "response overload": r_over,
+                                  "sensor overload": sensor_over,
+                                  "amplifier overload": amp_over, "double hit": double})
+        for i in range(draws.n_hits):
+            hit_no += 1
+            ok = not reasons[i] and accepted < acq.hits_per_run
+            if ok:
+                accepted += 1
+            rows.append(HitRow(run=run, hit=hit_no, accepted=ok,
+                               reason="; ".join(reasons[i]),
+                               peak_force_n=float(np.max(force_n[i])),
+                               pulse_duration_s=float(draws.duration_s[i, 0]),
+                               position_offset_m=tuple(float(x) for x in
+                                                       draws.position_offset_m[i]),
+                               injected_double=bool(draws.is_double[i]),
+                               injected_overload=bool(draws.is_overload_hit[i]),
+                               trigger_shift_samples=int(b.trigger_shift[i])))
     return forces[:hit_no], responses[:hit_no], rows
