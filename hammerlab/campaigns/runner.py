@@ -134,26 +134,23 @@ def _bounded(submit, payloads, n_workers, out_dir):
             f.cancel()
 
 
-#: one BLAS/OpenMP thread per worker process (N workers use N cores, as Dask's nanny does)
-def _start_forkserver():
-    """A forkserver context whose server (the parent of every worker) has the case
-    modules imported and BLAS limited to one thread; the caller's environment is restored."""
+#: the start methods of the local worker processes, the first one this system has is used:
+#: forkserver (Linux, macOS; workers forked from a clean server process, so they inherit no
+#: threads or locks of the campaign process), else spawn (every system)
+START_METHODS = ("forkserver", "spawn")
+
+
+def _context():
+    """The multiprocessing context of the local workers (`START_METHODS`). Workers inherit
+    the environment (`hammerlab.entry` sets one BLAS thread per process there)."""
     import multiprocessing as mp
-    from multiprocessing import forkserver
-    ctx = mp.get_context("forkserver")
-    ctx.set_forkserver_preload(["hammerlab.campaigns.worker", "hammerlab.virtual_test.chain",
-                                "hammerlab.export.hdf5"])
-    from ..threads import SINGLE_THREAD_ENV, scoped_environ
-    from .worker import PARENT_ENV
-    env = {k: os.environ.get(k, v) for k, v in SINGLE_THREAD_ENV.items()}   # a user's wins
-    with scoped_environ({**env, PARENT_ENV: str(os.getpid())}):
-        forkserver.ensure_running()
-    return ctx
+    have = mp.get_all_start_methods()
+    return mp.get_context(next(m for m in START_METHODS if m in have))
 
 
 def _local(payloads, out_dir, n_workers):
     from .worker import watch_parent
-    ex = ProcessPoolExecutor(max_workers=n_workers, mp_context=_start_forkserver(),
+    ex = ProcessPoolExecutor(max_workers=n_workers, mp_context=_context(),
                              initializer=watch_parent, initargs=(os.getpid(),))
     try:
         yield from _bounded(lambda p: ex.submit(run_case, p, str(out_dir)), payloads,

@@ -7,7 +7,6 @@ numbers of a case are the same serially, on local workers or on a Dask cluster.
 
 from __future__ import annotations
 
-import ctypes
 import dataclasses
 import math
 import os
@@ -18,39 +17,19 @@ import traceback
 from collections import OrderedDict
 from pathlib import Path
 
-from ..memory import tune_malloc
 from ..outputs import pid_alive
 
-#: set by the runner for its worker processes: the pid of the campaign process
-PARENT_ENV = "HAMMERLAB_CAMPAIGN_PARENT"
 WATCH_INTERVAL_S = 0.5
-_PR_SET_PDEATHSIG = 1
-
-
-def _die_with_parent_signal() -> None:
-    """Linux: this process gets SIGKILL when its parent dies (prctl PR_SET_PDEATHSIG)."""
-    try:
-        libc = ctypes.CDLL(None, use_errno=True)
-        libc.prctl(_PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0)
-    except (OSError, AttributeError):
-        pass
 
 
 def watch_parent(parent_pid: int) -> None:
-    """Worker initializer: exit within `WATCH_INTERVAL_S` once the campaign process is gone
-    (a kill -9 of the campaign leaves no worker behind)."""
+    """Worker initializer: the worker kills itself within `WATCH_INTERVAL_S` once the
+    campaign process is gone (a kill -9 of the campaign leaves no worker behind)."""
     def watch():
         while pid_alive(parent_pid) and os.getppid() != 1:
             time.sleep(WATCH_INTERVAL_S)
-        os._exit(3)
+        os.kill(os.getpid(), signal.SIGKILL)
     threading.Thread(target=watch, name="hammerlab-parent-watch", daemon=True).start()
-
-
-# Imported first in the forkserver (its preload): the forkserver's parent is the campaign
-# process; tie the forkserver's life to it. Workers are forked from the forkserver later
-# and have their own watch (`watch_parent`).
-if os.environ.get(PARENT_ENV) and os.environ[PARENT_ENV] == str(os.getppid()):
-    _die_with_parent_signal()
 
 
 def case_path(out_dir: str | Path, case_id: str) -> Path:
@@ -135,7 +114,6 @@ def run_case(payload: dict, out_dir: str) -> dict:
     "store", "elapsed_s", "cpu_s"}``: ``modes`` maps table row (as text) -> picked
     frequency/damping statistics; ``cpu_s`` is the CPU time of the case's thread.
     """
-    tune_malloc()
     t0, c0 = time.perf_counter(), time.thread_time()
     cid = payload["case_id"]
     store = payload.get("store", "frf")
