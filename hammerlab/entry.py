@@ -41,15 +41,4 @@ def main() -> None:
         sys.exit(2)
     single_thread_env()
     from .cli import main as cli_main
-    try:
-        try:
-            cli_main()
-        finally:
-            if sys.stdout is not None:
-                sys.stdout.flush()
-    except BrokenPipeError:
-        # the reader left (hammerlab ... | head): exit 1 without a traceback, and without
-        # the interpreter's second failed flush at exit (Python's signal docs, SIGPIPE)
-        null = os.open(os.devnull, os.O_WRONLY)
-        os.dup2(null, sys.stdout.fileno())
-        sys.exit(1)
+    cli_main()

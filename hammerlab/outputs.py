@@ -5,8 +5,9 @@
 * the folder is written under a hidden temporary name in ``OUT`` and then swapped in with
   one atomic exchange (Linux ``renameat2(RENAME_EXCHANGE)``), so at every instant
   ``OUT/<test>`` is either the complete old folder or the complete new one; where the
-  exchange is not available, the old folder is renamed aside just before the new one takes
-  its name (a window of two renames);
+  exchange is not available (macOS, an old kernel or file system, no ctypes), the old
+  folder is renamed aside just before the new one takes its name (a window of two renames
+  in which ``OUT/<test>`` is missing; the old folder is put back if the second fails);
 * every folder hammerlab writes lists its files in `MANIFEST`. Files in an existing
   results folder that hammerlab did not write (a notebook beside the results) are never
   deleted: without ``--force`` the run refuses before it simulates; with ``--force`` they
@@ -18,16 +19,22 @@
   removed by the next run once their process is gone;
 * before anything is simulated, ``OUT`` must be writable and hold the estimated size of the
   results; a disk that fills up anyway is one error line, the old results intact.
+
+`staged` is the one writer of folders: the results folders above (``whole=True``,
+`write_folder`) and the review folders of ``hammerlab report`` (``whole=False``: a report
+may be written into a folder of the user's that holds other files, so its files move in
+one by one, each atomically, and nothing else there is touched).
 """
 
 from __future__ import annotations
 
-import ctypes
+import contextlib
 import errno
 import json
 import os
 import re
 import shutil
+import sys
 import tempfile
 from pathlib import Path
 
@@ -37,7 +44,7 @@ from .limits import human_bytes
 
 __all__ = ["MANIFEST", "KNOWN_OUTPUTS", "prepare_root", "check_target", "clean_stale",
            "new_temp", "write_manifest", "commit", "disk_full_error", "is_disk_full",
-           "exchange", "undo_root", "pid_alive", "write_folder"]
+           "exchange", "undo_root", "pid_alive", "staged", "write_folder"]
 
 MANIFEST = ".hammerlab-manifest.json"
 #: what a results folder of `hammerlab run` holds when it has no manifest (older versions)
@@ -50,21 +57,27 @@ _RENAME_EXCHANGE = 2
 _TEMP = re.compile(r"^\.(?P<name>.+)\.(?:tmp|old)-(?P<pid>\d+)-")
 
 
-def _libc():
-    try:
-        return ctypes.CDLL(None, use_errno=True)
-    except OSError:
+def _renameat2():
+    """libc's ``renameat2`` with its argument types, or None where there is none: not
+    Linux, no ctypes, a libc without it (glibc before 2.28, musl)."""
+    if not sys.platform.startswith("linux"):
         return None
+    try:
+        import ctypes
+        fn = ctypes.CDLL(None, use_errno=True).renameat2
+    except (ImportError, OSError, TypeError, AttributeError):
+        return None
+    fn.argtypes = [ctypes.c_int, ctypes.c_char_p, ctypes.c_int, ctypes.c_char_p,
+                   ctypes.c_uint]
+    return fn
 
 
 def exchange(a: Path, b: Path) -> bool:
     """Swap two paths atomically (renameat2 RENAME_EXCHANGE); False where unsupported."""
-    libc = _libc()
-    fn = getattr(libc, "renameat2", None) if libc is not None else None
+    fn = _renameat2()
     if fn is None:
         return False
-    fn.argtypes = [ctypes.c_int, ctypes.c_char_p, ctypes.c_int, ctypes.c_char_p,
-                   ctypes.c_uint]
+    import ctypes
     rc = fn(_AT_FDCWD, os.fsencode(a), _AT_FDCWD, os.fsencode(b), _RENAME_EXCHANGE)
     if rc == 0:
         return True
@@ -218,21 +231,50 @@ def clean_stale(out: Path, name: str) -> None:
             shutil.rmtree(p, ignore_errors=True)
 
 
+@contextlib.contextmanager
+def staged(final, *, whole: bool = False, meta: dict | None = None, carry: list[str] = ()):
+    """Yield a new temporary folder beside ``final`` (``.<name>.tmp-<pid>-*``, the name
+    `clean_stale` knows); when the block ends without an error:
+
+    * ``whole``: the folder gets its manifest (`write_manifest`, with ``meta``), the old
+      folder's ``carry`` entries are moved into it and it takes ``final``'s place at once
+      (`commit`); the old folder goes;
+    * otherwise: everything in it moves into ``final`` (created if needed, subfolders
+      kept, files of the same name replaced, others left alone).
+
+    On any error the temporary folder goes and ``final`` is as it was. Either way the
+    temporary folder is gone afterwards."""
+    final = Path(final)
+    final.parent.mkdir(parents=True, exist_ok=True)
+    tmp = new_temp(final.parent, final.name)
+    try:
+        yield tmp
+        if whole:
+            write_manifest(tmp, meta)
+            commit(tmp, final, carry)
+        else:
+            final.mkdir(exist_ok=True)
+            for p in sorted(tmp.rglob("*"), key=lambda q: len(q.parts)):
+                rel = p.relative_to(tmp)
+                if p.is_dir():
+                    (final / rel).mkdir(exist_ok=True)
+                else:
+                    os.replace(p, final / rel)
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
+
+
 def write_folder(out: Path, name: str, write, meta: dict, carry: list[str] = (),
                  need_bytes: float | None = None) -> Path:
     """The whole protocol of one results folder ``OUT/<name>``: ``write(tmp)`` fills a new
-    temporary folder, its manifest lists what was written (with ``meta``), and the folder
-    takes the final name at once (`commit`, moving in ``carry``). On any failure the
-    temporary folder goes and the old results stay; a full disk is one error line
-    (`disk_full_error`, with ``need_bytes``)."""
+    temporary folder, which takes the final name at once with its manifest (`staged`,
+    ``whole``, moving in ``carry``). On any failure the temporary folder goes and the old
+    results stay; a full disk is one error line (`disk_full_error`, with ``need_bytes``)."""
     final = Path(out) / name
-    tmp = new_temp(out, name)
     try:
-        write(tmp)
-        write_manifest(tmp, meta)
-        commit(tmp, final, carry)
-    except BaseException as exc:
-        shutil.rmtree(tmp, ignore_errors=True)
+        with staged(final, whole=True, meta=meta, carry=carry) as tmp:
+            write(tmp)
+    except Exception as exc:
         if is_disk_full(exc):
             raise disk_full_error(out, need_bytes) from None
         raise
@@ -269,7 +311,11 @@ def commit(tmp: Path, final: Path, carry: list[str] = ()) -> None:
             return
         old = final.with_name(f".{final.name}.old-{os.getpid()}-0")
         os.replace(final, old)
-        os.replace(tmp, final)
+        try:
+            os.replace(tmp, final)
+        except BaseException:
+            os.replace(old, final)                       # the old folder back
+            raise
         shutil.rmtree(old, ignore_errors=True)
         return
     os.replace(tmp, final)

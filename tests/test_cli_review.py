@@ -94,17 +94,18 @@ def test_report_module_reads_the_file_alone():
             mods |= {a.name.split(".")[0] for a in node.names}
         elif isinstance(node, ast.ImportFrom):
             if node.level:
-                assert node.level == 1 and node.module in ("hdf5.codec", "hdf5.reader", "hdf5.layout",
-                                                      "frfplot", "formatting",
-                                                      "stabilization_plot", "staging"), \
+                assert (node.level, node.module) == (2, "outputs") or (
+                    node.level == 1 and node.module in ("hdf5.codec", "hdf5.reader",
+                                                        "hdf5.layout", "frfplot", "formatting",
+                                                        "stabilization_plot")), \
                     f"report imports hammerlab code beyond the HDF5 codec: {node.module}"
                 continue
             mods.add(node.module.split(".")[0])
     assert mods <= REPORT_MAY_IMPORT
-    # the staging folder helper it uses imports nothing of hammerlab
-    staging = ast.parse((ROOT / "hammerlab" / "export" / "staging.py").read_text())
-    assert not any(isinstance(n, ast.ImportFrom) and (n.level or n.module.startswith("hammerlab"))
-                   and n.module != "__future__" for n in ast.walk(staging))
+    # the folder writer it uses imports no model code either
+    outputs = ast.parse((ROOT / "hammerlab" / "outputs.py").read_text())
+    assert {n.module for n in ast.walk(outputs) if isinstance(n, ast.ImportFrom) and n.level} \
+        <= {"atomic", "errors", "limits"}
 
 
 def test_export_writes_a_uff_pyuff_reads(h5file, tmp_path):

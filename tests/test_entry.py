@@ -1,6 +1,6 @@
-"""The console script's process settings (hammerlab/entry.py): BLAS on one thread unless
-the user chose, and a fast exit that loses no output and keeps the exit status. Real
-processes: these settings only exist at process level."""
+"""The console script (hammerlab/entry.py): BLAS on one thread unless the user chose, the
+output and the exit status intact through a pipe, and one line on a platform it does not
+support. Real processes: these settings only exist at process level."""
 
 from __future__ import annotations
 
@@ -39,7 +39,7 @@ def test_blas_runs_on_one_thread_unless_the_user_says_otherwise():
     assert two.stdout.strip() == "2"        # the user's own value wins
 
 
-def test_the_fast_exit_loses_no_output_and_keeps_the_status(tmp_path):
+def test_the_exit_loses_no_output_and_keeps_the_status(tmp_path):
     """`run --format json` through a pipe: all of the (large) output arrives, parses, and
     matches the summary.csv written beside it; a refused input still exits 2 with its one
     line."""
@@ -77,3 +77,23 @@ def test_two_tests_of_one_name_are_refused_before_anything_is_written(tmp_path):
                         "--out", str(out)], capture_output=True, text=True, env=_env(),
                        cwd=tmp_path)
     assert p.returncode == 2 and "same name" in p.stderr and not out.exists()
+
+
+def test_windows_is_refused_with_one_line_and_exit_2(monkeypatch, capsys):
+    from hammerlab import entry
+    assert entry.supported("linux") and entry.supported("darwin")
+    assert not entry.supported("win32") and not entry.supported("cygwin")
+    monkeypatch.setattr(entry.sys, "platform", "win32")
+    with pytest.raises(SystemExit) as exc:
+        entry.main()
+    err = capsys.readouterr().err
+    assert exc.value.code == 2 and err.count("\n") == 1 and "win32" in err
+
+
+def test_a_reader_that_leaves_early_gets_no_traceback(tmp_path):
+    """``hammerlab ... | true``: the output meets a pipe already closed; exit status 1."""
+    p = subprocess.run(f"{sys.executable} -m hammerlab modes --format csv | true; "
+                       f"echo status ${{PIPESTATUS[0]}}", shell=True, executable="/bin/bash",
+                       capture_output=True, text=True, env=_env(), cwd=tmp_path)
+    assert p.stdout == "status 1\n"
+    assert "Traceback" not in p.stderr and "BrokenPipe" not in p.stderr

@@ -28,7 +28,7 @@ from ..errors import InputError
 from .formatting import MISSING, decimals_for, fmt_fixed
 from .hdf5 import check_file
 from .hdf5.codec import read_table
-from .staging import staged
+from ..outputs import staged
 
 __all__ = ["find_results", "write_index"]
 

@@ -35,7 +35,7 @@ from .hdf5.codec import read_table
 from .hdf5.layout import SYNTHESIS
 from .hdf5.reader import read_identification
 from .stabilization_plot import plot_stabilization
-from .staging import staged
+from ..outputs import staged
 
 __all__ = ["write_report"]
 

@@ -26,7 +26,7 @@ import yaml
 
 from .report import PAGE_STYLE, _html_table, doubt_note
 from .stabilization_plot import plot_stabilization
-from .staging import staged
+from ..outputs import staged
 from .survey_plots import (DISPLAY_FRACTION, plot_mac, plot_shapes, point_motion,
                            view_from_stored)
 
