@@ -701,25 +701,6 @@ def test_bad_inputs_are_value_errors():
         plscf(f, H, max_order=0)
 
 
-def test_direct_cholesky_gives_scipys_bits_and_refuses_an_indefinite_matrix():
-    from scipy.linalg import cho_factor, cho_solve
-    from hammerlab.identification import cholesky
-    rng = np.random.default_rng(3)
-    A = rng.standard_normal((40, 12))
-    G = A.T @ A
-    b = rng.standard_normal((12, 5))
-    for lower in (False, True):
-        c = cholesky.factor(G, lower=lower)
-        ref = cho_factor(G, lower=lower, check_finite=False)
-        assert np.array_equal(np.triu(c) if not lower else np.tril(c),
-                              np.triu(ref[0]) if not lower else np.tril(ref[0]))
-        assert np.array_equal(cholesky.solve(c, b, lower=lower),
-                              cho_solve(ref, b, check_finite=False))
-    assert np.allclose(G @ cholesky.solve(cholesky.factor(G), b[:, 0]), b[:, 0], rtol=1e-10)
-    with pytest.raises(np.linalg.LinAlgError):
-        cholesky.factor(G - 2 * np.abs(G).max() * np.eye(12))
-
-
 def test_one_response_over_a_wide_band_with_a_short_lowest_sub_band():
     """One response, 20-1100 Hz on lines to 1140 Hz: the guard band and the sub-bands leave
     the lowest sub-band 40 lines, fewer than the sub-band's order 40 needs; the identification

@@ -60,30 +60,3 @@ def test_a_mode_keeps_its_row_by_mac_when_frequencies_cross():
     got = {r.model_mode - 1: r.table_row for r in rows}
     assert got[a] == assignment.row_of[a].table.row
     assert got[b] == assignment.row_of[b].table.row
-
-
-def test_own_assignment_equals_scipys_on_random_rectangular_and_tied_costs():
-    """`comparison.assignment.linear_sum_assignment` (hammerlab's, to keep scipy.optimize
-    out of the start-up) against scipy's: the same least total cost on 1500 matrices up
-    to 9 x 9, the same pairing where the optimum is unique (continuous random costs), a
-    one-to-one pairing of min(n, m) pairs with rows increasing."""
-    from scipy.optimize import linear_sum_assignment as scipy_lsa
-    from hammerlab.comparison.assignment import linear_sum_assignment
-    rng = np.random.default_rng(11)
-    for t in range(1500):
-        n, m = (int(x) for x in rng.integers(1, 10, 2))
-        kind = t % 3
-        C = (rng.random((n, m)) if kind == 0
-             else rng.integers(0, 4, (n, m)).astype(float) if kind == 1
-             else np.where(rng.random((n, m)) < 0.5, 1e6, rng.random((n, m))))
-        r1, c1 = scipy_lsa(C)
-        r2, c2 = linear_sum_assignment(C)
-        assert len(r2) == min(n, m) and len(set(c2.tolist())) == len(c2)
-        assert np.all(np.diff(r2) > 0)
-        assert np.isclose(C[r2, c2].sum(), C[r1, c1].sum(), rtol=1e-12, atol=1e-9)
-        if kind == 0:
-            assert np.array_equal(r1, r2) and np.array_equal(c1, c2)
-    empty = linear_sum_assignment(np.zeros((0, 3)))
-    assert empty[0].size == empty[1].size == 0
-    with pytest.raises(ValueError):
-        linear_sum_assignment(np.array([[np.inf, 1.0]]))

@@ -25,7 +25,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .assignment import linear_sum_assignment
 from .table import MAX_REL_ERROR, Match, match
 
 __all__ = ["RowAssignment", "assign_rows", "partner", "partner_from_arrays", "track",
@@ -153,5 +152,6 @@ def track(modes, nominal, min_mac: float = TRACK_MAC) -> dict:
     if not ea.size or not eb.size or modes.shapes.shape[0] != nominal.shapes.shape[0]:
         return {}
     C = mass_mac(modes.shapes[:, ea], nominal.shapes[:, eb], modes.assembly.M)
+    from scipy.optimize import linear_sum_assignment
     r, c = linear_sum_assignment(1.0 - C)
     return {int(ea[i]): int(eb[j]) for i, j in zip(r, c) if C[i, j] >= min_mac}

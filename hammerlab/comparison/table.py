@@ -1,6 +1,6 @@
 """The paper's modal table and one-to-one matching of modes or peaks against it.
 
-Matching is an assignment (Hungarian algorithm, `assignment.linear_sum_assignment`),
+Matching is an assignment (``scipy.optimize.linear_sum_assignment``),
 not nearest-neighbour: each table row gets at most one partner and vice versa. The cost of
 a pair is its relative frequency error. Where shapes are known, a pair is *admissible*
 only when the shape agrees with the row (`shape_agrees`: the mode's dominant body is one
@@ -19,7 +19,6 @@ import numpy as np
 
 from ..configio import Section, load_yaml, shipped
 from ..structure.model import DOF_NAMES
-from .assignment import linear_sum_assignment
 
 DEFAULT_TABLE = shipped("table", "modal_table")
 SHAPE_PENALTY = 0.5          # the calibration's residual for a row without a partner shape
@@ -129,6 +128,7 @@ def match(table, frequency_hz, labels=None, *, reference: str = "experiment",
             ok_shape[:, j] = [lab is not None and shape_agrees(t, lab) for t in table]
     big = 1e6
     cost = np.where((rel <= max_rel_error) & ok_shape, cost, big)
+    from scipy.optimize import linear_sum_assignment
     rows_i, cols = linear_sum_assignment(cost)
     partner = {int(r): int(c) for r, c in zip(rows_i, cols) if cost[r, c] < big}
     out = []

@@ -41,10 +41,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.linalg import cho_solve
 from scipy.linalg import lstsq as scipy_lstsq
 
 from ..arrays import readonly
-from . import cholesky
 from .refine import laplace_variable, residual_basis, stacked_columns
 
 __all__ = ["LSFDResult", "lsfd", "synthesize", "mpc", "mpd_deg", "complexity"]
@@ -200,7 +200,7 @@ def _least_squares(A, rhs):
         L = np.linalg.cholesky(As.T @ As)
         d = np.abs(np.diag(L))
         if d.size and d.min() >= _GRAM_MIN_PIVOT * d.max():
-            x = cholesky.solve(L, As.T @ rhs, lower=True)
+            x = cho_solve((L, True), As.T @ rhs)
             return x / scale[:, None]
     except np.linalg.LinAlgError:
         pass

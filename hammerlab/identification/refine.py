@@ -41,8 +41,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.linalg import cho_factor, cho_solve
+
 from ..arrays import readonly
-from . import cholesky
 
 __all__ = ["Refinement", "ModalFit", "fit_problem", "refine_poles", "modal_basis",
            "stacked_columns", "residual_basis", "laplace_variable", "levenberg_marquardt"]
@@ -373,7 +374,7 @@ class _Factor:
         if self.n:
             Gs = np.nan_to_num(G / np.outer(d, d), nan=0.0, posinf=0.0, neginf=0.0)
             try:
-                self.cf = cholesky.factor(Gs)
+                self.cf = cho_factor(Gs)
             except np.linalg.LinAlgError:
                 try:
                     self.pinv = np.linalg.pinv(Gs, rcond=1e-13)
@@ -386,7 +387,7 @@ class _Factor:
             return v
         dd = self.d[:, None] if v.ndim == 2 else self.d
         x = v / dd
-        x = cholesky.solve(self.cf, x) if self.cf is not None else self.pinv @ x
+        x = cho_solve(self.cf, x) if self.cf is not None else self.pinv @ x
         return x / dd
 
 

@@ -17,8 +17,8 @@ A three-stage clustering in the spirit of Reynders, Houbrechts & De Roeck, "Full
    cut at ``10^(mean + 2 std)`` of ``log10 d`` of the possibly physical poles (Reynders et
    al. 2012, sec. 3.3, on a log scale: the distances spread over decades): poles closer
    than the scatter of a recurring pole belong to one mode
-   (`linkage.average_linkage_clusters`: the partition of scipy's ``linkage(method=
-   "average")`` + ``fcluster(criterion="distance")``, without importing scipy.cluster).
+   (``scipy.cluster.hierarchy.linkage(method="average")`` cut by
+   ``fcluster(criterion="distance")``).
    Within a cluster one pole per order is kept (the nearest to the cluster median).
 4. **Columns that are modes**: a physical mode recurs over many orders. A cluster is kept
    when it holds at least ``max(MIN_CLUSTER, c / 2)`` poles, ``c`` being the number of
@@ -40,7 +40,6 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..arrays import readonly
-from .linkage import average_linkage_clusters
 from .polymax import pole_to_modal
 from .stabilization import nearest_neighbour_distance, pole_distance
 
@@ -166,7 +165,10 @@ def select_poles(order, pole_rad_s, participation, *, band_hz, orders=None) -> S
     same = order[phys][:, None] == order[phys][None, :]
     D = np.where(same, D + _SAME_ORDER_PENALTY, D)
     np.fill_diagonal(D, 0.0)
-    labels = average_linkage_clusters(np.maximum(D, 0.0), cutoff)
+    from scipy.cluster.hierarchy import fcluster, linkage
+    from scipy.spatial.distance import squareform
+    labels = fcluster(linkage(squareform(np.maximum(D, 0.0), checks=False), method="average"),
+                      cutoff, criterion="distance")
     pole_cluster = np.full(n, -1)
     reps, parts, sizes, firsts = [], [], [], []
     max_order = int(all_orders.max())

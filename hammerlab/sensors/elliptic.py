@@ -1,15 +1,14 @@
-"""Analog elliptic (Cauer) low-pass design without `scipy.signal`.
+"""Analog elliptic (Cauer) low-pass design: order estimate and zero-pole-gain design.
 
-Importing `scipy.signal` costs about a third of a second, and the acquisition front end
-(`hammerlab.sensors.daq`) needs only the order estimate and the zero-pole-gain design of
-one analog elliptic low-pass. Both follow the textbook theory of S. J. Orfanidis,
-*Lecture Notes on Elliptic Filter Design* (Rutgers, 2006), with the complete and
-incomplete elliptic integrals and the Jacobi functions of `hammerlab.sensors.ellipfun`
-(numpy and math only: `scipy.special` is not cheap to import, it added about 70 ms to
-the start-up of ``hammerlab run``).
+The same design as ``scipy.signal.ellipord`` / ``scipy.signal.ellip(..., analog=True)``
+(tested against them), written here because importing `scipy.signal` pulls in
+`scipy.stats` and is a large share of a ``hammerlab run``'s start-up (docs/performance.md),
+while the acquisition front end (`hammerlab.sensors.daq`) needs only this one design. It
+follows the textbook theory of S. J. Orfanidis, *Lecture Notes on Elliptic Filter
+Design* (Rutgers, 2006), with the elliptic integrals and Jacobi functions of
+`scipy.special`.
 
-Notation (moduli ``k``; `ellipfun`, like `scipy.special`, takes the parameter ``m = k^2``
-and, where ``1 - m`` would cancel, the complement ``m' = 1 - m`` known to the caller):
+Notation (moduli ``k``; `scipy.special` takes the parameter ``m = k^2``):
 
 * ``K(k)`` complete integral, ``K'(k) = K(k')``, ``k' = sqrt(1 - k^2)``;
 * ripple factors ``eps_p = sqrt(10^(Ap/10) - 1)``, ``eps_s = sqrt(10^(As/10) - 1)``;
@@ -54,9 +53,9 @@ import functools
 import math
 
 import numpy as np
+from scipy.special import agm, ellipj, ellipk, ellipkm1, elliprf
 
 from hammerlab.errors import invalid
-from hammerlab.sensors.ellipfun import agm, carlson_rf, ellipj, ellipk_modulus, ellipkm1
 
 __all__ = ["ellipord_analog", "ellip_analog_zpk", "ellipdeg"]
 
@@ -171,11 +170,11 @@ def ellip_analog_zpk(N: int, rp_db: float, rs_db: float, wp: float):
     K = ellipkm1(mc)                    # K(k) from k'^2, accurate as m -> 1
     # v0 = F(atan(1/eps_p), k1') / (N K(k1)), F(...) = R_F(e^2, e^2 + k1^2, 1 + e^2)
     e2 = eps_p * eps_p
-    v0 = carlson_rf(e2, e2 + k1 * k1, 1.0 + e2) / (n * ellipk_modulus(k1)[0])
+    v0 = elliprf(e2, e2 + k1 * k1, 1.0 + e2) / (n * ellipk(k1 * k1))
 
     u = (2.0 * np.arange(L, 0, -1) - 1.0) / n        # descending: zeros/poles by |imag|
-    sn_u, cn_u, dn_u, _ = ellipj(u * K, m, mc)       # (sn, cn, dn)(u K, k)
-    s1, c1, d1, _ = ellipj(v0 * K, mc, m)            # (sn, cn, dn)(v0 K, k')
+    sn_u, cn_u, dn_u, _ = ellipj(u * K, m)           # (sn, cn, dn)(u K, k)
+    s1, c1, d1, _ = ellipj(v0 * K, mc)               # (sn, cn, dn)(v0 K, k')
     cd_u = cn_u / dn_u
     z_half = 1j / (math.sqrt(m) * cd_u)
     # cd(u K - j v0 K): sn is odd, cn and dn are even

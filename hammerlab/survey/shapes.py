@@ -40,7 +40,6 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..arrays import readonly
-from ..comparison.assignment import linear_sum_assignment
 from ..identification.prominence import find_peaks_prominence
 from ..identification.stabilization import mac
 from ..structure.modal import Modes, frf, kinetic_energy_shares, label_from_energy
@@ -184,6 +183,7 @@ def pair_modes(test_hz, model_hz, mac_tm) -> list:
     cost = (1.0 - mac_tm) + rel
     ok = (mac_tm >= PAIR_MAC_MIN) & (rel <= PAIR_REL_MAX)
     big = 1e6
+    from scipy.optimize import linear_sum_assignment
     r, c = linear_sum_assignment(np.where(ok, cost, big))
     return sorted((int(i), int(j)) for i, j in zip(r, c) if ok[i, j])
 
