@@ -21,10 +21,6 @@ import hashlib
 
 import h5py
 import numpy as np
-try:        # h5py's own property-list builder (private; `_new_dataset` falls back without)
-    from h5py._hl.filters import fill_dcpl as _fill_dcpl
-except ImportError:                                    # pragma: no cover
-    _fill_dcpl = None
 
 __all__ = ["STR", "FILL_INT", "COMPRESS_ABOVE", "DIGEST_ATTR", "ATTRS_DIGEST_ATTR",
            "attr_value", "set_attrs", "compact_datasets", "put_attr", "logging_attributes", "compression", "dataset", "strings", "column_unit", "value_kind",
@@ -89,38 +85,9 @@ def _storage(data) -> dict:
     return {"fletcher32": True, "chunks": True}      # HDF5's own checksum (needs chunks)
 
 
-#: False: every dataset and attribute through h5py's high-level calls (the reference the
-#: tests compare the direct path with)
+#: False: every attribute through h5py's high-level calls (the reference the tests compare
+#: the direct path with)
 _DIRECT = True
-
-
-def _new_dataset(group, name: str, data: np.ndarray, kw: dict):
-    """``group.create_dataset(name, data=data, **kw)`` for the keywords `dataset` and
-    `write_table` use, made the way h5py's `make_new_dset` makes it (the same property
-    list from its `fill_dcpl`, the same types, spaces and calls: the same bytes in the
-    file, tested), without its generic argument handling: a tenth of a millisecond of each
-    of the ~130 datasets of a test3 frf file. Other data (strings, empty or scalar arrays)
-    go through h5py."""
-    if not _DIRECT or _fill_dcpl is None or h5py.get_config().track_order or not (
-            data.ndim and data.size) or (data.dtype.kind not in "biufc" and
-                                         data.dtype.fields is None):
-        return group.create_dataset(name, data=data, **kw)     # h5py's own path
-    data = np.asarray(data, order="C")
-    try:
-        dcpl = _fill_dcpl(kw.get("dcpl") or h5py.h5p.create(h5py.h5p.DATASET_CREATE),
-                          data.shape, data.dtype, kw.get("chunks"),
-                          kw.get("compression"), kw.get("compression_opts"),
-                          kw.get("shuffle"), kw.get("fletcher32"), None, None, None, False)
-    except TypeError:          # another h5py's signature: its own path, nothing made yet
-        return group.create_dataset(name, data=data, **kw)
-    dcpl.set_obj_track_times(False)
-    dcpl.set_attr_creation_order(0)             # h5py's, with track_order off (checked)
-    tid = _numeric_types(data.dtype)[0] if data.dtype.fields is None else \
-        h5py.h5t.py_create(data.dtype, logical=1)
-    dsid = h5py.h5d.create(group.id, name.encode("utf-8"), tid,
-                           h5py.h5s.create_simple(data.shape), dcpl=dcpl)
-    dsid.write(h5py.h5s.ALL, h5py.h5s.ALL, data)
-    return h5py.Dataset(dsid)
 
 
 def attr_value(v):
@@ -263,7 +230,7 @@ def dataset(group, name, data, unit: str, quantity: str, *, shuffle: bool = True
         for i, chunk in enumerate(prebuilt):
             ds.id.write_direct_chunk((i,) + zero, chunk)
     else:
-        ds = _new_dataset(group, name, data, kw)
+        ds = group.create_dataset(name, data=data, **kw)
     put_attr(ds, DIGEST_ATTR, content_digest(data))
     put_attr(ds, "unit", unit)
     put_attr(ds, "quantity", quantity)
@@ -343,7 +310,7 @@ def write_table(group, name, rows, quantity: str, *, columns=None, kinds=None,
         vals = [r.get(c) for r in rows]
         fill = np.nan if c in as_float else _KIND_FILL[kinds[c]]
         data[c] = [fill if v is None else v for v in vals] if rows else []
-    ds = _new_dataset(group, name, data, _storage(data))
+    ds = group.create_dataset(name, data=data, **_storage(data))
     put_attr(ds, DIGEST_ATTR, content_digest(data))
     put_attr(ds, "unit", "per column, see column_units")
     put_attr(ds, "quantity", quantity)
