@@ -1,5 +1,6 @@
-"""Campaigns (issue 6): same numbers serially, on local workers and on a Dask cluster;
-resume after kill -9; failing cases recorded; bad campaign files rejected before running.
+"""Campaigns: same numbers serially, on local workers and on a Dask cluster;
+workers spawned where forkserver is missing; resume after kill -9; failing cases
+recorded; bad campaign files rejected before running.
 
 Cases are short test3 runs (1-2 runs of 3-10 hits) to keep the file quick on 2 cores.
 """
@@ -70,6 +71,29 @@ def test_serial_local_workers_and_dask_give_identical_results(tmp_path):
     assert index_rows(tmp_path / "dask") == serial
     for r in serial:
         assert (tmp_path / "dask" / "cases" / f"{r['case_id']}.h5").exists()
+
+
+def test_where_forkserver_is_missing_the_workers_are_spawned_with_the_same_numbers(
+        tmp_path, monkeypatch):
+    """A system without forkserver (Windows has only spawn): the local workers are
+    started with spawn and give the serial run's index."""
+    import multiprocessing as mp
+    from concurrent import futures
+
+    from hammerlab.campaigns import runner
+    monkeypatch.setattr(mp, "get_all_start_methods", lambda: ["spawn"])
+    methods = []
+    real_pool = futures.ProcessPoolExecutor
+
+    def pool(*args, mp_context=None, **kw):
+        methods.append(mp_context.get_start_method())
+        return real_pool(*args, mp_context=mp_context, **kw)
+    monkeypatch.setattr(runner, "ProcessPoolExecutor", pool)
+    camp = load_campaign(write(tmp_path, TINY))
+    run_campaign(camp, tmp_path / "serial", workers=1)
+    run_campaign(camp, tmp_path / "spawned", workers=2)
+    assert methods == ["spawn"]
+    assert index_rows(tmp_path / "spawned") == index_rows(tmp_path / "serial")
 
 
 def test_resume_after_sigkill_loses_nothing(tmp_path):
