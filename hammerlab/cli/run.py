@@ -31,8 +31,10 @@ def _overrides(runs, hits, seed, config_path) -> dict:
 
 
 def _views(result, folder: Path, unwrapped_phase: bool = False) -> tuple:
-    """What the test's figures show, as light views (numpy arrays, numbers, `FRFView`,
-    `ForceView`, a namespace for the diagram)."""
+    """What the test's figures show, made here as light views (numpy arrays, numbers,
+    `FRFView`, `ForceView`, a namespace for the diagram) and handed to the plotting
+    child: unpickling the result itself would make it import the whole chain and scipy
+    (about 0.4 s) and pass it 14 MB of records."""
     from ..export.plots import force_view, frf_view
     stab = None
     if result.identification is not None:
@@ -43,27 +45,59 @@ def _views(result, folder: Path, unwrapped_phase: bool = False) -> tuple:
 
 
 def _plots(frf, force, stab, title, folder: Path, unwrapped_phase: bool = False) -> list:
-    """The test's figures from their views (`_views`); the paths written."""
+    """The test's figures from their views (`_views`), side by side in the plotting child
+    (`plotworker.draw_parallel`)."""
+    from functools import partial
+
     from ..export.plots import draw_force, save_frf
-    paths = [save_frf(frf, folder / "frf.png", unwrapped_phase),
-             draw_force(force, folder / "force.png")]
+    from .plotworker import draw_parallel, take_early, take_prepared
+    jobs = [(save_frf, (frf, folder / "frf.png", unwrapped_phase, take_prepared("frf")))]
+    png = take_early("force")          # drawn while the test ran (`_early_force`)
+    if png is not None:
+        (folder / "force.png").write_bytes(png)
+    else:
+        jobs.append((draw_force, (force, folder / "force.png")))
     if stab is not None:
         from ..export.stabilization_plot import plot_stabilization
-        paths.append(plot_stabilization(stab, folder / "stabilization.png", title=title))
-    return paths
+        jobs.append((partial(plot_stabilization, title=title),
+                     (stab, folder / "stabilization.png")))
+    return draw_parallel(jobs)
+
+
+def _early_force(worker, run, sample_rate_hz: float) -> None:
+    """`run_test`'s ``on_run``: the first run's force figure goes to the plotting child as
+    soon as the run is recorded. The child draws it into memory while this process
+    identifies the modes (its imports are done by then, and it has nothing else to do
+    until the last job); `_plots` writes it. The same figure as drawn from the result:
+    `plots.force_view` is the first run's `plots.run_force_view`."""
+    if run.run != 1 or worker is None or not run.accepted.any():
+        return
+    from ..export.plots import draw_force, run_force_view
+    from .plotworker import render_early
+    worker.submit(render_early, ("force", draw_force, (run_force_view(run, sample_rate_hz),)),
+                  last=False)
 
 
 def write_outputs(result, folder: Path, plots: bool = True,
-                  unwrapped_phase: bool = False) -> list[Path]:
-    """Write every output of a test into ``folder`` (which must exist and be empty): the
-    tables, the HDF5 file, then (``plots``) the PNGs; returns the paths written."""
+                  unwrapped_phase: bool = False, worker=None) -> list[Path]:
+    """Write every output of a test into ``folder`` (which must exist and be empty).
+
+    On POSIX the PNGs are drawn by a forked child (`plotworker`; ``worker`` one already
+    started, else one is forked here) while this process writes the CSV and HDF5 files
+    (both cores busy; the files do not depend on each other). Setting HAMMERLAB_NO_FORK=1
+    draws them in this process instead (bench/bench_test3.py compares).
+    """
     from ..export.hdf5 import write_result
     from ..export.tables import write_tables
-    files = write_tables(result, folder) + [
-        write_result(result, folder / f"{result.spec.name}.h5")]
-    if plots:
-        files += _plots(*_views(result, folder, unwrapped_phase))
-    return files
+    from .plotworker import write_beside_plots
+
+    def write():
+        return write_tables(result, folder) + [
+            write_result(result, folder / f"{result.spec.name}.h5")]
+    pngs = [folder / "frf.png", folder / "force.png"] + (
+        [folder / "stabilization.png"] if result.identification is not None else [])
+    return write_beside_plots(_plots, _views(result, folder, unwrapped_phase), write, pngs,
+                              plots=plots, name=result.spec.name, worker=worker)
 
 
 OUTPUT_NAMES = {"summary.csv", "frf.csv", "hits.csv", "synthesis.csv", "frf.png", "force.png",
@@ -122,18 +156,31 @@ def run(tests, run_all, runs, hits, seed, out_dir, config_path, no_plots, phase,
     if not names:
         raise click.UsageError("name at least one test (e.g. test3) or use --all")
     overrides = _overrides(runs, hits, seed, config_path)
-    from ..survey.config import is_survey_config
-    surveys = [n for n in names if is_survey_config(n)]
-    if surveys:                   # a modal survey (configs/tests/survey*.yaml): cli/survey.py
-        if len(names) > 1:
-            raise InputError("a survey runs on its own (name it alone)", key="TESTS",
-                             value=names)
-        from .survey import run_survey_command
-        return run_survey_command(surveys[0], overrides, out_dir, no_plots, force, fmt)
-    _validate_and_run(names, overrides, out_dir, force, no_plots, phase, fmt)
+    # the plotting child of the first test starts before anything else: its imports
+    # (matplotlib) overlap this process's (the configs' and the chain's), on the other core
+    from .plotworker import PlotWorker
+    first_worker = None if no_plots else PlotWorker.start()
+    try:
+        from ..survey.config import is_survey_config
+        surveys = [n for n in names if is_survey_config(n)]
+        if surveys:               # a modal survey (configs/tests/survey*.yaml): cli/survey.py
+            if first_worker is not None:
+                first_worker.cancel()         # the survey draws its own figures
+            if len(names) > 1:
+                raise InputError("a survey runs on its own (name it alone)", key="TESTS",
+                                 value=names)
+            from .survey import run_survey_command
+            return run_survey_command(surveys[0], overrides, out_dir, no_plots, force, fmt)
+        _validate_and_run(names, overrides, out_dir, force, no_plots, phase, fmt,
+                          first_worker)
+    except BaseException:         # a child not yet waited for is stopped and reaped
+        if first_worker is not None and first_worker.pid is not None:
+            first_worker.cancel()
+        raise
 
 
-def _validate_and_run(names, overrides, out_dir, force, no_plots, phase, fmt) -> None:
+def _validate_and_run(names, overrides, out_dir, force, no_plots, phase, fmt,
+                      first_worker) -> None:
     from ..errors import InputError
     from ..virtual_test.config import load_test
     # validate everything before anything runs or is written
@@ -152,7 +199,8 @@ def _validate_and_run(names, overrides, out_dir, force, no_plots, phase, fmt) ->
         carry[spec.name] = outputs.check_target(
             out_root, spec.name, force, OUTPUT_NAMES | {f"{spec.name}.h5", outputs.MANIFEST})
     try:
-        all_rows = _run_all(specs, chains, out_root, carry, no_plots, phase, fmt)
+        all_rows = _run_all(specs, chains, out_root, carry, no_plots, phase, fmt,
+                            first_worker)
     except BaseException:
         outputs.undo_root(out_root)          # a failed first run leaves no empty OUT behind
         raise
@@ -161,29 +209,41 @@ def _validate_and_run(names, overrides, out_dir, force, no_plots, phase, fmt) ->
     sys.stdout.flush()
 
 
-def _run_all(specs, chains, out_root, carry, no_plots, phase, fmt) -> list:
+def _run_all(specs, chains, out_root, carry, no_plots, phase, fmt, first_worker) -> list:
     from functools import partial
 
     from .. import outputs
     from ..export.hdf5.chunks import precompressing
     from ..export.hdf5.writer import precompress_run
     from ..virtual_test.chain import run_test
+    from .plotworker import PlotWorker
     all_rows = []
-    for spec, chain in zip(specs, chains):
+    for i, (spec, chain) in enumerate(zip(specs, chains)):
         def progress(r, n, acc, hits_done, dt, why, name=spec.name):
             rejected = f"{hits_done - acc} rejected: {why}" if why else "none rejected"
             click.echo(f"{name} run {r}/{n}: {acc} hits accepted of {hits_done} "
                        f"({rejected}) in {dt:.2f} s", err=True)
+        # the plotting child of a later test starts now: its imports overlap the simulation
+        worker = first_worker if i == 0 else (None if no_plots else PlotWorker.start())
         # each run's records are compressed for the file on a thread while the test goes
-        # on (export/hdf5/chunks.py)
-        with precompressing() as chunks:
-            result = run_test(spec, progress=progress, chain=chain,
-                              on_records=partial(precompress_run, chunks))
-            final = outputs.write_folder(
-                out_root, spec.name,
-                lambda tmp: write_outputs(result, tmp, plots=not no_plots,
-                                          unwrapped_phase=phase == "unwrapped"),
-                {"test": spec.name}, carry[spec.name], _output_bytes(spec))
+        # on (export/hdf5/chunks.py: the other core is idle then, busy with figures later)
+        try:
+            with precompressing() as chunks:
+                result = run_test(spec, progress=progress, chain=chain,
+                                  on_records=partial(precompress_run, chunks),
+                                  on_run=partial(_early_force, worker))
+                final = outputs.write_folder(
+                    out_root, spec.name,
+                    lambda tmp: write_outputs(result, tmp, plots=not no_plots,
+                                              unwrapped_phase=phase == "unwrapped",
+                                              worker=worker),
+                    {"test": spec.name}, carry[spec.name], _output_bytes(spec))
+        except BaseException:
+            # any failure before the child was waited for (the test, the folder, the
+            # hand-off): stop and reap it, so no child outlives the command
+            if worker is not None and worker.pid is not None:
+                worker.cancel()
+            raise
         rows = [r.as_dict() for r in result.summary]
         all_rows.extend(rows)
         if fmt == "table":

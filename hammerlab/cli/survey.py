@@ -28,15 +28,16 @@ TABLE_COLUMNS = ("mode", "frequency_hz", "frequency_hz_std", "damping_ratio", "m
 
 
 def _plots(result, folder: Path) -> list[Path]:
-    """The survey's figures; the paths written."""
+    """The survey's figures, side by side in the plotting child (`plotworker.draw_parallel`)."""
     from functools import partial
 
     from ..export.stabilization_plot import plot_stabilization
     from ..export.survey_plots import plot_mac, plot_shapes, view_from_result
+    from .plotworker import draw_parallel
     test = [f"{r.mode}: {r.frequency_hz:.1f} Hz" for r in result.rows]
     model = [f"{j + 1}: {result.modes.frequency_hz[j]:.1f} Hz" for j in result.model_band]
     name = result.spec.name
-    jobs = [
+    return draw_parallel([
         (partial(plot_mac, title=f"{name}: MAC of the measured shapes against the model's "
                                  f"modes ({len(result.outputs)} DOFs)",
                  xlabel="model mode", ylabel="test mode"),
@@ -50,20 +51,25 @@ def _plots(result, folder: Path) -> list[Path]:
                        f"({len(result.outputs)} outputs x {len(result.references)} "
                        f"references)"),
          (result.identification.diagram, folder / "stabilization.png")),
-    ]
-    return [draw(*args) for draw, args in jobs]
+    ])
 
 
 def write_survey_outputs(result, folder: Path, plots: bool = True) -> list[Path]:
-    """Every output of a survey into ``folder`` (existing, empty): the tables, the HDF5
-    file, the UFF (from the HDF5 file), then (``plots``) the PNGs; the paths written."""
+    """Every output of a survey into ``folder`` (existing, empty). The PNGs are drawn in a
+    forked child while this process writes the tables, the HDF5 file and the UFF (from
+    the HDF5 file), as `hammerlab run` does (`plotworker`)."""
     from ..export.hdf5.survey import write_survey
     from ..export.survey_tables import write_survey_tables
     from ..export.survey_uff import write_survey_uff
-    files = list(write_survey_tables(result, folder))
-    h5 = write_survey(result, folder / f"{result.spec.name}.h5")
-    files += [h5, write_survey_uff(h5, folder / f"{result.spec.name}.uff")]
-    return files + (_plots(result, folder) if plots else [])
+    from .plotworker import write_beside_plots
+
+    def write():
+        files = list(write_survey_tables(result, folder))
+        h5 = write_survey(result, folder / f"{result.spec.name}.h5")
+        return files + [h5, write_survey_uff(h5, folder / f"{result.spec.name}.uff")]
+    pngs = [folder / n for n in ("mac.png", "automac.png", "shapes.png", "stabilization.png")]
+    return write_beside_plots(_plots, (result, folder), write, pngs, plots=plots,
+                              name=result.spec.name)
 
 
 def _output_bytes(spec) -> float:

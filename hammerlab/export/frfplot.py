@@ -158,6 +158,22 @@ def frf_frame(width_in: float = 10.0, height_in: float = 8.5, dpi: int = 100):
     return fig, tuple(axes)
 
 
+def warm_frame(frame, x_hi: float = 1600.0) -> None:
+    """Draw an empty `frf_frame` once over typical limits, so that its tick objects exist
+    before the data do (matplotlib keeps an axis's ticks from one draw to the next, and
+    making them was about a sixth of the FRF figure). The plotting child does this while
+    it waits for its job. Limits and autoscaling are given back as they were; the figure
+    drawn in it afterwards has the pixels of one drawn in a fresh frame (tested)."""
+    fig, (ax_m, ax_p, ax_c) = frame
+    ax_m.set_ylim(1e-4, 10.0)
+    ax_c.set_xlim(0.0, x_hi)
+    log_decades(ax_m.yaxis)
+    fig.canvas.draw()
+    for ax in (ax_m, ax_p, ax_c):
+        ax.set_autoscale_on(True)
+        ax.relim()
+
+
 def _synthesis_legend(view: FRFView, chans) -> str:
     """``synthesis (N modes + residuals)``, with its correlation and error when one channel
     is drawn."""
@@ -172,7 +188,7 @@ def draw_frf(view: FRFView, channels=None, *, unwrapped_phase: bool = False,
              width_in: float = 10.0, height_in: float = 8.5, dpi: int = 100,
              frame=None):
     """The FRF figure of ``view`` for ``channels`` (indices; all by default), in ``frame``
-    (a `frf_frame` of the same size) or a new one."""
+    (a `frf_frame` of the same size, maybe `warm_frame`d) or a new one."""
     chans = list(range(len(view.channels))) if channels is None else list(channels)
     f = view.frequency_hz
     fig, (ax_m, ax_p, ax_c) = frame if frame is not None else frf_frame(width_in, height_in,

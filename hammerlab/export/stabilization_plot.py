@@ -31,7 +31,7 @@ _STYLE = {  # class: (colour, label); the marker is the class's letter (STABILIT
 def letter_marker(letter: str):
     """The marker ``"$<letter>$"`` (an italic letter), built without mathtext's parser.
 
-    matplotlib otherwise builds mathtext's parser for these four markers alone
+    The plotting child otherwise builds mathtext's parser for these four markers alone
     (70-80 ms). The glyph is the one mathtext draws: DejaVu Sans Oblique, the italic face
     of its default font set. The outline equals mathtext's up to a translation (measured:
     1e-15). It is centred on its extents and scaled to a largest side of 1, as matplotlib
@@ -118,7 +118,8 @@ def _mark_picks(ax, idf):
 
 def stabilization_view(identification):
     """What the diagram shows of an `Identification`, as a plain namespace of arrays and
-    numbers (the shape `hdf5.reader.read_identification` gives too)."""
+    numbers (the shape `hdf5.reader.read_identification` gives too): the plotting child
+    draws it without importing the identification's numerics to unpickle its classes."""
     from types import SimpleNamespace
     idf, s = identification, identification.settings
     return SimpleNamespace(

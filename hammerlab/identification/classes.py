@@ -1,5 +1,6 @@
-"""The classes of a stabilization diagram's poles, in a module of their own: the figure
-and the result reader use them without importing the identification's numerics."""
+"""The classes of a stabilization diagram's poles, in a module of their own: the plotting
+child (cli/plotworker.py) draws the diagram with them without importing the
+identification's numerics (and scipy with them)."""
 
 NEW, FREQUENCY, DAMPING, VECTOR = 0, 1, 2, 3
 #: Testlab's letters for the four classes
