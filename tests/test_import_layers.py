@@ -25,11 +25,10 @@ ROOT = Path(hammerlab.__file__).parent
 #: the layers, bottom first; a module may import from its own layer or a lower one only.
 #: A name is a module or a subpackage (with everything under it).
 LAYERS = (
-    # no physics: errors, units and quantities, read-only arrays, atomic writes, thread
-    # and memory settings, table-row declarations, config reading and key paths
+    # no physics: errors, units and quantities, read-only arrays, atomic writes,
+    # table-row declarations, config reading and key paths
     ("foundation", ("hammerlab", "hammerlab.errors", "hammerlab.units", "hammerlab.arrays",
-                    "hammerlab.atomic", "hammerlab.threads", "hammerlab.memory",
-                    "hammerlab.columns", "hammerlab.limits", "hammerlab.configio",
+                    "hammerlab.atomic", "hammerlab.columns", "hammerlab.limits", "hammerlab.configio",
                     "hammerlab.keypath", "hammerlab.outputs")),
     # formulas every model shares: the pole-residue engine, the shape indicators
     ("formulas", ("hammerlab.poleres", "hammerlab.modal_metrics")),
@@ -182,7 +181,7 @@ def test_the_graph_sees_the_imports_it_must(graph):
     """The walk finds module-level, function-level, relative, package and lazy imports."""
     assert "hammerlab.structure.modal" in graph["hammerlab.virtual_test.chain"]    # module
     assert "hammerlab.comparison.matching" in graph["hammerlab.cli.modes"]         # function
-    assert "hammerlab.identification.cholesky" in graph["hammerlab.identification.refine"]
+    assert "hammerlab.poleres" in graph["hammerlab.identification.refine"]           # relative
     assert "hammerlab.identification.wideband" in graph["hammerlab.identification.doubt"]
     assert "hammerlab.entry" in graph["hammerlab.__main__"]
     # importing a submodule runs the packages above it

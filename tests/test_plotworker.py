@@ -185,45 +185,6 @@ def test_the_prepared_frf_frame_gives_the_pixels_of_a_fresh_figure(tmp_path):
     assert a.shape == b.shape and np.array_equal(a, b)
 
 
-DRAW_IN_FRESH_PROCESS = """
-import sys
-if sys.argv[1] == "light":
-    from hammerlab.cli.plotworker import _no_property_docs
-    _no_property_docs()
-from matplotlib.backends.backend_agg import FigureCanvasAgg
-from matplotlib.figure import Figure
-from matplotlib.lines import Line2D
-fig = Figure(figsize=(3, 2), dpi=80)
-FigureCanvasAgg(fig)
-ax = fig.add_subplot(1, 1, 1)
-ax.semilogy([1, 2, 3], [1e-3, 1e-1, 1.0], "o-", label="a line")
-ax.set_title("12.5 Hz")
-ax.legend()
-fig.savefig(sys.argv[2])
-print(len(Line2D.set.__doc__))
-"""
-
-
-def test_the_child_skips_matplotlibs_property_docstrings_and_draws_the_same(tmp_path):
-    """`_no_property_docs` (the child's start-up without matplotlib's property tables):
-    the docstrings are shorter, the pixels the same."""
-    import subprocess
-    import sys
-
-    import numpy as np
-    from PIL import Image
-    out = {}
-    for mode in ("full", "light"):
-        p = subprocess.run([sys.executable, "-c", DRAW_IN_FRESH_PROCESS, mode,
-                            str(tmp_path / f"{mode}.png")], capture_output=True, text=True,
-                           check=True)
-        out[mode] = int(p.stdout)
-    assert out["light"] < out["full"] - 1000
-    a = np.asarray(Image.open(tmp_path / "full.png"))
-    b = np.asarray(Image.open(tmp_path / "light.png"))
-    assert np.array_equal(a, b)
-
-
 def test_a_cancelled_child_unwinds_so_no_lock_file_is_left(tmp_path, monkeypatch):
     """`cancel` stops a child that is still in its imports with SIGTERM, which the child
     turns into SystemExit: ``finally`` blocks run, as matplotlib's font-cache lock needs
@@ -315,7 +276,7 @@ def test_a_worker_with_only_early_jobs_is_stopped_and_reaped(tmp_path):
         os.waitpid(pid, os.WNOHANG)
     w2 = PlotWorker.start()                    # and one only waited for leaves by itself
     w2.submit(render_early, ("fig", draw_text_to, ("early",)), last=False)
-    assert os.WIFEXITED(w2.wait()) and list(tmp_path.iterdir()) == []
+    assert w2.wait() == 0 and list(tmp_path.iterdir()) == []
 
 
 def test_a_child_gone_before_an_early_job_still_gets_the_figures_drawn(tmp_path):
@@ -435,12 +396,11 @@ def test_cancel_stops_a_child_still_taking_a_large_early_job(tmp_path):
     assert not marker.exists()
 
 
-def _stopped(status: int) -> bool:
+def _stopped(code: int) -> bool:
     """A child stopped by `cancel`'s SIGTERM: its handler's exit code, or the signal itself
-    when it came before the child installed the handler."""
+    (``-SIGTERM``) when it came before the child installed the handler."""
     import signal
-    return (os.WIFEXITED(status) and os.WEXITSTATUS(status) == 128 + signal.SIGTERM) or (
-        os.WIFSIGNALED(status) and os.WTERMSIG(status) == signal.SIGTERM)
+    return code in (128 + signal.SIGTERM, -signal.SIGTERM)
 
 
 def draw_text_big_to(big, file) -> None:

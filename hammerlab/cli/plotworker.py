@@ -12,13 +12,15 @@ A job of several figures (`draw_parallel`) draws each in its own fork of the war
 child, so the figures are drawn side by side on both cores.
 A parent that has no job for it (an error before the plots, no plots wanted) stops it at
 once (`cancel`); a parent that dies makes it leave at the end of its imports (end of
-file on the pipe). Where
-fork is missing, or HAMMERLAB_NO_FORK=1 is set, the plots are drawn in the calling
-process (`bench/bench_test3.py` compares both).
+file on the pipe). The child and its forks are `multiprocessing` processes of the fork
+context, which end a forked process without the parent's exit handlers. Where fork is
+missing, or HAMMERLAB_NO_FORK=1 is set, the plots are drawn in the calling process
+(`bench/bench_against.py` compares both; docs/performance.md has the figure).
 """
 
 from __future__ import annotations
 
+import multiprocessing
 import os
 import pickle
 import sys
@@ -62,47 +64,39 @@ def draw_parallel(jobs) -> list:
         return [draw(*args) for draw, args in jobs]
     sys.stdout.flush()
     sys.stderr.flush()
-    pids = []
-    for draw, args in jobs[1:]:
-        pid = os.fork()
-        if pid == 0:
-            code = 0
-            try:
-                draw(*args)
-            except BaseException as exc:
-                code = _exit_code(exc)
-            finally:
-                sys.stderr.flush()
-                os._exit(code)
-        pids.append(pid)
+    ctx = multiprocessing.get_context("fork")
+    procs = [ctx.Process(target=_draw_job, args=(draw, args), name="hammerlab-figure")
+             for draw, args in jobs[1:]]
+    for proc in procs:
+        proc.start()
     failure = None
     try:
         jobs[0][0](*jobs[0][1])
     except BaseException as exc:
         failure = exc
     codes = []
-    for pid in pids:
-        _, status = os.waitpid(pid, 0)
-        codes.append(os.WEXITSTATUS(status) if os.WIFEXITED(status) else 1)
+    for proc in procs:
+        proc.join()
+        codes.append(proc.exitcode)
     if failure is not None:
         raise failure
     bad = [c for c in codes if c != 0]
     if bad:
-        raise _DrawingFailed(CHILD_DISK_FULL if CHILD_DISK_FULL in bad else bad[0])
+        raise _DrawingFailed(CHILD_DISK_FULL if CHILD_DISK_FULL in bad else 1)
     return []
 
 
-def _no_property_docs() -> None:
-    """As it imports them, matplotlib writes a table of every property into the docstring
-    of each Artist class's ``set`` (`matplotlib.artist.kwdoc`): 0.1-0.17 s of the child's
-    start-up (measured), for docstrings a drawing process never shows. The child imports
-    `matplotlib.artist` first and gives it a ``kwdoc`` that writes none; nothing is drawn
-    differently. Not done where the rest of matplotlib is already imported."""
-    if "matplotlib.figure" in sys.modules:
-        return
-    import matplotlib.artist
-    if callable(getattr(matplotlib.artist, "kwdoc", None)):
-        matplotlib.artist.kwdoc = lambda artist: ""
+def _draw_job(draw, args) -> None:
+    """One figure of `draw_parallel` in a fork of the child; the exit code says how it
+    went (`_exit_code`)."""
+    code = 0
+    try:
+        draw(*args)
+    except BaseException as exc:
+        code = _exit_code(exc)
+    finally:
+        sys.stderr.flush()
+    sys.exit(code)
 
 
 def _warm() -> None:
@@ -114,7 +108,6 @@ def _warm() -> None:
     unchanged). Mathtext's parser (70-80 ms to build) is not needed at all now: log axes
     are labelled in plain text (`frfplot.decade_label`), and the stabilization diagram's
     letters are glyph paths (`stabilization_plot.letter_marker`)."""
-    _no_property_docs()
     from matplotlib.backends.backend_agg import FigureCanvasAgg  # noqa: F401
     from matplotlib.figure import Figure  # noqa: F401
 
@@ -208,7 +201,10 @@ def _terminated(signum, frame):
     raise SystemExit(128 + signum)
 
 
-def _child(fd: int) -> None:
+def _child(fd: int, parent_end: int) -> None:
+    """The plotting child (a `multiprocessing` target): its jobs from ``fd`` until the
+    pipe ends, exit code 0 or `_exit_code`'s."""
+    os.close(parent_end)
     code = 0
     _IN_CHILD.append(True)
     import signal
@@ -226,15 +222,17 @@ def _child(fd: int) -> None:
         code = _exit_code(exc)
     finally:
         sys.stderr.flush()
-        os._exit(code)
+    sys.exit(code)
 
 
 class PlotWorker:
     """A forked plotting child waiting for its jobs (`start`, then `submit` early jobs and
     the last one, or `cancel`)."""
 
-    def __init__(self, pid: int, fd: int):
-        self.pid, self._fd = pid, fd
+    def __init__(self, proc, fd: int):
+        self._proc, self._fd = proc, fd
+        #: the child's process id while it is not yet waited for, then None
+        self.pid = proc.pid
         self._sender = None
         self._last_sent = False
         #: the child was gone before it took the whole last job (the caller draws instead)
@@ -242,18 +240,18 @@ class PlotWorker:
 
     @classmethod
     def start(cls) -> "PlotWorker | None":
-        if not hasattr(os, "fork") or os.environ.get("HAMMERLAB_NO_FORK"):
+        if "fork" not in multiprocessing.get_all_start_methods() or \
+                os.environ.get("HAMMERLAB_NO_FORK"):
             return None
         sys.stdout.flush()
         sys.stderr.flush()
         r, w = os.pipe()
-        pid = os.fork()
-        if pid == 0:
-            os.close(w)
-            _child(r)
+        proc = multiprocessing.get_context("fork").Process(
+            target=_child, args=(r, w), name="hammerlab-plots")
+        proc.start()
         os.close(r)
         os.set_inheritable(w, False)
-        return cls(pid, w)
+        return cls(proc, w)
 
     def submit(self, draw, args: tuple, last: bool = True) -> None:
         """Hand the job ``draw(*args)`` to the child, from a thread of this process.
@@ -302,17 +300,13 @@ class PlotWorker:
         stay behind (with SIGKILL it did, and every later matplotlib process then waited
         5 s for it). A last job already handed over is left to finish (only waited for);
         early jobs are not: their figures are in the child's memory only. Returns the
-        child's exit status (`wait`)."""
+        child's exit code (`wait`)."""
         if self._last_sent:
             return self.wait()
         # stopped first: an early job still being written (more than a pipe holds, to a
         # child that reads only after its imports) then fails at once instead of waiting
         if self.pid is not None:
-            import signal
-            try:
-                os.kill(self.pid, signal.SIGTERM)
-            except ProcessLookupError:
-                pass
+            self._proc.terminate()
         if self._sender is not None:
             self._sender.join()
             self._sender = None
@@ -320,17 +314,16 @@ class PlotWorker:
         return self.wait()
 
     def wait(self) -> int:
-        """The child's exit status (`os.waitpid`), once; the jobs' hand-off joined first
-        and the pipe closed (a child given no last job leaves after its early ones)."""
+        """The child's exit code (`multiprocessing.Process.exitcode`: ``-N`` if signal N
+        ended it); the jobs' hand-off joined first and the pipe closed (a child given no
+        last job leaves after its early ones)."""
         if self._sender is not None:
             self._sender.join()
             self._sender = None
         self._close()
-        if self.pid is None:
-            return 0
-        _, status = os.waitpid(self.pid, 0)
+        self._proc.join()
         self.pid = None
-        return status
+        return self._proc.exitcode
 
     def _close(self) -> None:
         if self._fd is not None:
@@ -363,7 +356,7 @@ def write_beside_plots(draw, args: tuple, write, pngs, *, plots: bool, name: str
     if worker is not None and worker.lost:     # the child died before its job: draw here
         return files + list(draw(*args))
     if worker is not None:
-        if os.WIFEXITED(status) and os.WEXITSTATUS(status) == CHILD_DISK_FULL:
+        if status == CHILD_DISK_FULL:
             import errno
             raise OSError(errno.ENOSPC, "No space left on device", name)
         if status != 0:
