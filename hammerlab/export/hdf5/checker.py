@@ -10,7 +10,6 @@ fletcher32 guards the numeric chunks too) and every attribute against the root's
 from __future__ import annotations
 
 import contextlib
-import os
 from pathlib import Path
 
 import h5py
@@ -118,30 +117,38 @@ def _check_seal(p: Path) -> None:
 
 
 def _locate_damage(p: Path) -> str:
-    if not hasattr(os, "fork"):
-        return "its content does not match the checksum written with it"
-    r, w = os.pipe()
-    pid = os.fork()
-    if pid == 0:                                      # the child: open and verify
-        os.close(r)
-        msg = "its content does not match the checksum written with it"
-        try:
-            with h5py.File(p, "r") as f:
-                verify(f, str(p))
-        except InputError as exc:
-            msg = exc.message.removeprefix("corrupt file: ")
-            msg = f"{msg} ({exc.key})" if exc.key else msg
-        except BaseException as exc:                  # noqa: BLE001 - reported as damage
-            msg = f"the HDF5 structure is damaged ({type(exc).__name__})"
-        os.write(w, msg.encode("utf-8", "replace")[:2000])
-        os._exit(0)
-    os.close(w)
-    with os.fdopen(r, "rb") as fh:
-        text = fh.read().decode("utf-8", "replace")
-    _, status = os.waitpid(pid, 0)
-    if os.WIFSIGNALED(status) or not text:
+    """Where a file whose digest does not match is damaged, from a child process that opens
+    and verifies it (a damaged structure can crash the HDF5 library, and with it the
+    process: the child's crash is reported as such)."""
+    import multiprocessing as mp
+    methods = mp.get_all_start_methods()
+    ctx = mp.get_context("fork" if "fork" in methods else "spawn")
+    parent, child = ctx.Pipe(duplex=False)
+    proc = ctx.Process(target=_verify_in_child, args=(str(p), child), daemon=True)
+    proc.start()
+    child.close()
+    try:
+        text = parent.recv() if parent.poll(60) else ""
+    except EOFError:                                  # the child died before it could say
+        text = ""
+    proc.join(60)
+    if proc.exitcode != 0 or not text:
         return "the HDF5 structure is damaged (the HDF5 library cannot read it)"
     return text
+
+
+def _verify_in_child(path: str, conn) -> None:
+    msg = "its content does not match the checksum written with it"
+    try:
+        with h5py.File(path, "r") as f:
+            verify(f, path)
+    except InputError as exc:
+        msg = exc.message.removeprefix("corrupt file: ")
+        msg = f"{msg} ({exc.key})" if exc.key else msg
+    except BaseException as exc:                      # noqa: BLE001 - reported as damage
+        msg = f"the HDF5 structure is damaged ({type(exc).__name__})"
+    conn.send(msg[:2000])
+    conn.close()
 
 
 def _present(f, path: str) -> bool:
