@@ -14,7 +14,7 @@ import numpy as np
 from scipy.optimize import brentq
 
 from ..errors import ConvergenceError
-from .geometry import AnnularBearing, build_network, known_group_pressures
+from .geometry import build_network, known_group_pressures
 from .orifice import orifice_mass_flow, restrictor_area
 from .reynolds import (FilmNetwork, annulus_squeeze_damping, film_coefficient,
                        solve_pockets, squeeze_damping, squeeze_number, unit_solution)

@@ -89,7 +89,7 @@ import numpy as np
 
 from ..arrays import readonly
 from ..modal_metrics import complexity, mpc, mpd_deg
-from .lsfd import lsfd, synthesize
+from .lsfd import lsfd
 from .polymax import plscf, pole_to_modal
 from .refine import fit_problem, refine_poles
 from .selection import (MERGE_REL, RESOLVE_SIGMAS, ZETA_MAX, background_poles,

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..configio import Field, Section, Tree, deep_merge, load_tree, load_yaml, shipped
+from ..configio import Field, Section, Tree, deep_merge, load_tree, shipped
 from ..errors import InputError
 from .. import units
 from ..limits import BOUNDS as B

@@ -23,7 +23,6 @@ import numpy as np
 
 from ..arrays import readonly
 from ..configio import Field, Section, load_tree
-from ..errors import InputError
 from ..structure.config import DIRECTIONS, parse_direction
 from ..structure.model import DOF_NAMES, Point, Stage, position_row
 

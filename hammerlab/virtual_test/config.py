@@ -14,9 +14,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ..configio import COMMAND_LINE, extends_bases, Field, Section, Tree, deep_merge, load_tree, plain, \
+from ..configio import COMMAND_LINE, extends_bases, Field, Section, Tree, load_tree, plain, \
     resolve_config, shipped, shipped_names
-from ..errors import InputError
 from ..limits import BOUNDS as B, MAX_SEED, check_job, estimate_test_job
 from ..structure.config import parse_direction
 

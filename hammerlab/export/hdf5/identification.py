@@ -19,7 +19,6 @@ import os
 from pathlib import Path
 
 import h5py
-import numpy as np
 
 from ... import __version__
 from ...atomic import atomic_path
