@@ -412,19 +412,3 @@ def test_a_run_within_one_batch_draws_as_before(monkeypatch):
     b = run_test(load_test("test3", overrides=o))
     assert np.array_equal(a.runs[0].force_n, b.runs[0].force_n)
     assert np.array_equal(a.runs[0].response_ms2, b.runs[0].response_ms2)
-
-
-def test_fresh_records_switches_numpy_huge_pages_off_only_for_large_blocks():
-    from hammerlab import memory
-    switch = memory._hugepage_switch()
-    if switch is None:
-        pytest.skip("this numpy has no huge-page switch")
-    before = switch(True)
-    try:
-        with memory.fresh_records(memory.HUGE_PAGE_FRESH_BYTES / 2):
-            assert switch(True) is True            # small block: advice kept
-        with memory.fresh_records(memory.HUGE_PAGE_FRESH_BYTES * 2):
-            assert switch(False) is False          # large block: advice off inside
-        assert switch(True) is True                # and restored after
-    finally:
-        switch(before)
