@@ -142,6 +142,7 @@ class SurveyResult:
     model_shapes: np.ndarray      # (n_out, n_band) model shapes at the measured DOFs
     mac: np.ndarray               # (n_modes, n_band)
     automac: np.ndarray           # (n_modes, n_modes)
+    model_automac: np.ndarray     # (n_band, n_band): the model shapes' MAC with each other
     pairs: tuple                  # (test index, model index) pairs
     visible: dict                 # model mode index -> prominence, dB (visible modes)
     table: tuple                  # TableMode rows
@@ -159,7 +160,7 @@ class SurveyResult:
         for name in ("output_directions", "frequency_hz", "H1", "coherence", "runs_H1",
                      "runs_coherence", "shapes", "rigid_q", "fit_residual", "body_rank",
                      "body_dofs", "model_band", "model_shapes", "mac", "automac",
-                     "set_frequencies_hz"):
+                     "model_automac", "set_frequencies_hz"):
             v = getattr(self, name)
             if v is not None:
                 object.__setattr__(self, name, readonly(np.asarray(v)))

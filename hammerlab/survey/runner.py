@@ -140,6 +140,7 @@ class _Shapes:
     model_shapes: np.ndarray
     mac: np.ndarray
     automac: np.ndarray
+    model_automac: np.ndarray
     f_test: np.ndarray
     pairs: list
     visible: dict
@@ -165,7 +166,8 @@ def _shapes(spec: SurveySpec, stage, modes, ms) -> _Shapes:
     else:
         visible = visible_modes(modes, out_rows, ref_rows, list(band))
     return _Shapes(directions, shapes, fit, tuple(measured_labels(modes, fit.q)), band,
-                   out_rows, model_shapes, mac_tm, mac_matrix(shapes, shapes), f_test,
+                   out_rows, model_shapes, mac_tm, mac_matrix(shapes, shapes),
+                   mac_matrix(model_shapes, model_shapes), f_test,
                    pair_modes(f_test, modes.frequency_hz[band], mac_tm), visible)
 
 
@@ -272,7 +274,8 @@ def run_survey(spec: SurveySpec, progress=None, stage_progress=None) -> SurveyRe
         runs_coherence=np.array([r.coherence for r in runs]),
         identification=ident, shapes=sh.shapes, rigid_q=fit.q, fit_residual=fit.residual,
         body_rank=fit.rank, body_dofs=fit.n_dofs, labels=sh.labels, model_band=sh.band,
-        model_shapes=sh.model_shapes, mac=sh.mac, automac=sh.automac, pairs=tuple(sh.pairs),
+        model_shapes=sh.model_shapes, mac=sh.mac, automac=sh.automac,
+        model_automac=sh.model_automac, pairs=tuple(sh.pairs),
         visible=sh.visible, table=table, table_matches=matches,
         table_summary=_table_summary(matches), rows=rows, consistency=consistency,
         set_frequencies_hz=set_freq, timings_s=timings,

@@ -216,8 +216,7 @@ def _survey(g, r: SurveyResult) -> None:
     _put(cg, "model_modes", np.asarray(r.model_band, np.int64) + 1)
     _put(cg, "mac", r.mac)
     _put(cg, "automac", r.automac)
-    from ...survey.shapes import mac_matrix
-    _put(cg, "model_automac", mac_matrix(r.model_shapes, r.model_shapes))
+    _put(cg, "model_automac", r.model_automac)
     _table(cg, "pairs", [{"test_mode": i + 1, "model_mode": int(r.model_band[j]) + 1,
                           "mac": float(r.mac[i, j])} for i, j in r.pairs],
            kinds={"test_mode": "int", "model_mode": "int", "mac": "float"},
