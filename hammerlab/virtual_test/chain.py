@@ -524,6 +524,7 @@ def run_test(spec: TestSpec, progress=None, chain: Chain | None = None,
         synthesis = frf_synthesis(ident.diagram, average.frequency_hz, average.H1)
     f = average.frequency_hz
     table = table_rows(spec)
+    bare = bare_rows(spec, table)       # the file's model rows; the rows' own unless given
     axis = np.array([modal_frf(chain.modes, row, chain.excitation_row, f, "accelerance")
                      for row in chain.axis_rows])
     return TestResult(spec=spec, stage=chain.stage, modes=chain.modes, hammer=chain.hammer,
@@ -532,8 +533,9 @@ def run_test(spec: TestSpec, progress=None, chain: Chain | None = None,
                       response_v_per_ms2=chain.response_v_per_ms2, runs=tuple(runs),
                       average=average, expected_h1=expected_h1(chain, f), model_axis=axis,
                       table=table,
-                      summary=compare(spec, chain, found, table, nominal=nominal,
+                      summary=compare(spec, chain, found, table,
+                                      nominal=bare if nominal is None else nominal,
                                       synthesis=synthesis),
                       outside_band=peaks_outside_band(spec, average), identification=ident,
-                      synthesis=synthesis,
+                      synthesis=synthesis, bare=bare,
                       elapsed_s=time.perf_counter() - t_start)

@@ -284,12 +284,10 @@ def _write_summary(sec, name: str, rows) -> None:
 def _write_stage_rows(sec, result: TestResult) -> None:
     """The table's rows against the stage's own modes, without the accelerometers (what
     ``hammerlab modes --compare`` gives; the index page shows them beside the tests):
-    ``result.bare``, or made here from the spec where the run did not carry it."""
-    if result.bare is not None:
-        m, assignment = result.bare
-    else:
-        from ...virtual_test.chain import bare_rows
-        m, assignment = bare_rows(result.spec, result.table)
+    ``result.bare``, as `chain.run_test` made it (none written without)."""
+    if result.bare is None:
+        return
+    m, assignment = result.bare
     mode_of = {mt.table.row: i for i, mt in assignment.row_of.items()}
     rows = []
     for mt in assignment.matches:
