@@ -151,9 +151,10 @@ def test_the_frf_figure_names_the_identification_method_of_the_test(tmp_path, me
     figure `run` draws and in the one `report` redraws from the file (both said "peaks"
     whatever the method was)."""
     from hammerlab.export.plots import frf_view
-    from hammerlab.export.report import _frf_view, _load
+    from hammerlab.export.hdf5 import read_result
+    from hammerlab.export.report import _frf_view
     result = run_test(load_test("test3", overrides=dict(SMALL,
                                                         processing={"method": method})))
     assert frf_view(result).method == method
     path = write_result(result, tmp_path / "test3.h5")
-    assert _frf_view(_load(path)).method == method
+    assert _frf_view(read_result(path)).method == method

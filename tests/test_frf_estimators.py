@@ -316,3 +316,24 @@ def test_blocked_averaging_equals_the_mean_over_all_records(chain_hits, monkeypa
     assert np.allclose(est.Gff, Gff, rtol=1e-12, atol=0)
     assert np.allclose(est.Gfy, Gfy, rtol=1e-10, atol=1e-12 * np.abs(Gfy).max())
     assert np.allclose(est.H1, Gfy / Gff, rtol=1e-10, equal_nan=True)
+
+
+def test_force_amplitude_of_an_impulse_is_flat_at_dt_times_its_windowed_height():
+    """A one-sample impulse of ``a`` N at sample k has ``dt |rfft|`` equal to ``dt a w_k``
+    on every line (its transform is ``a w_k exp(-i 2 pi f k dt)``); the axis is rfftfreq's,
+    and the amplitude is the modulus of `spectra`'s F."""
+    from hammerlab.frf.estimators import force_amplitude, spectra
+    fs, n, k, a = 1000.0, 64, 5, 3.0
+    x = np.zeros((2, n))
+    x[0, k], x[1, k + 1] = a, 2 * a
+    w = np.linspace(1.0, 0.5, n)
+    f, amp = force_amplitude(x, w, fs)
+    np.testing.assert_array_equal(f, np.arange(n // 2 + 1) * fs / n)
+    np.testing.assert_allclose(amp[0], a * w[k] / fs, rtol=1e-12)
+    np.testing.assert_allclose(amp[1], 2 * a * w[k + 1] / fs, rtol=1e-12)
+    _, F, _ = spectra(x, np.zeros((2, n)), w, None, fs)
+    np.testing.assert_allclose(amp, np.abs(F), rtol=1e-12)
+    f1, amp1 = force_amplitude(x[0], None, fs)        # one record, rectangular window
+    np.testing.assert_allclose(amp1, a / fs, rtol=1e-12)
+    with pytest.raises(ValueError):
+        force_amplitude(x, w[:-1], fs)

@@ -314,7 +314,8 @@ def test_the_runs_frf_png_has_the_synthesis_line(cli_run):
 
 
 def test_the_report_shows_the_synthesis_table_and_figure(cli_run, tmp_path):
-    from hammerlab.export.report import _frf_view, _load
+    from hammerlab.export.hdf5 import read_result
+    from hammerlab.export.report import _frf_view
     _, folder = cli_run
     h5 = folder / "test3.h5"
     a = _stored(folder)["attrs"]
@@ -325,7 +326,7 @@ def test_the_report_shows_the_synthesis_table_and_figure(cli_run, tmp_path):
     assert f"synthesis ({int(a['n_modes'])} modes + residuals)" in page
     assert f"<td>{a['synthesis_correlation'][0]:.5f}</td>" in page
     assert f"<td>{a['synthesis_error_pct'][0]:.3g}</td>" in page
-    view = _frf_view(_load(h5))
+    view = _frf_view(read_result(h5))
     np.testing.assert_array_equal(view.synthesis, _stored(folder)["Hs"])
     ax_m = draw_frf(view, [0]).axes[0]
     legend = [t.get_text() for t in ax_m.get_legend().get_texts()]

@@ -1,14 +1,15 @@
 """Review plots and a static HTML page redrawn from a hammerlab-impact HDF5 file alone.
 
-`write_report(h5_path, out_dir)` reads nothing but the file (through the layout's own table
-codec, `hammerlab.export.hdf5.codec`; no config, no model code), so what a reviewer sees is
-what the file holds. It writes into ``out_dir``:
+`write_report(h5_path, out_dir)` reads nothing but the file, through the one reader
+(`hammerlab.export.hdf5.read_result`, its `StoredResult`; no config, no model code), so
+what a reviewer sees is what the file holds. It writes into ``out_dir``:
 
 * ``frf_chNN.png`` per response channel: |H1| (log), phase and coherence of every run and
   of the run average, the picked peaks (per run, and the summary's mean per mode) and the
   paper's modal-table frequencies as vertical lines (matched rows solid, others dotted);
 * ``force.png``: the force pulses of every hit around the trigger (rejected hits in red)
-  and their spectra ``dt |rfft(w x)|`` with the stored force window;
+  and their amplitude spectra ``dt |rfft(w x)|`` with the stored force window
+  (`hammerlab.frf.estimators.force_amplitude` of the stored records);
 * ``hits.png``: peak force and contact duration per hit, accepted or rejected, by run;
 * ``index.html``: the key settings, the three figures, the comparison and summary tables, and
   the FRF synthesis of the identified model per FRF (its correlation and error; the
@@ -24,16 +25,14 @@ from __future__ import annotations
 import html
 from pathlib import Path
 
-import h5py
 import numpy as np
 import yaml
 from matplotlib.figure import Figure
 
+from ..frf.estimators import force_amplitude
 from .formatting import display_headers, display_rows
 from .frfplot import FRFView, build_frf_view, draw_frf
-from .hdf5.codec import read_table
-from .hdf5.layout import SYNTHESIS
-from .hdf5.reader import read_identification, read_synthesis
+from .hdf5.reader import read_result
 from .stabilization_plot import plot_stabilization
 from .staging import staged
 
@@ -44,126 +43,101 @@ DPI = 110
 
 
 # ----------------------------------------------------------------------------- reading
-def _table(ds) -> list[dict]:
-    """A table dataset as dict rows, read by the one table codec of the layout."""
-    return list(read_table(ds))
-
-
-def _store_mode(f) -> str:
-    """The file's store mode (root attribute ``store``; ``full`` without, as the checker)."""
-    v = f.attrs.get("store", "full")
-    return v.decode() if isinstance(v, bytes) else str(v)
-
-
 def _str_list(v) -> list[str]:
     return [x.decode() if isinstance(x, bytes) else str(x) for x in np.atleast_1d(v)]
 
 
-def _load(path: Path) -> dict:
-    with h5py.File(path, "r") as f:
-        name = next(iter(f["sections"]))
-        sec = f["sections"][name]
-        runs = []
-        for key in sorted(sec["runs"]):
-            g = sec["runs"][key]
-            hits = _table(g["hits"])
-            t = g["time"] if "time" in g else None
-            fr = g["frf"] if "frf" in g else None
+def _run_name(run) -> str:
+    """A run's name in the file (``runs/run_NN``), as the figures label it."""
+    return f"run_{run.run:02d}"
 
-            def get(grp, k):
-                return grp[k][()] if grp is not None and k in grp else None
-            if t is not None and "accepted" in t:
-                accepted = t["accepted"][()].astype(bool)
-                reason = list(t["reject_reason"].asstr()[()])
-            else:                               # a summary file: from the hit table
-                accepted = np.array([bool(h["accepted"]) for h in hits], bool)
-                reason = [str(h.get("reason") or "") for h in hits]
-            runs.append({
-                "name": key, "run": int(g.attrs["run"]),
-                "force": get(t, "force"), "time_s": get(t, "time_s"),
-                "accepted": accepted, "reason": reason,
-                "fs": float(t.attrs["sample_rate_hz"]) if t is not None
-                else float(sec.attrs["sample_rate_hz"]),
-                "pretrigger_s": float(sec.attrs["pretrigger_s"]),
-                "window_force": get(fr, "window_force"),
-                "f": get(fr, "frequency_hz"), "H1": get(fr, "H1"),
-                "coherence": get(fr, "coherence"), "Gff": get(fr, "Gff"),
-                "n_averages": int(fr.attrs["n_averages"]) if fr is not None
-                else int(g.attrs.get("n_accepted", 0)),
-                "peaks": _table(g["peaks"]), "hits": hits,
-            })
-        return {
-            "file": path, "root": {k: f.attrs[k] for k in f.attrs}, "store": _store_mode(f),
-            "test": name, "sec": {k: sec.attrs[k] for k in sec.attrs},
-            "channels": [c for c in _table(sec["channels"]) if c["role"] == "response"],
-            "paper": _table(sec["paper_table"]), "summary": _table(sec["summary"]),
-            "comparison": _table(sec["comparison"]),
-            "outside": _table(sec["outside_band"]) if "outside_band" in sec else [],
-            "identification": read_identification(sec["identification"])
-            if "identification" in sec else None,
-            "avg": {k: sec["average"][k][()] for k in sec["average"]}
-            if "average" in sec else {},
-            "synthesis": {k: sec[SYNTHESIS].attrs[k] for k in sec[SYNTHESIS].attrs}
-            if SYNTHESIS in sec else None,
-            "synthesis_model": read_synthesis(sec),
-            "runs": runs,
-        }
+
+def _responses(r) -> list[dict]:
+    """The response channels of a `StoredResult` (its ``channels`` of role response)."""
+    return [c for c in r.channels if c["role"] == "response"]
+
+
+def _method(r) -> str:
+    """The identification method the file's test used (``peaks`` without the group)."""
+    return r.identification.method if r.identification is not None else "peaks"
+
+
+def _n_averages(run) -> int:
+    """The hits a stored run averaged (its FRF's, or the run's count in a summary file)."""
+    return run.frf.n_averages if run.frf is not None else int(run.attrs.get("n_accepted", 0))
 
 
 # ----------------------------------------------------------------------------- figures
-def _frf_view(d) -> FRFView:
-    """The FRF figure's data from the file, by the builder of the figure `hammerlab run`
-    draws (`frfplot.build_frf_view`; the file keeps no noise-free H1)."""
-    sec, av = d["sec"], d["avg"]
-    gff = av["Gff"] if "Gff" in av else np.mean([r["Gff"] for r in d["runs"]], axis=0)
+def _frf_view(r) -> FRFView:
+    """The FRF figure's data from a `StoredResult`, by the builder of the figure `hammerlab
+    run` draws (`frfplot.build_frf_view`; the file keeps no noise-free H1)."""
+    sec, av = r.section_attrs, r.average
+    gff = av["Gff"] if "Gff" in av else np.mean([run.frf.Gff for run in r.runs], axis=0)
     return build_frf_view(
-        test=d["test"], description=str(sec["description"]),
-        reference=str(sec["excitation_dof_id"]), channels=[c["dof_id"] for c in d["channels"]],
+        test=r.test, description=str(sec["description"]),
+        reference=str(sec["excitation_dof_id"]), channels=[c["dof_id"] for c in _responses(r)],
         frequency_hz=av["frequency_hz"], average_h1=av["H1"], coherence=av["coherence"],
-        gff=gff, n_averages=sum(r["n_averages"] for r in d["runs"]),
-        runs=[(r["name"], r["H1"]) for r in d["runs"]],
-        modes=[(r["channel"], r["peak_hz_mean"], r["table_row"]) for r in d["summary"]],
-        table=[(t["row"], t["experiment_hz"]) for t in d["paper"]],
+        gff=gff, n_averages=sum(_n_averages(run) for run in r.runs),
+        runs=[(_run_name(run), run.frf.H1) for run in r.runs],
+        modes=[(m["channel"], m["peak_hz_mean"], m["table_row"]) for m in r.summary],
+        table=[(t["row"], t["experiment_hz"]) for t in r.paper_table],
         band_hz=(float(sec.get("min_frequency_hz", 0.0)),
                  float(sec.get("max_frequency_hz", np.inf))),
         min_coherence=float(sec.get("min_coherence", 0.0)),
-        outside_band=[(r["channel_index"], r["frequency_hz"]) for r in d["outside"]],
-        method=d["identification"].method if d["identification"] is not None else "peaks",
-        synthesis=d["synthesis_model"])
+        outside_band=[(o["channel_index"], o["frequency_hz"]) for o in r.outside_band],
+        method=_method(r), synthesis=r.synthesis)
 
 
-def _frf_figure(d, k: int, unwrapped_phase: bool = False) -> Figure:
-    return draw_frf(_frf_view(d), [k], unwrapped_phase=unwrapped_phase, dpi=DPI)
+def _frf_figure(r, k: int, unwrapped_phase: bool = False) -> Figure:
+    return draw_frf(_frf_view(r), [k], unwrapped_phase=unwrapped_phase, dpi=DPI)
 
 
-def _force_figure(d) -> Figure:
+def _force_window_s(r) -> tuple[float, float]:
+    """The time span the force figure shows, s: the pulse, and a rebound 2-8 ms after it."""
+    pre = float(r.section_attrs["pretrigger_s"])
+    longest = max((h["pulse_duration_s"] for run in r.runs for h in run.hits), default=1e-3)
+    return max(0.0, pre - max(2e-3, longest)), pre + max(12e-3, 8 * longest)
+
+
+def _draw_hit(ax_t, ax_f, t, sel, x, fr, F, keep, ok, lab) -> None:
+    """One hit's force pulse (time axes) and amplitude spectrum (frequency axes)."""
+    color = "tab:blue" if ok else "tab:red"
+    ax_t.plot(1e3 * t[sel], x[sel], color=color, lw=0.6, alpha=0.35 if ok else 0.8,
+              label=lab)
+    ax_f.semilogy(fr[keep], F[keep], color=color, lw=0.5, alpha=0.25 if ok else 0.7)
+
+
+def _db_lines(ax_f, spectra) -> None:
+    """-10 and -20 dB lines under the median first-line amplitude of the accepted hits."""
+    if not spectra:
+        return
+    ref = np.median([s[1] for s in spectra])
+    for db in (-10, -20):
+        ax_f.axhline(ref * 10 ** (db / 20), color="0.3", lw=0.6, ls=":")
+        ax_f.annotate(f"{db} dB", (0.99, ref * 10 ** (db / 20)),
+                      xycoords=("axes fraction", "data"), ha="right", va="bottom", fontsize=7)
+
+
+def _force_figure(r) -> Figure:
+    """Every hit's force pulse around the trigger and its amplitude spectrum ``dt |rfft(w
+    x)|`` with the stored force window (`frf.estimators.force_amplitude`), from a full
+    file's records."""
     fig = Figure(figsize=(10, 4.2), dpi=DPI, layout="constrained")
     ax_t, ax_f = fig.subplots(1, 2)
-    sec = d["sec"]
+    sec = r.section_attrs
     pre = float(sec["pretrigger_s"])
-    longest = max((h["pulse_duration_s"] for r in d["runs"] for h in r["hits"]), default=1e-3)
-    t_lo = max(0.0, pre - max(2e-3, longest))
-    t_hi = pre + max(12e-3, 8 * longest)   # the pulse, and a rebound 2-8 ms after it
-    first_rej = first_acc = True
+    t_lo, t_hi = _force_window_s(r)
+    labels = {True: "accepted hit", False: "rejected hit"}    # each given once
     spectra = []
-    for run in d["runs"]:
-        t = run["time_s"]
+    for run in r.runs:
+        t = run.time_s
         sel = (t >= t_lo) & (t <= t_hi)
-        dt = 1.0 / run["fs"]
-        F = dt * np.abs(np.fft.rfft(run["force"] * run["window_force"], axis=-1))
-        fr = np.fft.rfftfreq(run["force"].shape[-1], dt)
+        fr, F = force_amplitude(run.force_n, run.window_force,
+                                float(run.attrs["time"]["sample_rate_hz"]))
         keep = fr <= float(sec["bandwidth_hz"]) * (1 + 1e-12)
-        for h, ok in enumerate(run["accepted"]):
-            color = "tab:blue" if ok else "tab:red"
-            lab = None
-            if ok and first_acc:
-                lab, first_acc = "accepted hit", False
-            elif not ok and first_rej:
-                lab, first_rej = "rejected hit", False
-            ax_t.plot(1e3 * t[sel], run["force"][h, sel], color=color, lw=0.6,
-                      alpha=0.35 if ok else 0.8, label=lab)
-            ax_f.semilogy(fr[keep], F[h, keep], color=color, lw=0.5,
-                          alpha=0.25 if ok else 0.7)
+        for h, ok in enumerate(run.accepted):
+            _draw_hit(ax_t, ax_f, t, sel, run.force_n[h], fr, F[h], keep, ok,
+                      labels.pop(bool(ok), None))
             if ok:
                 spectra.append(F[h, keep])
     ax_t.axvline(1e3 * pre, color="k", lw=0.6, ls="--", label="trigger (pretrigger)")
@@ -173,13 +147,7 @@ def _force_figure(d) -> Figure:
     ax_t.set_ylabel("force [N]")
     ax_t.set_title(f"force pulses ({sec['hammer_model']}, {sec['hammer_tip']} tip)", fontsize=10)
     ax_t.legend(fontsize=7)
-    if spectra:
-        ref = np.median([s[1] for s in spectra])
-        for db in (-10, -20):
-            ax_f.axhline(ref * 10 ** (db / 20), color="0.3", lw=0.6, ls=":")
-            ax_f.annotate(f"{db} dB", (0.99, ref * 10 ** (db / 20)),
-                          xycoords=("axes fraction", "data"), ha="right", va="bottom",
-                          fontsize=7)
+    _db_lines(ax_f, spectra)
     ax_f.set_xlabel("frequency [Hz]")
     ax_f.set_ylabel("force spectrum |F(f)| [N s]")
     ax_f.set_title("force spectra of every hit (force window applied)", fontsize=10)
@@ -189,8 +157,8 @@ def _force_figure(d) -> Figure:
     return fig
 
 
-def _hits_figure(d) -> Figure:
-    durations = [1e3 * h["pulse_duration_s"] for run in d["runs"] for h in run["hits"]]
+def _hits_figure(r) -> Figure:
+    durations = [1e3 * h["pulse_duration_s"] for run in r.runs for h in run.hits]
     constant = bool(durations) and np.ptp(durations) <= 0.01 * np.mean(durations)
     fig = Figure(figsize=(10, 3.4 if constant else 5), dpi=DPI, layout="constrained")
     if constant:      # a linear tip: one duration, said in words instead of a flat line
@@ -198,14 +166,14 @@ def _hits_figure(d) -> Figure:
         ax_d = None
     else:
         ax_p, ax_d = fig.subplots(2, 1, sharex=True)
-    reasons = sorted({h["reason"] or "surplus" for run in d["runs"] for h in run["hits"]
+    reasons = sorted({h["reason"] or "surplus" for run in r.runs for h in run.hits
                       if not h["accepted"]})
     styles = dict(zip(reasons, zip("xs^Dv*", ("tab:red", "tab:orange", "tab:purple",
                                              "tab:brown", "tab:pink", "tab:olive"))))
     x0 = 0
     ticks, labels, seen = [], [], set()
-    for run in d["runs"]:
-        hits = run["hits"]
+    for run in r.runs:
+        hits = run.hits
         x = x0 + np.arange(1, len(hits) + 1)
         pk = np.array([h["peak_force_n"] for h in hits])
         du = 1e3 * np.array([h["pulse_duration_s"] for h in hits])
@@ -214,27 +182,28 @@ def _hits_figure(d) -> Figure:
         for ax, y in ((ax_p, pk), (ax_d, du))[:1 if constant else 2]:
             ax.plot(x[ok], y[ok], "o", color="tab:blue", ms=4,
                     label="accepted" if x0 == 0 and ax is ax_p else None)
-            for r in reasons:
-                sel = ~ok & (why == r)
+            for reason in reasons:
+                sel = ~ok & (why == reason)
                 if sel.any():
-                    m, c = styles[r]
+                    m, c = styles[reason]
                     ax.plot(x[sel], y[sel], m, color=c, ms=6, mfc="none",
-                            label=f"rejected: {r}" if ax is ax_p and r not in seen else None)
+                            label=f"rejected: {reason}" if ax is ax_p and reason not in seen
+                            else None)
                     if ax is ax_p:
-                        seen.add(r)
+                        seen.add(reason)
         ticks.append(x0 + (len(hits) + 1) / 2)
-        labels.append(f"{run['name']}\n{int(ok.sum())}/{len(hits)} accepted")
+        labels.append(f"{_run_name(run)}\n{int(ok.sum())}/{len(hits)} accepted")
         x0 += len(hits) + 2
         for ax in (ax_p, ax_d)[:1 if constant else 2]:
             ax.axvline(x0 - 1, color="0.7", lw=0.6)
-    ax_p.axhline(float(d["sec"]["nominal_force_n"]), color="0.4", lw=0.6, ls="--",
-                 label=f"nominal {float(d['sec']['nominal_force_n']):g} N")
+    ax_p.axhline(float(r.section_attrs["nominal_force_n"]), color="0.4", lw=0.6, ls="--",
+                 label=f"nominal {float(r.section_attrs['nominal_force_n']):g} N")
     ax_p.set_ylabel("peak force [N]")
     ax_p.legend(fontsize=7, ncol=3)
     title = "hit acceptance (every hit, in order)"
     if constant:
         title += (f"; contact duration {np.mean(durations):.3g} ms for every hit (the "
-                  f"{d['sec']['hammer_tip']} tip is linear: its contact time does not depend "
+                  f"{r.section_attrs['hammer_tip']} tip is linear: its contact time does not depend "
                   f"on the force)")
         ax_p.set_xticks(ticks, labels, fontsize=8)
     else:
@@ -270,23 +239,20 @@ SYNTHESIS_HEADERS = {"channel": "response", "reference": "reference",
                      "synthesis_error_pct": "error [%]"}
 
 
-def _synthesis_section(d) -> str:
+def _synthesis_section(r) -> str:
     """The FRF synthesis per FRF (correlation 0..1, error %), or why there is none."""
-    syn = d["synthesis"]
+    syn = r.synthesis
     if syn is None:
-        method = d["identification"].method if d["identification"] is not None else "peaks"
         why = ("peak picking (processing.method: peaks) fits each peak alone, not a modal "
-               "model of the FRF" if method == "peaks"
+               "model of the FRF" if _method(r) == "peaks"
                else "the file holds no synthesis of its identification")
         return f"<p>No FRF synthesis: {html.escape(why)}.</p>"
-    band = np.asarray(syn["band_hz"], float)
-    ref = str(d["sec"]["excitation_dof_id"])
+    band = syn.band_hz
+    ref = str(r.section_attrs["excitation_dof_id"])
     rows = [{"channel": c["dof_id"], "reference": ref, "synthesis_correlation": f"{corr:.5f}",
              "synthesis_error_pct": f"{err:.3g}"}
-            for c, corr, err in zip(d["channels"], np.atleast_1d(syn["synthesis_correlation"]),
-                                    np.atleast_1d(syn["synthesis_error_pct"]))]
-    lead = (f"{html.escape(d['synthesis_model'].label)}, "
-            f"{int(syn['n_background_poles'])} "
+            for c, corr, err in zip(_responses(r), syn.correlation[:, 0], syn.error_pct[:, 0])]
+    lead = (f"{html.escape(syn.label)}, {syn.n_background} "
             f"background poles, over {band[0]:g}-{band[1]:g} Hz against the pooled H1: "
             f"correlation = |&Sigma; H1 conj(Hs)|&sup2; / (&Sigma; |H1|&sup2; &Sigma; "
             f"|Hs|&sup2;), error = &Sigma; |H1 - Hs|&sup2; / &Sigma; |H1|&sup2; (the share of "
@@ -355,11 +321,11 @@ def doubt_note(rows, frequency_key: str, channel_key: str | None = None) -> str:
             f"paper's table (they keep their model partner):</p><ul>{items}</ul></div>")
 
 
-def _settings(d) -> list[tuple[str, str]]:
-    s, r = d["sec"], d["root"]
+def _settings(res) -> list[tuple[str, str]]:
+    s, r = res.section_attrs, res.attrs
     tau = float(s["exponential_tau_s"])
     return [
-        ("test", f"{d['test']}: {s['description']}"),
+        ("test", f"{res.test}: {s['description']}"),
         ("excitation", f"{s['excitation_dof_id']}: {s['hammer_model']}, {s['hammer_tip']} tip, "
                        f"{1e3 * float(s['hammer_sensitivity_v_per_n']):.4g} mV/N"),
         ("responses", f"{', '.join(_str_list(s['response_dof_ids']))}: {s['sensor_model']}, "
@@ -372,41 +338,41 @@ def _settings(d) -> list[tuple[str, str]]:
         ("windows", f"force {1e3 * float(s['force_window_s']):g} ms, "
                     + ("no exponential window" if not np.isfinite(tau)
                        else f"exponential tau {tau:g} s")),
-        ("runs", ", ".join(f"{r_['name']}: {int(r_['accepted'].sum())}/{r_['accepted'].size} "
-                           f"hits accepted" for r_ in d["runs"])),
-        ("file", f"{Path(d['file']).name}: {r['format']}, hammerlab {r['hammerlab_version']}, "
+        ("runs", ", ".join(f"{_run_name(r_)}: {int(r_.accepted.sum())}/{r_.accepted.size} "
+                           f"hits accepted" for r_ in res.runs)),
+        ("file", f"{res.path.name}: {r['format']}, hammerlab {r['hammerlab_version']}, "
                  f"seed {r['seed']}, written {r['created_utc']}"
                  + {"full": "", "frf": "; store frf: no time records, so no force figure",
                     "summary": "; store summary: tables only, no FRF figures"
-                    }.get(d["store"], f"; store {d['store']}")),
+                    }.get(res.store, f"; store {res.store}")),
     ]
 
 
-def _page(d, images) -> str:
+def _page(r, images) -> str:
     settings = "\n".join(f"<tr><th>{html.escape(k)}</th><td>{html.escape(v)}</td></tr>"
-                         for k, v in _settings(d))
+                         for k, v in _settings(r))
     figs = "\n".join(f'<figure><img src="{html.escape(p.name)}" alt="{html.escape(cap)}">'
                      f"<figcaption>{html.escape(cap)}</figcaption></figure>"
                      for p, cap in images)
-    cfg = yaml.safe_load(str(d["root"]["config_yaml"]))
+    cfg = r.config
     return f"""<!DOCTYPE html>
 <html lang="en"><head><meta charset="utf-8">
-<title>{html.escape(d['test'])}: hammerlab review</title>
+<title>{html.escape(r.test)}: hammerlab review</title>
 <style>
 {PAGE_STYLE}
 pre {{ background: #f6f6f6; padding: 0.5em; font-size: 0.8em; overflow-x: auto; }}
 </style></head><body>
-<h1>{html.escape(d['test'])}: impact-test review</h1>
-<p>Redrawn from <code>{html.escape(Path(d['file']).name)}</code> alone.</p>
+<h1>{html.escape(r.test)}: impact-test review</h1>
+<p>Redrawn from <code>{html.escape(r.path.name)}</code> alone.</p>
 <table>{settings}</table>
 <h2>Comparison with the paper's modal table</h2>
-{_html_table(d['comparison'], COMPARISON_COLUMNS)}
-{doubt_note(d['summary'], 'peak_hz_mean', 'channel')}
+{_html_table(r.comparison, COMPARISON_COLUMNS)}
+{doubt_note(r.summary, 'peak_hz_mean', 'channel')}
 {figs}
 <h2>FRF synthesis of the identified modes</h2>
-{_synthesis_section(d)}
+{_synthesis_section(r)}
 <h2>All modes seen across the runs (summary)</h2>
-{_html_table(d['summary'], SUMMARY_COLUMNS)}
+{_html_table(r.summary, SUMMARY_COLUMNS)}
 <h2>Resolved test configuration</h2>
 <pre>{html.escape(yaml.safe_dump(cfg, sort_keys=False))}</pre>
 </body></html>
@@ -428,31 +394,31 @@ def write_report(h5_path, out_dir, unwrapped_phase: bool = False) -> list[Path]:
     list of Path
         The PNGs, then ``index.html``.
     """
-    d = _load(Path(h5_path))
+    r = read_result(h5_path, verify_content=False)   # the content: the caller's check
     final = Path(out_dir)
     with staged(final) as out:                   # a failure leaves no half report
         images = []
-        for k, ch in enumerate(d["channels"] if d["avg"] else ()):   # none in a summary file
+        for k, ch in enumerate(_responses(r) if r.average else ()):   # none in a summary file
             p = out / f"frf_ch{k + 1:02d}.png"
-            _frf_figure(d, k, unwrapped_phase).savefig(p)
+            _frf_figure(r, k, unwrapped_phase).savefig(p)
             images.append((p, f"H1, phase and coherence {ch['dof_id']} / "
-                              f"{d['sec']['excitation_dof_id']}, runs and average"
+                              f"{r.section_attrs['excitation_dof_id']}, runs and average"
                               + (", and its synthesis from the identified modes"
-                                 if d["synthesis"] is not None else "")))
-        if all(r["force"] is not None for r in d["runs"]):    # time records: a full file
+                                 if r.synthesis is not None else "")))
+        if all(run.force_n is not None for run in r.runs):    # time records: a full file
             p = out / "force.png"
-            _force_figure(d).savefig(p)
+            _force_figure(r).savefig(p)
             images.append((p, "force pulses and spectra of every hit"))
         p = out / "hits.png"
-        _hits_figure(d).savefig(p)
+        _hits_figure(r).savefig(p)
         images.append((p, "hit acceptance"))
-        if d["identification"] is not None and hasattr(d["identification"], "diagram"):
+        if r.identification is not None and hasattr(r.identification, "diagram"):
             p = out / "stabilization.png"   # (images[1]: after the first FRF, if any)
-            plot_stabilization(d["identification"].diagram, p,
-                               title=f"{d['test']}: stabilization diagram of the pooled FRF")
+            plot_stabilization(r.identification.diagram, p,
+                               title=f"{r.test}: stabilization diagram of the pooled FRF")
             images.insert(1, (p, "stabilization diagram (pLSCF over model orders) of the "
                                  "pooled FRF, with the selected modes"))
         page = out / "index.html"
-        page.write_text(_page(d, images), encoding="utf-8")
+        page.write_text(_page(r, images), encoding="utf-8")
         written = [p for p, _ in images] + [page]
     return [final / p.name for p in written]

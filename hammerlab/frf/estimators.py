@@ -39,6 +39,7 @@ from ..sensors.daq import SAMPLE_RATE_PER_BANDWIDTH
 __all__ = [
     "FRFEstimate",
     "spectra",
+    "force_amplitude",
     "h1_h2",
     "estimate_from_spectra",
     "pool",
@@ -164,6 +165,24 @@ def spectra(force, response, window_force, window_response, fs: float):
     F = dt * np.fft.rfft(force * wf, axis=-1)
     Y = dt * np.fft.rfft(response * wy, axis=-1)
     return np.fft.rfftfreq(n, dt), F, Y
+
+
+def force_amplitude(force, window_force, fs: float):
+    """The amplitude spectrum of each windowed force record: ``dt |rfft(w x)|``.
+
+    ``force`` is N, shape (hits, n) (or (n,)); ``window_force`` of length n (None:
+    rectangular); ``fs`` in Hz. Returns ``(frequency_hz, |F|)``: the ``n//2 + 1`` lines
+    of `spectra` (Hz) and ``|F|`` in N s, shape (hits, lines) (or (lines,)), the modulus
+    of `spectra`'s ``F`` (scaled after the modulus is taken).
+    """
+    if not np.isfinite(fs) or fs <= 0:
+        raise invalid(f"sampling frequency {fs=} Hz must be > 0")
+    force = np.asarray(force, float)
+    n = force.shape[-1]
+    dt = 1.0 / fs
+    amplitude = dt * np.abs(np.fft.rfft(force * _window(window_force, n, "window_force"),
+                                        axis=-1))
+    return np.fft.rfftfreq(n, dt), amplitude
 
 
 def _one_sided_factor(n: int) -> np.ndarray:
