@@ -9,7 +9,8 @@ what a reviewer sees is what the file holds. It writes into ``out_dir``:
   paper's modal-table frequencies as vertical lines (matched rows solid, others dotted);
 * ``force.png``: the force pulses of every hit around the trigger (rejected hits in red)
   and their amplitude spectra ``dt |rfft(w x)|`` with the stored force window
-  (`hammerlab.frf.estimators.force_amplitude` of the stored records);
+  (`StoredRun.force_amplitude`: `hammerlab.frf.estimators.force_amplitude` of the stored
+  records);
 * ``hits.png``: peak force and contact duration per hit, accepted or rejected, by run;
 * ``index.html``: the key settings, the three figures, the comparison and summary tables, and
   the FRF synthesis of the identified model per FRF (its correlation and error; the
@@ -29,7 +30,6 @@ import numpy as np
 import yaml
 from matplotlib.figure import Figure
 
-from ..frf.estimators import force_amplitude
 from .formatting import display_headers, display_rows
 from .frfplot import FRFView, build_frf_view, draw_frf
 from .hdf5.reader import read_result
@@ -120,8 +120,8 @@ def _db_lines(ax_f, spectra) -> None:
 
 def _force_figure(r) -> Figure:
     """Every hit's force pulse around the trigger and its amplitude spectrum ``dt |rfft(w
-    x)|`` with the stored force window (`frf.estimators.force_amplitude`), from a full
-    file's records."""
+    x)|`` with the stored force window (`StoredRun.force_amplitude`), from a full file's
+    records."""
     fig = Figure(figsize=(10, 4.2), dpi=DPI, layout="constrained")
     ax_t, ax_f = fig.subplots(1, 2)
     sec = r.section_attrs
@@ -132,8 +132,7 @@ def _force_figure(r) -> Figure:
     for run in r.runs:
         t = run.time_s
         sel = (t >= t_lo) & (t <= t_hi)
-        fr, F = force_amplitude(run.force_n, run.window_force,
-                                float(run.attrs["time"]["sample_rate_hz"]))
+        fr, F = run.force_amplitude()
         keep = fr <= float(sec["bandwidth_hz"]) * (1 + 1e-12)
         for h, ok in enumerate(run.accepted):
             _draw_hit(ax_t, ax_f, t, sel, run.force_n[h], fr, F[h], keep, ok,

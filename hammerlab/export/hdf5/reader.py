@@ -9,7 +9,7 @@ import h5py
 import numpy as np
 import yaml
 
-from ...frf.estimators import FRFEstimate
+from ...frf.estimators import FRFEstimate, force_amplitude
 from .checker import check_file, store_mode
 from .codec import attrs_dict, read_table
 from .layout import DERIVED_H2_ATTR, STORE_MODES, SYNTHESIS, entry_for
@@ -38,6 +38,15 @@ class StoredRun:
     peaks: tuple                   # per channel: tuple of dicts (Peak fields)
     hits: tuple                    # dicts, HitRow.as_dict()
     attrs: dict
+
+    def force_amplitude(self):
+        """``(frequency_hz, |F|)`` of every hit's stored force record with the stored force
+        window: `frf.estimators.force_amplitude` (Hz; N s, hits x lines, up to fs/2);
+        None for a file without records (store ``frf`` or ``summary``)."""
+        if self.force_n is None:
+            return None
+        return force_amplitude(self.force_n, self.window_force,
+                               float(self.attrs["time"]["sample_rate_hz"]))
 
 
 @dataclass(frozen=True)
