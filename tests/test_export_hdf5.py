@@ -192,6 +192,38 @@ def test_runs_keep_rejected_hits(result, h5file):
             assert g["time"].attrs["pretrigger_s"] == result.spec.acquisition.pretrigger_s
 
 
+def test_stored_runs_give_every_hit_s_force_amplitude_spectrum(result, h5file, tmp_path):
+    """`StoredRun.force_amplitude`: ``dt |rfft(w x)|`` of every stored hit (rejected ones
+    too) with the stored force window, against numpy's FFT of the result's own records;
+    None for a file without records (store frf)."""
+    stored = read_result(h5file)
+    for run, got in zip(result.runs, stored.runs):
+        f, amp = got.force_amplitude()
+        dt = 1.0 / result.sample_rate_hz
+        want = dt * np.abs(np.fft.rfft(np.asarray(run.force_n) * run.window_force, axis=-1))
+        assert amp.shape == (len(run.hits), result.n_samples // 2 + 1)
+        np.testing.assert_allclose(amp, want, rtol=1e-12, atol=0)
+        np.testing.assert_allclose(f, np.arange(f.size) * result.sample_rate_hz
+                                   / result.n_samples, rtol=1e-15)
+    reduced = write_result(result, tmp_path / "frf.h5", store="frf")
+    assert all(r.force_amplitude() is None for r in read_result(reduced).runs)
+
+
+def test_the_writer_solves_no_eigenproblem(result, tmp_path, monkeypatch):
+    """The file's ``model_rows`` are the result's own (`TestResult.bare`, made by
+    `run_test`): writing solves no stage model."""
+    import hammerlab.structure.modal as modal
+    assert result.bare is not None
+
+    def no_solve(*a, **k):
+        raise AssertionError("the writer solved an eigenproblem")
+    monkeypatch.setattr(modal, "modes", no_solve)
+    path = write_result(result, tmp_path / "t.h5")
+    m, assignment = result.bare
+    assert ({r["table_row"]: r["model_hz"] for r in read_result(path).model_rows}
+            == {mt.table.row: mt.frequency_hz for mt in assignment.matches})
+
+
 # ----------------------------------------------------------------------------- independence
 INDEPENDENT_H1 = textwrap.dedent("""
     import sys

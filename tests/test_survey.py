@@ -389,6 +389,23 @@ def test_close_pair_separated_by_shape(pair):
     assert pair.automac[i, k] <= AUTOMAC_MAX
 
 
+def test_the_model_automac_is_the_result_s_and_the_file_writes_it(pair, pair_outputs):
+    """The model's AutoMAC over its band modes at the measured DOFs is a field of the
+    result (written, not computed, by the survey writer): ``|a^H b|^2 / (|a|^2 |b|^2)`` of
+    the model shapes, 1 on the diagonal, symmetric."""
+    a = np.asarray(pair.model_shapes)
+    num = np.abs(np.conj(a).T @ a) ** 2
+    norm = np.sum(np.abs(a) ** 2, axis=0)
+    np.testing.assert_allclose(pair.model_automac, num / np.outer(norm, norm), rtol=1e-12,
+                               atol=1e-14)
+    np.testing.assert_allclose(np.diag(pair.model_automac), 1.0, rtol=1e-12)
+    np.testing.assert_allclose(pair.model_automac, pair.model_automac.T, atol=1e-14)
+    folder, _ = pair_outputs
+    with h5py.File(folder / "pair.h5") as f:
+        np.testing.assert_array_equal(f["survey/correlation/model_automac"][()],
+                                      pair.model_automac)
+
+
 def test_every_visible_mode_identified_on_the_block(pair):
     paired = {int(pair.model_band[j]): i for i, j in pair.pairs}
     for j in pair.visible:
