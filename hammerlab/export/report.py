@@ -156,61 +156,78 @@ def _force_figure(r) -> Figure:
     return fig
 
 
+#: marker and colour of each rejection reason in the hit figure, in the reasons' sorted order
+REJECT_STYLES = tuple(zip("xs^Dv*", ("tab:red", "tab:orange", "tab:purple", "tab:brown",
+                                     "tab:pink", "tab:olive")))
+
+
+def _reject_styles(r) -> dict:
+    """``{reason: (marker, colour)}`` of the file's rejected hits (``surplus`` for a hit
+    rejected for none), in sorted order."""
+    reasons = sorted({h["reason"] or "surplus" for run in r.runs for h in run.hits
+                      if not h["accepted"]})
+    return dict(zip(reasons, REJECT_STYLES))
+
+
+def _plot_run_hits(axes, x, series, ok, why, styles, seen: set, first: bool) -> None:
+    """One run's hits at ``x`` on each of ``axes`` (its values in ``series``): accepted
+    ones as dots, rejected ones by reason; the first axes' legend names each reason once
+    (``seen``) and the accepted ones for the ``first`` run."""
+    for ax, y in zip(axes, series):
+        main = ax is axes[0]
+        ax.plot(x[ok], y[ok], "o", color="tab:blue", ms=4,
+                label="accepted" if first and main else None)
+        for reason, (m, c) in styles.items():
+            sel = ~ok & (why == reason)
+            if sel.any():
+                ax.plot(x[sel], y[sel], m, color=c, ms=6, mfc="none",
+                        label=f"rejected: {reason}" if main and reason not in seen else None)
+                if main:
+                    seen.add(reason)
+
+
 def _hits_figure(r) -> Figure:
+    """Peak force and (unless the tip's contact time is one for every hit) contact duration
+    of every hit, run after run, accepted or rejected by reason."""
+    sec = r.section_attrs
     durations = [1e3 * h["pulse_duration_s"] for run in r.runs for h in run.hits]
     constant = bool(durations) and np.ptp(durations) <= 0.01 * np.mean(durations)
     fig = Figure(figsize=(10, 3.4 if constant else 5), dpi=DPI, layout="constrained")
-    if constant:      # a linear tip: one duration, said in words instead of a flat line
-        ax_p = fig.subplots(1, 1)
-        ax_d = None
-    else:
-        ax_p, ax_d = fig.subplots(2, 1, sharex=True)
-    reasons = sorted({h["reason"] or "surplus" for run in r.runs for h in run.hits
-                      if not h["accepted"]})
-    styles = dict(zip(reasons, zip("xs^Dv*", ("tab:red", "tab:orange", "tab:purple",
-                                             "tab:brown", "tab:pink", "tab:olive"))))
+    # a linear tip: one duration, said in words instead of a flat line
+    axes = [fig.subplots(1, 1)] if constant else list(fig.subplots(2, 1, sharex=True))
+    styles = _reject_styles(r)
     x0 = 0
     ticks, labels, seen = [], [], set()
     for run in r.runs:
         hits = run.hits
         x = x0 + np.arange(1, len(hits) + 1)
-        pk = np.array([h["peak_force_n"] for h in hits])
-        du = 1e3 * np.array([h["pulse_duration_s"] for h in hits])
         ok = np.array([h["accepted"] for h in hits], bool)
+        series = (np.array([h["peak_force_n"] for h in hits]),
+                  1e3 * np.array([h["pulse_duration_s"] for h in hits]))
         why = np.array([h["reason"] or "surplus" for h in hits])
-        for ax, y in ((ax_p, pk), (ax_d, du))[:1 if constant else 2]:
-            ax.plot(x[ok], y[ok], "o", color="tab:blue", ms=4,
-                    label="accepted" if x0 == 0 and ax is ax_p else None)
-            for reason in reasons:
-                sel = ~ok & (why == reason)
-                if sel.any():
-                    m, c = styles[reason]
-                    ax.plot(x[sel], y[sel], m, color=c, ms=6, mfc="none",
-                            label=f"rejected: {reason}" if ax is ax_p and reason not in seen
-                            else None)
-                    if ax is ax_p:
-                        seen.add(reason)
+        _plot_run_hits(axes, x, series, ok, why, styles, seen, x0 == 0)
         ticks.append(x0 + (len(hits) + 1) / 2)
         labels.append(f"{_run_name(run)}\n{int(ok.sum())}/{len(hits)} accepted")
         x0 += len(hits) + 2
-        for ax in (ax_p, ax_d)[:1 if constant else 2]:
+        for ax in axes:
             ax.axvline(x0 - 1, color="0.7", lw=0.6)
-    ax_p.axhline(float(r.section_attrs["nominal_force_n"]), color="0.4", lw=0.6, ls="--",
-                 label=f"nominal {float(r.section_attrs['nominal_force_n']):g} N")
+    ax_p = axes[0]
+    ax_p.axhline(float(sec["nominal_force_n"]), color="0.4", lw=0.6, ls="--",
+                 label=f"nominal {float(sec['nominal_force_n']):g} N")
     ax_p.set_ylabel("peak force [N]")
     ax_p.legend(fontsize=7, ncol=3)
     title = "hit acceptance (every hit, in order)"
     if constant:
         title += (f"; contact duration {np.mean(durations):.3g} ms for every hit (the "
-                  f"{r.section_attrs['hammer_tip']} tip is linear: its contact time does not depend "
+                  f"{sec['hammer_tip']} tip is linear: its contact time does not depend "
                   f"on the force)")
         ax_p.set_xticks(ticks, labels, fontsize=8)
     else:
-        ax_d.set_ylabel("contact duration [ms]")
-        ax_d.set_xticks(ticks, labels, fontsize=8)
-        ax_d.ticklabel_format(axis="y", useOffset=False)
+        axes[1].set_ylabel("contact duration [ms]")
+        axes[1].set_xticks(ticks, labels, fontsize=8)
+        axes[1].ticklabel_format(axis="y", useOffset=False)
     ax_p.set_title(title, fontsize=9)
-    for ax in (ax_p, ax_d)[:1 if constant else 2]:
+    for ax in axes:
         ax.grid(True, lw=0.3, alpha=0.5)
     return fig
 
