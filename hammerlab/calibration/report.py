@@ -212,7 +212,8 @@ def plot_errors(cal, path) -> None:
     ax.set_xlabel("Table 2 row (measured frequency, shape)")
     ax.set_ylabel("frequency error vs measurement [%]")
     ax.set_title("Per-mode error before / after calibration (hatched: shape disagrees; x: unmatched)")
-    ax.legend()
+    if ax.get_legend_handles_labels()[0]:        # no legend over a figure without bars
+        ax.legend()
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)
