@@ -209,3 +209,72 @@ def test_no_import_from_a_lower_layer_to_a_higher_one(graph):
                 for a, targets in graph.items() for b in targets
                 if layer_of(b) > layer_of(a))
     assert up == []
+
+
+# ------------------------------------------------------------------ public APIs only
+THIRD_PARTY = ("numpy", "h5py", "matplotlib", "atexit", "scipy", "pandas")
+
+
+def _private(name: str) -> bool:
+    return any(p.startswith("_") and not (p.startswith("__") and p.endswith("__"))
+               for p in name.split("."))
+
+
+def private_uses(source: str) -> list[str]:
+    """The private names of `THIRD_PARTY` libraries ``source`` reaches: ``from
+    numpy._x import y``, ``import h5py._hl``, ``np._set_x(...)`` (through the module's
+    alias), ``from matplotlib import _docstring``."""
+    tree = ast.parse(source)
+    aliases, found = {}, []
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            for a in node.names:
+                if a.name.split(".")[0] in THIRD_PARTY:
+                    if _private(a.name):
+                        found.append(a.name)
+                    aliases[a.asname or a.name.split(".")[0]] = a.name if a.asname else \
+                        a.name.split(".")[0]
+        elif isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
+            if node.module.split(".")[0] in THIRD_PARTY:
+                for a in node.names:
+                    full = f"{node.module}.{a.name}"
+                    if _private(full):
+                        found.append(full)
+                    elif a.asname or a.name:
+                        aliases[a.asname or a.name] = full
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Attribute) and _private(node.attr):
+            chain, base = [node.attr], node.value
+            while isinstance(base, ast.Attribute):
+                chain.append(base.attr)
+                base = base.value
+            if isinstance(base, ast.Name) and base.id in aliases:
+                found.append(".".join([aliases[base.id], *reversed(chain)]))
+        elif (isinstance(node, ast.Call) and isinstance(node.func, ast.Name)
+              and node.func.id in ("getattr", "setattr", "hasattr") and len(node.args) >= 2
+              and isinstance(node.args[1], ast.Constant) and isinstance(node.args[1].value, str)
+              and _private(node.args[1].value)):
+            base = node.args[0]
+            while isinstance(base, ast.Attribute) or (
+                    isinstance(base, ast.Call) and isinstance(base.func, ast.Name)
+                    and base.func.id == "getattr" and base.args):
+                base = base.value if isinstance(base, ast.Attribute) else base.args[0]
+            if isinstance(base, ast.Name) and base.id in aliases:
+                found.append(f"{aliases[base.id]}...{node.args[1].value}")
+    return found
+
+
+def test_the_private_api_check_sees_what_it_must():
+    src = ("import numpy as np\nimport h5py\nfrom h5py._hl.filters import fill_dcpl\n"
+           "import atexit\natexit._run_exitfuncs()\nnp.core._x = 1\n"
+           "from matplotlib import _docstring\nnp.linalg.solve\n"
+           "getattr(getattr(np, m, None), '_set_madvise_hugepage', None)\n")
+    assert sorted(private_uses(src)) == sorted([
+        "h5py._hl.filters.fill_dcpl", "atexit._run_exitfuncs", "numpy.core._x",
+        "matplotlib._docstring", "numpy..._set_madvise_hugepage"])
+
+
+def test_the_package_uses_no_private_api_of_its_libraries():
+    bad = {str(p.relative_to(ROOT.parent)): private_uses(p.read_text())
+           for p in ROOT.rglob("*.py")}
+    assert {k: v for k, v in bad.items() if v} == {}
