@@ -344,12 +344,7 @@ def _write_section(sec, result: TestResult, store: str = "full") -> None:
     set_attrs(avg, {"n_runs": len(result.runs), "reference": spec.excitation.dof_id,
                     "channels": dof_ids, "n_averages": int(av.n_averages)})
     _put(avg, "frequency_hz", av.frequency_hz)
-    _put(avg, "H1", av.H1)
-    _write_h2(avg, av, store)
-    _put(avg, "coherence", av.coherence)
-    _put(avg, "Gff", av.Gff)
-    _put(avg, "Gyy", av.Gyy)
-    _put(avg, "Gfy", av.Gfy)
+    _put_estimate(avg, av, store)
     if result.synthesis is not None:
         _write_synthesis(avg, result.synthesis)
     runs = sec.create_group("runs")
@@ -481,6 +476,17 @@ def _run_attrs(g, run) -> None:
                   "n_accepted": int(np.sum(run.accepted))})
 
 
+def _put_estimate(g, est, store: str) -> None:
+    """An `FRFEstimate`'s H1, H2 (`_write_h2`), coherence and spectral densities in ``g``
+    (the average's and each run's ``frf`` group)."""
+    _put(g, "H1", est.H1)
+    _write_h2(g, est, store)
+    _put(g, "coherence", est.coherence)
+    _put(g, "Gff", est.Gff)
+    _put(g, "Gyy", est.Gyy)
+    _put(g, "Gfy", est.Gfy)
+
+
 def _write_h2(g, est, store: str) -> None:
     """H2, or, in a reduced file, the note that it is left out because the stored spectra
     give it back bit for bit (``Gyy / conj(Gfy)``, `estimate_from_spectra`): checked here,
@@ -554,12 +560,7 @@ def _write_run(g, run, result: TestResult, dof_ids, store: str = "full") -> None
         fg["frequency_hz"] = avg["frequency_hz"]    # a hard link: the same lines, stored once
     else:
         _put(fg, "frequency_hz", est.frequency_hz)
-    _put(fg, "H1", est.H1)
-    _write_h2(fg, est, store)
-    _put(fg, "coherence", est.coherence)
-    _put(fg, "Gff", est.Gff)
-    _put(fg, "Gyy", est.Gyy)
-    _put(fg, "Gfy", est.Gfy)
+    _put_estimate(fg, est, store)
     if time_records:
         _put(fg, "window_force", run.window_force)
         _put(fg, "window_response", run.window_response)
