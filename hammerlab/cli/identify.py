@@ -1,5 +1,10 @@
 """`hammerlab identify FILE.h5`: re-identify a stored test's modes (wide-band or peaks).
 
+`hammerlab identify MEASURED.uff` (or ``.unv``, ``.csv``, ``.npz``; any file that is not
+hammerlab's HDF5) reads a measured FRF set (`hammerlab.measured`) and identifies it the
+same way (`hammerlab.measured.identify.identify_measured`); it writes modes.csv,
+shapes.csv, synthesis.csv and, for polymax, stabilization.png and identification.h5.
+
 ``--select F1,F2,...`` or ``--poles FILE.csv`` (`picks`) replace the wide-band
 identification's automatic selection by the user's pick, as a manual pick in a
 Testlab/PolyMAX stabilization diagram (`hammerlab.identification.manual` says the rules).
@@ -220,8 +225,20 @@ def _write_wideband(stored, ident, out: Path, h5file, rows, poles_path) -> list:
 @click.option("--out", "out_dir", type=click.Path(file_okay=False), default=None,
               help="Folder for modes.csv, stabilization.png and identification.h5 "
                    "[default: FILE_identify/].")
+@click.option("--geometry", "geometry_path", default=None, metavar="G.yaml",
+              type=click.Path(dir_okay=False),
+              help="A measured file's geometry (docs/measured.md): node positions and "
+                   "frames for a CSV or NumPy set.")
+@click.option("--exp-window", "exp_window", default=None, metavar="TAU",
+              help="A measured file's exponential window time constant with its unit, "
+                   "e.g. 0.5s (removed from every pole) [default: none].")
+@click.option("--averages", type=click.IntRange(1, 100000), default=None,
+              help="A measured file's number of averages, with its coherence the fit's "
+                   "weights [default: 'N averages' in the FRFs' ID line 2, else unit "
+                   "weights].")
 @FORMAT
-def identify(h5file, method, band, max_order, select, poles_path, out_dir, fmt):
+def identify(h5file, method, band, max_order, select, poles_path, out_dir, geometry_path,
+             exp_window, averages, fmt):
     """Re-identify the modes of a stored test: per run, then mean and std over the runs.
 
     Prints the modes and writes modes.csv and, for polymax, stabilization.png and
@@ -233,6 +250,10 @@ def identify(h5file, method, band, max_order, select, poles_path, out_dir, fmt):
     from ..export.tables import write_rows
     from ..errors import InputError
     from .. import outputs
+    from ..measured import is_measured
+    if is_measured(h5file):
+        return _identify_measured(h5file, method, band, max_order, select, poles_path,
+                                  out_dir, geometry_path, exp_window, averages, fmt)
     stored = read_result(h5file)
     if stored.store == "summary":
         raise InputError("a file of store mode summary holds no FRFs to identify (a "
@@ -268,6 +289,101 @@ def identify(h5file, method, band, max_order, select, poles_path, out_dir, fmt):
         click.echo(emit(rows, COLUMNS, fmt))
     for p in written:
         click.echo(f"wrote {p}", err=True)
+
+
+def _exp_tau(text):
+    from .. import units
+    from ..errors import InputError
+    if text is None:
+        return None
+    try:
+        tau = units.parse(text, "time")
+    except units.UnitError as exc:
+        raise InputError(str(exc), key="--exp-window", value=text) from None
+    if not tau > 0:
+        raise InputError("must be positive", key="--exp-window", value=text)
+    return tau
+
+
+def _identify_measured(path, method, band, max_order, select, poles_path, out_dir,
+                       geometry_path, exp_window, averages, fmt):
+    """`identify` of a measured file (module doc)."""
+    from .. import outputs
+    from ..errors import InputError
+    from ..export.tables import write_rows
+    from ..identification.manual import PickError
+    from ..measured import read_measured
+    from ..measured.geometry import load_measured_geometry
+    from ..measured.identify import identify_measured
+    geometry = load_measured_geometry(geometry_path) if geometry_path else None
+    tau = _exp_tau(exp_window)
+    frfs = read_measured(path, geometry, n_averages=averages)
+    f = frfs.frequency_hz
+    band_hz = _band(band, (float(f[1]), float(f[-1])))
+    select_hz, poles_rad_s, describe = _user_pick(select, poles_path, method, band_hz)
+    out = Path(out_dir) if out_dir else Path(path).with_name(Path(path).stem + "_identify")
+    if (out / "identification.h5").exists() and \
+            (out / "identification.h5").resolve() == Path(path).resolve():
+        raise InputError("would overwrite the input file with identification.h5",
+                         key="--out", value=str(out))
+    outputs.prepare_root(out)
+    try:
+        found = identify_measured(frfs, method=method, band_hz=band_hz, max_order=max_order,
+                                  exp_window_tau_s=tau, select_hz=select_hz,
+                                  poles_rad_s=poles_rad_s)
+    except PickError as exc:
+        outputs.undo_root(out)
+        raise describe(exc) from None
+    rows = found.rows
+    cols = [k for k, _ in COLUMNS] + ["method", "selection"]
+    write_rows(out / "modes.csv", cols, rows)
+    written = [out / "modes.csv"]
+    labels = frfs.channel_labels
+    shape_rows = [{"mode": r + 1, "frequency_hz": rows[r]["frequency_hz"], "dof": labels[c],
+                   "real": float(found.shapes[c, r].real),
+                   "imag": float(found.shapes[c, r].imag)}
+                  for r in range(found.shapes.shape[1]) for c in range(len(labels))]
+    write_rows(out / "shapes.csv", ["mode", "frequency_hz", "dof", "real", "imag"],
+               shape_rows)
+    written.append(out / "shapes.csv")
+    if found.synthesis is not None:
+        syn = found.synthesis
+        write_rows(out / "synthesis.csv", ["dof", "reference", "correlation", "error_pct"],
+                   [{"dof": labels[c], "reference": frfs.reference.label,
+                     "correlation": float(syn.correlation[c, 0]),
+                     "error_pct": float(syn.error_pct[c, 0])} for c in range(len(labels))])
+        written.append(out / "synthesis.csv")
+        written += _write_measured_wideband(frfs, found, out, path, rows, cols, poles_path)
+    if fmt == "json":
+        click.echo(to_json(rows))
+    else:
+        click.echo(emit(rows, COLUMNS, fmt))
+    for note in frfs.notes:
+        click.echo(f"note: {note}", err=True)
+    if found.synthesis is not None:
+        c = found.synthesis.correlation
+        click.echo(f"synthesis: correlation {float(np.min(c)):.4f} .. {float(np.max(c)):.4f} "
+                   f"over {c.size} FRFs", err=True)
+    for p in written:
+        click.echo(f"wrote {p}", err=True)
+
+
+def _write_measured_wideband(frfs, found, out, path, rows, cols, poles_path) -> list:
+    from ..export.hdf5.identification import write_identification_file
+    from ..export.stabilization_plot import plot_stabilization
+    ident = found.identification
+    manual = ident.diagram.selection == "manual"
+    name = Path(path).name
+    png = plot_stabilization(ident.diagram, out / "stabilization.png",
+                             title=f"{name}: stabilization diagram of the measured FRF"
+                                   + (", the user's pick" if manual else ""))
+    h5 = write_identification_file(out / "identification.h5", ident, source=str(path),
+                                   test=Path(path).stem,
+                                   run_numbers=list(range(1, len(frfs.runs) + 1)),
+                                   channels=frfs.channel_labels,
+                                   rows=[{k: r[k] for k in cols} for r in rows],
+                                   units=ROW_UNITS, poles_file=poles_path)
+    return [png, h5]
 
 
 def register(cli_group):
