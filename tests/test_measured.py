@@ -1,0 +1,250 @@
+"""Measured FRF sets in: a universal file written by pyuff from a closed-form model that
+hammerlab does not know, identified by `hammerlab identify` (a real process); the units,
+local coordinate systems and refusals of the readers; and hammerlab's own UFF export read
+back and identified like its HDF5 file."""
+
+from __future__ import annotations
+
+import csv
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+import scipy.linalg
+
+pyuff = pytest.importorskip("pyuff")
+
+G = 9.80665
+# the test's own model [chosen]: three masses on a chain of springs along global x,
+# non-proportional damping (a dashpot between masses 2 and 3 only, plus light damping)
+M = np.diag([1.2, 0.8, 0.5])
+K = np.array([[9e5, -3e5, 0], [-3e5, 5e5, -2e5], [0, -2e5, 2e5]])
+C = np.array([[30.0, -5, 0], [-5, 25, -12], [0, -12, 20]])
+ANGLE = np.deg2rad(50.0)          # node 3's local system: rotated 50 deg about global z
+F = np.linspace(0.0, 300.0, 1201)
+
+
+def closed_form_modes():
+    """(frequency Hz, damping ratio, displacement shapes (3, 3) complex), increasing
+    frequency: the state-space eigenproblem by scipy.linalg.eig."""
+    n = 3
+    A = np.block([[np.zeros((n, n)), np.eye(n)],
+                  [-np.linalg.solve(M, K), -np.linalg.solve(M, C)]])
+    lam, vec = scipy.linalg.eig(A)
+    keep = lam.imag > 0
+    lam, vec = lam[keep], vec[:n, keep]
+    order = np.argsort(lam.imag)
+    lam, vec = lam[order], vec[:, order]
+    return np.abs(lam) / (2 * np.pi), -lam.real / np.abs(lam), vec
+
+
+def accelerance(f):
+    """(3, n) accelerance, (m/s^2)/N, of the masses' x motion to a force on mass 1."""
+    w = 2 * np.pi * np.asarray(f)
+    return np.array([-(wk ** 2) * np.linalg.solve(K - wk ** 2 * M + 1j * wk * C,
+                                                  [1.0, 0, 0]) for wk in w]).T
+
+
+#: what each file DOF reads of the masses' x motion: node 3 +X is along its local x,
+#: global (cos a, sin a, 0)
+READS = np.array([1.0, 1.0, np.cos(ANGLE)])
+
+
+def _58(i, data, *, x=F, label="g", den_label="N", num_type=12, spacing=1, ref=(1, 1),
+        rsp=None, version=0, func_type=4, binary=0):
+    rn, rd = rsp or (i + 1, 1)
+    return pyuff.prepare_58(
+        binary=binary, id1=f"FRF {rn}/{ref[0]}", id2="measured", id3="", id4="", id5="",
+        func_type=func_type, ver_num=version, load_case_id=0, rsp_ent_name="NONE",
+        rsp_node=rn, rsp_dir=rd, ref_ent_name="NONE", ref_node=ref[0], ref_dir=ref[1],
+        ord_data_type=6 if func_type == 4 else 4, num_pts=len(x), abscissa_spacing=spacing,
+        abscissa_min=float(x[0]), abscissa_inc=float(x[1] - x[0]), z_axis_value=0.0,
+        abscissa_spec_data_type=18, abscissa_len_unit_exp=0, abscissa_force_unit_exp=0,
+        abscissa_temp_unit_exp=0, abscissa_axis_units_lab="Hz",
+        ordinate_spec_data_type=num_type, ordinate_len_unit_exp=1,
+        ordinate_force_unit_exp=0, ordinate_temp_unit_exp=0, ordinate_axis_units_lab=label,
+        orddenom_spec_data_type=13, orddenom_len_unit_exp=0, orddenom_force_unit_exp=1,
+        orddenom_temp_unit_exp=0, orddenom_axis_units_lab=den_label,
+        z_axis_spec_data_type=0, z_axis_len_unit_exp=0, z_axis_force_unit_exp=0,
+        z_axis_temp_unit_exp=0, z_axis_axis_units_lab="", data=data, x=np.asarray(x))
+
+
+def _geometry_sets(length=1.0):
+    """164 (length factor ``length``), 18 (node 3's rotated system), 15 (nodes in the
+    file's length unit)."""
+    c, s = np.cos(ANGLE), np.sin(ANGLE)
+    o = [0.6 * length, 0.0, 0.0]
+    return [pyuff.prepare_164(units_code=9, units_description="test", temp_mode=2,
+                              length=length, force=1.0, temp=1.0, temp_offset=273.15),
+            pyuff.prepare_18(cs_num=[3], cs_type=[0], ref_cs_num=[0], color=[1], method=[1],
+                             cs_name=["rotated"], ref_o=[o],
+                             x_point=[[o[0] + c * length, s * length, 0.0]],
+                             xz_point=[[o[0], 0.0, length]]),
+            pyuff.prepare_15(node_nums=[1, 2, 3], def_cs=[0, 0, 0], disp_cs=[0, 0, 3],
+                             color=[1, 1, 1], x=[0.0, 0.3 * length, 0.6 * length],
+                             y=[0.0, 0.0, 0.0], z=[0.0, 0.0, 0.0])]
+
+
+def _write(path, sets):
+    pyuff.UFF(str(path)).write_sets(sets, mode="add")
+    return path
+
+
+@pytest.fixture(scope="module")
+def measured_uff(tmp_path_factory):
+    """The model's FRFs in g/N, node 3 in its rotated system, the last one binary 58b."""
+    H = accelerance(F) * READS[:, None]
+    sets = _geometry_sets() + [_58(i, H[i] / G, binary=int(i == 2)) for i in range(3)]
+    return _write(tmp_path_factory.mktemp("measured") / "chain.uff", sets)
+
+
+def _cli(*args):
+    return subprocess.run([sys.executable, "-c", "from hammerlab.cli import main; main()",
+                           *args], capture_output=True, text=True)
+
+
+def _mac(a, b):
+    return abs(np.vdot(a, b)) ** 2 / (np.vdot(a, a).real * np.vdot(b, b).real)
+
+
+def test_identify_measured_uff_recovers_the_closed_form_modes(measured_uff, tmp_path):
+    out = tmp_path / "id"
+    p = _cli("identify", str(measured_uff), "--format", "json", "--out", str(out))
+    assert p.returncode == 0, p.stderr
+    rows = json.loads(p.stdout)
+    fn, zeta, phi = closed_form_modes()
+    assert len(rows) == 3, rows
+    for r, f0, z0 in zip(rows, fn, zeta):
+        assert abs(r["frequency_hz"] - f0) <= max(3 * r["frequency_hz_std"], 0.005 * f0), r
+        assert abs(r["damping_ratio"] - z0) <= max(3 * r["damping_ratio_std"], 0.005 * z0), r
+        assert not r["doubtful"]
+    with open(out / "shapes.csv", newline="") as fh:
+        shapes = list(csv.DictReader(fh))
+    for k in range(3):
+        mine = [s for s in shapes if int(s["mode"]) == k + 1]
+        assert [s["dof"] for s in mine] == ["1+X", "2+X", "3+X"]
+        psi = np.array([float(s["real"]) + 1j * float(s["imag"]) for s in mine])
+        assert _mac(psi, READS * phi[:, k]) > 0.99
+        # the rotation matters: without it the third component would be off by cos(50 deg)
+        assert _mac(psi, phi[:, k]) < _mac(psi, READS * phi[:, k])
+    with open(out / "synthesis.csv", newline="") as fh:
+        assert all(float(r["correlation"]) > 0.999 for r in csv.DictReader(fh))
+    assert (out / "stabilization.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert "the std is the fit's only" in p.stderr
+
+
+def test_select_picks_the_modes_of_a_measured_file(measured_uff, tmp_path):
+    fn, _, _ = closed_form_modes()
+    p = _cli("identify", str(measured_uff), "--format", "json", "--out", str(tmp_path / "s"),
+             "--select", f"{fn[1]:.2f}Hz")
+    assert p.returncode == 0, p.stderr
+    rows = json.loads(p.stdout)
+    assert len(rows) == 1 and rows[0]["selection"] == "manual"
+    assert abs(rows[0]["frequency_hz"] - fn[1]) < 0.005 * fn[1]
+
+
+def test_units_of_the_file_and_of_the_labels(tmp_path):
+    """A 164 in mm with blank labels, mobility in (m/s)/N, receptance in mm/N: all read
+    as the same accelerance; node positions come back in m."""
+    from hammerlab.measured.uff import read_uff
+    H = accelerance(F) * READS[:, None]
+    w = 2 * np.pi * F
+    with np.errstate(divide="ignore", invalid="ignore"):
+        mob = np.where(w > 0, H / (1j * w), 0)
+        rec = np.where(w > 0, -H / w ** 2, 0)
+    sets = _geometry_sets(length=1000.0) + [
+        _58(0, H[0] * 1000.0, label="", den_label=""),          # (mm/s^2)/N via the 164
+        _58(1, mob[1], num_type=11, label="m/s"),                 # mobility
+        _58(2, rec[2] * 1000.0, num_type=8, label="mm/N", den_label="")]  # receptance
+    got = read_uff(_write(tmp_path / "units.uff", sets))
+    ok = F > 0
+    np.testing.assert_allclose(got.pooled.H1[:, ok], H[:, ok], rtol=1e-9)
+    np.testing.assert_allclose(got.nodes[2], [0.3, 0, 0], atol=1e-12)
+    c3 = got.channels[2]
+    # dataset 18 holds its points to six significant digits (E13.5)
+    np.testing.assert_allclose(c3.vector, [np.cos(ANGLE), np.sin(ANGLE), 0], atol=2e-5)
+    np.testing.assert_allclose(c3.position_m, [0.6, 0, 0], atol=1e-12)
+
+
+def test_csv_and_npz_sets_read_like_the_uff(tmp_path):
+    from hammerlab.measured import read_measured
+    from hammerlab.measured.geometry import load_measured_geometry
+    H = accelerance(F) * READS[:, None]
+    c, s = np.cos(ANGLE), np.sin(ANGLE)
+    geo = tmp_path / "g.yaml"
+    geo.write_text('name: chain\nnodes:\n  - {node: 1, at: "[0, 0, 0] m"}\n'
+                   '  - {node: 2, at: "[300, 0, 0] mm"}\n'
+                   f'  - {{node: 3, at: "[0.6, 0, 0] m", frame: [[{c}, {s}, 0], [{-s}, {c}, 0], [0, 0, 1]]}}\n')
+    g = load_measured_geometry(geo)
+    path = tmp_path / "frf.csv"
+    with open(path, "w", newline="") as fh:
+        wr = csv.writer(fh)
+        wr.writerow(["frequency [Hz]"] + [f"{i + 1}+X/1+X {p} [g/N]" for i in range(3)
+                                          for p in ("re", "im")])
+        for k, f in enumerate(F):
+            wr.writerow([f] + [v for i in range(3) for v in (H[i, k].real / G,
+                                                             H[i, k].imag / G)])
+    a = read_measured(path, g)
+    np.testing.assert_allclose(a.pooled.H1, H, rtol=1e-12)
+    np.testing.assert_allclose(a.channels[2].vector, [c, s, 0], atol=1e-12)
+    np.testing.assert_allclose(a.channels[1].position_m, [0.3, 0, 0])
+    npz = tmp_path / "frf.npz"
+    np.savez(npz, frequency_hz=F, H=H, response=np.array(["1+X", "2+X", "3+X"]),
+             reference=np.array(["1+X"] * 3), unit="(m/s^2)/N")
+    b = read_measured(npz, g)
+    np.testing.assert_allclose(b.pooled.H1, H)
+
+
+def _bad(tmp_path, name, sets):
+    return _write(tmp_path / name, _geometry_sets() + sets)
+
+
+def test_bad_files_give_one_line_and_exit_2(tmp_path):
+    H = accelerance(F)
+    uneven = np.concatenate([F[:600], F[600:] + 0.01 * np.arange(F.size - 600)])
+    cases = {
+        "unit.uff": ([_58(0, H[0], label="furlong")], "dataset 4 (58, 1+X / 1+X)",
+                     "unknown unit"),
+        "ref.uff": ([_58(0, H[0], ref=(0, 0))], "dataset 4 (58, 1+X / 0S)",
+                    "missing reference"),
+        "uneven.uff": ([_58(0, H[0], spacing=0, x=uneven)], "dataset 4 (58, 1+X / 1+X)",
+                       "non-uniform"),
+        "mixed.uff": ([_58(0, H[0]), _58(1, H[1, :-1], x=F[:-1])],
+                      "dataset 5 (58, 2+X / 1+X)", "mixed frequency axes"),
+    }
+    for name, (sets, record, words) in cases.items():
+        path = _bad(tmp_path, name, sets)
+        p = _cli("identify", str(path), "--out", str(tmp_path / (name + "_id")))
+        assert p.returncode == 2, (name, p.stderr)
+        lines = p.stderr.strip().splitlines()
+        assert len(lines) == 1 and "Traceback" not in p.stderr, p.stderr
+        assert str(path) in lines[0] and record in lines[0] and words in lines[0], lines[0]
+    text = tmp_path / "notes.uff"
+    text.write_text("frequency response of the plate, measured on Monday\n1 2 3\n")
+    p = _cli("identify", str(text))
+    assert p.returncode == 2 and len(p.stderr.strip().splitlines()) == 1
+    assert str(text) in p.stderr and "Traceback" not in p.stderr
+
+
+def test_own_uff_export_identifies_like_its_hdf5(tmp_path):
+    """`hammerlab run test3`, its HDF5 identified, and its UFF export identified with the
+    test's exponential window: the same modes within the HDF5 identification's std."""
+    run = _cli("run", "test3", "--out", str(tmp_path / "t3"))
+    assert run.returncode == 0, run.stderr
+    h5 = next((tmp_path / "t3").rglob("*.h5"))
+    uff = tmp_path / "t3.uff"
+    assert _cli("export", str(h5), "--uff", str(uff)).returncode == 0
+    a = _cli("identify", str(h5), "--format", "json", "--out", str(tmp_path / "a"))
+    b = _cli("identify", str(uff), "--format", "json", "--out", str(tmp_path / "b"),
+             "--exp-window", "0.5s", "--band", "20Hz,1100Hz")
+    assert a.returncode == 0 and b.returncode == 0, (a.stderr, b.stderr)
+    ra, rb = json.loads(a.stdout), json.loads(b.stdout)
+    assert ra, a.stdout
+    for r in ra:
+        if r["doubtful"]:
+            continue
+        near = min(rb, key=lambda x: abs(x["frequency_hz"] - r["frequency_hz"]))
+        tol = 3 * max(r["frequency_hz_std"], near["frequency_hz_std"]) + 1e-6
+        assert abs(near["frequency_hz"] - r["frequency_hz"]) <= tol, (r, near)
