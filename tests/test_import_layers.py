@@ -37,8 +37,10 @@ LAYERS = (
     ("models", ("hammerlab.bearing", "hammerlab.structure", "hammerlab.excitation",
                 "hammerlab.sensors", "hammerlab.frf", "hammerlab.identification",
                 "hammerlab.comparison")),
-    # what composes the stages: a virtual test, a survey, a calibration against the table
-    ("pipeline", ("hammerlab.virtual_test", "hammerlab.survey", "hammerlab.calibration")),
+    # what composes the stages: a virtual test, a survey, a calibration against the table,
+    # a measured FRF set read and identified like a virtual test
+    ("pipeline", ("hammerlab.virtual_test", "hammerlab.survey", "hammerlab.calibration",
+                  "hammerlab.measured")),
     # files, figures and pages from the results (reads results, writes them out)
     ("output", ("hammerlab.export",)),
     # the applications: batch campaigns (run tests, write files) and the commands
