@@ -53,10 +53,10 @@ READS = np.array([1.0, 1.0, np.cos(ANGLE)])
 
 
 def _58(i, data, *, x=F, label="g", den_label="N", num_type=12, spacing=1, ref=(1, 1),
-        rsp=None, version=0, func_type=4, binary=0):
+        rsp=None, version=0, func_type=4, binary=0, id2="measured"):
     rn, rd = rsp or (i + 1, 1)
     return pyuff.prepare_58(
-        binary=binary, id1=f"FRF {rn}/{ref[0]}", id2="measured", id3="", id4="", id5="",
+        binary=binary, id1=f"FRF {rn}/{ref[0]}", id2=id2, id3="", id4="", id5="",
         func_type=func_type, ver_num=version, load_case_id=0, rsp_ent_name="NONE",
         rsp_node=rn, rsp_dir=rd, ref_ent_name="NONE", ref_node=ref[0], ref_dir=ref[1],
         ord_data_type=6 if func_type == 4 else 4, num_pts=len(x), abscissa_spacing=spacing,
@@ -133,6 +133,34 @@ def test_identify_measured_uff_recovers_the_closed_form_modes(measured_uff, tmp_
         assert all(float(r["correlation"]) > 0.999 for r in csv.DictReader(fh))
     assert (out / "stabilization.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert "the std is the fit's only" in p.stderr
+
+
+def test_noisy_set_with_coherence_is_within_its_std(tmp_path):
+    """FRFs with the noise of 10 averages at coherence 0.98 (complex Gaussian, the H1
+    variance ``(1 - g2) / (n g2) |H|^2``), the coherence in 58 type 6 and ``10 averages``
+    in ID line 2: the fit is weighted by it and each mode lies within 3 of its std."""
+    rng = np.random.default_rng(7)
+    g2, n = 0.98, 10
+    H = accelerance(F) * READS[:, None]
+    sd = np.sqrt((1 - g2) / (n * g2)) * np.abs(H)
+    noisy = H + sd * (rng.standard_normal(H.shape) + 1j * rng.standard_normal(H.shape)) \
+        / np.sqrt(2)
+    sets = _geometry_sets()
+    for i in range(3):
+        sets += [_58(i, noisy[i] / G, id2="impact, 10 averages"),
+                 _58(i, np.full(F.size, g2), func_type=6, label="", den_label="")]
+    path = _write(tmp_path / "noisy.uff", sets)
+    p = _cli("identify", str(path), "--format", "json", "--out", str(tmp_path / "id"),
+             "--band", "20Hz,280Hz")
+    assert p.returncode == 0, p.stderr
+    rows = json.loads(p.stdout)
+    fn, zeta, _ = closed_form_modes()
+    assert len(rows) == 3, rows
+    for r, f0, z0 in zip(rows, fn, zeta):
+        assert 0 < r["frequency_hz_std"] < 0.01 * f0
+        assert abs(r["frequency_hz"] - f0) <= 3 * r["frequency_hz_std"], r
+        assert abs(r["damping_ratio"] - z0) <= 3 * r["damping_ratio_std"], r
+    assert "fit's only" not in p.stderr
 
 
 def test_select_picks_the_modes_of_a_measured_file(measured_uff, tmp_path):
