@@ -225,6 +225,77 @@ def test_csv_and_npz_sets_read_like_the_uff(tmp_path):
     np.testing.assert_allclose(b.pooled.H1, H)
 
 
+def test_measured_modes_against_the_stage_model(tmp_path):
+    """FRFs of the servo stage's modes (modal superposition written out here from its
+    mass-normalised shapes, not hammerlab's FRF code) at survey-geometry nodes placed on
+    the coarse and fine bodies by a measured geometry: `--config stage.servo` pairs every
+    identified mode with its model mode, MAC > 0.99, and the rigid-body fit of each shape
+    gets the model mode's body and motion."""
+    import yaml
+
+    from hammerlab.configio import resolve_config, shipped
+    from hammerlab.structure.config import load_stage
+    from hammerlab.structure.modal import modes as solve
+    from hammerlab.structure.model import assemble
+    from hammerlab import units
+    stage = load_stage(resolve_config("stage.servo", "stage"))
+    m = solve(assemble(stage))
+    names = [b.name for b in stage.bodies]
+    pts = [p for p in yaml.safe_load(shipped("geometry", "geometry").read_text())["points"]
+           if p["body"] in ("coarse", "fine")][:8]
+    nodes = []          # (node, body, position at pose zero m)
+    for k, p in enumerate(pts):
+        nodes.append((k + 1, p["body"], units.parse(p["at"], "length")))
+
+    def row(body, at, d):
+        i = names.index(body)
+        q = m.shapes[6 * i:6 * i + 6]
+        r = at + stage.offset_m(body) - stage.reference_m(body)
+        return d @ q[:3] + d @ np.cross(q[3:].T, r).T
+
+    f = np.linspace(0.0, 800.0, 1601)
+    w = 2 * np.pi * f
+    wr, zr = 2 * np.pi * m.frequency_hz, m.damping_ratio
+    ref = row(nodes[0][1], nodes[0][2], np.array([0, 0, 1.0]))
+    sets = [pyuff.prepare_15(node_nums=[n for n, _, _ in nodes], def_cs=[0] * len(nodes),
+                             disp_cs=[0] * len(nodes), color=[1] * len(nodes),
+                             x=[float(a[0]) for _, _, a in nodes],
+                             y=[float(a[1]) for _, _, a in nodes],
+                             z=[float(a[2]) for _, _, a in nodes])]
+    for n, body, at in nodes:
+        for code in (1, 2, 3):
+            phi = row(body, at, np.eye(3)[code - 1])
+            H = np.sum(-(w[None, :] ** 2) * (phi * ref)[:, None]
+                       / (wr[:, None] ** 2 - w[None, :] ** 2
+                          + 2j * (zr * wr)[:, None] * w[None, :]), axis=0)
+            sets.append(_58(0, H, x=f, label="m/s^2", rsp=(n, code), ref=(1, 3)))
+    path = _write(tmp_path / "stage.uff", sets)
+    geo = tmp_path / "stage.geometry.yaml"
+    geo.write_text("name: stage nodes\nnodes:\n" + "".join(
+        f"  - {{node: {n}, body: {b}}}\n" for n, b, _ in nodes))
+    p = _cli("identify", str(path), "--format", "json", "--out", str(tmp_path / "id"),
+             "--config", "stage.servo", "--geometry", str(geo), "--band", "350Hz,700Hz")
+    assert p.returncode == 0, p.stderr
+    rows = json.loads(p.stdout)
+    inside = [j for j, fm in enumerate(m.frequency_hz) if 350 * 1.05 < fm < 700 * 0.95]
+    assert len(rows) == len(inside) == 3, rows
+    with open(tmp_path / "id" / "mac.csv", newline="") as fh:
+        mac = {(int(r["mode"]), int(r["model_mode"])): float(r["mac"])
+               for r in csv.DictReader(fh)}
+    for i, (r, j) in enumerate(zip(rows, inside)):
+        assert r["model_mode"] == j + 1, r
+        assert abs(r["frequency_hz"] - m.frequency_hz[j]) < 0.005 * m.frequency_hz[j]
+        assert mac[(i + 1, j + 1)] > 0.99
+        # the same body and motion (the shares differ: base and air foot are not measured,
+        # their fitted motion is 0)
+        assert _words(r["shape_label"]) == _words(m.labels[j].text()), r
+
+
+def _words(label):
+    import re
+    return re.sub(r"\d+ %", "", label).split()
+
+
 def _bad(tmp_path, name, sets):
     return _write(tmp_path / name, _geometry_sets() + sets)
 

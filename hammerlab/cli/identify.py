@@ -225,6 +225,11 @@ def _write_wideband(stored, ident, out: Path, h5file, rows, poles_path) -> list:
 @click.option("--out", "out_dir", type=click.Path(file_okay=False), default=None,
               help="Folder for modes.csv, stabilization.png and identification.h5 "
                    "[default: FILE_identify/].")
+@click.option("--config", "config_path", default=None, metavar="STAGE.yaml",
+              type=click.Path(dir_okay=False),
+              help="A measured file's model (a stage config or a shipped name): each mode's "
+                   "model partner, the MAC matrix and rigid-body labels at the DOFs "
+                   "--geometry places on it.")
 @click.option("--geometry", "geometry_path", default=None, metavar="G.yaml",
               type=click.Path(dir_okay=False),
               help="A measured file's geometry (docs/measured.md): node positions and "
@@ -237,8 +242,8 @@ def _write_wideband(stored, ident, out: Path, h5file, rows, poles_path) -> list:
                    "weights [default: 'N averages' in the FRFs' ID line 2, else unit "
                    "weights].")
 @FORMAT
-def identify(h5file, method, band, max_order, select, poles_path, out_dir, geometry_path,
-             exp_window, averages, fmt):
+def identify(h5file, method, band, max_order, select, poles_path, out_dir, config_path,
+             geometry_path, exp_window, averages, fmt):
     """Re-identify the modes of a stored test: per run, then mean and std over the runs.
 
     Prints the modes and writes modes.csv and, for polymax, stabilization.png and
@@ -253,7 +258,13 @@ def identify(h5file, method, band, max_order, select, poles_path, out_dir, geome
     from ..measured import is_measured
     if is_measured(h5file):
         return _identify_measured(h5file, method, band, max_order, select, poles_path,
-                                  out_dir, geometry_path, exp_window, averages, fmt)
+                                  out_dir, config_path, geometry_path, exp_window, averages,
+                                  fmt)
+    for opt, v in (("--config", config_path), ("--geometry", geometry_path),
+                   ("--exp-window", exp_window), ("--averages", averages)):
+        if v is not None:
+            raise InputError("is for a measured file; a result file has its own",
+                             key=opt, value=v)
     stored = read_result(h5file)
     if stored.store == "summary":
         raise InputError("a file of store mode summary holds no FRFs to identify (a "
@@ -305,8 +316,24 @@ def _exp_tau(text):
     return tau
 
 
+def _load_model(config_path, geometry):
+    """(stage, modes, geometry) of ``--config`` with the measured geometry, or None."""
+    from ..errors import InputError
+    if config_path is None:
+        return None
+    if geometry is None:
+        raise InputError("a model needs --geometry naming the nodes' points or bodies",
+                         key="--config", value=config_path)
+    from ..configio import resolve_config
+    from ..structure.config import load_stage
+    from ..structure.modal import modes as solve
+    from ..structure.model import assemble
+    stage = load_stage(resolve_config(config_path, "stage", key="--config"))
+    return stage, solve(assemble(stage)), geometry
+
+
 def _identify_measured(path, method, band, max_order, select, poles_path, out_dir,
-                       geometry_path, exp_window, averages, fmt):
+                       config_path, geometry_path, exp_window, averages, fmt):
     """`identify` of a measured file (module doc)."""
     from .. import outputs
     from ..errors import InputError
@@ -317,6 +344,7 @@ def _identify_measured(path, method, band, max_order, select, poles_path, out_di
     from ..measured.identify import identify_measured
     geometry = load_measured_geometry(geometry_path) if geometry_path else None
     tau = _exp_tau(exp_window)
+    model = _load_model(config_path, geometry)
     frfs = read_measured(path, geometry, n_averages=averages)
     f = frfs.frequency_hz
     band_hz = _band(band, (float(f[1]), float(f[-1])))
@@ -330,12 +358,13 @@ def _identify_measured(path, method, band, max_order, select, poles_path, out_di
     try:
         found = identify_measured(frfs, method=method, band_hz=band_hz, max_order=max_order,
                                   exp_window_tau_s=tau, select_hz=select_hz,
-                                  poles_rad_s=poles_rad_s)
+                                  poles_rad_s=poles_rad_s, model=model)
     except PickError as exc:
         outputs.undo_root(out)
         raise describe(exc) from None
     rows = found.rows
-    cols = [k for k, _ in COLUMNS] + ["method", "selection"]
+    columns = COLUMNS + ([("shape_label", "shape (rigid-body fit)")] if model else [])
+    cols = [k for k, _ in columns] + ["method", "selection"]
     write_rows(out / "modes.csv", cols, rows)
     written = [out / "modes.csv"]
     labels = frfs.channel_labels
@@ -353,11 +382,24 @@ def _identify_measured(path, method, band, max_order, select, poles_path, out_di
                      "correlation": float(syn.correlation[c, 0]),
                      "error_pct": float(syn.error_pct[c, 0])} for c in range(len(labels))])
         written.append(out / "synthesis.csv")
-        written += _write_measured_wideband(frfs, found, out, path, rows, cols, poles_path)
+        written += _write_measured_wideband(frfs, found, out, path, rows,
+                                            [k for k, _ in COLUMNS] + ["method", "selection"],
+                                            poles_path)
+    cmp = found.comparison
+    if cmp is not None and cmp.mac is not None:
+        fm = model[1].frequency_hz
+        write_rows(out / "mac.csv", ["mode", "frequency_hz", "model_mode", "model_mode_hz",
+                                     "mac"],
+                   [{"mode": i + 1, "frequency_hz": rows[i]["frequency_hz"],
+                     "model_mode": j + 1, "model_mode_hz": float(fm[j]),
+                     "mac": float(cmp.mac[i, j])}
+                    for i in range(cmp.mac.shape[0]) for j in range(cmp.mac.shape[1])
+                    if not model[1].rigid[j]])
+        written.append(out / "mac.csv")
     if fmt == "json":
         click.echo(to_json(rows))
     else:
-        click.echo(emit(rows, COLUMNS, fmt))
+        click.echo(emit(rows, columns, fmt))
     for note in frfs.notes:
         click.echo(f"note: {note}", err=True)
     if found.synthesis is not None:

@@ -11,6 +11,10 @@ else from the fit's residual with unit weights). Each mode's doubt is
 `identification.doubt.judge` on its MPC and half-power band (no model to compare with).
 The synthesis (`identification.synthesis.frf_synthesis`) gives each FRF's correlation and
 error over the band.
+
+With a stage model and a measured geometry (``model``: (stage, its `structure.modal.Modes`,
+`geometry.MeasuredGeometry`)) each mode gets its model partner and doubt by the rules of
+`hammerlab identify FILE.h5`, the MAC matrix and its rigid-body label (`model`).
 """
 
 from __future__ import annotations
@@ -28,17 +32,19 @@ __all__ = ["MeasuredIdentification", "identify_measured"]
 class MeasuredIdentification:
     """rows (one dict per mode, `hammerlab identify`'s columns), the wide-band
     identification (None for peaks), the shapes (n_channels, n_modes) complex (largest
-    component 1), the synthesis (None for peaks)."""
+    component 1), the synthesis (None for peaks), the `model.ModelComparison` (None
+    without a model)."""
 
     rows: list
     identification: object
     shapes: np.ndarray
     synthesis: object
+    comparison: object = None
 
 
 def identify_measured(frfs, *, method: str, band_hz, max_order: int,
                       exp_window_tau_s=None, select_hz=None, poles_rad_s=None,
-                      prominence_db: float = 3.0, min_coherence: float = 0.9):
+                      prominence_db: float = 3.0, min_coherence: float = 0.9, model=None):
     """Identify a `frfset.MeasuredFRFs` (module doc); raises `manual.PickError` for a bad
     pick and `InputError` for peak picking without coherence."""
     from ..identification.doubt import judge
@@ -69,6 +75,7 @@ def identify_measured(frfs, *, method: str, band_hz, max_order: int,
                      "channel": labels[e.channel], "method": method, "selection": selection,
                      "model_mode": None, "model_mode_hz": None, "model_error_hz": None,
                      "model_mode_label": None, "doubtful": d.doubtful, "doubt": d.text})
+    comparison = None
     if ident is not None:
         shapes = np.array([np.asarray(m.shape, complex) for m in
                            sorted(ident.modes, key=lambda m: m.frequency_hz)]).T \
@@ -76,4 +83,16 @@ def identify_measured(frfs, *, method: str, band_hz, max_order: int,
         synthesis = frf_synthesis(ident.diagram, frfs.frequency_hz, frfs.pooled.H1)
     else:
         shapes, synthesis = np.zeros((len(labels), 0), complex), None
-    return MeasuredIdentification(rows, ident, shapes, synthesis)
+    if model is not None:
+        from .model import compare_with_model
+        stage, modes, geometry = model
+        comparison = compare_with_model(frfs, estimates, shapes, geometry, stage, modes)
+        fm = np.asarray(modes.frequency_hz)
+        for r, e, j, d, lab in zip(rows, estimates, comparison.partners, comparison.doubts,
+                                   comparison.labels):
+            if j is not None:
+                r.update(model_mode=j + 1, model_mode_hz=float(fm[j]),
+                         model_error_hz=float(e.frequency_hz - fm[j]),
+                         model_mode_label=modes.labels[j].text())
+            r.update(doubtful=d.doubtful, doubt=d.text, shape_label=lab)
+    return MeasuredIdentification(rows, ident, shapes, synthesis, comparison)
