@@ -347,3 +347,25 @@ def test_own_uff_export_identifies_like_its_hdf5(tmp_path):
         near = min(rb, key=lambda x: abs(x["frequency_hz"] - r["frequency_hz"]))
         tol = 3 * max(r["frequency_hz_std"], near["frequency_hz_std"]) + 1e-6
         assert abs(near["frequency_hz"] - r["frequency_hz"]) <= tol, (r, near)
+
+
+def test_shipped_example_gives_its_scripts_modes():
+    """examples/measured/chain_frf.uff (written by pyuff from its script's closed-form
+    model) identified in process: the modes its script computes, within 0.1 %."""
+    import importlib.util
+    from pathlib import Path
+
+    from hammerlab.measured import read_measured
+    from hammerlab.measured.identify import identify_measured
+    folder = Path(__file__).resolve().parents[1] / "examples" / "measured"
+    spec = importlib.util.spec_from_file_location("make_example", folder / "make_example.py")
+    script = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(script)
+    frfs = read_measured(folder / "chain_frf.uff")
+    assert (folder / "chain_frf.uff").stat().st_size < 500_000
+    found = identify_measured(frfs, method="polymax", band_hz=(1.0, 190.0), max_order=40)
+    fn, zeta, _ = script.modes()
+    got = [(r["frequency_hz"], r["damping_ratio"]) for r in found.rows]
+    assert len(got) == len(fn) == 3
+    for (f, z), f0, z0 in zip(got, fn, zeta):
+        assert abs(f / f0 - 1) < 1e-3 and abs(z / z0 - 1) < 1e-3

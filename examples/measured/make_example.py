@@ -1,13 +1,18 @@
-"""Write plate_frf.uff: the FRFs of a closed-form 3-DOF spring-mass model as a measured
-impact test would export them, with pyuff (not hammerlab's writer).
+"""Write chain_frf.uff: the FRFs of a closed-form 3-DOF spring-mass chain as a measured
+impact test exports them, written with pyuff (not by hammerlab's writer).
 
-The model: three masses on a line of springs with proportional (Rayleigh) damping, in
-its own M, K, C; its modes from `scipy.linalg.eig` of the state-space matrix. The file
-holds dataset 151 (header), 164 (units: SI), 18 (one node in a local system rotated 30
-degrees about global z), 15 (three nodes), 82 (a trace line) and one dataset 58 per
-response: accelerance in g/N (ordinate label ``g``), the hammer at node 1 in +Z... along
-each node's measured direction. Run ``python examples/measured/make_example.py`` to
-rewrite it; the modes it prints are what ``hammerlab identify`` should find.
+The model: three masses on a chain of springs along global x with proportional
+(Rayleigh) damping, its own M, K, C here; its modes from `scipy.linalg.eig` of the
+state-space matrix. The hammer hits node 1 along +X; each node is measured along its +X.
+The file holds 151 (header), 164 (units: SI), 18 (node 3's local system, rotated 30 deg
+about global z, so its +X reads cos 30 deg of the chain's motion), 15 (three nodes), 82
+(a trace line) and one dataset 58 per response in g/N (ordinate label ``g``), the third
+as binary 58b.
+
+    python examples/measured/make_example.py          # rewrites chain_frf.uff
+    hammerlab identify examples/measured/chain_frf.uff
+
+The modes this script prints are what ``hammerlab identify`` should find.
 """
 
 from __future__ import annotations
@@ -67,9 +72,8 @@ def write(path, *, rotated_node: int = 3):
     f = np.linspace(0.0, F_MAX_HZ, N_LINES)
     H = accelerance(f)
     a = np.deg2rad(ANGLE_DEG)
-    # the masses move along global x; node 3's local x axis is rotated by ANGLE about z,
-    # so global x is local cos(a) x - sin(a) y: measured along its local -Y... we measure
-    # node 3 along its local +X, which reads cos(a) of the global x motion
+    # node 3's local x axis is rotated by ANGLE about z: along it, node 3 reads cos(a) of
+    # the chain's global x motion
     rot = np.array([np.cos(a), np.sin(a), 0.0])
     scale = np.array([1.0, 1.0, np.cos(a)])
     sets = [pyuff.prepare_151(model_name="3-DOF chain", description="closed-form example",
@@ -108,7 +112,7 @@ def write(path, *, rotated_node: int = 3):
 
 
 if __name__ == "__main__":
-    out = write(Path(sys.argv[1]) if len(sys.argv) > 1 else Path(__file__).with_name("plate_frf.uff"))
+    out = write(Path(sys.argv[1]) if len(sys.argv) > 1 else Path(__file__).with_name("chain_frf.uff"))
     fn, z, _ = modes()
     for k, (a, b) in enumerate(zip(fn, z)):
         print(f"mode {k + 1}: {a:.4f} Hz, damping {100 * b:.4f} %")
