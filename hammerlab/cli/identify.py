@@ -204,7 +204,7 @@ def _write_wideband(stored, ident, out: Path, h5file, rows, poles_path) -> list:
 
 
 @click.command()
-@click.argument("h5file", metavar="FILE.h5", type=click.Path(dir_okay=False))
+@click.argument("h5file", metavar="FILE.h5|MEASURED", type=click.Path(dir_okay=False))
 @click.option("--method", type=click.Choice(["polymax", "peaks"]), default="polymax",
               show_default=True, help="Wide-band pLSCF (stabilization, automatic selection) "
                                       "or the paper's peak picking.")
@@ -250,6 +250,11 @@ def identify(h5file, method, band, max_order, select, poles_path, out_dir, confi
     identification.h5 (the result, the selection and the user's pick). --select or
     --poles replace the automatic selection by the user's pick; the rows say
     selection auto or manual. The input file is never modified.
+
+    A measured FRF set (a universal file, or a CSV or .npz set with --geometry) is
+    identified the same way; it also writes shapes.csv and synthesis.csv, and with
+    --config and --geometry the model partners, mac.csv and rigid-body labels
+    (docs/measured.md).
     """
     from ..export.hdf5 import read_result
     from ..export.tables import write_rows
@@ -346,6 +351,10 @@ def _identify_measured(path, method, band, max_order, select, poles_path, out_di
     tau = _exp_tau(exp_window)
     model = _load_model(config_path, geometry)
     frfs = read_measured(path, geometry, n_averages=averages)
+    if method == "peaks" and frfs.pooled.coherence is None:
+        raise InputError("peak picking needs the coherence and the number of averages "
+                         "(--averages); the file gives none, use --method polymax",
+                         file=str(path), key="--method", value=method)
     f = frfs.frequency_hz
     band_hz = _band(band, (float(f[1]), float(f[-1])))
     select_hz, poles_rad_s, describe = _user_pick(select, poles_path, method, band_hz)
