@@ -204,7 +204,8 @@ def test_csv_and_npz_sets_read_like_the_uff(tmp_path):
     geo = tmp_path / "g.yaml"
     geo.write_text('name: chain\nnodes:\n  - {node: 1, at: "[0, 0, 0] m"}\n'
                    '  - {node: 2, at: "[300, 0, 0] mm"}\n'
-                   f'  - {{node: 3, at: "[0.6, 0, 0] m", frame: [[{c}, {s}, 0], [{-s}, {c}, 0], [0, 0, 1]]}}\n')
+                   f'  - {{node: 3, at: "[0.6, 0, 0] m",\n'
+                   f'     frame: [[{c}, {s}, 0], [{-s}, {c}, 0], [0, 0, 1]]}}\n')
     g = load_measured_geometry(geo)
     path = tmp_path / "frf.csv"
     with open(path, "w", newline="") as fh:

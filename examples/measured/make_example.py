@@ -43,11 +43,12 @@ def model():
 
 
 def modes():
-    """(frequency Hz, damping ratio, shapes (3, n) real-ish) from the state-space
-    eigenproblem (scipy.linalg.eig)."""
+    """(frequency Hz, damping ratio, complex displacement shapes (3, n)) from the
+    state-space eigenproblem (scipy.linalg.eig)."""
     M, K, C = model()
     n = len(M)
-    A = np.block([[np.zeros((n, n)), np.eye(n)], [-np.linalg.solve(M, K), -np.linalg.solve(M, C)]])
+    A = np.block([[np.zeros((n, n)), np.eye(n)],
+                  [-np.linalg.solve(M, K), -np.linalg.solve(M, C)]])
     lam, vec = scipy.linalg.eig(A)
     keep = lam.imag > 0
     lam, vec = lam[keep], vec[:n, keep]
@@ -77,7 +78,11 @@ def write(path, *, rotated_node: int = 3):
     rot = np.array([np.cos(a), np.sin(a), 0.0])
     scale = np.array([1.0, 1.0, np.cos(a)])
     sets = [pyuff.prepare_151(model_name="3-DOF chain", description="closed-form example",
-                              db_app="make_example.py", program="pyuff"),
+                              db_app="make_example.py", program="pyuff",
+                              # fixed dates (pyuff stamps its own write time anyway)
+                              date_db_created="01-Jan-26", time_db_created="00:00:00",
+                              date_db_saved="01-Jan-26", time_db_saved="00:00:00",
+                              date_db_written="01-Jan-26", time_db_written="00:00:00"),
             pyuff.prepare_164(units_code=1, units_description="SI", temp_mode=2,
                               length=1.0, force=1.0, temp=1.0, temp_offset=273.15),
             pyuff.prepare_18(cs_num=[rotated_node], cs_type=[0], ref_cs_num=[0], color=[1],
@@ -112,7 +117,8 @@ def write(path, *, rotated_node: int = 3):
 
 
 if __name__ == "__main__":
-    out = write(Path(sys.argv[1]) if len(sys.argv) > 1 else Path(__file__).with_name("chain_frf.uff"))
+    target = Path(sys.argv[1]) if len(sys.argv) > 1 else Path(__file__).with_name("chain_frf.uff")
+    out = write(target)
     fn, z, _ = modes()
     for k, (a, b) in enumerate(zip(fn, z)):
         print(f"mode {k + 1}: {a:.4f} Hz, damping {100 * b:.4f} %")

@@ -176,7 +176,7 @@ class MeasuredFRFs:
         return [d.label for d in self.channels]
 
 
-def _g_label(label: str, dim: tuple):
+def _g_label(label: str):
     """The factor of a label written with ``g`` for the standard gravity (``g``,
     ``g/N``, ``G/lbf``): hammerlab's unit table reads ``g`` as the gram, which no
     accelerance label means."""
@@ -194,7 +194,7 @@ def _g_label(label: str, dim: tuple):
 def _label_unit(label: str):
     """(factor to SI, dims) of a unit label, or None if hammerlab cannot read it."""
     from .. import units
-    g = _g_label(label, ())
+    g = _g_label(label)
     if g is not None:
         return g
     text = label.strip().replace("**", "^")
