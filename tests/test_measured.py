@@ -370,3 +370,85 @@ def test_shipped_example_gives_its_scripts_modes():
     assert len(got) == len(fn) == 3
     for (f, z), f0, z0 in zip(got, fn, zeta):
         assert abs(f / f0 - 1) < 1e-3 and abs(z / z0 - 1) < 1e-3
+
+
+def _time58(node, direction, version, y, *, fs, kind, label):
+    t = np.arange(y.size) / fs
+    return pyuff.prepare_58(
+        binary=0, id1=f"time {node}", id2=f"hit {version}", id3="", id4="", id5="",
+        func_type=1, ver_num=version, load_case_id=0, rsp_ent_name="NONE", rsp_node=node,
+        rsp_dir=direction, ref_ent_name="NONE", ref_node=0, ref_dir=0, ord_data_type=4,
+        num_pts=y.size, abscissa_spacing=1, abscissa_min=0.0, abscissa_inc=1.0 / fs,
+        z_axis_value=0.0, abscissa_spec_data_type=17, abscissa_len_unit_exp=0,
+        abscissa_force_unit_exp=0, abscissa_temp_unit_exp=0, abscissa_axis_units_lab="s",
+        ordinate_spec_data_type=kind, ordinate_len_unit_exp=0, ordinate_force_unit_exp=0,
+        ordinate_temp_unit_exp=0, ordinate_axis_units_lab=label, orddenom_spec_data_type=0,
+        orddenom_len_unit_exp=0, orddenom_force_unit_exp=0, orddenom_temp_unit_exp=0,
+        orddenom_axis_units_lab="", z_axis_spec_data_type=0, z_axis_len_unit_exp=0,
+        z_axis_force_unit_exp=0, z_axis_temp_unit_exp=0, z_axis_axis_units_lab="",
+        data=y, x=t)
+
+
+def test_measured_hammer_hits_through_the_virtual_tests_processing(tmp_path):
+    """Time records (58 type 1) of hits on the closed-form chain: a half-sine force (N),
+    the responses in g, small noise, one hit with a rebound. The double hit is rejected,
+    the shipped windows and H1 give the FRFs, and `hammerlab identify` finds the
+    closed-form modes within 3 std or 0.5 % (the exponential window removed)."""
+    fs, n = 1024.0, 4096
+    t = np.arange(n) / fs
+    rng = np.random.default_rng(3)
+    f = np.fft.rfftfreq(n, 1 / fs)
+    Hf = accelerance(f) * READS[:, None]
+
+    def pulse(t0, width, amp):
+        x = np.where((t >= t0) & (t <= t0 + width), np.sin(np.pi * (t - t0) / width), 0.0)
+        return amp * x
+
+    sets = _geometry_sets()
+    for hit in range(1, 9):
+        force = pulse(0.010, 0.004, 80.0 + 10 * rng.standard_normal())
+        if hit == 4:
+            force = force + pulse(0.030, 0.004, 0.3 * force.max())   # a rebound
+        resp = np.fft.irfft(Hf * np.fft.rfft(force)[None, :], n)
+        resp += 1e-3 * np.std(resp, axis=1, keepdims=True) * rng.standard_normal(resp.shape)
+        sets.append(_time58(1, 1, hit, force, fs=fs, kind=13, label="N"))
+        for k in range(3):
+            sets.append(_time58(k + 1, 1, hit, resp[k] / G, fs=fs, kind=12, label="g"))
+    path = _write(tmp_path / "hits.uff", sets)
+    p = _cli("identify", str(path), "--format", "json", "--out", str(tmp_path / "id"),
+             "--band", "20Hz,400Hz")
+    assert p.returncode == 0, p.stderr
+    assert "8 hits: 7 accepted, 1 double hit rejected" in p.stderr
+    rows = json.loads(p.stdout)
+    fn, zeta, _ = closed_form_modes()
+    assert len(rows) == 3, rows
+    for r, f0, z0 in zip(rows, fn, zeta):
+        assert abs(r["frequency_hz"] - f0) <= max(3 * r["frequency_hz_std"], 0.005 * f0), r
+        assert abs(r["damping_ratio"] - z0) <= max(3 * r["damping_ratio_std"], 0.005 * z0), r
+
+
+def test_npz_hits_and_a_hit_without_force(tmp_path):
+    """A NumPy set of hits (responses in m/s^2) gives the closed-form modes in process; a
+    universal file of responses without a force record is refused naming the hit."""
+    from hammerlab.measured import read_measured
+    from hammerlab.measured.identify import identify_measured
+    fs, n = 1024.0, 4096
+    t = np.arange(n) / fs
+    f = np.fft.rfftfreq(n, 1 / fs)
+    force = np.array([a * np.where(t <= 0.004, np.sin(np.pi * t / 0.004), 0.0)
+                      for a in (70.0, 90.0, 80.0)])
+    resp = np.fft.irfft((accelerance(f))[None] * np.fft.rfft(force)[:, None, :], n)
+    path = tmp_path / "hits.npz"
+    np.savez(path, sample_rate_hz=fs, force_n=force, response=resp,
+             response_unit="m/s^2", force_dof="1+X", response_dofs=["1+X", "2+X", "3+X"])
+    frfs = read_measured(path)
+    assert frfs.exp_window_tau_s == pytest.approx(0.5)
+    found = identify_measured(frfs, method="polymax", band_hz=(20.0, 400.0), max_order=40,
+                              exp_window_tau_s=frfs.exp_window_tau_s)
+    fn, _, _ = closed_form_modes()
+    assert [round(r["frequency_hz"], 2) for r in found.rows] == [round(x, 2) for x in fn]
+    bad = _write(tmp_path / "noforce.uff", _geometry_sets() + [
+        _time58(2, 1, 1, resp[0, 1], fs=fs, kind=12, label="m/s^2")])
+    p = _cli("identify", str(bad))
+    assert p.returncode == 2 and len(p.stderr.strip().splitlines()) == 1
+    assert str(bad) in p.stderr and "version 1" in p.stderr and "no force" in p.stderr

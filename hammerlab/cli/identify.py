@@ -351,6 +351,11 @@ def _identify_measured(path, method, band, max_order, select, poles_path, out_di
     tau = _exp_tau(exp_window)
     model = _load_model(config_path, geometry)
     frfs = read_measured(path, geometry, n_averages=averages)
+    if frfs.exp_window_tau_s is not None:
+        if tau is not None:
+            raise InputError("the file holds time records: the exponential window is the "
+                             "processing's own", key="--exp-window", value=exp_window)
+        tau = frfs.exp_window_tau_s
     if method == "peaks" and frfs.pooled.coherence is None:
         raise InputError("peak picking needs the coherence and the number of averages "
                          "(--averages); the file gives none, use --method polymax",

@@ -43,8 +43,8 @@ import numpy as np
 from ..arrays import readonly
 from ..errors import InputError
 
-__all__ = ["Dof", "Record", "RunFRF", "MeasuredFRFs", "STANDARD_GRAVITY", "direction_text",
-           "frf_factor", "to_accelerance", "assemble"]
+__all__ = ["Dof", "parse_dof", "Record", "RunFRF", "MeasuredFRFs", "STANDARD_GRAVITY",
+           "direction_text", "frf_factor", "to_accelerance", "assemble"]
 
 #: one g, m/s^2 (the standard gravity, ISO 80000-3)
 STANDARD_GRAVITY = 9.80665
@@ -96,6 +96,27 @@ class Dof:
 
     def same(self, other: "Dof") -> bool:
         return self.node == other.node and self.direction == other.direction
+
+
+_DOF = re.compile(r"\s*(\d+)\s*([+-])\s*([XYZxyz])\s*")
+
+
+def parse_dof(text: str, geometry, *, file: str, key: str) -> Dof:
+    """A `Dof` of ``12+Z``, placed and turned global by the geometry's node."""
+    m = _DOF.fullmatch(str(text))
+    if not m:
+        raise InputError("a DOF is a node number and a direction, e.g. 12+Z", file=file,
+                         key=key, value=text)
+    node = int(m.group(1))
+    code = "XYZ".index(m.group(3).upper()) + 1
+    code = code if m.group(2) == "+" else -code
+    gnode = geometry.nodes.get(node) if geometry is not None else None
+    pos = vec = None
+    if gnode is not None:
+        pos = gnode.at_m
+        if gnode.frame is not None:
+            vec = np.sign(code) * gnode.frame[abs(code) - 1]
+    return Dof(node, code, pos, vec)
 
 
 @dataclass(frozen=True)
@@ -155,6 +176,9 @@ class MeasuredFRFs:
         Node sequences of the file's trace lines (dataset 82), tuple of tuples.
     notes:
         What the reader did that a user should know (unit conversions, defaults), lines.
+    exp_window_tau_s:
+        The exponential window's time constant (s) the reader applied itself (time
+        records through `timedata.hits_to_frfs`), None when it applied none.
     """
 
     source: str
@@ -166,6 +190,7 @@ class MeasuredFRFs:
     nodes: dict
     trace_lines: tuple = ()
     notes: tuple = ()
+    exp_window_tau_s: float | None = None
 
     @property
     def frequency_hz(self) -> np.ndarray:

@@ -25,32 +25,13 @@ import re
 import numpy as np
 
 from ..errors import InputError
-from .frfset import Dof, Record, assemble, frf_factor, to_accelerance, _label_unit
+from .frfset import Record, _label_unit, assemble, frf_factor, parse_dof, to_accelerance
 
-__all__ = ["read_csv", "read_npz", "parse_dof"]
+__all__ = ["read_csv", "read_npz"]
 
-_DOF = re.compile(r"\s*(\d+)\s*([+-])\s*([XYZxyz])\s*")
 _HEAD = re.compile(r"\s*(.+?)/(.+?)\s+(re|im|coherence)\s*\[(.*)\]\s*")
 _QUANTITY = {(0.0, 1.0, -2.0): "acceleration", (0.0, 1.0, -1.0): "velocity",
              (0.0, 1.0, 0.0): "displacement"}
-
-
-def parse_dof(text: str, geometry, *, file: str, key: str) -> Dof:
-    """A `frfset.Dof` of ``12+Z``, placed and turned global by the geometry's node."""
-    m = _DOF.fullmatch(str(text))
-    if not m:
-        raise InputError("a DOF is a node number and a direction, e.g. 12+Z", file=file,
-                         key=key, value=text)
-    node = int(m.group(1))
-    code = "XYZ".index(m.group(3).upper()) + 1
-    code = code if m.group(2) == "+" else -code
-    gnode = geometry.nodes.get(node) if geometry is not None else None
-    pos = vec = None
-    if gnode is not None:
-        pos = gnode.at_m
-        if gnode.frame is not None:
-            vec = np.sign(code) * gnode.frame[abs(code) - 1]
-    return Dof(node, code, pos, vec)
 
 
 def _quantity(unit: str, *, file: str, key: str):
@@ -126,8 +107,10 @@ def read_csv(path, geometry=None, *, n_averages: int | None = None):
     return assemble(records, file=file, nodes=_nodes(geometry), n_averages=n_averages)
 
 
-def read_npz(path, geometry=None, *, n_averages: int | None = None):
-    """The `frfset.MeasuredFRFs` of a NumPy .npz file (module doc)."""
+def read_npz(path, geometry=None, *, n_averages: int | None = None, processing=None):
+    """The `frfset.MeasuredFRFs` of a NumPy .npz file (module doc); a file of hammer hits
+    (``force_n``: `timedata.read_npz_hits`) goes through `timedata.hits_to_frfs` with
+    ``processing`` (None: the shipped tests')."""
     file = str(path)
     try:
         z = np.load(path, allow_pickle=False)
@@ -135,6 +118,10 @@ def read_npz(path, geometry=None, *, n_averages: int | None = None):
     except (OSError, ValueError) as exc:
         raise InputError(f"not a NumPy .npz file ({exc.__class__.__name__})", file=file) \
             from None
+    if "force_n" in arrays:
+        from .timedata import hits_to_frfs, read_npz_hits, shipped_processing
+        return hits_to_frfs(read_npz_hits(path, arrays, geometry),
+                            processing or shipped_processing())
     for k in ("frequency_hz", "H", "response", "reference", "unit"):
         if k not in arrays:
             raise InputError("missing array", file=file, key=k)

@@ -210,12 +210,15 @@ def _record(i, s, *, units164, pos, disp, systems, file) -> Record | None:
     return Record(where, "frf", response, reference, version, x, values, estimator)
 
 
-def read_uff(path, *, n_averages: int | None = None):
+def read_uff(path, *, n_averages: int | None = None, processing=None):
     """The `frfset.MeasuredFRFs` of the universal file ``path`` (module doc).
 
     ``n_averages``: the number of averages behind the FRFs; None: a count written as
     ``N averages`` in ID line 2 of the FRFs (hammerlab's export writes it), else unknown
-    (unit weights). Raises `InputError`."""
+    (unit weights). A file whose functions are time records (58 type 1) and no FRF is
+    a set of hammer hits: they go through `timedata.hits_to_frfs` with ``processing``
+    (a `virtual_test.config.ProcessingSpec`; None: the shipped tests'). Raises
+    `InputError`."""
     import pyuff
     file = str(path)
     if not Path(path).is_file():
@@ -249,6 +252,17 @@ def read_uff(path, *, n_averages: int | None = None):
     for _, s in sets:
         if s["type"] == 82:
             lines.append(tuple(int(n) for n in np.atleast_1d(s["nodes"])))
+    time_sets = [(i, s) for i, s in sets if s["type"] == 58 and int(s.get("func_type", 0)) == 1]
+    if time_sets and not any(s["type"] == 58 and int(s.get("func_type", 0)) == 4
+                             for _, s in sets):
+        from .timedata import hits_to_frfs, read_uff_hits, shipped_processing
+
+        def dof_of(node, direction, where):
+            return _dof(node, direction, role="response", pos=pos, disp=disp,
+                        systems=systems, file=file, where=where)
+        hits = read_uff_hits(file, time_sets, units164=(length, force), dof_of=dof_of,
+                             nodes=pos, notes=notes)
+        return hits_to_frfs(hits, processing or shipped_processing())
     records, skipped, counts = [], {}, []
     for i, s in sets:
         if s["type"] != 58:
