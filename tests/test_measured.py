@@ -348,6 +348,30 @@ def test_own_uff_export_identifies_like_its_hdf5(tmp_path):
         near = min(rb, key=lambda x: abs(x["frequency_hz"] - r["frequency_hz"]))
         tol = 3 * max(r["frequency_hz_std"], near["frequency_hz_std"]) + 1e-6
         assert abs(near["frequency_hz"] - r["frequency_hz"]) <= tol, (r, near)
+    # with every run in the file (versions 1..n beside the average 0), the runs are read
+    # as runs: the same run count and the same std as the HDF5's identification
+    runs = tmp_path / "t3runs.uff"
+    assert _cli("export", str(h5), "--uff", str(runs), "--runs").returncode == 0
+    c = _cli("identify", str(runs), "--format", "json", "--out", str(tmp_path / "c"),
+             "--exp-window", "0.5s", "--band", "20Hz,1100Hz")
+    assert c.returncode == 0, c.stderr
+    rc = json.loads(c.stdout)
+    assert len(rc) == len(ra)
+    for r, q in zip(ra, rc):
+        assert q["n_runs"] == r["n_runs"] > 1
+        assert abs(q["frequency_hz"] - r["frequency_hz"]) <= 3 * r["frequency_hz_std"] + 1e-6
+        assert q["frequency_hz_std"] == pytest.approx(r["frequency_hz_std"], rel=0.1)
+
+
+def test_a_file_without_164_is_si_and_says_so(tmp_path):
+    from hammerlab.measured.uff import read_uff
+    H = accelerance(F)
+    path = _write(tmp_path / "no164.uff", [_58(i, H[i], label="", den_label="")
+                                           for i in range(3)])
+    got = read_uff(path)
+    np.testing.assert_allclose(got.pooled.H1, H, rtol=1e-10)     # ASCII 58: 12 digits
+    assert any("no dataset 164" in n for n in got.notes)
+    assert any("no node dataset" in n for n in got.notes)
 
 
 def test_shipped_example_gives_its_scripts_modes():

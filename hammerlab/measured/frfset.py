@@ -295,8 +295,9 @@ def _even_axis(rec: Record, file: str) -> None:
 
 
 def assemble(records, *, file: str, nodes: dict | None = None, trace_lines=(),
-             n_averages: int | None = None, notes=()) -> MeasuredFRFs:
-    """A `MeasuredFRFs` from a file's records (module doc); raises `InputError`."""
+             n_averages=None, notes=()) -> MeasuredFRFs:
+    """A `MeasuredFRFs` from a file's records (module doc); ``n_averages`` one count for
+    every run, or ``{version: count}``, or None. Raises `InputError`."""
     records = list(records)
     frfs = [r for r in records if r.kind == "frf"]
     if not frfs:
@@ -353,8 +354,9 @@ def assemble(records, *, file: str, nodes: dict | None = None, trace_lines=(),
         if missing:
             raise InputError(f"run {v} has no FRF of {', '.join(missing)} (every run needs "
                              "every channel)", file=file, key=f"version {v}")
-        weigh = bool(np.all(np.isfinite(coh))) and n_averages is not None
-        runs[v] = RunFRF(f0, H, coh if weigh else None, n_averages if weigh else None)
+        n_v = n_averages.get(v) if isinstance(n_averages, dict) else n_averages
+        weigh = bool(np.all(np.isfinite(coh))) and n_v is not None
+        runs[v] = RunFRF(f0, H, coh if weigh else None, n_v if weigh else None)
     notes = list(notes)
     if len(versions) > 1 and 0 in versions:
         pooled = runs.pop(0)

@@ -213,9 +213,9 @@ def _record(i, s, *, units164, pos, disp, systems, file) -> Record | None:
 def read_uff(path, *, n_averages: int | None = None, processing=None):
     """The `frfset.MeasuredFRFs` of the universal file ``path`` (module doc).
 
-    ``n_averages``: the number of averages behind the FRFs; None: a count written as
-    ``N averages`` in ID line 2 of the FRFs (hammerlab's export writes it), else unknown
-    (unit weights). A file whose functions are time records (58 type 1) and no FRF is
+    ``n_averages``: the number of averages behind the FRFs; None: per run (version), a
+    count written as ``N averages`` in ID line 2 of all its FRFs (hammerlab's export
+    writes it), else unknown (unit weights). A file whose functions are time records (58 type 1) and no FRF is
     a set of hammer hits: they go through `timedata.hits_to_frfs` with ``processing``
     (a `virtual_test.config.ProcessingSpec`; None: the shipped tests'). Raises
     `InputError`."""
@@ -263,7 +263,7 @@ def read_uff(path, *, n_averages: int | None = None, processing=None):
         hits = read_uff_hits(file, time_sets, units164=(length, force), dof_of=dof_of,
                              nodes=pos, notes=notes)
         return hits_to_frfs(hits, processing or shipped_processing())
-    records, skipped, counts = [], {}, []
+    records, skipped, counts = [], {}, {}
     for i, s in sets:
         if s["type"] != 58:
             continue
@@ -276,12 +276,12 @@ def read_uff(path, *, n_averages: int | None = None, processing=None):
         records.append(r)
         if r.kind == "frf":
             m = _AVERAGES.search(_label(s, "id2"))
-            if m:
-                counts.append(int(m.group(1)))
+            counts.setdefault(r.version, set()).add(int(m.group(1)) if m else None)
     for ft, n in sorted(skipped.items()):
         notes.append(f"{n} dataset 58 of function type {ft} skipped (FRFs are type 4, "
                      "coherence 6)")
-    if n_averages is None and counts and len(set(counts)) == 1:
-        n_averages = counts[0]
+    if n_averages is None:
+        n_averages = {v: next(iter(c)) for v, c in counts.items()
+                      if len(c) == 1 and None not in c}
     return assemble(records, file=file, nodes=pos, trace_lines=lines,
                     n_averages=n_averages, notes=notes)
