@@ -307,12 +307,14 @@ def _key_on_line(text: str, line: int) -> str | None:
     return m.group(1) if m else None
 
 
-def _check_depth(text: str) -> None:
+def _check_depth(text: str, loader=None) -> None:
     """Raise `_TooDeep` at the first mapping or list nested deeper than `MAX_DEPTH`, from
-    the parser's events (before anything is built, and whatever limit the YAML library
-    has of its own)."""
+    the parser's events (before anything is built). ``loader`` is the parser: the fast one
+    by default; the pure-Python `yaml.SafeLoader`, which reads tokens lazily and has no
+    nesting limit of its own, where the fast one (libyaml, whose scanner may refuse deep
+    nesting before it yields an event) has failed."""
     depth = 0
-    for event in yaml.parse(text, Loader=_BaseLoader):
+    for event in yaml.parse(text, Loader=loader or _BaseLoader):
         if isinstance(event, yaml.CollectionStartEvent):
             depth += 1
             if depth > MAX_DEPTH:
@@ -412,6 +414,15 @@ def parse_yaml_file(path: str | Path) -> Tree:
         found = old_dialect_values(text)
         if found:
             raise _old_dialect_error(file, found) from None
+        if _BaseLoader is not yaml.SafeLoader:
+            try:                      # is it nesting the fast parser refused on its own?
+                _check_depth(text, yaml.SafeLoader)
+            except _TooDeep as deep:
+                raise InputError(f"line {deep.mark.line + 1}: nested deeper than "
+                                 f"{MAX_DEPTH} levels", file=file,
+                                 key=_key_on_line(text, deep.mark.line)) from None
+            except (yaml.YAMLError, RecursionError):
+                pass
         mark = getattr(exc, "problem_mark", None)
         where = f"line {mark.line + 1}, column {mark.column + 1}: " if mark else ""
         problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
