@@ -38,10 +38,13 @@ LAYERS = (
                 "hammerlab.comparison")),
     # what composes the stages: a virtual test, a survey, a calibration against the table,
     # a measured FRF set read and identified like a virtual test
+    # and the correlation of two modal data sets (a measured one, a model, a test)
     ("pipeline", ("hammerlab.virtual_test", "hammerlab.survey", "hammerlab.calibration",
-                  "hammerlab.measured")),
+                  "hammerlab.measured", "hammerlab.correlation")),
     # files, figures and pages from the results (reads results, writes them out)
-    ("output", ("hammerlab.export",)),
+    # (the correlation's file readers and writers: they read results and write pages)
+    ("output", ("hammerlab.export", "hammerlab.correlation.load",
+                "hammerlab.correlation.files")),
     # the applications: batch campaigns (run tests, write files) and the commands
     ("application", ("hammerlab.campaigns", "hammerlab.cli")),
     ("entry", ("hammerlab.entry", "hammerlab.__main__")),

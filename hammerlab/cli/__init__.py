@@ -24,7 +24,8 @@ def cli():
 def _register():
     from . import modes as _modes
     cli.add_command(_modes.modes)
-    for name in ("run", "identify", "bearing", "export", "campaign", "calibrate"):
+    for name in ("run", "identify", "bearing", "export", "campaign", "calibrate",
+                 "correlate"):
         try:
             mod = __import__(f"hammerlab.cli.{name}", fromlist=["register"])
         except ModuleNotFoundError as exc:
@@ -45,6 +46,8 @@ SHORT_HELP = {
     "campaign": "Run a batch campaign of virtual tests (sweeps, repeats; local or Dask).",
     "campaign-report": "Summarise a campaign folder: tables and plots per swept value.",
     "calibrate": "Fit the stage's free parameters to the paper's modal table.",
+    "correlate": "Correlate two modal data sets: MAC, pairs, differences with their std.",
+    "compare": "Virtual against real side by side: one HTML page and one CSV.",
     "bearing": "Gas-film solver: load, stiffness, tilt and dynamic coefficients of a bearing.",
 }
 
