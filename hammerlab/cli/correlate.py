@@ -123,7 +123,7 @@ def compare(sources, geometry_path, exp_window, averages, out_dir):
     for k, s in enumerate(sources):
         src = load_source(s, **opts)
         if any(src.label == x.label for x in loaded):
-            src = load_source(s, label=f"{src.label} ({k + 1})", **opts)
+            src = load_source(s, label=str(s), **opts)
         loaded.append(src)
     corrs = [correlate_sources(loaded[0], x) for x in loaded[1:]]
     out = _out(out_dir, Path(sources[0]).with_name(Path(sources[0]).stem + "_compare"))

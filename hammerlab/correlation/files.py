@@ -221,14 +221,25 @@ def plot_frfs(sources, pair, path) -> Path:
 
 def plot_distribution(sources, name, path) -> Path:
     """One mode's values over each campaign's cases side by side (box and points, Hz),
-    and the other sources' estimates as points with their std."""
+    and each other source's mode that pairs with the (first) campaign's mean
+    (`pairing.pair_modes` by frequency) as a point with its std bar."""
+    from .pairing import pair_modes
     fig = _figure(6.0, 3.5)
     ax = fig.add_subplot(1, 1, 1)
+    means = [float(np.mean(s.distributions[name])) for s in sources if name in s.distributions]
     for k, s in enumerate(sources):
         if name in s.distributions:
             v = np.asarray(s.distributions[name], float)
             ax.boxplot([v], positions=[k], widths=0.5)
             ax.plot(np.full(v.size, k), v, ".", alpha=0.5)
+        elif means and s.n_modes:
+            # the source's mode that pairs with the campaign's mean (the house gate)
+            pairs = pair_modes([means[0]], s.frequency_hz)
+            if pairs:
+                j = pairs[0][1]
+                sd = s.frequency_hz_std[j]
+                ax.errorbar([k], [s.frequency_hz[j]], yerr=[sd if np.isfinite(sd) else 0.0],
+                            fmt="o", capsize=4)
     ax.set_xticks(range(len(sources)))
     ax.set_xticklabels([s.label for s in sources], fontsize=7)
     ax.set_ylabel("frequency [Hz]")
