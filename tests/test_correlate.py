@@ -196,3 +196,64 @@ def test_bad_input_one_line_exit_2(tmp_path):
         assert "Traceback" not in r.stderr
         lines = r.stderr.strip().splitlines()
         assert len(lines) == 1 and lines[0].startswith("hammerlab: error:"), r.stderr
+
+
+def test_chain_against_its_own_identification_file(tmp_path):
+    """chain_frf.uff against the identification.h5 `hammerlab identify` wrote of it: the
+    DOFs shared by id, three pairs by MAC, no difference, MAC 1 on the diagonal and, off
+    it, the MAC of the closed-form model's own shapes at the DOFs."""
+    ex = _script()
+    _, _, v = ex.modes()
+    scale = np.array([1.0, 1.0, np.cos(np.deg2rad(ex.ANGLE_DEG))])
+    r = _cli("identify", EXAMPLE / "chain_frf.uff", "--out", tmp_path / "id")
+    assert r.returncode == 0, r.stderr
+    out = tmp_path / "cor"
+    r = _cli("correlate", EXAMPLE / "chain_frf.uff", tmp_path / "id" / "identification.h5",
+             "--out", out)
+    assert r.returncode == 0, r.stderr
+    assert "3 pairs by MAC over 3 shared DOFs" in r.stderr
+    for row in _rows(out / "correlation.csv"):
+        assert row["mode A [-]"] == row["mode B [-]"]
+        assert abs(_f(row["A - B [Hz]"])) < 1e-9 and abs(_f(row["MAC [1]"]) - 1) < 1e-9
+    for m in _rows(out / "mac.csv"):
+        i, j = int(m["mode A [-]"]) - 1, int(m["mode B [-]"]) - 1
+        assert abs(_f(m["MAC [1]"]) - _mac(v[:, i] * scale, v[:, j] * scale)) < 2e-3
+
+
+def test_compare_bad_input(tmp_path):
+    empty = tmp_path / "folder"
+    empty.mkdir()
+    for args in (["compare", EXAMPLE / "chain_frf.uff"],
+                 ["compare", EXAMPLE / "chain_frf.uff", empty],
+                 ["compare", EXAMPLE / "chain_frf.uff", tmp_path / "missing.h5"]):
+        r = _cli(*args, "--out", tmp_path / "o")
+        assert r.returncode == 2, (args, r.stderr)
+        lines = r.stderr.strip().splitlines()
+        assert len(lines) == 1 and lines[0].startswith("hammerlab: error:"), r.stderr
+
+
+def test_survey_against_the_shipped_stage(tmp_path):
+    """A `run survey` (2 runs of 5 hits per DOF) against configs/stage.yaml: the DOFs on
+    the survey's bodies reached by the model, the modes paired by MAC, each with the
+    model mode and about the MAC the survey itself found for it (its own model has the
+    sensors' masses on)."""
+    r = _cli("run", "survey", "--runs", 2, "--hits", 5, "--no-plots", "--out", tmp_path)
+    assert r.returncode == 0, r.stderr
+    own = _rows(tmp_path / "survey" / "modes.csv")
+    out = tmp_path / "cor"
+    r = _cli("correlate", tmp_path / "survey" / "survey.h5", STAGE, "--out", out)
+    assert r.returncode == 0, r.stderr
+    from hammerlab.export.hdf5.survey import read_survey
+    n_dofs = len(read_survey(tmp_path / "survey" / "survey.h5").survey["dofs"])
+    assert f"by MAC over {n_dofs} shared DOFs" in r.stderr
+    rows = {int(x["mode A [-]"]): x for x in _rows(out / "correlation.csv")
+            if x["mode A [-]"]}
+    compared = 0
+    for m in own:
+        if not m["model_mode"] or m["doubtful"] in ("yes", "True"):
+            continue
+        row = rows[int(m["mode"])]
+        assert int(row["mode B [-]"]) == int(m["model_mode"]), (m, row)
+        assert abs(_f(row["MAC [1]"]) - float(m["mac"])) < 0.01
+        compared += 1
+    assert compared >= 8

@@ -134,11 +134,12 @@ def _test(p: Path, name: str) -> ModalSource:
                        frequency_hz_std=fs, damping_ratio=z, damping_ratio_std=zs,
                        doubtful=tuple(doubt), dof_ids=tuple(c["dof_id"] for c in chans),
                        positions_m=pos, directions=dirs, shapes=shapes, frf=frf,
-                       mode_labels=tuple(labels))
+                       mode_labels=tuple(labels),
+                       dof_bodies=tuple(points[c["point"]]["body"] for c in chans))
 
 
 def _survey(p: Path, name: str) -> ModalSource:
-    from ..export.hdf5 import read_survey
+    from ..export.hdf5.survey import read_survey
     from ..structure.config import DIRECTIONS
     s = read_survey(p)
     sv = s.survey
@@ -164,7 +165,8 @@ def _survey(p: Path, name: str) -> ModalSource:
                    [at.get(r["point"], (np.nan,) * 3) for r in sv["references"]],
                    [DIRECTIONS.get(r["direction"], (np.nan,) * 3)
                     for r in sv["references"]]),
-        mode_labels=tuple(str(r.get("label") or "") for r in rows))
+        mode_labels=tuple(str(r.get("label") or "") for r in rows),
+        dof_bodies=tuple(str(d["body"]) for d in dofs))
 
 
 def _identification(p: Path, name: str) -> ModalSource:

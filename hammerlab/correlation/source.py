@@ -15,7 +15,8 @@ A source has a ``label`` (what a table or a legend calls it), a ``kind`` (``test
   modes (`StageModel`), whose shapes `model_shapes_at` evaluates at another source's
   DOFs: a DOF whose position is a named point of the stage (within `SAME_POINT_M`), or
   that a measured geometry places on a point or body (`measured.model.model_dofs`), is
-  the displacement of that point along the DOF's direction
+  the displacement of that point along the DOF's direction; a DOF a survey or a test file
+  puts on a body of the stage is a point of that body at the DOF's position
   (`survey.geometry.dof_rows`, `structure.model.position_row`);
 * for a campaign (``kind == "campaign"``) the per-mode samples over its cases
   (``distributions``: ``{mode name: (values Hz, ...)}``).
@@ -101,6 +102,7 @@ class ModalSource:
     measured: object = None          # the `measured.frfset.MeasuredFRFs`, if any
     notes: tuple = ()
     mode_numbers: tuple = ()         # per mode its number in the source (default 1..n)
+    dof_bodies: tuple = ()           # per DOF the model body it is on, where known
 
     def __post_init__(self):
         for name in ("frequency_hz", "frequency_hz_std", "damping_ratio",
@@ -170,21 +172,37 @@ def from_stage(stage, modes, *, label: str, path: str, geometry=None):
         mode_numbers=tuple(int(j) + 1 for j in elastic))
 
 
-def _stage_points(stage, positions_m, directions):
-    """``[(point, direction)]`` and the indices of the DOFs at a named point of the stage
-    (at its pose, within `SAME_POINT_M`)."""
+def _stage_points(stage, other):
+    """(stage with new points, ``[(point, direction)]``, indices of ``other``'s DOFs the
+    stage reaches): a DOF on a body of the stage (``other.dof_bodies``: a survey's or a
+    test's) is a new point of that body at its position (at the stage's pose, so at pose
+    zero minus the body's offset); any other at a named point of the stage (at its pose,
+    within `SAME_POINT_M`)."""
+    from dataclasses import replace
+    from ..structure.model import Point
     names = list(stage.points)
-    at = np.array([stage.point_position_m(p) for p in names], float)
-    dofs, idx = [], []
-    for k, (p, d) in enumerate(zip(positions_m, directions)):
-        if not np.all(np.isfinite(p)) or not len(names):
+    at = np.array([stage.point_position_m(p) for p in names], float).reshape(-1, 3)
+    bodies = {b.name for b in stage.bodies}
+    on = other.dof_bodies or tuple(None for _ in other.dof_ids)
+    new, dofs, idx = {}, [], []
+    for k, (p, d, body) in enumerate(zip(other.positions_m, other.directions, on)):
+        if not np.all(np.isfinite(p)) or not np.all(np.isfinite(d)):
+            continue
+        if body in bodies:
+            name = f"{other.label} DOF {other.dof_ids[k]}"
+            new[name] = Point(name, body, np.asarray(p, float)
+                              - stage.offset_m(body, stage.pose_m), "correlated DOF")
+            dofs.append((name, np.asarray(d, float)))
+            idx.append(k)
+            continue
+        if not names:
             continue
         dist = np.linalg.norm(at - p, axis=1)
         j = int(np.argmin(dist))
         if dist[j] <= SAME_POINT_M:
             dofs.append((names[j], np.asarray(d, float)))
             idx.append(k)
-    return dofs, idx
+    return replace(stage, points={**stage.points, **new}), dofs, idx
 
 
 def model_shapes_at(model: StageModel, other: ModalSource):
@@ -198,7 +216,7 @@ def model_shapes_at(model: StageModel, other: ModalSource):
         stage, dofs, idx = model_dofs(other.measured, model.geometry, stage)
         idx = list(idx)
     else:
-        dofs, idx = _stage_points(stage, other.positions_m, other.directions)
+        stage, dofs, idx = _stage_points(stage, other)
     elastic = np.flatnonzero(~np.asarray(model.modes.rigid, bool))
     if not dofs:
         return [], np.zeros((0, elastic.size))
