@@ -223,8 +223,13 @@ def test_chain_against_its_own_identification_file(tmp_path):
 def test_compare_bad_input(tmp_path):
     empty = tmp_path / "folder"
     empty.mkdir()
+    modeless = tmp_path / "camp"
+    modeless.mkdir()
+    (modeless / "index.csv").write_text("case_id,status\nc1,ok\n")
     for args in (["compare", EXAMPLE / "chain_frf.uff"],
                  ["compare", EXAMPLE / "chain_frf.uff", empty],
+                 ["compare", EXAMPLE / "chain_frf.uff", modeless],
+                 ["compare", EXAMPLE / "chain_frf.uff", "no_such_stage.v2"],
                  ["compare", EXAMPLE / "chain_frf.uff", tmp_path / "missing.h5"]):
         r = _cli(*args, "--out", tmp_path / "o")
         assert r.returncode == 2, (args, r.stderr)

@@ -49,7 +49,7 @@ def load_source(path, *, geometry=None, label: str | None = None, exp_window_tau
     measured file's exponential window and number of averages (`hammerlab identify`'s
     ``--exp-window`` and ``--averages``)."""
     p = Path(str(path))
-    name = label or (p.name if p.suffix.lower() not in _YAML else p.stem)
+    name = label or (p.stem if p.suffix.lower() in _YAML else p.name)
     if p.is_dir():
         return _campaign(p, name)
     suffix = p.suffix.lower()
@@ -60,8 +60,9 @@ def load_source(path, *, geometry=None, label: str | None = None, exp_window_tau
     from ..measured import is_measured
     if p.is_file() and is_measured(p):
         return _measured(p, name, geometry, exp_window_tau_s, n_averages)
-    if suffix in _YAML or (not p.exists() and not suffix):
-        return _stage(str(path), name, geometry)
+    data = _H5 + (".uff", ".unv", ".csv", ".npz")
+    if suffix in _YAML or (not p.exists() and suffix not in data and "/" not in str(path)):
+        return _stage(str(path), name, geometry)          # a path or a shipped name
     if not p.exists():
         raise InputError("no such file", file=str(p))
     raise InputError("not a source hammerlab reads (a test, survey or identification "
@@ -241,6 +242,9 @@ def _campaign(p: Path, name: str) -> ModalSource:
         raise InputError("no finished case (status ok) in the index", file=str(index))
     prefixes = [c[:-len("_hz_mean")] for c in rows[0] if c.startswith("mode_")
                 and c.endswith("_hz_mean")]
+    if not prefixes:
+        raise InputError("no per-mode columns (mode_<Hz>_hz_mean) in the index",
+                         file=str(index))
     f, fs, z, zs, dist, labels = [], [], [], [], {}, []
     for pre in prefixes:
         vals = np.array([_float(r[pre + "_hz_mean"]) for r in rows])
