@@ -262,3 +262,65 @@ def test_survey_against_the_shipped_stage(tmp_path):
         assert abs(_f(row["MAC [1]"]) - float(m["mac"])) < 0.01
         compared += 1
     assert compared >= 8
+
+
+def test_measured_set_placed_on_the_model_by_its_geometry(tmp_path):
+    """An .npz of the servo stage's FRFs (modal superposition of its mass-normalised
+    shapes written out here) at 6 nodes a geometry puts on the coarse and fine bodies,
+    correlated with `stage.servo` (a shipped name): paired by MAC over the 18 DOFs, each
+    identified mode within 0.5 % of a model mode paired with it, MAC > 0.99 (the blend of
+    the 28.5/28.7 Hz pair is not one of them)."""
+    import yaml
+
+    from hammerlab import units
+    from hammerlab.configio import resolve_config, shipped
+    from hammerlab.structure.config import load_stage
+    from hammerlab.structure.modal import modes as solve
+    from hammerlab.structure.model import assemble
+    stage = load_stage(resolve_config("stage.servo", "stage"))
+    m = solve(assemble(stage))
+    names = [b.name for b in stage.bodies]
+    pts = [p for p in yaml.safe_load(shipped("geometry", "geometry").read_text())["points"]
+           if p["body"] in ("coarse", "fine")][:6]
+    nodes = [(k + 1, p["body"], units.parse(p["at"], "length")) for k, p in enumerate(pts)]
+
+    def row(body, at, d):
+        i = names.index(body)
+        q = m.shapes[6 * i:6 * i + 6]
+        r = at + stage.offset_m(body) - stage.reference_m(body)
+        return d @ q[:3] + d @ np.cross(q[3:].T, r).T
+
+    f = np.linspace(0.0, 700.0, 1401)
+    w = 2 * np.pi * f
+    wr, zr = 2 * np.pi * m.frequency_hz, m.damping_ratio
+    ref = row(nodes[0][1], nodes[0][2], np.array([0, 0, 1.0]))
+    H, resp = [], []
+    for n, body, at in nodes:
+        for code, axis in enumerate("XYZ"):
+            phi = row(body, at, np.eye(3)[code])
+            H.append(np.sum(-(w[None, :] ** 2) * (phi * ref)[:, None]
+                            / (wr[:, None] ** 2 - w[None, :] ** 2
+                               + 2j * (zr * wr)[:, None] * w[None, :]), axis=0))
+            resp.append(f"{n}+{axis}")
+    npz = tmp_path / "stage.npz"
+    np.savez(npz, frequency_hz=f, H=np.array(H), response=np.array(resp),
+             reference=np.array(["1+Z"] * len(resp)), unit="(m/s^2)/N")
+    geo = tmp_path / "stage.geometry.yaml"
+    geo.write_text("name: stage nodes\nnodes:\n" + "".join(
+        f"  - {{node: {n}, body: {b}, at: \"[{a[0]}, {a[1]}, {a[2]}] m\"}}\n"
+        for n, b, a in nodes))
+    out = tmp_path / "cor"
+    r = _cli("correlate", npz, "stage.servo", "--geometry", geo, "--out", out)
+    assert r.returncode == 0, r.stderr
+    assert "by MAC over 18 shared DOFs" in r.stderr
+    rows = [x for x in _rows(out / "correlation.csv") if x["mode A [-]"]]
+    paired = 0
+    for x in rows:
+        fa = _f(x["frequency A [Hz]"])
+        j = int(np.argmin(np.abs(m.frequency_hz - fa)))
+        if abs(m.frequency_hz[j] - fa) > 0.005 * fa:
+            continue
+        assert int(x["mode B [-]"]) == j + 1, x
+        assert _f(x["MAC [1]"]) > 0.99
+        paired += 1
+    assert paired >= 5
