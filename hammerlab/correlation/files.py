@@ -8,7 +8,7 @@ the column names), ``mac.csv`` (the MAC of every mode pair over the shared DOFs)
 compare: ``compare.csv`` (the correlation rows of every source against the first, with
 the two sources named), ``compare.html`` (the sources, the pairs with their differences
 and combined std, the FRFs overlaid: ``frf_<k>.png`` per DOF pair the sources share,
-magnitude in dB re 1 (m/s^2)/N against Hz; for campaigns ``distribution_<k>.png`` per
+magnitude in dB re 1 (m/s^2)/N against Hz, at most `MAX_FRF_FIGURES`; for campaigns ``distribution_<k>.png`` per
 mode, every source's values side by side). Every file is written atomically.
 """
 
@@ -51,6 +51,8 @@ TABLE_COLUMNS = [("table_row", "row"), ("table_shape", "mode shape (paper)"),
                  ("error_pct", "error vs experiment [%]"),
                  ("error_sim_pct", "error vs simulation [%]"),
                  ("shape_agrees", "shape agrees")]
+#: the most FRF figures one page shows (a survey shares dozens of DOF pairs)
+MAX_FRF_FIGURES = 24
 #: the compare page's pair table
 PAGE_COLUMNS = [("mode_a", "mode A [-]"), ("frequency_a_hz", "frequency A [Hz]"),
                 ("frequency_a_hz_std", "std A [Hz]"), ("mode_b", "mode B [-]"),
@@ -300,12 +302,18 @@ def write_compare(sources, correlations, out) -> list:
         parts.append(f"<h2>{html.escape(c.a.label)} (A) against {html.escape(c.b.label)} "
                      f"(B): {n_pairs} pairs</h2><p>Paired one-to-one by {c.by} "
                      f"({len(c.shared.dof_ids)} shared DOFs); differences A - B with the "
-                     "combined std sqrt(std A^2 + std B^2) of the sides that have one.</p>")
+                     "combined std sqrt(std A^2 + std B^2) of the sides that have one. "
+                     f"Unpaired: {c.a.n_modes - n_pairs} modes of A, "
+                     f"{c.b.n_modes - n_pairs} of B (in compare.csv).</p>")
         paired = [r for r in c.rows if r["mode_a"] is not None and r["mode_b"] is not None]
         parts.append(_html_table(_percent(paired), PAGE_COLUMNS))
     pairs = frf_pairs(sources)
     if pairs:
         parts.append("<h2>FRFs overlaid</h2>")
+    if len(pairs) > MAX_FRF_FIGURES:
+        parts.append(f"<p>The first {MAX_FRF_FIGURES} of {len(pairs)} shared DOF pairs "
+                     "(in the first source's order).</p>")
+        pairs = pairs[:MAX_FRF_FIGURES]
     for k, pair in enumerate(pairs, start=1):
         p = plot_frfs(sources, pair, out / f"frf_{k}.png")
         written.append(p)
