@@ -56,3 +56,18 @@ def test_sdynpy_beam_frfs_give_sdynpys_modes(tmp_path):
             (r, z0)
         assert not r["doubtful"], r
     assert "no dataset 164" in p.stderr
+
+
+def test_sdynpy_local_systems_place_the_dofs_where_sdynpy_does():
+    """Nodes defined in and displacing along rotated, shifted 2420 systems (written by
+    SDynPy): each FRF's DOF has the global position and direction SDynPy computes."""
+    from hammerlab.measured.uff import read_uff
+    truth = json.loads((DATA / "sdynpy_frames.json").read_text())["nodes"]
+    got = read_uff(DATA / "sdynpy_frames.uff")
+    assert len(got.channels) == 12
+    for c in got.channels:
+        t = truth[str(c.node)]
+        np.testing.assert_allclose(c.position_m, t["position_m"], atol=1e-12)
+        np.testing.assert_allclose(c.vector, t["directions"][c.direction - 1], atol=1e-12)
+    # the systems are not the identity: a reader that ignored them would be far off
+    assert np.linalg.norm(got.channels[3].vector - [1, 0, 0]) > 0.5
