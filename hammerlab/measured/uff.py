@@ -62,6 +62,19 @@ def is_uff(path) -> bool:
     return False
 
 
+def _delimiters(raw: bytes) -> int:
+    """The number of ``    -1`` delimiter lines, by pyuff's own rule (the six characters
+    at a line's start followed by a line end, the file's end or blanks to column 80)."""
+    n, at = 0, -1
+    while True:
+        at = raw.find(b"    -1", at + 1)
+        if at < 0:
+            return n
+        tail = raw[at + 6:at + 80]
+        if not tail or tail[:1] in (b"\n", b"\r") or tail == b" " * 74:
+            n += 1
+
+
 def _unit_vector(v, what: str, file: str, where: str) -> np.ndarray:
     v = np.asarray(v, float)
     n = float(np.linalg.norm(v))
@@ -161,7 +174,54 @@ def _label(s, key) -> str:
     return str(v).strip() if v is not None else ""
 
 
-def _record(i, s, *, units164, pos, disp, systems, file) -> Record | None:
+#: bytes of one value of each ordinate data type (2, 4 real; 5, 6 complex)
+_VALUE_BYTES = {2: 4, 4: 8, 5: 8, 6: 16}
+#: the relative precision of an abscissa written E13.5 (six significant digits)
+_E13_5 = 5e-6
+
+
+def _values(s, *, file, where, tally):
+    """(abscissa, ordinate) of a dataset 58, ``num_pts`` of each (record 7 field 2).
+
+    pyuff reads the values up to the dataset's closing -1 whatever the counts in the
+    header say: fewer than ``num_pts`` is a cut record (refused); more are a writer's
+    padding of the last line, or line ends after a 58b's bytes, and are dropped (a note).
+    A 58b header's byte count that does not match ``num_pts`` is counted for a note."""
+    x = np.asarray(s["x"], float)
+    data = np.asarray(s["data"])
+    n = int(s.get("num_pts", data.size))
+    have = min(x.size, data.size)
+    if have < n:
+        raise InputError(f"{have} values of the {n} its header gives (num_pts): the record "
+                         "is cut short", file=file, key=where)
+    if have > n or x.size != data.size:
+        tally["padding"] = tally.get("padding", 0) + 1
+    if int(s.get("binary", 0)):
+        size = _VALUE_BYTES.get(int(s.get("ord_data_type", 0)), 0)
+        values = 1 if int(s.get("abscissa_spacing", 1)) else 2
+        if int(s.get("n_bytes", -1)) != n * size * values:
+            tally["byte count"] = tally.get("byte count", 0) + 1
+    return x[:n], data[:n]
+
+
+def _even_lines(x, *, file, where) -> np.ndarray:
+    """The lines of a dataset 58 that flags its abscissa uneven (spacing 0, each line's
+    frequency written E13.5): evenly spaced to the format's six digits, as many writers
+    give an even axis, they are read as ``x[0] + k df``; else refused."""
+    if x.size < 2:
+        raise InputError("non-uniform abscissa (abscissa spacing 0, too few lines)",
+                         file=file, key=where)
+    k = np.arange(x.size)
+    df = (x[-1] - x[0]) / (x.size - 1)
+    even = x[0] + k * df
+    tol = 2 * _E13_5 * float(np.max(np.abs(x)))
+    if not df > 0 or tol > 0.01 * df or np.max(np.abs(x - even)) > tol:
+        raise InputError("non-uniform abscissa (abscissa spacing 0, uneven lines)",
+                         file=file, key=where)
+    return even
+
+
+def _record(i, s, *, units164, pos, disp, systems, file, tally) -> Record | None:
     ftype = int(s.get("func_type", 0))
     rsp = f"{int(s.get('rsp_node', 0))}{direction_text(int(s.get('rsp_dir', 0)))}"
     ref = f"{int(s.get('ref_node', 0))}{direction_text(int(s.get('ref_dir', 0)))}"
@@ -176,23 +236,24 @@ def _record(i, s, *, units164, pos, disp, systems, file) -> Record | None:
                     disp=disp, systems=systems, file=file, where=where)
     reference = _dof(s.get("ref_node", 0), s.get("ref_dir", 0), role="reference", pos=pos,
                      disp=disp, systems=systems, file=file, where=where)
-    x = np.asarray(s["x"], float)
-    data = np.asarray(s["data"])
+    x, data = _values(s, file=file, where=where, tally=tally)
     if int(s.get("abscissa_spec_data_type", 18)) not in (0, 18):
         raise InputError("the abscissa is not frequency (specific data type "
                          f"{int(s['abscissa_spec_data_type'])}, 18 is frequency)",
                          file=file, key=where)
     if int(s.get("abscissa_spacing", 1)) == 0:
-        df = np.diff(x)
-        if df.size == 0 or np.max(np.abs(df - df[0])) > 1e-6 * abs(df[0]):
-            raise InputError("non-uniform abscissa (abscissa spacing 0, uneven lines)",
-                             file=file, key=where)
+        x = _even_lines(x, file=file, where=where)
+        tally["uneven flag"] = tally.get("uneven flag", 0) + 1
     version = int(s.get("ver_num", 0))
     first = _label(s, "id1").split()
     estimator = first[0] if first and first[0] in ("H1", "H2") else ""
     if ftype == 6:
         return Record(where, "coherence", response, reference, version, x,
                       np.real(data).astype(float), estimator)
+    if not np.iscomplexobj(data) or int(s.get("ord_data_type", 6)) in (2, 4):
+        raise InputError("the FRF's ordinate is real (ordinate data type "
+                         f"{int(s.get('ord_data_type', 0))}; an FRF is complex, 5 or 6): a "
+                         "magnitude alone cannot be identified", file=file, key=where)
     num = int(s.get("ordinate_spec_data_type", 0))
     den = int(s.get("orddenom_spec_data_type", 0))
     if num not in _NUM_TYPES:
@@ -223,6 +284,12 @@ def read_uff(path, *, n_averages: int | None = None, processing=None):
     file = str(path)
     if not Path(path).is_file():
         raise InputError("no such file", file=file)
+    with open(file, "rb") as fh:
+        delimiters = _delimiters(fh.read())
+    if delimiters % 2:
+        # pyuff pairs the delimiters and drops an unclosed last dataset without a word
+        raise InputError("the file ends inside a dataset (no closing -1): truncated",
+                         file=file, key=f"dataset {delimiters // 2 + 1}")
     try:
         raw = pyuff.UFF(file).read_sets()
     except Exception:  # pyuff raises bare Exceptions; their wording is its own
@@ -263,12 +330,12 @@ def read_uff(path, *, n_averages: int | None = None, processing=None):
         hits = read_uff_hits(file, time_sets, units164=(length, force), dof_of=dof_of,
                              nodes=pos, notes=notes)
         return hits_to_frfs(hits, processing or shipped_processing())
-    records, skipped, counts = [], {}, {}
+    records, skipped, counts, tally = [], {}, {}, {}
     for i, s in sets:
         if s["type"] != 58:
             continue
         r = _record(i, s, units164=(length, force), pos=pos, disp=disp, systems=systems,
-                    file=file)
+                    file=file, tally=tally)
         if r is None:
             ft = int(s.get("func_type", 0))
             skipped[ft] = skipped.get(ft, 0) + 1
@@ -277,6 +344,18 @@ def read_uff(path, *, n_averages: int | None = None, processing=None):
         if r.kind == "frf":
             m = _AVERAGES.search(_label(s, "id2"))
             counts.setdefault(r.version, set()).add(int(m.group(1)) if m else None)
+    if tally.get("uneven flag"):
+        notes.append(f"{tally['uneven flag']} dataset 58 flag an uneven abscissa (spacing 0) "
+                     "whose lines are even to the six digits the format writes: read as "
+                     "evenly spaced")
+    if tally.get("padding"):
+        notes.append(f"{tally['padding']} dataset 58 hold values past their header's "
+                     "num_pts (padding, or line ends after a 58b's bytes): the first "
+                     "num_pts read")
+    if tally.get("byte count"):
+        notes.append(f"{tally['byte count']} dataset 58b give a byte count that does not "
+                     "match their num_pts: their values were read to the dataset's end "
+                     "and checked against num_pts")
     for ft, n in sorted(skipped.items()):
         notes.append(f"{n} dataset 58 of function type {ft} skipped (FRFs are type 4, "
                      "coherence 6)")
