@@ -71,3 +71,207 @@ def test_sdynpy_local_systems_place_the_dofs_where_sdynpy_does():
         np.testing.assert_allclose(c.vector, t["directions"][c.direction - 1], atol=1e-12)
     # the systems are not the identity: a reader that ignored them would be far off
     assert np.linalg.norm(got.channels[3].vector - [1, 0, 0]) > 0.5
+
+
+# ---- pitfalls: files written by pyuff from the closed-form chain of test_measured, then
+# edited byte by byte where a pitfall needs it
+
+from test_measured import (F, G, READS, _58, _geometry_sets,  # noqa: E402
+                           accelerance, closed_form_modes)
+
+
+def _write(path, sets):
+    pyuff.UFF(str(path)).write_sets(sets, mode="add")
+    return path
+
+
+def _chain_h():
+    return accelerance(F) * READS[:, None]
+
+
+def _assert_closed_form_modes(p):
+    assert p.returncode == 0, p.stderr
+    rows = json.loads(p.stdout)
+    fn, zeta, _ = closed_form_modes()
+    assert len(rows) == 3, rows
+    for r, f0, z0 in zip(rows, fn, zeta):
+        assert abs(r["frequency_hz"] - f0) <= max(3 * r["frequency_hz_std"], 0.005 * f0), r
+        assert abs(r["damping_ratio"] - z0) <= max(3 * r["damping_ratio_std"], 0.1 * z0), r
+
+
+def _block_end(raw: bytes, nth: int) -> int:
+    """The offset of the closing -1 of the ``nth`` (0-based) dataset 58b."""
+    at = -1
+    for _ in range(nth + 1):
+        at = raw.index(b"    58b", at + 1)
+    return raw.index(b"    -1", at + 7)
+
+
+def test_58b_byte_counts_and_line_ends_after_the_bytes(tmp_path):
+    """Three 58b as pyuff writes them (its header's byte count is half the data's for
+    complex doubles), one with CR LF between its last byte and the closing -1 (as some
+    commercial exporters write), one whose byte count was overwritten: identified to the
+    closed-form modes, the mismatched byte counts named in a note."""
+    H = _chain_h()
+    path = _write(tmp_path / "b.uff", _geometry_sets() + [_58(i, H[i] / G, binary=1)
+                                                          for i in range(3)])
+    raw = path.read_bytes()
+    count = f"{F.size * 16:12d}".encode()
+    assert raw.count(b"    58b") == 3 and count not in raw     # pyuff's own byte count
+    end = _block_end(raw, 0)
+    raw = raw[:end] + b"\r\n" + raw[end:]
+    head = raw.index(b"    58b", raw.index(b"    58b") + 1)
+    line = raw[head:raw.index(b"\n", head)]
+    fields = line.split()
+    bad = line.replace(b" " + fields[4], b" " + b"9" * len(fields[4]))
+    raw = raw.replace(line, bad, 1)
+    edited = tmp_path / "edited.uff"
+    edited.write_bytes(raw)
+    from hammerlab.measured.uff import read_uff
+    got = read_uff(edited)
+    np.testing.assert_allclose(got.pooled.H1, H, rtol=1e-12)
+    p = _cli("identify", str(edited), "--format", "json", "--out", str(tmp_path / "id"))
+    _assert_closed_form_modes(p)
+    assert "3 dataset 58b give a byte count that does not match" in p.stderr
+
+
+def _single_precision(record: bytes, values, pad: int) -> bytes:
+    """An ASCII dataset 58 of pyuff's turned single precision (ordinate data type 5,
+    6E13.5, three complex values a line), its last line padded with ``pad`` zero
+    fields, as some writers fill a line."""
+    lines = record.split(b"\n")
+    head = lines[:13]                     # -1, 58, 5 ID lines, records 6 to 11
+    assert head[8].split()[0] == b"6"
+    head[8] = b"         5" + head[8][10:]
+    v = np.column_stack([values.real, values.imag]).ravel()
+    v = np.concatenate([v, np.zeros(pad)])
+    body = [b"".join(b"%13.5E" % x for x in v[i:i + 6]) for i in range(0, v.size, 6)]
+    return b"\n".join(head + body + [b"    -1", b""])
+
+
+def test_mixed_58_and_58b_single_precision_and_padding(tmp_path):
+    """One ASCII 58 in double precision, one 58b, one ASCII 58 in single precision
+    (6E13.5) whose last line the writer padded with zeros: all read, the padding
+    dropped with a note, the single-precision FRF within its six digits."""
+    from hammerlab.measured.uff import read_uff
+    H = _chain_h()
+    path = _write(tmp_path / "m.uff", _geometry_sets() + [
+        _58(0, H[0] / G), _58(1, H[1] / G, binary=1)])
+    third = _write(tmp_path / "third.uff", [_58(2, H[2] / G)]).read_bytes()
+    assert F.size % 3 == 1                # the last line holds one complex value
+    path.write_bytes(path.read_bytes() + _single_precision(third, H[2] / G, pad=4))
+    got = read_uff(path)
+    np.testing.assert_allclose(got.pooled.H1[:2], H[:2], rtol=1e-10)
+    np.testing.assert_allclose(got.pooled.H1[2], H[2], rtol=0,
+                               atol=1e-5 * abs(H[2]).max())
+    assert np.max(np.abs(got.pooled.H1[2] - H[2])) > 0       # single precision indeed
+    assert any("past their header's num_pts" in n for n in got.notes), got.notes
+
+
+def test_crlf_lines_read_like_lf(tmp_path):
+    """A universal file with Windows line ends (CR LF) reads as the LF one."""
+    from hammerlab.measured.uff import read_uff
+    H = _chain_h()
+    lf = _write(tmp_path / "lf.uff", _geometry_sets() + [_58(i, H[i] / G) for i in range(3)])
+    crlf = tmp_path / "crlf.uff"
+    crlf.write_bytes(lf.read_bytes().replace(b"\n", b"\r\n"))
+    a, b = read_uff(lf), read_uff(crlf)
+    np.testing.assert_array_equal(a.pooled.H1, b.pooled.H1)
+    np.testing.assert_array_equal(a.channels[2].vector, b.channels[2].vector)
+
+
+def test_uneven_flag_on_even_lines(tmp_path):
+    """Lines 1/3 Hz apart written with the uneven flag (abscissa spacing 0, each line's
+    frequency in E13.5, six digits): read as evenly spaced with a note; `identify`
+    recovers the closed-form modes."""
+    from hammerlab.measured.uff import read_uff
+    f = np.arange(900) / 3.0
+    H = accelerance(f) * READS[:, None]
+    path = _write(tmp_path / "u.uff", _geometry_sets() + [
+        _58(i, H[i] / G, x=f, spacing=0) for i in range(3)])
+    got = read_uff(path)
+    # E13.5 rounds each line to 5e-4 Hz near 300 Hz; the fitted axis is far closer
+    np.testing.assert_allclose(got.frequency_hz, f, atol=5e-5)
+    assert np.ptp(np.diff(got.frequency_hz)) < 1e-9
+    assert any("uneven abscissa" in n for n in got.notes)
+    p = _cli("identify", str(path), "--format", "json", "--out", str(tmp_path / "id"))
+    _assert_closed_form_modes(p)
+    assert "read as evenly spaced" in p.stderr
+
+
+def test_chained_18_systems(tmp_path):
+    """A dataset 18 system defined in another local system (18's reference system): the
+    node's position and direction are those of the two rotations and shifts composed
+    here by hand."""
+    from hammerlab.measured.uff import read_uff
+
+    def rz(a):
+        c, s = np.cos(a), np.sin(a)
+        return np.array([[c, -s, 0], [s, c, 0], [0, 0, 1.0]])
+
+    def rx(a):
+        c, s = np.cos(a), np.sin(a)
+        return np.array([[1.0, 0, 0], [0, c, -s], [0, s, c]])
+    # system 3: rotated 50 deg about global z, origin (0.6, 0, 0); system 7, given in
+    # system 3's axes: rotated 30 deg about 3's x, origin (0, 0.2, 0.1) in 3's axes
+    a3, o3 = rz(np.deg2rad(50)), np.array([0.6, 0, 0])
+    a7, o7 = rx(np.deg2rad(30)), np.array([0.0, 0.2, 0.1])
+    # columns of a3 are system 3's axes in global; of a7, 7's axes in 3's
+    sets = [pyuff.prepare_18(
+        cs_num=[3, 7], cs_type=[0, 0], ref_cs_num=[0, 3], color=[1, 1], method=[1, 1],
+        cs_name=["turned", "tilted"], ref_o=[o3, o7],
+        x_point=[o3 + a3[:, 0], o7 + a7[:, 0]], xz_point=[o3 + a3[:, 2], o7 + a7[:, 2]]),
+        pyuff.prepare_15(node_nums=[1, 2], def_cs=[0, 7], disp_cs=[0, 7], color=[1, 1],
+                         x=[0.0, 0.1], y=[0.0, 0.0], z=[0.0, 0.05])]
+    H = _chain_h()
+    path = _write(tmp_path / "c.uff", sets + [_58(0, H[0], rsp=(1, 3), ref=(1, 3)),
+                                              _58(0, H[1], rsp=(2, 2), ref=(1, 3))])
+    got = read_uff(path)
+    node2 = o3 + a3 @ (o7 + a7 @ np.array([0.1, 0.0, 0.05]))
+    y7 = a3 @ a7[:, 1]
+    c = got.channels[1]
+    # dataset 18 writes its points E13.5
+    np.testing.assert_allclose(c.position_m, node2, atol=2e-5)
+    np.testing.assert_allclose(c.vector, y7, atol=2e-5)
+    assert abs(y7[2]) > 0.4        # the tilt matters
+
+
+def _one_line_exit_2(p, path, record, words):
+    assert p.returncode == 2, p.stderr
+    lines = p.stderr.strip().splitlines()
+    assert len(lines) == 1 and "Traceback" not in p.stderr, p.stderr
+    assert str(path) in lines[0] and record in lines[0] and words in lines[0], lines[0]
+
+
+def test_truncated_real_and_cylindrical_files_are_refused(tmp_path):
+    """A file cut inside its last dataset (pyuff alone would drop that FRF without a
+    word), a dataset cut short and closed, an FRF whose ordinate is real (a magnitude),
+    and cylindrical systems in 18 and in 2420: one line naming the file and the record,
+    exit 2."""
+    H = _chain_h()
+    whole = _write(tmp_path / "whole.uff", _geometry_sets() + [_58(i, H[i] / G)
+                                                               for i in range(3)])
+    raw = whole.read_bytes()
+    cut = tmp_path / "cut.uff"
+    cut.write_bytes(raw[:len(raw) - 5000])
+    closed = tmp_path / "closed.uff"
+    closed.write_bytes(raw[:len(raw) - 5000].rsplit(b"\n", 1)[0] + b"\n    -1\n")
+    real = _write(tmp_path / "real.uff", _geometry_sets() + [
+        _58(i, np.abs(H[i]) / G) for i in range(3)])
+    real_text = real.read_bytes()
+    assert b"         4      1201" in real_text              # ordinate data type 4: real
+    cyl18 = _write(tmp_path / "cyl18.uff", [pyuff.prepare_18(
+        cs_num=[3], cs_type=[1], ref_cs_num=[0], color=[1], method=[1], cs_name=["c"],
+        ref_o=[[0, 0, 0]], x_point=[[1, 0, 0]], xz_point=[[0, 0, 1]])] + [_58(0, H[0])])
+    cyl2420 = _write(tmp_path / "cyl2420.uff", [pyuff.prepare_2420(
+        Part_UID=1, Part_Name="p", CS_sys_labels=[4], CS_types=[1], CS_colors=[1],
+        CS_names=["c"], CS_matrices=[np.vstack([np.eye(3), np.zeros(3)])])] +
+        [_58(0, H[0])])
+    cases = [(cut, "dataset 6", "truncated"),
+             (closed, "dataset 6 (58, 3+X / 1+X)", "cut short"),
+             (real, "dataset 4 (58, 1+X / 1+X)", "ordinate is real"),
+             (cyl18, "dataset 1 (18)", "not cartesian"),
+             (cyl2420, "dataset 1 (2420)", "not cartesian")]
+    for path, record, words in cases:
+        p = _cli("identify", str(path), "--out", str(tmp_path / (path.stem + "_id")))
+        _one_line_exit_2(p, path, record, words)

@@ -8,9 +8,10 @@ reads ASCII and binary 58b; hammerlab writes no parser of its own) and keeps:
   says so;
 * **18** and **2420** (coordinate systems): each system's axes in global axes. Dataset
   18 gives the origin, a point on the local x axis and a point in the local xz plane, in
-  its reference system (``x = (P_x - O)/|..|``, ``z = x cross (P_xz - O)``, ``y = z
-  cross x``); 2420 gives the 3 x 3 matrix whose rows are the local axes and the origin
-  (its fourth row). Cartesian systems only;
+  its reference system, the xz point on the side of +z (``x = (P_x - O)/|..|``,
+  ``y = (P_xz - O) cross x / |..|``, ``z = x cross y``); 2420 gives the 3 x 3 matrix
+  whose rows are the local axes and the origin (its fourth row), as SDynPy writes and
+  reads it. Cartesian systems only;
 * **15** or **2411** (nodes): each node's position, from its definition system to
   global, in m, and its displacement system;
 * **82** (trace lines): the node sequences (a 0 lifts the pen);
@@ -99,8 +100,8 @@ def _systems(sets, file: str, length: float) -> dict:
                 x = _unit_vector(np.asarray(s["x_point"][k], float) / length - o, "x axis",
                                  file, where)
                 xz = np.asarray(s["xz_point"][k], float) / length - o
-                z = _unit_vector(np.cross(x, xz), "xz plane", file, where)
-                local[int(num)] = (o, np.vstack([x, np.cross(z, x), z]))
+                y = _unit_vector(np.cross(xz, x), "xz plane", file, where)
+                local[int(num)] = (o, np.vstack([x, y, np.cross(x, y)]))
                 refs[int(num)] = int(np.atleast_1d(s["ref_cs_num"])[k])
         elif t == 2420:
             for k, num in enumerate(s["CS_sys_labels"]):
@@ -207,13 +208,14 @@ def _values(s, *, file, where, tally):
 def _even_lines(x, *, file, where) -> np.ndarray:
     """The lines of a dataset 58 that flags its abscissa uneven (spacing 0, each line's
     frequency written E13.5): evenly spaced to the format's six digits, as many writers
-    give an even axis, they are read as ``x[0] + k df``; else refused."""
+    give an even axis, they are read as ``x0 + k df`` (the least-squares line); else
+    refused."""
     if x.size < 2:
         raise InputError("non-uniform abscissa (abscissa spacing 0, too few lines)",
                          file=file, key=where)
     k = np.arange(x.size)
-    df = (x[-1] - x[0]) / (x.size - 1)
-    even = x[0] + k * df
+    df, x0 = np.polyfit(k, x, 1)         # least squares: each line is rounded alike
+    even = x0 + k * df
     tol = 2 * _E13_5 * float(np.max(np.abs(x)))
     if not df > 0 or tol > 0.01 * df or np.max(np.abs(x - even)) > tol:
         raise InputError("non-uniform abscissa (abscissa spacing 0, uneven lines)",
