@@ -275,3 +275,57 @@ def test_truncated_real_and_cylindrical_files_are_refused(tmp_path):
     for path, record, words in cases:
         p = _cli("identify", str(path), "--out", str(tmp_path / (path.stem + "_id")))
         _one_line_exit_2(p, path, record, words)
+
+
+# ---- round trip: a survey's own universal file
+
+SURVEY_ONE_REFERENCE = """\
+extends: survey
+name: survey1
+survey:
+  references:
+    - {point: coarse_1, direction: +Z}
+"""
+
+
+def test_survey_uff_identifies_like_the_survey(tmp_path):
+    """`hammerlab run` of the shipped survey with one fixed accelerometer (a roving hammer
+    on 36 DOFs, the geometry's rotated local frames in dataset 18), its survey1.uff read
+    back and identified with the survey's exponential window and band: the survey's modes
+    within 3 of its std; and each hammer DOF's global direction the
+    survey's own (survey1.h5, survey/dofs)."""
+    import csv
+
+    import h5py
+
+    from hammerlab.measured.uff import read_uff
+    cfg = tmp_path / "survey1.yaml"
+    cfg.write_text(SURVEY_ONE_REFERENCE)
+    run = _cli("run", str(cfg), "--out", str(tmp_path / "out"), "--no-plots")
+    assert run.returncode == 0, run.stderr
+    folder = tmp_path / "out" / "survey1"
+    with open(folder / "modes.csv", newline="") as fh:
+        survey = list(csv.DictReader(fh))
+    p = _cli("identify", str(folder / "survey1.uff"), "--format", "json", "--out",
+             str(tmp_path / "id"), "--exp-window", "0.5s", "--band", "20Hz,1100Hz")
+    assert p.returncode == 0, p.stderr
+    rows = json.loads(p.stdout)
+    assert survey and len(rows) == len(survey)
+    for s, r in zip(survey, rows):
+        std = float(s["frequency_hz_std"])
+        assert abs(r["frequency_hz"] - float(s["frequency_hz"])) <= 3 * std + 1e-6, (s, r)
+        assert abs(r["damping_ratio"] - float(s["damping_ratio"])) \
+            <= 3 * float(s["damping_ratio_std"]) + 1e-9, (s, r)
+        assert r["frequency_hz_std"] > 0
+    got = read_uff(folder / "survey1.uff")
+    with h5py.File(folder / "survey1.h5", "r") as h5:
+        dofs = h5["survey/dofs"][()]
+    want = {(int(d["uff_node"]), int(d["uff_dir"])): (d["dx"], d["dy"], d["dz"])
+            for d in dofs}
+    assert got.roving_hammer and len(got.channels) == len(want) == 36
+    turned = 0
+    for c in got.channels:
+        np.testing.assert_allclose(c.vector, want[(c.node, c.direction)], atol=1e-5)
+        turned += not np.allclose(c.vector, np.sign(c.direction)
+                                  * np.eye(3)[abs(c.direction) - 1])
+    assert turned > 0          # some hammer DOFs are along rotated local axes
