@@ -329,3 +329,29 @@ def test_survey_uff_identifies_like_the_survey(tmp_path):
         turned += not np.allclose(c.vector, np.sign(c.direction)
                                   * np.eye(3)[abs(c.direction) - 1])
     assert turned > 0          # some hammer DOFs are along rotated local axes
+
+
+def test_time_records_with_the_uneven_flag(tmp_path):
+    """Hammer hits (58 type 1) whose time axis is written line by line (abscissa spacing
+    0, E13.5) though evenly sampled: read as evenly sampled, with a note, and processed
+    to the closed-form modes."""
+    from test_measured import _time58
+    fs, n = 1024.0, 4096
+    t = np.arange(n) / fs
+    f = np.fft.rfftfreq(n, 1 / fs)
+    Hf = accelerance(f) * READS[:, None]
+    sets = _geometry_sets()
+    for hit, amp in enumerate((70.0, 85.0, 80.0, 95.0), start=1):
+        force = amp * np.where(t <= 0.004, np.sin(np.pi * t / 0.004), 0.0)
+        resp = np.fft.irfft(Hf * np.fft.rfft(force)[None, :], n)
+        recs = [_time58(1, 1, hit, force, fs=fs, kind=13, label="N")] + [
+            _time58(k + 1, 1, hit, resp[k] / G, fs=fs, kind=12, label="g") for k in range(3)]
+        for r in recs:
+            r["abscissa_spacing"] = 0
+        sets += recs
+    path = _write(tmp_path / "hits.uff", sets)
+    assert b"  3.99902e+00" in path.read_bytes()        # the time of each sample, E13.5
+    p = _cli("identify", str(path), "--format", "json", "--out", str(tmp_path / "id"),
+             "--band", "20Hz,400Hz")
+    _assert_closed_form_modes(p)
+    assert "read as evenly spaced" in p.stderr and "4 hits: 4 accepted" in p.stderr

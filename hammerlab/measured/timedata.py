@@ -63,10 +63,13 @@ def _uniform(t, file, where):
     return float(dt[0])
 
 
-def read_uff_hits(file: str, sets, *, units164, dof_of, nodes, notes) -> MeasuredHits:
+def read_uff_hits(file: str, sets, *, units164, dof_of, nodes, notes,
+                  values_of=None) -> MeasuredHits:
     """The hits of a universal file's time records (module doc); ``sets`` the ``(index,
     dataset)`` pairs of its datasets 58 of function type 1, ``dof_of(node, dir, where)``
-    the reader's DOF maker (`uff`)."""
+    the reader's DOF maker and ``values_of(dataset, where)`` its (abscissa, ordinate)
+    reader (`uff`: ``num_pts`` values, an uneven-flagged axis that is even to its digits
+    made even); None: the dataset's arrays as pyuff gives them."""
     length, force_f = units164
     hits: dict = {}
     dt0 = None
@@ -76,7 +79,10 @@ def read_uff_hits(file: str, sets, *, units164, dof_of, nodes, notes) -> Measure
         if int(s.get("abscissa_spec_data_type", 17)) not in (0, 17):
             raise InputError("a time record's abscissa must be time (specific data type "
                              "17)", file=file, key=where)
-        t = np.asarray(s["x"], float)
+        if values_of is None:
+            t, y = np.asarray(s["x"], float), np.asarray(s["data"])
+        else:
+            t, y = values_of(s, where)
         dt = _uniform(t, file, where)
         if dt0 is None:
             dt0, n0 = dt, t.size
@@ -86,7 +92,7 @@ def read_uff_hits(file: str, sets, *, units164, dof_of, nodes, notes) -> Measure
         kind = int(s.get("ordinate_spec_data_type", 0))
         dof = dof_of(s.get("rsp_node", 0), s.get("rsp_dir", 0), where)
         label = str(s.get("ordinate_axis_units_lab", "") or "").strip()
-        y = np.real(np.asarray(s["data"])).astype(float)
+        y = np.real(y).astype(float)
         v = int(s.get("ver_num", 0))
         hit = hits.setdefault(v, {"force": None, "resp": {}})
         if kind in (13, 9):

@@ -35,6 +35,7 @@ non-uniform abscissa, mixed frequency axes (`frfset.assemble`).
 from __future__ import annotations
 
 import re
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -216,11 +217,31 @@ def _even_lines(x, *, file, where) -> np.ndarray:
     k = np.arange(x.size)
     df, x0 = np.polyfit(k, x, 1)         # least squares: each line is rounded alike
     even = x0 + k * df
-    tol = 2 * _E13_5 * float(np.max(np.abs(x)))
-    if not df > 0 or tol > 0.01 * df or np.max(np.abs(x - even)) > tol:
+    # half a unit in the sixth digit of each line, and a thousandth of a line for the fit
+    ulp = _E13_5 * 10.0 ** np.floor(np.log10(np.maximum(np.abs(x), 1e-300)))
+    if not df > 0 or np.max(ulp) > 0.05 * df \
+            or np.any(np.abs(x - even) > ulp + 1e-3 * df):
         raise InputError("non-uniform abscissa (abscissa spacing 0, uneven lines)",
                          file=file, key=where)
     return even
+
+
+def _tally_notes(tally) -> list:
+    """The notes of what `_values` and `_even_lines` met, one line each."""
+    out = []
+    if tally.get("uneven flag"):
+        out.append(f"{tally['uneven flag']} dataset 58 flag an uneven abscissa (spacing 0) "
+                     "whose lines are even to the six digits the format writes: read as "
+                     "evenly spaced")
+    if tally.get("padding"):
+        out.append(f"{tally['padding']} dataset 58 hold values past their header's "
+                     "num_pts (padding, or line ends after a 58b's bytes): the first "
+                     "num_pts read")
+    if tally.get("byte count"):
+        out.append(f"{tally['byte count']} dataset 58b give a byte count that does not "
+                     "match their num_pts: their values were read to the dataset's end "
+                     "and checked against num_pts")
+    return out
 
 
 def _record(i, s, *, units164, pos, disp, systems, file, tally) -> Record | None:
@@ -329,8 +350,17 @@ def read_uff(path, *, n_averages: int | None = None, processing=None):
         def dof_of(node, direction, where):
             return _dof(node, direction, role="response", pos=pos, disp=disp,
                         systems=systems, file=file, where=where)
+        tally: dict = {}
+
+        def values_of(s, where):
+            x, y = _values(s, file=file, where=where, tally=tally)
+            if int(s.get("abscissa_spacing", 1)) == 0:
+                x = _even_lines(x, file=file, where=where)
+                tally["uneven flag"] = tally.get("uneven flag", 0) + 1
+            return x, y
         hits = read_uff_hits(file, time_sets, units164=(length, force), dof_of=dof_of,
-                             nodes=pos, notes=notes)
+                             nodes=pos, notes=notes, values_of=values_of)
+        hits = replace(hits, notes=hits.notes + tuple(_tally_notes(tally)))
         return hits_to_frfs(hits, processing or shipped_processing())
     records, skipped, counts, tally = [], {}, {}, {}
     for i, s in sets:
@@ -346,18 +376,7 @@ def read_uff(path, *, n_averages: int | None = None, processing=None):
         if r.kind == "frf":
             m = _AVERAGES.search(_label(s, "id2"))
             counts.setdefault(r.version, set()).add(int(m.group(1)) if m else None)
-    if tally.get("uneven flag"):
-        notes.append(f"{tally['uneven flag']} dataset 58 flag an uneven abscissa (spacing 0) "
-                     "whose lines are even to the six digits the format writes: read as "
-                     "evenly spaced")
-    if tally.get("padding"):
-        notes.append(f"{tally['padding']} dataset 58 hold values past their header's "
-                     "num_pts (padding, or line ends after a 58b's bytes): the first "
-                     "num_pts read")
-    if tally.get("byte count"):
-        notes.append(f"{tally['byte count']} dataset 58b give a byte count that does not "
-                     "match their num_pts: their values were read to the dataset's end "
-                     "and checked against num_pts")
+    notes.extend(_tally_notes(tally))
     for ft, n in sorted(skipped.items()):
         notes.append(f"{n} dataset 58 of function type {ft} skipped (FRFs are type 4, "
                      "coherence 6)")
