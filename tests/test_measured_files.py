@@ -355,3 +355,23 @@ def test_time_records_with_the_uneven_flag(tmp_path):
              "--band", "20Hz,400Hz")
     _assert_closed_form_modes(p)
     assert "read as evenly spaced" in p.stderr and "4 hits: 4 accepted" in p.stderr
+
+
+def test_spreadsheet_csv_with_a_byte_order_mark(tmp_path):
+    """A CSV FRF set saved by a spreadsheet as "CSV UTF-8" (a byte-order mark before the
+    header, CR LF rows) reads like the plain one."""
+    import csv
+
+    from hammerlab.measured import read_measured
+    H = _chain_h()
+    path = tmp_path / "frf.csv"
+    with open(path, "w", newline="", encoding="utf-8-sig") as fh:
+        wr = csv.writer(fh, lineterminator="\r\n")
+        wr.writerow(["frequency [Hz]"] + [f"{i + 1}+X/1+X {q} [(m/s^2)/N]" for i in range(3)
+                                          for q in ("re", "im")])
+        for k, f in enumerate(F):
+            wr.writerow([repr(float(f))] + [repr(float(v)) for i in range(3)
+                                            for v in (H[i, k].real, H[i, k].imag)])
+    assert path.read_bytes()[:3] == b"\xef\xbb\xbf"
+    got = read_measured(path)
+    np.testing.assert_allclose(got.pooled.H1, H, rtol=1e-15)

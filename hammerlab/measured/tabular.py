@@ -1,6 +1,7 @@
 """Read a measured FRF set from a plain CSV or NumPy (.npz) file.
 
-**CSV**: one header row, then one row per spectral line. The first column is the
+**CSV** (UTF-8, with or without the byte-order mark spreadsheets write): one header
+row, then one row per spectral line. The first column is the
 frequency, headed ``frequency [Hz]``; then two columns per FRF, its real and imaginary
 parts, headed ``RESPONSE/REFERENCE re [UNIT]`` and ``RESPONSE/REFERENCE im [UNIT]``, e.g.
 ``2+Y/1+Z re [g/N]``; optionally ``RESPONSE/REFERENCE coherence [1]``. A DOF is a node
@@ -59,7 +60,8 @@ def read_csv(path, geometry=None, *, n_averages: int | None = None):
     """The `frfset.MeasuredFRFs` of a CSV file (module doc)."""
     file = str(path)
     try:
-        with open(path, newline="", encoding="utf-8") as fh:
+        # utf-8-sig: a spreadsheet's "CSV UTF-8" starts with a byte-order mark
+        with open(path, newline="", encoding="utf-8-sig") as fh:
             rows = list(csv.reader(fh))
     except (OSError, UnicodeDecodeError) as exc:
         raise InputError(f"cannot read: {exc.__class__.__name__}", file=file) from None
