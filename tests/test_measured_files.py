@@ -245,7 +245,8 @@ def _one_line_exit_2(p, path, record, words):
 
 def test_truncated_real_and_cylindrical_files_are_refused(tmp_path):
     """A file cut inside its last dataset (pyuff alone would drop that FRF without a
-    word), a dataset cut short and closed, an FRF whose ordinate is real (a magnitude),
+    word), a dataset cut short and closed, a dataset with Fortran D exponents (pyuff
+    cannot read it: the reader names it), an FRF whose ordinate is real (a magnitude),
     and cylindrical systems in 18 and in 2420: one line naming the file and the record,
     exit 2."""
     H = _chain_h()
@@ -267,7 +268,13 @@ def test_truncated_real_and_cylindrical_files_are_refused(tmp_path):
         Part_UID=1, Part_Name="p", CS_sys_labels=[4], CS_types=[1], CS_colors=[1],
         CS_names=["c"], CS_matrices=[np.vstack([np.eye(3), np.zeros(3)])])] +
         [_58(0, H[0])])
+    fortran = tmp_path / "fortran.uff"        # D exponents, as old Fortran writers give
+    lines = raw.split(b"\n")
+    at = [i for i, ln in enumerate(lines) if ln.strip() == b"58"][1] + 20
+    lines[at] = lines[at].replace(b"e", b"D")
+    fortran.write_bytes(b"\n".join(lines))
     cases = [(cut, "dataset 6", "truncated"),
+             (fortran, "dataset 5 (58)", "not a universal file pyuff can read"),
              (closed, "dataset 6 (58, 3+X / 1+X)", "cut short"),
              (real, "dataset 4 (58, 1+X / 1+X)", "ordinate is real"),
              (cyl18, "dataset 1 (18)", "not cartesian"),

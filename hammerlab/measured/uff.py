@@ -77,6 +77,22 @@ def _delimiters(raw: bytes) -> int:
             n += 1
 
 
+def _unreadable(pyuff, file: str) -> str | None:
+    """``dataset N (TYPE)`` of the first dataset pyuff cannot read, read one by one
+    (only when reading them all failed), or None when the file itself is unreadable."""
+    try:
+        u = pyuff.UFF(file)
+        types = u.get_set_types()
+    except Exception:  # pyuff's own exceptions, as above
+        return None
+    for k, t in enumerate(types):
+        try:
+            u.read_sets(k)
+        except Exception:  # as above
+            return f"dataset {k + 1} ({int(t)})"
+    return None
+
+
 def _unit_vector(v, what: str, file: str, where: str) -> np.ndarray:
     v = np.asarray(v, float)
     n = float(np.linalg.norm(v))
@@ -316,7 +332,8 @@ def read_uff(path, *, n_averages: int | None = None, processing=None):
     try:
         raw = pyuff.UFF(file).read_sets()
     except Exception:  # pyuff raises bare Exceptions; their wording is its own
-        raise InputError("not a universal file pyuff can read", file=file) from None
+        raise InputError("not a universal file pyuff can read", file=file,
+                         key=_unreadable(pyuff, file)) from None
     if isinstance(raw, dict):
         raw = [raw]
     sets = [(i + 1, s) for i, s in enumerate(raw) if isinstance(s, dict) and s.get("type")]
