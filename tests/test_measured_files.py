@@ -27,20 +27,26 @@ def _cli(*args):
 
 
 def _sdynpy_modes(path):
-    """(frequency Hz, damping ratio) of the modes SDynPy wrote in the file's datasets 55
-    that move the FRFs' +Z DOFs (not the rigid-body modes), read with pyuff."""
+    """(frequency Hz, damping ratio, {node: +Z shape}) of the modes SDynPy wrote in the
+    file's datasets 55 that move the FRFs' +Z DOFs (not the rigid-body modes), read with
+    pyuff."""
     out = []
     for s in pyuff.UFF(str(path)).read_sets():
         if s["type"] == 55 and float(s["freq"]) > 1.0 and np.max(np.abs(s["r3"])) > 1e-6:
-            out.append((float(s["freq"]), float(s["modal_damp_vis"])))
-    return sorted(out)
+            out.append((float(s["freq"]), float(s["modal_damp_vis"]),
+                        dict(zip((int(n) for n in s["node_nums"]), s["r3"]))))
+    return sorted(out, key=lambda m: m[0])
+
+
+def _mac(a, b):
+    return abs(np.vdot(a, b)) ** 2 / (np.vdot(a, a).real * np.vdot(b, b).real)
 
 
 def test_sdynpy_beam_frfs_give_sdynpys_modes(tmp_path):
     """SDynPy's free-free steel beam: the accelerance FRFs SDynPy computed and wrote
     (single precision, 2420 / 2411 / 82 geometry, no 164) identified by `hammerlab
     identify`: every z-bending mode SDynPy wrote, frequency within 3 std or 0.5 %,
-    damping within 3 std or 10 %, and nothing else."""
+    damping within 3 std or 10 %, shape MAC > 0.999 with SDynPy's, and nothing else."""
     path = DATA / "sdynpy_beam.uff"
     assert path.stat().st_size < 300_000
     want = _sdynpy_modes(path)
@@ -49,13 +55,21 @@ def test_sdynpy_beam_frfs_give_sdynpys_modes(tmp_path):
     assert p.returncode == 0, p.stderr
     rows = json.loads(p.stdout)
     assert len(rows) == len(want), rows
-    for r, (f0, z0) in zip(rows, want):
+    for r, (f0, z0, _) in zip(rows, want):
         assert abs(r["frequency_hz"] - f0) <= max(3 * r["frequency_hz_std"], 0.005 * f0), \
             (r, f0)
         assert abs(r["damping_ratio"] - z0) <= max(3 * r["damping_ratio_std"], 0.1 * z0), \
             (r, z0)
         assert not r["doubtful"], r
     assert "no dataset 164" in p.stderr
+    import csv
+    with open(tmp_path / "id" / "shapes.csv", newline="") as fh:
+        shapes = list(csv.DictReader(fh))
+    for k, (_, _, phi) in enumerate(want):
+        mine = [s for s in shapes if int(s["mode"]) == k + 1]
+        psi = np.array([float(s["real"]) + 1j * float(s["imag"]) for s in mine])
+        ref = np.array([phi[int(s["dof"].split("+")[0])] for s in mine])
+        assert len(mine) == 9 and _mac(psi, ref) > 0.999, k
 
 
 def test_sdynpy_local_systems_place_the_dofs_where_sdynpy_does():
