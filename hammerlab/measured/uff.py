@@ -25,11 +25,19 @@ reads ASCII and binary 58b; hammerlab writes no parser of its own) and keeps:
 Datasets 151 (header) and 55 (shapes) are read and not used (the shapes are identified
 from the FRFs); other function types (time records, spectra) are skipped with a note.
 
+What writers get wrong (docs/measured.md): pyuff reads a dataset's values up to its
+closing -1, so the header's ``num_pts`` decides (values past it are padding and dropped,
+fewer is a cut record), and a 58b byte count that does not match is only noted; an
+uneven-abscissa flag on lines even to the six digits E13.5 writes is read as even
+(`_even_lines`); an unclosed last dataset, which pyuff drops silently, is refused.
+
 Refused, with one line naming the file and the dataset (its place in the file, its type,
-the DOFs): a file pyuff cannot read or that holds no dataset, an unknown unit, a missing
-reference DOF (load case not 0, or node or direction 0), a rotational or scalar DOF, a
-node missing from the node datasets or a displacement system missing from 18/2420, a
-non-uniform abscissa, mixed frequency axes (`frfset.assemble`).
+the DOFs): a file pyuff cannot read (the first dataset it cannot read named) or that
+holds no dataset, a truncated file, a record cut short of its ``num_pts``, an FRF with a
+real ordinate, an unknown unit, a missing reference DOF (load case not 0, or node or
+direction 0), a rotational or scalar DOF, a node missing from the node datasets or a
+displacement system missing from 18/2420 or not cartesian, a non-uniform abscissa, mixed
+frequency axes (`frfset.assemble`).
 """
 
 from __future__ import annotations
