@@ -323,10 +323,10 @@ def read_uff(path, *, n_averages: int | None = None, processing=None):
 
     ``n_averages``: the number of averages behind the FRFs; None: per run (version), a
     count written as ``N averages`` in ID line 2 of all its FRFs (hammerlab's export
-    writes it), else unknown (unit weights). A file whose functions are time records (58 type 1) and no FRF is
-    a set of hammer hits: they go through `timedata.hits_to_frfs` with ``processing``
-    (a `virtual_test.config.ProcessingSpec`; None: the shipped tests'). Raises
-    `InputError`."""
+    writes it), else unknown (unit weights). A file whose functions are time records (58
+    type 1) and no FRF is a set of hammer hits: they go through `timedata.hits_to_frfs`
+    with ``processing`` (a `virtual_test.config.ProcessingSpec`; None: the shipped
+    tests'). Raises `InputError`."""
     import pyuff
     file = str(path)
     if not Path(path).is_file():
