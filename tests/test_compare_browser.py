@@ -61,8 +61,7 @@ def test_compare_a_test_with_its_own_export(browser, runs, tmp_path):  # noqa: F
     from hammerlab.export.hdf5 import read_result
     from hammerlab.measured import read_measured
     v = read_measured(uff).channels[0].vector
-    if not np.allclose(v, [0, 0, 1]):
-        pytest.xfail(f"dataset 18's local z read as {v.tolist()}, not +Z (measured/uff.py)")
+    assert np.allclose(v, [0, 0, 1]), f"dataset 18's local z read as {v.tolist()}, not +Z"
     out = tmp_path / "page"
     r = _cli("compare", h5, uff, "--exp-window", "0.5s", "--out", out)
     assert r.returncode == 0, r.stderr

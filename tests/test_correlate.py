@@ -95,12 +95,11 @@ def test_chain_against_a_stiffer_copy_of_its_model(tmp_path):
 
 
 def _needs_local_z(uff):
-    """xfail while the reader of dataset 18 turns a local z axis into -y (the export
-    writes each point's system as the global axes: its response +Z must read +Z)."""
+    """The export writes each point's system (dataset 18) as the global axes: its
+    response +Z must read back as +Z."""
     from hammerlab.measured import read_measured
     v = read_measured(uff).channels[0].vector
-    if not np.allclose(v, [0, 0, 1]):
-        pytest.xfail(f"dataset 18's local z read as {v.tolist()}, not +Z (measured/uff.py)")
+    assert np.allclose(v, [0, 0, 1]), f"dataset 18's local z read as {v.tolist()}, not +Z"
 
 
 @pytest.fixture(scope="module")

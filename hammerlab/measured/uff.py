@@ -8,9 +8,10 @@ reads ASCII and binary 58b; hammerlab writes no parser of its own) and keeps:
   says so;
 * **18** and **2420** (coordinate systems): each system's axes in global axes. Dataset
   18 gives the origin, a point on the local x axis and a point in the local xz plane, in
-  its reference system (``x = (P_x - O)/|..|``, ``z = x cross (P_xz - O)``, ``y = z
-  cross x``); 2420 gives the 3 x 3 matrix whose rows are the local axes and the origin
-  (its fourth row). Cartesian systems only;
+  its reference system, the xz point on the side of +z (``x = (P_x - O)/|..|``,
+  ``y = (P_xz - O) cross x / |..|``, ``z = x cross y``); 2420 gives the 3 x 3 matrix
+  whose rows are the local axes and the origin (its fourth row), as SDynPy writes and
+  reads it. Cartesian systems only;
 * **15** or **2411** (nodes): each node's position, from its definition system to
   global, in m, and its displacement system;
 * **82** (trace lines): the node sequences (a 0 lifts the pen);
@@ -24,16 +25,25 @@ reads ASCII and binary 58b; hammerlab writes no parser of its own) and keeps:
 Datasets 151 (header) and 55 (shapes) are read and not used (the shapes are identified
 from the FRFs); other function types (time records, spectra) are skipped with a note.
 
+What writers get wrong (docs/measured.md): pyuff reads a dataset's values up to its
+closing -1, so the header's ``num_pts`` decides (values past it are padding and dropped,
+fewer is a cut record), and a 58b byte count that does not match is only noted; an
+uneven-abscissa flag on lines even to the six digits E13.5 writes is read as even
+(`_even_lines`); an unclosed last dataset, which pyuff drops silently, is refused.
+
 Refused, with one line naming the file and the dataset (its place in the file, its type,
-the DOFs): a file pyuff cannot read or that holds no dataset, an unknown unit, a missing
-reference DOF (load case not 0, or node or direction 0), a rotational or scalar DOF, a
-node missing from the node datasets or a displacement system missing from 18/2420, a
-non-uniform abscissa, mixed frequency axes (`frfset.assemble`).
+the DOFs): a file pyuff cannot read (the first dataset it cannot read named) or that
+holds no dataset, a truncated file, a record cut short of its ``num_pts``, an FRF with a
+real ordinate, an unknown unit, a missing reference DOF (load case not 0, or node or
+direction 0), a rotational or scalar DOF, a node missing from the node datasets or a
+displacement system missing from 18/2420 or not cartesian, a non-uniform abscissa, mixed
+frequency axes (`frfset.assemble`).
 """
 
 from __future__ import annotations
 
 import re
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -62,6 +72,35 @@ def is_uff(path) -> bool:
     return False
 
 
+def _delimiters(raw: bytes) -> int:
+    """The number of ``    -1`` delimiter lines, by pyuff's own rule (the six characters
+    at a line's start followed by a line end, the file's end or blanks to column 80)."""
+    n, at = 0, -1
+    while True:
+        at = raw.find(b"    -1", at + 1)
+        if at < 0:
+            return n
+        tail = raw[at + 6:at + 80]
+        if not tail or tail[:1] in (b"\n", b"\r") or tail == b" " * 74:
+            n += 1
+
+
+def _unreadable(pyuff, file: str) -> str | None:
+    """``dataset N (TYPE)`` of the first dataset pyuff cannot read, read one by one
+    (only when reading them all failed), or None when the file itself is unreadable."""
+    try:
+        u = pyuff.UFF(file)
+        types = u.get_set_types()
+    except Exception:  # pyuff's own exceptions, as above
+        return None
+    for k, t in enumerate(types):
+        try:
+            u.read_sets(k)
+        except Exception:  # as above
+            return f"dataset {k + 1} ({int(t)})"
+    return None
+
+
 def _unit_vector(v, what: str, file: str, where: str) -> np.ndarray:
     v = np.asarray(v, float)
     n = float(np.linalg.norm(v))
@@ -86,8 +125,8 @@ def _systems(sets, file: str, length: float) -> dict:
                 x = _unit_vector(np.asarray(s["x_point"][k], float) / length - o, "x axis",
                                  file, where)
                 xz = np.asarray(s["xz_point"][k], float) / length - o
-                z = _unit_vector(np.cross(x, xz), "xz plane", file, where)
-                local[int(num)] = (o, np.vstack([x, np.cross(z, x), z]))
+                y = _unit_vector(np.cross(xz, x), "xz plane", file, where)
+                local[int(num)] = (o, np.vstack([x, y, np.cross(x, y)]))
                 refs[int(num)] = int(np.atleast_1d(s["ref_cs_num"])[k])
         elif t == 2420:
             for k, num in enumerate(s["CS_sys_labels"]):
@@ -161,7 +200,75 @@ def _label(s, key) -> str:
     return str(v).strip() if v is not None else ""
 
 
-def _record(i, s, *, units164, pos, disp, systems, file) -> Record | None:
+#: bytes of one value of each ordinate data type (2, 4 real; 5, 6 complex)
+_VALUE_BYTES = {2: 4, 4: 8, 5: 8, 6: 16}
+#: the relative precision of an abscissa written E13.5 (six significant digits)
+_E13_5 = 5e-6
+
+
+def _values(s, *, file, where, tally):
+    """(abscissa, ordinate) of a dataset 58, ``num_pts`` of each (record 7 field 2).
+
+    pyuff reads the values up to the dataset's closing -1 whatever the counts in the
+    header say: fewer than ``num_pts`` is a cut record (refused); more are a writer's
+    padding of the last line, or line ends after a 58b's bytes, and are dropped (a note).
+    A 58b header's byte count that does not match ``num_pts`` is counted for a note."""
+    x = np.asarray(s["x"], float)
+    data = np.asarray(s["data"])
+    n = int(s.get("num_pts", data.size))
+    have = min(x.size, data.size)
+    if have < n:
+        raise InputError(f"{have} values of the {n} its header gives (num_pts): the record "
+                         "is cut short", file=file, key=where)
+    if have > n or x.size != data.size:
+        tally["padding"] = tally.get("padding", 0) + 1
+    if int(s.get("binary", 0)):
+        size = _VALUE_BYTES.get(int(s.get("ord_data_type", 0)), 0)
+        values = 1 if int(s.get("abscissa_spacing", 1)) else 2
+        if int(s.get("n_bytes", -1)) != n * size * values:
+            tally["byte count"] = tally.get("byte count", 0) + 1
+    return x[:n], data[:n]
+
+
+def _even_lines(x, *, file, where) -> np.ndarray:
+    """The lines of a dataset 58 that flags its abscissa uneven (spacing 0, each line's
+    frequency written E13.5): evenly spaced to the format's six digits, as many writers
+    give an even axis, they are read as ``x0 + k df`` (the least-squares line); else
+    refused."""
+    if x.size < 2:
+        raise InputError("non-uniform abscissa (abscissa spacing 0, too few lines)",
+                         file=file, key=where)
+    k = np.arange(x.size)
+    df, x0 = np.polyfit(k, x, 1)         # least squares: each line is rounded alike
+    even = x0 + k * df
+    # half a unit in the sixth digit of each line, and a thousandth of a line for the fit
+    ulp = _E13_5 * 10.0 ** np.floor(np.log10(np.maximum(np.abs(x), 1e-300)))
+    if not df > 0 or np.max(ulp) > 0.05 * df \
+            or np.any(np.abs(x - even) > ulp + 1e-3 * df):
+        raise InputError("non-uniform abscissa (abscissa spacing 0, uneven lines)",
+                         file=file, key=where)
+    return even
+
+
+def _tally_notes(tally) -> list:
+    """The notes of what `_values` and `_even_lines` met, one line each."""
+    out = []
+    if tally.get("uneven flag"):
+        out.append(f"{tally['uneven flag']} dataset 58 flag an uneven abscissa (spacing 0) "
+                     "whose lines are even to the six digits the format writes: read as "
+                     "evenly spaced")
+    if tally.get("padding"):
+        out.append(f"{tally['padding']} dataset 58 hold values past their header's "
+                     "num_pts (padding, or line ends after a 58b's bytes): the first "
+                     "num_pts read")
+    if tally.get("byte count"):
+        out.append(f"{tally['byte count']} dataset 58b give a byte count that does not "
+                     "match their num_pts: their values were read to the dataset's end "
+                     "and checked against num_pts")
+    return out
+
+
+def _record(i, s, *, units164, pos, disp, systems, file, tally) -> Record | None:
     ftype = int(s.get("func_type", 0))
     rsp = f"{int(s.get('rsp_node', 0))}{direction_text(int(s.get('rsp_dir', 0)))}"
     ref = f"{int(s.get('ref_node', 0))}{direction_text(int(s.get('ref_dir', 0)))}"
@@ -176,23 +283,24 @@ def _record(i, s, *, units164, pos, disp, systems, file) -> Record | None:
                     disp=disp, systems=systems, file=file, where=where)
     reference = _dof(s.get("ref_node", 0), s.get("ref_dir", 0), role="reference", pos=pos,
                      disp=disp, systems=systems, file=file, where=where)
-    x = np.asarray(s["x"], float)
-    data = np.asarray(s["data"])
+    x, data = _values(s, file=file, where=where, tally=tally)
     if int(s.get("abscissa_spec_data_type", 18)) not in (0, 18):
         raise InputError("the abscissa is not frequency (specific data type "
                          f"{int(s['abscissa_spec_data_type'])}, 18 is frequency)",
                          file=file, key=where)
     if int(s.get("abscissa_spacing", 1)) == 0:
-        df = np.diff(x)
-        if df.size == 0 or np.max(np.abs(df - df[0])) > 1e-6 * abs(df[0]):
-            raise InputError("non-uniform abscissa (abscissa spacing 0, uneven lines)",
-                             file=file, key=where)
+        x = _even_lines(x, file=file, where=where)
+        tally["uneven flag"] = tally.get("uneven flag", 0) + 1
     version = int(s.get("ver_num", 0))
     first = _label(s, "id1").split()
     estimator = first[0] if first and first[0] in ("H1", "H2") else ""
     if ftype == 6:
         return Record(where, "coherence", response, reference, version, x,
                       np.real(data).astype(float), estimator)
+    if not np.iscomplexobj(data) or int(s.get("ord_data_type", 6)) in (2, 4):
+        raise InputError("the FRF's ordinate is real (ordinate data type "
+                         f"{int(s.get('ord_data_type', 0))}; an FRF is complex, 5 or 6): a "
+                         "magnitude alone cannot be identified", file=file, key=where)
     num = int(s.get("ordinate_spec_data_type", 0))
     den = int(s.get("orddenom_spec_data_type", 0))
     if num not in _NUM_TYPES:
@@ -215,18 +323,25 @@ def read_uff(path, *, n_averages: int | None = None, processing=None):
 
     ``n_averages``: the number of averages behind the FRFs; None: per run (version), a
     count written as ``N averages`` in ID line 2 of all its FRFs (hammerlab's export
-    writes it), else unknown (unit weights). A file whose functions are time records (58 type 1) and no FRF is
-    a set of hammer hits: they go through `timedata.hits_to_frfs` with ``processing``
-    (a `virtual_test.config.ProcessingSpec`; None: the shipped tests'). Raises
-    `InputError`."""
+    writes it), else unknown (unit weights). A file whose functions are time records (58
+    type 1) and no FRF is a set of hammer hits: they go through `timedata.hits_to_frfs`
+    with ``processing`` (a `virtual_test.config.ProcessingSpec`; None: the shipped
+    tests'). Raises `InputError`."""
     import pyuff
     file = str(path)
     if not Path(path).is_file():
         raise InputError("no such file", file=file)
+    with open(file, "rb") as fh:
+        delimiters = _delimiters(fh.read())
+    if delimiters % 2:
+        # pyuff pairs the delimiters and drops an unclosed last dataset without a word
+        raise InputError("the file ends inside a dataset (no closing -1): truncated",
+                         file=file, key=f"dataset {delimiters // 2 + 1}")
     try:
         raw = pyuff.UFF(file).read_sets()
     except Exception:  # pyuff raises bare Exceptions; their wording is its own
-        raise InputError("not a universal file pyuff can read", file=file) from None
+        raise InputError("not a universal file pyuff can read", file=file,
+                         key=_unreadable(pyuff, file)) from None
     if isinstance(raw, dict):
         raw = [raw]
     sets = [(i + 1, s) for i, s in enumerate(raw) if isinstance(s, dict) and s.get("type")]
@@ -260,15 +375,24 @@ def read_uff(path, *, n_averages: int | None = None, processing=None):
         def dof_of(node, direction, where):
             return _dof(node, direction, role="response", pos=pos, disp=disp,
                         systems=systems, file=file, where=where)
+        tally: dict = {}
+
+        def values_of(s, where):
+            x, y = _values(s, file=file, where=where, tally=tally)
+            if int(s.get("abscissa_spacing", 1)) == 0:
+                x = _even_lines(x, file=file, where=where)
+                tally["uneven flag"] = tally.get("uneven flag", 0) + 1
+            return x, y
         hits = read_uff_hits(file, time_sets, units164=(length, force), dof_of=dof_of,
-                             nodes=pos, notes=notes)
+                             nodes=pos, notes=notes, values_of=values_of)
+        hits = replace(hits, notes=hits.notes + tuple(_tally_notes(tally)))
         return hits_to_frfs(hits, processing or shipped_processing())
-    records, skipped, counts = [], {}, {}
+    records, skipped, counts, tally = [], {}, {}, {}
     for i, s in sets:
         if s["type"] != 58:
             continue
         r = _record(i, s, units164=(length, force), pos=pos, disp=disp, systems=systems,
-                    file=file)
+                    file=file, tally=tally)
         if r is None:
             ft = int(s.get("func_type", 0))
             skipped[ft] = skipped.get(ft, 0) + 1
@@ -277,6 +401,7 @@ def read_uff(path, *, n_averages: int | None = None, processing=None):
         if r.kind == "frf":
             m = _AVERAGES.search(_label(s, "id2"))
             counts.setdefault(r.version, set()).add(int(m.group(1)) if m else None)
+    notes.extend(_tally_notes(tally))
     for ft, n in sorted(skipped.items()):
         notes.append(f"{n} dataset 58 of function type {ft} skipped (FRFs are type 4, "
                      "coherence 6)")
