@@ -40,5 +40,11 @@ def main() -> None:
               f"hammerlab runs on Linux and macOS", file=sys.stderr)
         sys.exit(2)
     single_thread_env()
-    from .cli import main as cli_main
+    try:
+        from .cli import main as cli_main
+    except KeyboardInterrupt:           # a Ctrl-C during the imports: the same one line
+        import signal
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+        print("hammerlab: aborted", file=sys.stderr)
+        sys.exit(130)
     cli_main()

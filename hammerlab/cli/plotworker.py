@@ -188,7 +188,8 @@ def _read_job(fd: int):
 
 
 def _terminated(signum, frame):
-    """SIGTERM (`PlotWorker.cancel`): unwind and leave. The child's standard error goes to
+    """SIGTERM (`PlotWorker.cancel`, `PlotWorker.stop`): unwind and leave, the figure forks
+    of a job stopped first (each has this handler too). The child's standard error goes to
     the null device first: a child stopped in the middle of its imports may have matplotlib
     print a warning as they unwind ("Unable to import Axes3D", seen once in a test run),
     and a refused input must leave the user its one line, nothing else."""
@@ -198,17 +199,25 @@ def _terminated(signum, frame):
         os.close(null)
     except OSError:
         pass
+    for fork in multiprocessing.active_children():   # the figure forks of `draw_parallel`
+        fork.terminate()
     raise SystemExit(128 + signum)
 
 
 def _child(fd: int, parent_end: int) -> None:
     """The plotting child (a `multiprocessing` target): its jobs from ``fd`` until the
     pipe ends, exit code 0 or `_exit_code`'s."""
+    import signal
+    # a terminal's Ctrl-C reaches the whole process group: the parent handles it (it stops
+    # this child with SIGTERM and removes the half-written folder); this child and its
+    # figure forks ignore it. SIGINT was blocked across the fork (`PlotWorker.start`): a
+    # Ctrl-C that came meanwhile is discarded here, then it is let through again
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
+    signal.signal(signal.SIGTERM, _terminated)   # `cancel`, `stop`: unwind, then leave
     os.close(parent_end)
     code = 0
     _IN_CHILD.append(True)
-    import signal
-    signal.signal(signal.SIGTERM, _terminated)   # `cancel`: unwind, then leave
     try:
         try:
             _warm()
@@ -243,15 +252,32 @@ class PlotWorker:
         if "fork" not in multiprocessing.get_all_start_methods() or \
                 os.environ.get("HAMMERLAB_NO_FORK"):
             return None
+        import signal
         sys.stdout.flush()
         sys.stderr.flush()
         r, w = os.pipe()
         proc = multiprocessing.get_context("fork").Process(
             target=_child, args=(r, w), name="hammerlab-plots")
-        proc.start()
+        # SIGINT blocked across the fork: the child must not see a Ctrl-C before it has
+        # set it aside (`_child`); one that comes meanwhile reaches this process after it
+        # holds the child (which `stop` then ends)
+        mask = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+        try:
+            proc.start()
+        except BaseException:
+            signal.pthread_sigmask(signal.SIG_SETMASK, mask)
+            os.close(r)
+            os.close(w)
+            raise
         os.close(r)
         os.set_inheritable(w, False)
-        return cls(proc, w)
+        worker = cls(proc, w)
+        try:
+            signal.pthread_sigmask(signal.SIG_SETMASK, mask)   # a pending Ctrl-C: here
+        except BaseException:
+            worker.stop()
+            raise
+        return worker
 
     def submit(self, draw, args: tuple, last: bool = True) -> None:
         """Hand the job ``draw(*args)`` to the child, from a thread of this process.
@@ -313,6 +339,19 @@ class PlotWorker:
         self._close()
         return self.wait()
 
+    def stop(self) -> int:
+        """The command failed or was interrupted: the child is stopped (SIGTERM, as in
+        `cancel`) even if it has its last job, since what it would write goes with the
+        temporary folder; its figure forks go with it (`_terminated`). Returns its exit
+        code once reaped."""
+        if self.pid is not None and self._proc.exitcode is None:
+            self._proc.terminate()
+        if self._sender is not None:
+            self._sender.join()
+            self._sender = None
+        self._close()
+        return self.wait()
+
     def wait(self) -> int:
         """The child's exit code (`multiprocessing.Process.exitcode`: ``-N`` if signal N
         ended it); the jobs' hand-off joined first and the pipe closed (a child given no
@@ -350,9 +389,12 @@ def write_beside_plots(draw, args: tuple, write, pngs, *, plots: bool, name: str
     status = 0
     try:
         files = list(write())
-    finally:
         if worker is not None:
             status = worker.wait()
+    except BaseException:        # a failure or a Ctrl-C: the child stops drawing at once
+        if worker is not None:
+            worker.stop()
+        raise
     if worker is not None and worker.lost:     # the child died before its job: draw here
         return files + list(draw(*args))
     if worker is not None:

@@ -175,7 +175,7 @@ def run(tests, run_all, runs, hits, seed, out_dir, config_path, no_plots, phase,
                           first_worker)
     except BaseException:         # a child not yet waited for is stopped and reaped
         if first_worker is not None and first_worker.pid is not None:
-            first_worker.cancel()
+            first_worker.stop()
         raise
 
 
@@ -216,6 +216,7 @@ def _run_all(specs, chains, out_root, carry, no_plots, phase, fmt, first_worker)
     from ..export.hdf5.chunks import precompressing
     from ..export.hdf5.writer import precompress_run
     from ..virtual_test.chain import run_test
+    from . import raise_if_interrupted
     from .plotworker import PlotWorker
     all_rows = []
     for i, (spec, chain) in enumerate(zip(specs, chains)):
@@ -232,17 +233,19 @@ def _run_all(specs, chains, out_root, carry, no_plots, phase, fmt, first_worker)
                 result = run_test(spec, progress=progress, chain=chain,
                                   on_records=partial(precompress_run, chunks),
                                   on_run=partial(_early_force, worker))
+
+                def write(tmp, result=result, worker=worker):
+                    write_outputs(result, tmp, plots=not no_plots,
+                                  unwrapped_phase=phase == "unwrapped", worker=worker)
+                    raise_if_interrupted()      # a Ctrl-C Python swallowed: not committed
                 final = outputs.write_folder(
-                    out_root, spec.name,
-                    lambda tmp: write_outputs(result, tmp, plots=not no_plots,
-                                              unwrapped_phase=phase == "unwrapped",
-                                              worker=worker),
+                    out_root, spec.name, write,
                     {"test": spec.name}, carry[spec.name], _output_bytes(spec))
         except BaseException:
             # any failure before the child was waited for (the test, the folder, the
             # hand-off): stop and reap it, so no child outlives the command
             if worker is not None and worker.pid is not None:
-                worker.cancel()
+                worker.stop()
             raise
         rows = [r.as_dict() for r in result.summary]
         all_rows.extend(rows)

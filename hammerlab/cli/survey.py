@@ -108,26 +108,35 @@ def run_survey_command(name: str, overrides: dict, out_dir: str, no_plots: bool,
     from .. import outputs
     from ..survey import load_survey, run_survey
     from ..survey.result import SurveyModeRow
+    from . import raise_if_interrupted
     spec = load_survey(name, overrides)
     out_root = outputs.prepare_root(Path(out_dir), _output_bytes(spec))
-    outputs.clean_stale(out_root, spec.name)
-    carry = outputs.check_target(out_root, spec.name, force,
-                                 SURVEY_OUTPUTS | {f"{spec.name}.h5", f"{spec.name}.uff",
-                                                   outputs.MANIFEST})
-    from ..survey.acquisition import survey_sets
-    total = len(survey_sets(spec)[1])
-    with click.progressbar(length=total, label=f"{spec.name}: measuring", file=sys.stderr,
-                           show_pos=True, item_show_func=lambda m: m) as bar:
-        def progress(done, n, mm, spectra):
-            bar.update(1, mm.name)
+    try:
+        outputs.clean_stale(out_root, spec.name)
+        carry = outputs.check_target(out_root, spec.name, force,
+                                     SURVEY_OUTPUTS | {f"{spec.name}.h5", f"{spec.name}.uff",
+                                                       outputs.MANIFEST})
+        from ..survey.acquisition import survey_sets
+        total = len(survey_sets(spec)[1])
+        with click.progressbar(length=total, label=f"{spec.name}: measuring",
+                               file=sys.stderr, show_pos=True,
+                               item_show_func=lambda m: m) as bar:
+            def progress(done, n, mm, spectra):
+                bar.update(1, mm.name)
 
-        def stage(text):
-            click.echo(f"\n{spec.name}: {text}", err=True)
+            def stage(text):
+                click.echo(f"\n{spec.name}: {text}", err=True)
 
-        result = run_survey(spec, progress=progress, stage_progress=stage)
-    final = outputs.write_folder(
-        out_root, spec.name, lambda tmp: write_survey_outputs(result, tmp, plots=not no_plots),
-        {"survey": spec.name}, carry, _output_bytes(spec))
+            result = run_survey(spec, progress=progress, stage_progress=stage)
+        def write(tmp):
+            write_survey_outputs(result, tmp, plots=not no_plots)
+            raise_if_interrupted()      # a Ctrl-C Python swallowed: not committed
+        final = outputs.write_folder(
+            out_root, spec.name, write,
+            {"survey": spec.name}, carry, _output_bytes(spec))
+    except BaseException:        # a failure or a Ctrl-C: no new empty OUT left behind
+        outputs.undo_root(out_root)
+        raise
     rows = [r.as_dict() for r in result.rows]
     if fmt == "json":
         click.echo(to_json(rows))

@@ -220,6 +220,13 @@ def measure(spec: SurveySpec, chain: Chain, mm: Measurement) -> MeasuredSpectra:
 _WORK: dict = {}
 
 
+def _ignore_interrupts() -> None:
+    """A worker ignores SIGINT: a terminal's Ctrl-C reaches the whole process group, and
+    the parent, which handles it, ends the pool."""
+    import signal
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
 def _measure_job(key):
     spec, sets = _WORK["spec"], _WORK["sets"]
     s, k = key
@@ -262,14 +269,19 @@ def measure_all(spec: SurveySpec, sets, progress=None) -> tuple:
     _WORK.update(spec=spec, sets=sets)
     try:
         ctx = mp.get_context("fork")
-        with ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as pool_:
-            futures = {pool_.submit(_measure_job, key): key for key in keys}
-            for n, fut in enumerate(as_completed(futures), start=1):
-                res = fut.result()
-                out[res.index] = res
-                s, k = futures[fut]
-                if progress:
-                    progress(n, total, sets[s].measurements[k], res)
+        with ProcessPoolExecutor(max_workers=workers, mp_context=ctx,
+                                 initializer=_ignore_interrupts) as pool_:
+            try:
+                futures = {pool_.submit(_measure_job, key): key for key in keys}
+                for n, fut in enumerate(as_completed(futures), start=1):
+                    res = fut.result()
+                    out[res.index] = res
+                    s, k = futures[fut]
+                    if progress:
+                        progress(n, total, sets[s].measurements[k], res)
+            except BaseException:    # a failure or a Ctrl-C: the queued ones are not run
+                pool_.shutdown(cancel_futures=True)
+                raise
     finally:
         _WORK.clear()
     return tuple(out[i] for i in sorted(out))

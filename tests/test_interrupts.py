@@ -1,0 +1,196 @@
+"""A terminal Ctrl-C during `hammerlab run`: one line, exit 130, nothing left behind.
+
+A terminal sends SIGINT to the whole foreground process group: the command, its plotting
+child, the child's per-figure forks and a survey's measurement workers. Each test starts a
+real command in a new session (its own process group), waits until a phase has begun
+(seen from outside: the progress lines on standard error, the staging folder appearing
+in the output folder), sends SIGINT to the group and checks what a user sees and keeps:
+
+* exit code 130 and, after the progress lines, exactly one line "hammerlab: aborted";
+  no traceback text from any process of the group;
+* no process of the group left running;
+* no output folder created by the run (nor its staging folder); an older complete
+  results folder byte for byte as it was.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import threading
+import time
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+
+pytestmark = pytest.mark.skipif(not hasattr(os, "killpg") or sys.platform == "win32",
+                                reason="process groups are POSIX")
+
+
+class Command:
+    """A `hammerlab run` in its own process group, its standard error read on a thread."""
+
+    def __init__(self, args, cwd: Path):
+        env = {**os.environ, "PYTHONPATH": str(ROOT)}
+        env.pop("HAMMERLAB_NO_FORK", None)
+        self.proc = subprocess.Popen([sys.executable, "-m", "hammerlab", "run", *args],
+                                     cwd=cwd, env=env, stdout=subprocess.DEVNULL,
+                                     stderr=subprocess.PIPE, start_new_session=True)
+        self.pgid = self.proc.pid               # a new session: its leader's id
+        self.err = bytearray()
+        self._reader = threading.Thread(target=self._read, daemon=True)
+        self._reader.start()
+
+    def _read(self):
+        while b := os.read(self.proc.stderr.fileno(), 4096):
+            self.err += b
+
+    def text(self) -> str:
+        return bytes(self.err).decode("utf-8", "replace")
+
+    def wait_for(self, seen, timeout_s: float = 120.0) -> None:
+        """Poll until ``seen()`` is true; fails if the command ended first."""
+        end = time.monotonic() + timeout_s
+        while not seen():
+            if self.proc.poll() is not None:
+                pytest.fail(f"the command ended (rc {self.proc.returncode}) before the "
+                            f"phase; stderr:\n{self.text()}")
+            if time.monotonic() > end:
+                self.kill()
+                pytest.fail(f"phase not reached; stderr:\n{self.text()}")
+            time.sleep(0.02)
+
+    def interrupt(self) -> int:
+        os.killpg(self.pgid, signal.SIGINT)
+        try:
+            rc = self.proc.wait(timeout=60)
+        except subprocess.TimeoutExpired:
+            self.kill()
+            pytest.fail(f"no exit after SIGINT; stderr:\n{self.text()}")
+        self._reader.join(timeout=10)
+        return rc
+
+    def kill(self):
+        try:
+            os.killpg(self.pgid, signal.SIGKILL)
+        except ProcessLookupError:
+            pass
+        self.proc.wait()
+
+
+def group_members(pgid: int) -> list[int]:
+    """Processes of process group ``pgid`` still alive (zombies excluded), from /proc."""
+    alive = []
+    for d in Path("/proc").iterdir():
+        if not d.name.isdigit():
+            continue
+        try:
+            stat = (d / "stat").read_text()
+        except OSError:
+            continue
+        fields = stat[stat.rindex(")") + 2:].split()       # after "pid (comm) "
+        if fields[0] != "Z" and int(fields[2]) == pgid:
+            alive.append(int(d.name))
+    return alive
+
+
+def assert_aborted(cmd: Command, rc: int) -> None:
+    text = cmd.text()
+    assert rc == 130, text
+    assert "Traceback" not in text and "KeyboardInterrupt" not in text, text
+    # progress lines (test runs, a survey's stages and bar) come first; then one line
+    lines = [ln for ln in text.replace("\r", "\n").split("\n") if ln.strip()]
+    assert lines and lines[-1] == "hammerlab: aborted", text
+    assert sum("aborted" in ln for ln in lines) == 1, text
+    assert not any("error" in ln or "failed" in ln for ln in lines), text
+    # the group's leader has exited; its children must be gone with it
+    deadline = time.monotonic() + 5
+    while group_members(cmd.pgid) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    assert group_members(cmd.pgid) == [], text
+
+
+def staging(out: Path, name: str) -> bool:
+    return out.is_dir() and any(p.name.startswith(f".{name}.tmp-") for p in out.iterdir())
+
+
+def old_results(out: Path, name: str) -> dict:
+    """A complete older results folder (its manifest lists what it holds): what an
+    interrupted run must leave exactly as it is."""
+    folder = out / name
+    folder.mkdir(parents=True)
+    (folder / "summary.csv").write_text("channel,peak_hz_mean\nz,1.0\n")
+    (folder / ".hammerlab-manifest.json").write_text(
+        json.dumps({"written_by": "hammerlab", "files": ["summary.csv"], "test": name}))
+    return snapshot(folder)
+
+
+def snapshot(folder: Path) -> dict:
+    return {p.name: p.read_bytes() for p in sorted(folder.iterdir())}
+
+
+def run_lines(cmd: Command, n: int) -> bool:
+    return cmd.text().count(" hits accepted of ") >= n
+
+
+@pytest.mark.parametrize("phase", ["simulation", "identification", "writing"])
+def test_test3_interrupted(tmp_path, phase):
+    """test3 (4 runs): after its first run's line (simulating), after its last run's line
+    (identifying the modes) and once its staging folder exists (writing the files while
+    the plotting child draws)."""
+    out = tmp_path / "out"
+    before = old_results(out, "test3") if phase == "writing" else None
+    cmd = Command(["test3", "--out", str(out)], tmp_path)
+    if phase == "simulation":
+        cmd.wait_for(lambda: run_lines(cmd, 1))
+    elif phase == "identification":
+        cmd.wait_for(lambda: run_lines(cmd, 4))
+    else:
+        cmd.wait_for(lambda: staging(out, "test3"))
+    rc = cmd.interrupt()
+    assert_aborted(cmd, rc)
+    if before is None:
+        assert not out.exists(), sorted(p.name for p in out.rglob("*"))
+    else:
+        assert sorted(p.name for p in out.iterdir()) == ["test3"]
+        assert snapshot(out / "test3") == before
+
+
+@pytest.mark.parametrize("phase", ["identification", "plotting"])
+def test_survey_interrupted(tmp_path, phase):
+    """The survey (1 run of 2 hits per measurement): once it identifies (its stage line)
+    and once its staging folder exists (figures drawn in the plotting child's forks while
+    the tables, HDF5 file and UFF are written)."""
+    out = tmp_path / "out"
+    before = old_results(out, "survey") if phase == "plotting" else None
+    cmd = Command(["survey", "--runs", "1", "--hits", "2", "--out", str(out)], tmp_path)
+    if phase == "identification":
+        cmd.wait_for(lambda: "survey: identifying" in cmd.text())
+        time.sleep(0.5)                 # inside the identification, not at its first line
+    else:
+        cmd.wait_for(lambda: staging(out, "survey"), timeout_s=300)
+        time.sleep(0.3)                 # the plotting child has its job
+    rc = cmd.interrupt()
+    assert_aborted(cmd, rc)
+    if before is None:
+        assert not out.exists(), sorted(p.name for p in out.rglob("*"))
+    else:
+        assert sorted(p.name for p in out.iterdir()) == ["survey"]
+        assert snapshot(out / "survey") == before
+
+
+def test_survey_interrupted_while_measuring(tmp_path):
+    """The survey's measurements run on worker processes (forked): they get the SIGINT
+    too, and must leave quietly."""
+    out = tmp_path / "out"
+    cmd = Command(["survey", "--runs", "1", "--hits", "2", "--out", str(out)], tmp_path)
+    cmd.wait_for(lambda: "survey: measuring" in cmd.text())
+    time.sleep(0.5)
+    rc = cmd.interrupt()
+    assert_aborted(cmd, rc)
+    assert not out.exists()
