@@ -7,15 +7,17 @@ A Ctrl-C (SIGINT; a terminal sends it to the whole process group) is one line on
 ``hammerlab: aborted``, and exit code 130, whatever the command was doing: the commands
 clean up on the way out (`hammerlab.outputs.staged` removes a half-written folder, the
 plotting child and the survey's workers ignore SIGINT and are stopped by this process).
-Python may lose a KeyboardInterrupt raised inside a finaliser or weak-reference callback
-("Exception ignored in ..."), so the SIGINT handler also records the interrupt: a command
-checks it before a results folder takes its name (`raise_if_interrupted`), and `main`
-after the command.
+Python loses a KeyboardInterrupt raised inside a finaliser or weak-reference callback
+("Exception ignored in ..."): such a one is sent again (`_unraisable`), and the SIGINT
+handler records every interrupt, which a command checks before a results folder takes
+its name (`raise_if_interrupted`) and `main` after the command.
 """
 
 from __future__ import annotations
 
+import signal
 import sys
+from functools import partial
 
 import click
 
@@ -24,6 +26,8 @@ from ..errors import HammerlabError, InputError
 
 
 ABORTED = "hammerlab: aborted"
+#: s after a swallowed KeyboardInterrupt before the signal is sent again (`_unraisable`)
+RESEND_S = 0.05
 #: set once a SIGINT came (`_on_interrupt`)
 _INTERRUPTED: list = []
 
@@ -75,11 +79,12 @@ def _register():
 
 #: the one-line summaries `hammerlab --help` lists (click would cut the docstrings)
 SHORT_HELP = {
-    "run": "Run virtual impact tests (hammer, sensors, DAQ, H1, peaks) and compare with Table 2.",
+    "run": "Run virtual impact tests or a modal survey (hammer, sensors, DAQ, H1, polymax "
+           "modes) and compare with Table 2.",
     "identify": "Re-identify a stored test's modes (wide-band pLSCF or peaks), per run.",
     "modes": "Modes of the stage model at a pose; --compare matches them to Table 2.",
     "inspect": "Show a result file: key settings and the HDF5 tree with units.",
-    "report": "Redraw the plots and an HTML page from a result file alone.",
+    "report": "Redraw the plots and an HTML page from a test's or survey's file alone.",
     "export": "Export a result file as a universal file (UFF).",
     "campaign": "Run a batch campaign of virtual tests (sweeps, repeats; local or Dask).",
     "campaign-report": "Summarise a campaign folder: tables and plots per swept value.",
@@ -101,18 +106,38 @@ def main(argv=None):
     # numerical warnings (an overflow in a rejected trial, a 0/0 on a line without force)
     # are the code's business, not lines for the user; errors are reported as errors
     warnings.simplefilter("ignore", RuntimeWarning)
-    import signal
     import threading
     _INTERRUPTED.clear()
     previous = None
     if threading.current_thread() is threading.main_thread() and \
             signal.getsignal(signal.SIGINT) is signal.default_int_handler:   # not if ignored
         previous = signal.signal(signal.SIGINT, _on_interrupt)
+    hook = sys.unraisablehook
+    sys.unraisablehook = partial(_unraisable, hook)
     try:
         _main(argv)
     finally:
+        sys.unraisablehook = hook
         if previous is not None and not _INTERRUPTED:
             signal.signal(signal.SIGINT, previous)
+
+
+def _unraisable(hook, unraisable) -> None:
+    """`sys.unraisablehook` during a command: a KeyboardInterrupt Python could not raise
+    (it came inside a finaliser or a weak-reference callback, h5py has many) is recorded,
+    not printed ("Exception ignored in ...", a traceback), and the signal is sent again
+    ``RESEND_S`` later from a thread, so that the main thread's handler raises it once out
+    of the callback and of this hook (sent from here, or at once, the handler would raise
+    inside the hook); anything else goes to ``hook``."""
+    if isinstance(unraisable.exc_value, KeyboardInterrupt):
+        import os
+        import threading
+        _INTERRUPTED.append(signal.SIGINT)
+        again = threading.Timer(RESEND_S, os.kill, (os.getpid(), signal.SIGINT))
+        again.daemon = True
+        again.start()
+        return
+    hook(unraisable)
 
 
 def _main(argv) -> None:
@@ -137,7 +162,6 @@ def _main(argv) -> None:
 def aborted() -> None:
     """The one line of an interrupted command, exit code 130 (128 + SIGINT). A second
     Ctrl-C while it leaves is ignored: the line stays the only one."""
-    import signal
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     click.echo(ABORTED, err=True)
     sys.exit(130)
