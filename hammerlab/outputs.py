@@ -43,6 +43,7 @@ from .errors import InputError
 from .limits import human_bytes
 
 __all__ = ["MANIFEST", "KNOWN_OUTPUTS", "prepare_root", "check_target", "clean_stale",
+           "in_results_folder",
            "new_temp", "write_manifest", "commit", "disk_full_error", "is_disk_full",
            "exchange", "undo_root", "pid_alive", "staged", "write_folder"]
 
@@ -172,13 +173,23 @@ def _ours(folder: Path) -> set[str] | None:
         return None
 
 
+def in_results_folder(path) -> bool:
+    """True when ``path`` is a file of a results folder that `write_folder` wrote (its
+    manifest lists it): a folder the next run of that test replaces whole."""
+    path = Path(path)
+    ours = _ours(path.parent)
+    return ours is not None and path.name in ours
+
+
 def foreign_files(folder: Path, name: str) -> list[str]:
-    """Entries of an existing results folder that hammerlab did not write."""
+    """Entries of an existing results folder that hammerlab did not write. A review
+    folder ``<name>_report`` inside it (what ``hammerlab report`` wrote there before it
+    wrote beside the folder) is the user's: kept like their other files."""
     ours = _ours(folder)
     if ours is None:
         ours = set(KNOWN_OUTPUTS) | {f"{name}.h5", f"{name}.uff", MANIFEST}
-    # what the review commands derive from the results beside them (stale with new results)
-    ours |= {f"{name}_report", f"{name}_identify", f"{name}.uff"}
+    # what `identify` derives from the results beside them (stale with new results)
+    ours |= {f"{name}_identify", f"{name}.uff"}
     return sorted(p.name for p in folder.iterdir() if p.name not in ours)
 
 

@@ -27,15 +27,22 @@ def inspect(h5file, all_runs):
 @click.command()
 @H5FILE
 @click.option("--out", "out_dir", type=click.Path(file_okay=False), default=None,
-              help="Folder for the PNGs and index.html [default: FILE_report/ next to FILE].")
+              help="Folder for the PNGs and index.html [default: OUT/<test>_report/ beside "
+                   "the results folder OUT/<test>/ of FILE, else FILE_report/ next to FILE].")
 @click.option("--phase", type=click.Choice(["wrapped", "unwrapped"]), default="wrapped",
               show_default=True, help="Phase panel of the FRF plots.")
 def report(h5file, out_dir, phase):
-    """Redraw the run's plots (FRF, force, hit acceptance) and an HTML page from the file alone.
+    """Redraw a result file's plots and an HTML page from the file alone.
+
+    A test's file (OUT/<test>/<test>.h5): FRFs, stabilization diagram, every hit's force
+    pulses and spectra (force_hits.png) and hit acceptance. A modal survey's file
+    (OUT/survey/survey.h5): its modes, MAC and AutoMAC, shapes and stabilization diagram.
+    The page goes beside the results folder, not into it: a new `hammerlab run` replaces
+    that folder whole, and leaves the report alone.
 
     Given a folder (what `hammerlab run --all` writes, or a campaign folder), writes one
-    index page over all its tests: every test's page, and the paper's Table 2 with this
-    model and each virtual test as further columns [default: DIR/report/].
+    index page over all its tests and surveys: every one's page, and the paper's Table 2
+    with this model and each virtual test as further columns [default: DIR/report/].
     """
     if Path(h5file).is_dir():
         from ..export.index_page import write_index
@@ -50,18 +57,28 @@ def report(h5file, out_dir, phase):
         from ..export.hdf5.survey import check_survey_file
         from ..export.survey_report import write_survey_report
         p = check_survey_file(h5file)
-        out = Path(out_dir) if out_dir else p.with_name(p.stem + "_report")
+        out = Path(out_dir) if out_dir else _report_folder(p)
         if out.exists() and out.resolve() == p.resolve():
             raise InputError("is the input file", key="--out", value=str(out))
         for written in write_survey_report(p, out):
             click.echo(str(written))
         return
     p = check_file(h5file)
-    out = Path(out_dir) if out_dir else p.with_name(p.stem + "_report")
+    out = Path(out_dir) if out_dir else _report_folder(p)
     if out.exists() and out.resolve() == p.resolve():
         raise InputError("is the input file", key="--out", value=str(out))
     for written in write_report(p, out, unwrapped_phase=phase == "unwrapped"):
         click.echo(str(written))
+
+
+def _report_folder(p: Path) -> Path:
+    """Where `report` writes by default: beside the results folder that holds ``p``
+    (``OUT/test3/test3.h5`` -> ``OUT/test3_report/``), since the next run of the test
+    replaces that folder whole; next to any other file (``FILE_report/``)."""
+    from ..outputs import in_results_folder
+    if in_results_folder(p):
+        return p.parent.with_name(p.parent.name + "_report")
+    return p.with_name(p.stem + "_report")
 
 
 @click.command()

@@ -7,7 +7,7 @@ what a reviewer sees is what the file holds. It writes into ``out_dir``:
 * ``frf_chNN.png`` per response channel: |H1| (log), phase and coherence of every run and
   of the run average, the picked peaks (per run, and the summary's mean per mode) and the
   paper's modal-table frequencies as vertical lines (matched rows solid, others dotted);
-* ``force.png``: the force pulses of every hit around the trigger (rejected hits in red)
+* ``force_hits.png``: the force pulses of every hit around the trigger (rejected hits in red)
   and their amplitude spectra ``dt |rfft(w x)|`` with the stored force window
   (`StoredRun.force_amplitude`: `hammerlab.frf.estimators.force_amplitude` of the stored
   records);
@@ -422,7 +422,7 @@ def write_report(h5_path, out_dir, unwrapped_phase: bool = False) -> list[Path]:
                               + (", and its synthesis from the identified modes"
                                  if r.synthesis is not None else "")))
         if all(run.force_n is not None for run in r.runs):    # time records: a full file
-            p = out / "force.png"
+            p = out / "force_hits.png"
             _force_figure(r).savefig(p)
             images.append((p, "force pulses and spectra of every hit"))
         p = out / "hits.png"
