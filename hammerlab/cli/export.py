@@ -102,6 +102,11 @@ def export(h5file, uff_path, runs, binary):
     survey = is_survey_file(h5file)
     p = check_survey_file(h5file) if survey else check_file(h5file)
     target = Path(uff_path)
+    folder = target.parent
+    if not folder.is_dir():                # no folders made for a mistyped path
+        why = "is not a folder" if folder.exists() else "does not exist"
+        raise InputError(f"the folder {folder} {why}; nothing was written", key="--uff",
+                         value=str(uff_path))
     if target.exists() and target.resolve() == p.resolve():
         raise InputError("is the input file; the export would overwrite it", key="--uff",
                          value=str(uff_path))
