@@ -203,6 +203,24 @@ def _write_wideband(stored, ident, out: Path, h5file, rows, poles_path) -> list:
     return [png, h5]
 
 
+def _refuse_survey(path) -> None:
+    """A modal survey's file is not re-identified here: its identification pools the
+    whole FRF matrix with the survey's own settings, which `hammerlab run` reruns from the
+    config the file names (its ``config_file`` attribute)."""
+    from ..errors import InputError
+    from ..export.hdf5.survey import is_survey_file
+    if not is_survey_file(path):
+        return
+    import h5py
+    try:
+        with h5py.File(path, "r") as f:
+            config = str(f.attrs.get("config_file", "survey"))
+    except OSError:
+        config = "survey"
+    raise InputError(f"is a modal survey's file; a survey is re-identified by running it "
+                     f"again: hammerlab run {config}", file=str(path))
+
+
 @click.command()
 @click.argument("h5file", metavar="FILE.h5|MEASURED", type=click.Path(dir_okay=False))
 @click.option("--method", type=click.Choice(["polymax", "peaks"]), default="polymax",
@@ -270,6 +288,7 @@ def identify(h5file, method, band, max_order, select, poles_path, out_dir, confi
         if v is not None:
             raise InputError("is for a measured file; a result file has its own",
                              key=opt, value=v)
+    _refuse_survey(h5file)
     stored = read_result(h5file)
     if stored.store == "summary":
         raise InputError("a file of store mode summary holds no FRFs to identify (a "
