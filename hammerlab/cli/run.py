@@ -134,11 +134,15 @@ def _output_bytes(spec) -> float:
                    "(they are moved into the new folder, never deleted).")
 @FORMAT
 def run(tests, run_all, runs, hits, seed, out_dir, config_path, no_plots, phase, force, fmt):
-    """Run virtual impact tests (e.g. `hammerlab run test3`) and compare the peaks with Table 2.
+    """Run virtual impact tests (e.g. `hammerlab run test3`) and compare the modes with Table 2.
 
-    Writes OUT/<test>/: summary.csv, frf.csv, hits.csv, frf.png, force.png and <test>.h5;
-    with the wide-band method (the default) also stabilization.png and synthesis.csv (the
-    correlation and error of the identified model's FRF synthesis, per FRF).
+    Each test: hammer hits, accelerometers, DAQ and hit screening, H1/H2 FRFs, and the
+    modes identified by the wide-band method polymax (pLSCF), the default
+    (processing.method: peaks for the paper's peak picking). Writes OUT/<test>/:
+    summary.csv, frf.csv, hits.csv, frf.png, force.png (the first accepted hit),
+    stabilization.png, synthesis.csv (the correlation and error of the identified
+    model's FRF synthesis, per FRF) and <test>.h5; peak picking writes no
+    stabilization.png and no synthesis.csv.
     `hammerlab run survey` runs the modal survey (roving hammer over the stage's
     measurement geometry; `survey_roving_accelerometer` the roving-accelerometer variant)
     and writes OUT/survey/: modes.csv, mac.png, automac.png, shapes.png,
