@@ -159,6 +159,8 @@ def run(tests, run_all, runs, hits, seed, out_dir, config_path, no_plots, phase,
         names += shipped_tests()
     if not names:
         raise click.UsageError("name at least one test (e.g. test3) or use --all")
+    for name in names:
+        _check_name(name)
     overrides = _overrides(runs, hits, seed, config_path)
     # the plotting child of the first test starts before anything else: its imports
     # (matplotlib) overlap this process's (the configs' and the chain's), on the other core
@@ -292,6 +294,27 @@ def synthesis_text(result) -> str:
         lines.append(f"    {ch.dof_id} / {ref}: correlation {syn.correlation[c, 0]:.5f}, "
                      f"error {syn.error_pct[c, 0]:.3g} %")
     return "\n".join(lines)
+
+
+def _check_name(name) -> None:
+    """A test's name that is neither a test nor a survey config: one line listing both
+    kinds of shipped configs (the config loaders list their own kind only)."""
+    from ..configio import resolve_config, shipped_names
+    from ..errors import InputError
+    refused = []
+    for kind in ("test", "survey"):
+        try:
+            resolve_config(name, kind, key="TESTS")
+            return
+        except InputError as exc:
+            refused.append(exc)
+    text = str(name)
+    if "/" in text or "\\" in text or text.endswith((".yaml", ".yml")) or \
+            text.startswith("."):
+        raise refused[0]               # a path: the loader says what is wrong with it
+    raise InputError(f"no test or survey config of that name (give a path, or one of: "
+                     f"{', '.join(shipped_names('test'))}; surveys: "
+                     f"{', '.join(shipped_names('survey'))})", key="TESTS", value=name)
 
 
 def register(cli_group):
