@@ -11,8 +11,10 @@ modes, and the last job writes it (`take_early`) instead of drawing it after the
 A job of several figures (`draw_parallel`) draws each in its own fork of the warmed
 child, so the figures are drawn side by side on both cores.
 A parent that has no job for it (an error before the plots, no plots wanted) stops it at
-once (`cancel`); a parent that dies makes it leave at the end of its imports (end of
-file on the pipe). The child and its forks are `multiprocessing` processes of the fork
+once (`cancel`), a parent that fails or is interrupted while it draws stops it too
+(`stop`), and a parent that dies makes it leave at the end of its imports (end of file on
+the pipe). The child and its forks ignore SIGINT: a terminal's Ctrl-C reaches the whole
+process group, and only the parent answers it (one line, exit 130: `hammerlab.cli`). The child and its forks are `multiprocessing` processes of the fork
 context, which end a forked process without the parent's exit handlers. Where fork is
 missing, or HAMMERLAB_NO_FORK=1 is set, the plots are drawn in the calling process
 (`bench/bench_against.py` compares both; docs/performance.md has the figure).
