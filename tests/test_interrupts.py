@@ -83,9 +83,10 @@ class Command:
         self.proc.wait()
 
 
-def group_members(pgid: int) -> list[int]:
-    """Processes of process group ``pgid`` still alive (zombies excluded), from /proc."""
-    alive = []
+def group_parents(pgid: int) -> dict[int, int]:
+    """Process id -> parent id of the processes of group ``pgid`` still alive (zombies
+    excluded), from /proc."""
+    alive = {}
     for d in Path("/proc").iterdir():
         if not d.name.isdigit():
             continue
@@ -95,8 +96,20 @@ def group_members(pgid: int) -> list[int]:
             continue
         fields = stat[stat.rindex(")") + 2:].split()       # after "pid (comm) "
         if fields[0] != "Z" and int(fields[2]) == pgid:
-            alive.append(int(d.name))
+            alive[int(d.name)] = int(fields[1])
     return alive
+
+
+def group_members(pgid: int) -> list[int]:
+    return sorted(group_parents(pgid))
+
+
+def figure_forks(pgid: int) -> list[int]:
+    """Grandchildren of the command: the plotting child's per-figure forks (the survey's
+    measurement workers are children, and gone by the time it draws)."""
+    procs = group_parents(pgid)
+    children = {p for p, parent in procs.items() if parent == pgid}
+    return [p for p, parent in procs.items() if parent in children]
 
 
 def assert_aborted(cmd: Command, rc: int) -> None:
@@ -138,20 +151,23 @@ def run_lines(cmd: Command, n: int) -> bool:
     return cmd.text().count(" hits accepted of ") >= n
 
 
-@pytest.mark.parametrize("phase", ["simulation", "identification", "writing"])
+@pytest.mark.parametrize("phase", ["simulation", "identification", "writing", "plotting"])
 def test_test3_interrupted(tmp_path, phase):
     """test3 (4 runs): after its first run's line (simulating), after its last run's line
-    (identifying the modes) and once its staging folder exists (writing the files while
-    the plotting child draws)."""
+    (identifying the modes), once its staging folder exists (writing the files while the
+    plotting child draws) and once the child has forked for a figure; the last two over
+    an older results folder."""
     out = tmp_path / "out"
-    before = old_results(out, "test3") if phase == "writing" else None
+    before = old_results(out, "test3") if phase in ("writing", "plotting") else None
     cmd = Command(["test3", "--out", str(out)], tmp_path)
     if phase == "simulation":
         cmd.wait_for(lambda: run_lines(cmd, 1))
     elif phase == "identification":
         cmd.wait_for(lambda: run_lines(cmd, 4))
-    else:
+    elif phase == "writing":
         cmd.wait_for(lambda: staging(out, "test3"))
+    else:
+        cmd.wait_for(lambda: staging(out, "test3") and figure_forks(cmd.pgid))
     rc = cmd.interrupt()
     assert_aborted(cmd, rc)
     if before is None:
@@ -164,8 +180,8 @@ def test_test3_interrupted(tmp_path, phase):
 @pytest.mark.parametrize("phase", ["identification", "plotting"])
 def test_survey_interrupted(tmp_path, phase):
     """The survey (1 run of 2 hits per measurement): once it identifies (its stage line)
-    and once its staging folder exists (figures drawn in the plotting child's forks while
-    the tables, HDF5 file and UFF are written)."""
+    and once the plotting child's per-figure forks exist (figures drawn while the tables,
+    HDF5 file and UFF are written into the staging folder)."""
     out = tmp_path / "out"
     before = old_results(out, "survey") if phase == "plotting" else None
     cmd = Command(["survey", "--runs", "1", "--hits", "2", "--out", str(out)], tmp_path)
@@ -173,8 +189,9 @@ def test_survey_interrupted(tmp_path, phase):
         cmd.wait_for(lambda: "survey: identifying" in cmd.text())
         time.sleep(0.5)                 # inside the identification, not at its first line
     else:
-        cmd.wait_for(lambda: staging(out, "survey"), timeout_s=300)
-        time.sleep(0.3)                 # the plotting child has its job
+        # the plotting child's forks draw the figures while the files are written
+        cmd.wait_for(lambda: staging(out, "survey") and figure_forks(cmd.pgid),
+                     timeout_s=300)
     rc = cmd.interrupt()
     assert_aborted(cmd, rc)
     if before is None:
