@@ -211,3 +211,34 @@ def test_survey_interrupted_while_measuring(tmp_path):
     rc = cmd.interrupt()
     assert_aborted(cmd, rc)
     assert not out.exists()
+
+
+SWALLOWED = """
+import functools, os, signal, sys, time, weakref
+import hammerlab.cli as cli
+signal.signal(signal.SIGINT, cli._on_interrupt)
+sys.unraisablehook = functools.partial(cli._unraisable, sys.unraisablehook)
+class Thing:
+    pass
+thing = Thing()
+# the SIGINT comes while Python runs a weak-reference callback: the KeyboardInterrupt
+# raised there cannot propagate (Python would print 'Exception ignored in ...')
+ref = weakref.ref(thing, lambda r: os.kill(os.getpid(), signal.SIGINT))
+try:
+    del thing
+    for _ in range(200):
+        time.sleep(0.01)
+    print("not interrupted")
+except KeyboardInterrupt:
+    print("interrupted")
+"""
+
+
+def test_an_interrupt_python_swallowed_comes_again():
+    """A KeyboardInterrupt raised inside a weak-reference callback (h5py's, while a file
+    is written) is lost to Python; the command's hook records it silently and the signal
+    comes again outside the callback."""
+    res = subprocess.run([sys.executable, "-c", SWALLOWED], capture_output=True, text=True,
+                         env={**os.environ, "PYTHONPATH": str(ROOT)}, timeout=60)
+    assert res.stdout.strip() == "interrupted", res.stdout + res.stderr
+    assert res.stderr == ""

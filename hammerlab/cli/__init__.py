@@ -129,7 +129,8 @@ def _unraisable(hook, unraisable) -> None:
     ``RESEND_S`` later from a thread, so that the main thread's handler raises it once out
     of the callback and of this hook (sent from here, or at once, the handler would raise
     inside the hook); anything else goes to ``hook``."""
-    if isinstance(unraisable.exc_value, KeyboardInterrupt):
+    if isinstance(unraisable.exc_value, KeyboardInterrupt) and \
+            signal.getsignal(signal.SIGINT) is _on_interrupt:
         import os
         import threading
         _INTERRUPTED.append(signal.SIGINT)
