@@ -134,11 +134,15 @@ def _output_bytes(spec) -> float:
                    "(they are moved into the new folder, never deleted).")
 @FORMAT
 def run(tests, run_all, runs, hits, seed, out_dir, config_path, no_plots, phase, force, fmt):
-    """Run virtual impact tests (e.g. `hammerlab run test3`) and compare the peaks with Table 2.
+    """Run virtual impact tests (e.g. `hammerlab run test3`) and compare the modes with Table 2.
 
-    Writes OUT/<test>/: summary.csv, frf.csv, hits.csv, frf.png, force.png and <test>.h5;
-    with the wide-band method (the default) also stabilization.png and synthesis.csv (the
-    correlation and error of the identified model's FRF synthesis, per FRF).
+    Each test: hammer hits, accelerometers, DAQ and hit screening, H1/H2 FRFs, and the
+    modes identified by the wide-band method polymax (pLSCF), the default
+    (processing.method: peaks for the paper's peak picking). Writes OUT/<test>/:
+    summary.csv, frf.csv, hits.csv, frf.png, force.png (the first accepted hit),
+    stabilization.png, synthesis.csv (the correlation and error of the identified
+    model's FRF synthesis, per FRF) and <test>.h5; peak picking writes no
+    stabilization.png and no synthesis.csv.
     `hammerlab run survey` runs the modal survey (roving hammer over the stage's
     measurement geometry; `survey_roving_accelerometer` the roving-accelerometer variant)
     and writes OUT/survey/: modes.csv, mac.png, automac.png, shapes.png,
@@ -155,6 +159,8 @@ def run(tests, run_all, runs, hits, seed, out_dir, config_path, no_plots, phase,
         names += shipped_tests()
     if not names:
         raise click.UsageError("name at least one test (e.g. test3) or use --all")
+    for name in names:
+        _check_name(name)
     overrides = _overrides(runs, hits, seed, config_path)
     # the plotting child of the first test starts before anything else: its imports
     # (matplotlib) overlap this process's (the configs' and the chain's), on the other core
@@ -175,7 +181,7 @@ def run(tests, run_all, runs, hits, seed, out_dir, config_path, no_plots, phase,
                           first_worker)
     except BaseException:         # a child not yet waited for is stopped and reaped
         if first_worker is not None and first_worker.pid is not None:
-            first_worker.cancel()
+            first_worker.stop()
         raise
 
 
@@ -216,6 +222,7 @@ def _run_all(specs, chains, out_root, carry, no_plots, phase, fmt, first_worker)
     from ..export.hdf5.chunks import precompressing
     from ..export.hdf5.writer import precompress_run
     from ..virtual_test.chain import run_test
+    from . import raise_if_interrupted
     from .plotworker import PlotWorker
     all_rows = []
     for i, (spec, chain) in enumerate(zip(specs, chains)):
@@ -232,17 +239,19 @@ def _run_all(specs, chains, out_root, carry, no_plots, phase, fmt, first_worker)
                 result = run_test(spec, progress=progress, chain=chain,
                                   on_records=partial(precompress_run, chunks),
                                   on_run=partial(_early_force, worker))
+
+                def write(tmp, result=result, worker=worker):
+                    write_outputs(result, tmp, plots=not no_plots,
+                                  unwrapped_phase=phase == "unwrapped", worker=worker)
+                    raise_if_interrupted()      # a Ctrl-C Python swallowed: not committed
                 final = outputs.write_folder(
-                    out_root, spec.name,
-                    lambda tmp: write_outputs(result, tmp, plots=not no_plots,
-                                              unwrapped_phase=phase == "unwrapped",
-                                              worker=worker),
+                    out_root, spec.name, write,
                     {"test": spec.name}, carry[spec.name], _output_bytes(spec))
         except BaseException:
             # any failure before the child was waited for (the test, the folder, the
             # hand-off): stop and reap it, so no child outlives the command
             if worker is not None and worker.pid is not None:
-                worker.cancel()
+                worker.stop()
             raise
         rows = [r.as_dict() for r in result.summary]
         all_rows.extend(rows)
@@ -285,6 +294,27 @@ def synthesis_text(result) -> str:
         lines.append(f"    {ch.dof_id} / {ref}: correlation {syn.correlation[c, 0]:.5f}, "
                      f"error {syn.error_pct[c, 0]:.3g} %")
     return "\n".join(lines)
+
+
+def _check_name(name) -> None:
+    """A test's name that is neither a test nor a survey config: one line listing both
+    kinds of shipped configs (the config loaders list their own kind only)."""
+    from ..configio import resolve_config, shipped_names
+    from ..errors import InputError
+    refused = []
+    for kind in ("test", "survey"):
+        try:
+            resolve_config(name, kind, key="TESTS")
+            return
+        except InputError as exc:
+            refused.append(exc)
+    text = str(name)
+    if "/" in text or "\\" in text or text.endswith((".yaml", ".yml")) or \
+            text.startswith("."):
+        raise refused[0]               # a path: the loader says what is wrong with it
+    raise InputError(f"no test or survey config of that name (give a path, or one of: "
+                     f"{', '.join(shipped_names('test'))}; surveys: "
+                     f"{', '.join(shipped_names('survey'))})", key="TESTS", value=name)
 
 
 def register(cli_group):
