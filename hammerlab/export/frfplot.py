@@ -6,7 +6,9 @@ draw it with `draw_frf`: |H1| (log) over phase over coherence, Testlab's layout,
 * the runs (thin, translucent) and the pooled average (thick);
 * the exact noise-free expectation of H1 (dashed, on top, so it stays visible where the
   measurement lies on it);
-* the identified modes (the summary's mean over runs), labelled without overprinting;
+* the identified modes (the summary's mean over runs), labelled without overprinting: each
+  label is measured with the renderer and put at the first of a list of offsets around its
+  marker where its box meets no other label and no marker (`clear_of`);
 * the FRF synthesised from the identified model (modes, background poles and residual
   terms; `identification.synthesis`) over the identification band, magnitude and phase,
   dash-dot in `SYNTHESIS_COLOR`, its legend ``synthesis (N modes + residuals)`` (with the
@@ -19,6 +21,7 @@ draw it with `draw_frf`: |H1| (log) over phase over coherence, Testlab's layout,
   tip's first zero is at 1.5 kHz), hatched in the coherence panel where the coherence is
   below the test's threshold; the analysis band (where modes are identified) between
   dashed lines;
+* the legend below the axes, in a band of the figure of its own, so it covers no data;
 * phase wrapped to +-180 deg with the line broken at each wrap (no vertical "barcode"),
   or unwrapped on request.
 
@@ -38,7 +41,8 @@ import numpy as np
 from ..frf.estimators import FORCE_DROP_DB, usable_force
 
 __all__ = ["FORCE_DROP_DB", "FRFView", "build_frf_view", "usable_force", "phase_deg",
-           "draw_frf", "SYNTHESIS_COLOR", "SYNTHESIS_STYLE", "NO_SYNTHESIS_TEXT"]
+           "draw_frf", "SYNTHESIS_COLOR", "SYNTHESIS_STYLE", "NO_SYNTHESIS_TEXT",
+           "clear_of", "marker_boxes", "LEGEND_HEIGHT_IN"]
 
 RUN_ALPHA = 0.4
 CHANNEL_COLORS = ("#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b")
@@ -180,7 +184,43 @@ def _vlines(ax, xs, *, color, lw: float, ls, alpha: float = 1.0) -> None:
                   linewidths=lw, linestyles=ls, alpha=alpha, zorder=1)
 
 
-def frf_frame(width_in: float = 10.0, height_in: float = 8.5, dpi: int = 100):
+def clear_of(fig, texts, obstacles=(), *, offsets, within=None, pad_px: float = 1.0):
+    """Place each of ``texts`` (annotations, in order) at the first of ``offsets(text)``
+    (``xytext`` offsets in points) where its box, grown by ``pad_px``, meets neither the box
+    of a text placed before it nor one of ``obstacles`` (display-space `Bbox`es), and lies
+    inside ``within`` (a display `Bbox`, or None); where no offset is clear, the first one.
+    Boxes are measured with the figure's renderer at its final size and margins, so call
+    this once the axes' limits are set. Returns the boxes of the placed texts."""
+    renderer = fig.canvas.get_renderer()
+    placed, fixed = [], list(obstacles)
+    for t in texts:
+        choices = list(offsets(t))
+        for off in choices + [choices[0]]:
+            t.xyann = off
+            box = t.get_window_extent(renderer).padded(pad_px)
+            inside = within is None or (box.x0 >= within.x0 and box.x1 <= within.x1
+                                        and box.y0 >= within.y0 and box.y1 <= within.y1)
+            if inside and not any(box.overlaps(b) for b in placed + fixed):
+                break
+        placed.append(box)
+    return placed
+
+
+def marker_boxes(ax, xs, ys, size_pt: float):
+    """Display-space boxes of markers of ``size_pt`` (matplotlib's ``ms``) at data ``xs``,
+    ``ys`` of ``ax``."""
+    from matplotlib.transforms import Bbox
+    half = 0.5 * size_pt * ax.figure.dpi / 72.0
+    pts = ax.transData.transform(np.column_stack([xs, ys])) if len(xs) else []
+    return [Bbox([[x - half, y - half], [x + half, y + half]]) for x, y in pts]
+
+
+#: the band under the axes that holds the FRF figure's legend
+LEGEND_HEIGHT_IN = 0.95
+
+
+def frf_frame(width_in: float = 10.0, height_in: float = 8.5 + LEGEND_HEIGHT_IN,
+              dpi: int = 100):
     """The FRF figure's empty frame: the figure with its fixed margins and the three axes
     (|H1| on a log scale, phase, coherence) sharing the frequency axis."""
     from matplotlib.backends.backend_agg import FigureCanvasAgg
@@ -190,8 +230,9 @@ def frf_frame(width_in: float = 10.0, height_in: float = 8.5, dpi: int = 100):
     # fixed margins in inches (a constrained layout measures every text first, at each
     # draw): tick labels left, title and table-row labels on top
     fig.subplots_adjust(left=0.85 / width_in, right=1 - 0.2 / width_in,
-                        bottom=0.55 / height_in, top=1 - 0.85 / height_in,
-                        hspace=0.25 / (height_in / 3.0))
+                        bottom=(0.55 + LEGEND_HEIGHT_IN) / height_in,
+                        top=1 - 0.85 / height_in,
+                        hspace=0.25 / ((height_in - LEGEND_HEIGHT_IN) / 3.0))
     axes = fig.subplots(3, 1, sharex=True, height_ratios=[3, 1.4, 1.2])
     axes[0].set_yscale("log")
     return fig, tuple(axes)
@@ -225,8 +266,8 @@ def _synthesis_legend(view: FRFView, chans) -> str:
 
 
 def draw_frf(view: FRFView, channels=None, *, unwrapped_phase: bool = False,
-             width_in: float = 10.0, height_in: float = 8.5, dpi: int = 100,
-             frame=None):
+             width_in: float = 10.0, height_in: float = 8.5 + LEGEND_HEIGHT_IN,
+             dpi: int = 100, frame=None):
     """The FRF figure of ``view`` for ``channels`` (indices; all by default), in ``frame``
     (a `frf_frame` of the same size, maybe `warm_frame`d) or a new one."""
     chans = list(range(len(view.channels))) if channels is None else list(channels)
@@ -260,7 +301,7 @@ def draw_frf(view: FRFView, channels=None, *, unwrapped_phase: bool = False,
     label_y = {(x, c): max([y] + [marker[o] for o in shown
                                   if o[1] != c and abs(o[0] - x) < width])
                for (x, c), y in marker.items()}
-    mags = []
+    mags, labels, obstacles = [], [], []
     for j, k in enumerate(chans):
         col = CHANNEL_COLORS[j % len(CHANNEL_COLORS)]
         H = view.average_h1[k]
@@ -295,13 +336,16 @@ def draw_frf(view: FRFView, channels=None, *, unwrapped_phase: bool = False,
             y = np.interp(fm, f, np.abs(H))
             ax_m.plot(fm, y, "v", color=col, mec="k", mew=0.5, ms=6, zorder=6,
                       label=f"identified modes ({view.method})" if j == 0 else None)
+            obstacles.append((fm, y, 6.0))
             for x in fm:
                 key = (float(x), k)
-                ax_m.annotate(f"{x:.1f}", (x, label_y[key]), textcoords="offset points",
-                              xytext=(0, 7 + 9 * label_level[key]), ha="center",
-                              fontsize=7, color=col)
+                labels.append((x, ax_m.annotate(
+                    f"{x:.1f}", (x, label_y[key]), textcoords="offset points",
+                    xytext=(0, 7 + 9 * label_level[key]), ha="center", fontsize=7,
+                    color=col, gid="mode-label")))
         out = np.array([x for c, x in view.outside_band if c == k])
         if out.size:
+            obstacles.append((out, np.interp(out, f, np.abs(H)), 6.0))
             ax_m.plot(out, np.interp(out, f, np.abs(H)), "x", color=col, ms=6, zorder=6,
                       label="peak outside the analysis band (not identified)" if j == 0
                       else None)
@@ -342,6 +386,26 @@ def draw_frf(view: FRFView, channels=None, *, unwrapped_phase: bool = False,
     ax_c.set_xlim(0, x_hi)
     for ax in (ax_m, ax_p, ax_c):
         ax.grid(True, which="major", lw=0.3, alpha=0.5)
-    ax_m.legend(fontsize=7, loc="lower left", ncol=2, framealpha=0.9)
+    # the legend in the band under the coherence axes (figure coordinates), clear of data
+    ax_m.legend(fontsize=7, loc="lower center", ncol=2, framealpha=0.9,
+                bbox_to_anchor=(0.5, 0.05 / fig.get_figheight()),
+                bbox_transform=fig.transFigure)
     ax_m.set_title(view.title, fontsize=10, pad=32, y=1.0)   # y given: no title search
+    _place_mode_labels(fig, ax_m, labels, obstacles)
     return fig
+
+
+def _place_mode_labels(fig, ax, labels, obstacles) -> None:
+    """The mode labels, by frequency, each at its staggered level if that is clear, else
+    at the nearest clear offset above, below or beside its marker (`clear_of`)."""
+    boxes = [b for xs, ys, ms in obstacles for b in marker_boxes(ax, xs, ys, ms)]
+
+    def offsets(t):
+        dx0, dy0 = t.xyann
+        up = [(0, 7 + 9 * k) for k in range(6)]
+        down = [(0, -(14 + 9 * k)) for k in range(3)]
+        side = [(s * dx, 7 + 9 * k) for k in range(3) for dx in (14, 22) for s in (1, -1)]
+        return [(dx0, dy0)] + up + down + side
+
+    clear_of(fig, [t for _, t in sorted(labels, key=lambda p: p[0])], boxes, offsets=offsets,
+             within=ax.get_window_extent())
