@@ -70,3 +70,106 @@ def test_the_frf_legend_covers_no_point_of_the_measured_frf(result):
             assert not inside.any(), f"the legend covers {ln.get_label()}"
     # and the legend is drawn whole, inside the figure
     assert 0 <= legend.x0 and legend.x1 <= fig.bbox.x1 and 0 <= legend.y0
+
+
+# ------------------------------------------------------------------ stabilization diagram
+def _diagram(result):
+    from hammerlab.export.stabilization_plot import stabilization_view
+    return stabilization_view(result.identification.diagram)
+
+
+def _stabilization_figure(diagram):
+    from hammerlab.export.stabilization_plot import stabilization_figure
+    return stabilization_figure(diagram)
+
+
+def _assert_labels_apart(fig):
+    from hammerlab.export.stabilization_plot import LABEL_GID, text_box
+    fig.canvas.draw()
+    ax = fig.axes[0]
+    renderer = fig.canvas.get_renderer()
+    labels = [t for t in ax.texts if t.get_gid() == LABEL_GID]
+    boxes = [text_box(t, renderer) for t in labels]
+    for (a, ta), (b, tb) in itertools.combinations(zip(boxes, labels), 2):
+        assert not a.overlaps(b), (ta.get_text(), tb.get_text())
+    title = ax.title.get_window_extent(renderer)
+    assert not any(b.overlaps(title) for b in boxes)
+    assert all(b.x0 >= 0 and b.x1 <= fig.bbox.x1 for b in boxes)
+    return labels, boxes
+
+
+def test_stabilization_labels_of_close_modes_do_not_overprint(result):
+    fig = _stabilization_figure(_diagram(result))
+    labels, boxes = _assert_labels_apart(fig)
+    assert len(labels) == result.identification.diagram.n_modes
+    # the close pair (113 and 129 Hz) is closer than a label is wide: without spreading
+    # they would overlap, so the test above had something to find
+    ax = fig.axes[0]
+    xs = sorted(ax.transData.transform((t.xy[0], 0))[0] for t in labels)
+    assert min(np.diff(xs)) < max(b.width for b in boxes)
+
+
+def test_stabilization_labels_of_a_crowded_diagram_do_not_overprint():
+    """Twelve modes within 60 Hz, each pair closer than a label's width."""
+    from types import SimpleNamespace
+    n = 12
+    f = 500.0 + 5.0 * np.arange(n)
+    d = SimpleNamespace(
+        pole_frequency_hz=np.repeat(f, 3), pole_order=np.tile([10, 20, 30], n),
+        pole_stability=np.tile([0, 1, 3], n), frequency_hz=f, damping_ratio=np.full(n, 0.01),
+        n_modes=n, n_frfs=4, selection="auto", pick_hz=np.zeros(0),
+        pick_pole_index=np.zeros(0, int), indicator_frequency_hz=np.linspace(20, 1100, 50),
+        mode_indicator=np.ones((1, 50)), indicator_kind="sum",
+        settings=SimpleNamespace(band_hz=(20.0, 1100.0), min_order=1, max_order=30,
+                                 weighting="coherence", exp_window_tau_s=None))
+    _assert_labels_apart(_stabilization_figure(d))
+
+
+def test_the_stabilization_legend_covers_no_pole(result):
+    fig = _stabilization_figure(_diagram(result))
+    fig.canvas.draw()
+    ax = fig.axes[0]
+    legend = ax.get_legend().get_window_extent(fig.canvas.get_renderer())
+    for coll in ax.collections:
+        pts = ax.transData.transform(coll.get_offsets())
+        assert not ((pts[:, 0] >= legend.x0) & (pts[:, 0] <= legend.x1)
+                    & (pts[:, 1] >= legend.y0) & (pts[:, 1] <= legend.y1)).any()
+
+
+def test_a_single_frf_shows_no_vector_class_and_says_why(result):
+    from hammerlab.export.stabilization_plot import ONE_FRF_NOTE
+    diagram = _diagram(result)
+    assert diagram.n_frfs == 1
+    assert (np.asarray(diagram.pole_stability) == 3).any()      # the fit did flag "s"
+    fig = _stabilization_figure(diagram)
+    legend = [t.get_text() for t in fig.axes[0].get_legend().get_texts()]
+    assert not any(t.startswith("s ") for t in legend), legend
+    d_entry = next(t for t in legend if t.startswith("d "))
+    assert ONE_FRF_NOTE in d_entry
+    # the "s" poles are counted with "d", none is lost
+    f1, f2 = diagram.settings.band_hz
+    fn = np.asarray(diagram.pole_frequency_hz)
+    st = np.asarray(diagram.pole_stability)
+    inband = (fn >= f1) & (fn <= f2)
+    assert d_entry.endswith(f"({int((inband & ((st == 2) | (st == 3))).sum())})")
+
+
+def test_several_frfs_keep_the_vector_class():
+    from hammerlab.export.stabilization_plot import n_frfs
+    from types import SimpleNamespace
+    assert n_frfs(SimpleNamespace(residues=np.zeros((36, 2, 5)))) == 72
+    assert n_frfs(SimpleNamespace(residues=np.zeros((1, 1, 5)))) == 1
+
+
+def test_a_one_frf_report_shows_no_mpc_and_says_why(result, tmp_path):
+    from click.testing import CliRunner
+    from hammerlab.cli import cli
+    from hammerlab.export.hdf5 import write_result
+    from hammerlab.export.report import ONE_FRF_MPC_NOTE
+    import html
+    h5 = write_result(result, tmp_path / "t.h5")
+    res = CliRunner().invoke(cli, ["report", str(h5), "--out", str(tmp_path / "rep")])
+    assert res.exit_code == 0, res.output
+    page = (tmp_path / "rep" / "index.html").read_text()
+    assert "MPC [-]" not in page
+    assert html.escape(ONE_FRF_MPC_NOTE) in page

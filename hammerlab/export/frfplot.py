@@ -42,7 +42,7 @@ from ..frf.estimators import FORCE_DROP_DB, usable_force
 
 __all__ = ["FORCE_DROP_DB", "FRFView", "build_frf_view", "usable_force", "phase_deg",
            "draw_frf", "SYNTHESIS_COLOR", "SYNTHESIS_STYLE", "NO_SYNTHESIS_TEXT",
-           "clear_of", "marker_boxes", "LEGEND_HEIGHT_IN"]
+           "clear_of", "marker_boxes", "renderer_of", "LEGEND_HEIGHT_IN"]
 
 RUN_ALPHA = 0.4
 CHANNEL_COLORS = ("#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b")
@@ -184,6 +184,16 @@ def _vlines(ax, xs, *, color, lw: float, ls, alpha: float = 1.0) -> None:
                   linewidths=lw, linestyles=ls, alpha=alpha, zorder=1)
 
 
+def renderer_of(fig):
+    """The renderer ``fig`` is drawn with; a figure made without a canvas (a bare
+    `Figure`, whose base canvas cannot draw) is given the Agg canvas its PNG is written
+    with."""
+    if not hasattr(fig.canvas, "get_renderer"):
+        from matplotlib.backends.backend_agg import FigureCanvasAgg
+        FigureCanvasAgg(fig)
+    return fig.canvas.get_renderer()
+
+
 def clear_of(fig, texts, obstacles=(), *, offsets, within=None, pad_px: float = 1.0):
     """Place each of ``texts`` (annotations, in order) at the first of ``offsets(text)``
     (``xytext`` offsets in points) where its box, grown by ``pad_px``, meets neither the box
@@ -191,7 +201,7 @@ def clear_of(fig, texts, obstacles=(), *, offsets, within=None, pad_px: float = 
     inside ``within`` (a display `Bbox`, or None); where no offset is clear, the first one.
     Boxes are measured with the figure's renderer at its final size and margins, so call
     this once the axes' limits are set. Returns the boxes of the placed texts."""
-    renderer = fig.canvas.get_renderer()
+    renderer = renderer_of(fig)
     placed, fixed = [], list(obstacles)
     for t in texts:
         choices = list(offsets(t))
