@@ -364,6 +364,21 @@ def _settings(res) -> list[tuple[str, str]]:
     ]
 
 
+#: why a one-FRF test's summary has no MPC column
+ONE_FRF_MPC_NOTE = ("MPC is not shown: with one FRF the mode shape is a single number, so "
+                    "its phase collinearity is 1 whatever the mode (and the diagram's "
+                    "vector check does not apply).")
+
+
+def _summary_section(r) -> str:
+    """The summary table; with one FRF (one response) without the MPC column, which is
+    trivially 1 there, and a sentence saying so."""
+    if len(_responses(r)) == 1:
+        cols = tuple(c for c in SUMMARY_COLUMNS if c != "mpc")
+        return f"<p>{html.escape(ONE_FRF_MPC_NOTE)}</p>\n" + _html_table(r.summary, cols)
+    return _html_table(r.summary, SUMMARY_COLUMNS)
+
+
 def _page(r, images) -> str:
     settings = "\n".join(f"<tr><th>{html.escape(k)}</th><td>{html.escape(v)}</td></tr>"
                          for k, v in _settings(r))
@@ -388,7 +403,7 @@ pre {{ background: #f6f6f6; padding: 0.5em; font-size: 0.8em; overflow-x: auto; 
 <h2>FRF synthesis of the identified modes</h2>
 {_synthesis_section(r)}
 <h2>All modes seen across the runs (summary)</h2>
-{_html_table(r.summary, SUMMARY_COLUMNS)}
+{_summary_section(r)}
 <h2>Resolved test configuration</h2>
 <pre>{html.escape(yaml.safe_dump(cfg, sort_keys=False))}</pre>
 </body></html>
