@@ -31,6 +31,7 @@ import yaml
 from matplotlib.figure import Figure
 
 from .formatting import display_headers, display_rows
+from .page_style import PAGE_STYLE as _PAGE_STYLE
 from .frfplot import FRFView, build_frf_view, draw_frf
 from .hdf5.reader import read_result
 from .stabilization_plot import plot_stabilization
@@ -279,19 +280,10 @@ def _synthesis_section(r) -> str:
 
 
 #: the style every review page shares (the run, index and survey pages)
-PAGE_STYLE = """body { font-family: sans-serif; margin: 1.5em; max-width: 1150px; }
-table { border-collapse: collapse; margin: 0.5em 0 1.5em; font-size: 0.85em; }
-div.table { max-width: 100%; overflow-x: auto; }
-th, td { border: 1px solid #bbb; padding: 2px 6px; text-align: left; }
-th { background: #eee; }
-img { max-width: 100%; border: 1px solid #ddd; }
-figure { margin: 1em 0; }
-tr.doubtful td { background: #fff4e0; }
-td.doubt-mark { color: #a05a00; font-weight: bold; white-space: nowrap; }
-div.doubt-note { border-left: 4px solid #e0a040; padding: 0.2em 0.8em; background: #fffaf0; }"""
+PAGE_STYLE = _PAGE_STYLE
 
 
-def _html_table(rows, columns, headers=None) -> str:
+def _html_table(rows, columns, headers=None, css_class: str = "") -> str:
     """A table with readable headers (units in brackets; ``headers`` override the column
     names, the run report's `HEADERS` by default) and numbers rounded to what the
     run-to-run scatter supports (`formatting.display_rows`), in a box that scrolls sideways
@@ -316,7 +308,8 @@ def _html_table(rows, columns, headers=None) -> str:
         cls = f' class="doubtful" title="{why}"' if doubtful else ""
         lines.append(f"<tr{cls}>" + "".join(tds) + "</tr>")
     body = "\n".join(lines)
-    return f'<div class="table">\n<table>\n<tr>{head}</tr>\n{body}\n</table>\n</div>'
+    cls = f"table {css_class}".strip()
+    return f'<div class="{cls}">\n<table>\n<tr>{head}</tr>\n{body}\n</table>\n</div>'
 
 
 def doubt_note(rows, frequency_key: str, channel_key: str | None = None) -> str:
@@ -399,7 +392,9 @@ pre {{ background: #f6f6f6; padding: 0.5em; font-size: 0.8em; overflow-x: auto; 
 <h2>Comparison with the paper's modal table</h2>
 {_html_table(r.comparison, COMPARISON_COLUMNS)}
 {doubt_note(r.summary, 'peak_hz_mean', 'channel')}
+<div class="figures">
 {figs}
+</div>
 <h2>FRF synthesis of the identified modes</h2>
 {_synthesis_section(r)}
 <h2>All modes seen across the runs (summary)</h2>

@@ -39,6 +39,12 @@ MODE_COLUMNS = ("mode", "frequency_hz", "frequency_hz_std", "damping_ratio",
                 "fit_residual_max", "model_mode", "model_mode_hz", "model_damping_ratio", "mac",
                 "label_agrees", "model_label", "table_row", "table_experiment_hz", "error_pct",
                 "shape_agrees", "doubt")
+#: the columns the page shows first (one line per mode, fits a 1280 px window); the rest
+#: (`MODE_MORE_COLUMNS`, with the mode number) fold under the table
+MODE_MAIN_COLUMNS = ("mode", "frequency_hz", "frequency_hz_std", "damping_ratio", "mpc",
+                     "doubtful", "label", "model_mode", "model_mode_hz", "mac", "table_row",
+                     "table_experiment_hz", "error_pct")
+MODE_MORE_COLUMNS = ("mode",) + tuple(c for c in MODE_COLUMNS if c not in MODE_MAIN_COLUMNS)
 #: headers of the columns the display rules do not name (units where there are any)
 HEADERS = {"mode": "mode", "n_runs": "runs", "mpc": "MPC [-]", "label": "measured shape",
            "doubtful": "doubtful", "doubt": "doubt (why)",
@@ -145,8 +151,19 @@ _SCRIPT = """
 """
 
 
-def _table(rows, columns) -> str:
-    return _html_table(rows, columns, HEADERS)
+def _table(rows, columns, css_class: str = "") -> str:
+    return _html_table(rows, columns, HEADERS, css_class)
+
+
+def _mode_tables(modes) -> str:
+    """The identified modes: the main columns, one line a mode, then the other columns
+    folded (``details``) under them, all of `MODE_COLUMNS` between the two."""
+    more = len(MODE_MORE_COLUMNS) - 1
+    return (_table(modes, MODE_MAIN_COLUMNS, "compact modes")
+            + f"\n<details class=\"more-columns\"><summary>{more} more columns: damping "
+              f"std, runs, fit residuals, the model's damping and label, shape checks, "
+              f"why doubtful</summary>\n"
+            + _table(modes, MODE_MORE_COLUMNS) + "\n</details>")
 
 
 def _settings(s) -> list[tuple[str, str]]:
@@ -223,7 +240,7 @@ pre {{ background: #f6f6f6; padding: 0.5em; font-size: 0.8em; overflow-x: auto; 
 <table>{settings}</table>
 <h2>Identified modes</h2>
 {doubt_note(modes, 'frequency_hz')}
-{_table(modes, MODE_COLUMNS)}
+{_mode_tables(modes)}
 <h2>Mode animations</h2>
 <p>Isometric view; each mode moves the wireframe by its measured shape's rigid-body fit
 (grey: undeformed).</p>
@@ -234,7 +251,9 @@ pre {{ background: #f6f6f6; padding: 0.5em; font-size: 0.8em; overflow-x: auto; 
 <p>{html.escape(summary)}</p>
 {_table(list(pt), ("row", "shape_text", "experiment_hz", "simulation_hz", "test_mode",
                    "frequency_hz", "error_pct", "shape_agrees"))}
+<div class="figures">
 {figs}
+</div>
 <h2>Model modes the survey can see</h2>
 {_table(list(s.survey["visibility"]), ("model_mode", "frequency_hz", "damping_ratio", "label",
                                        "visible", "prominence_db", "test_mode"))}
