@@ -76,12 +76,13 @@ def test_report_draws_pngs_and_a_page_from_the_file(h5file, tmp_path):
         rows = f["sections/test3/comparison"][()]
     assert len(rows) > 0
     from hammerlab.export.formatting import decimals_for
+    # one number of decimals per column: the most any row's run-to-run std supports
+    d = max(decimals_for(float(r["peak_hz_std"])) for r in rows)
+    dd = max(decimals_for(100 * float(r["damping_ratio_std"])) for r in rows)
     for r in rows:
         assert f"<td>{int(r['table_row'])}</td>" in page
-        # the mean rounded to what its run-to-run std supports
-        d = decimals_for(float(r["peak_hz_std"]))
         assert f"<td>{r['peak_hz_mean']:.{d}f}</td>" in page
-        assert f"<td>{100 * r['damping_ratio_mean']:.{decimals_for(100 * r['damping_ratio_std'])}f}</td>" in page
+        assert f"<td>{100 * r['damping_ratio_mean']:.{dd}f}</td>" in page
 
 
 def test_report_module_reads_the_file_alone():
@@ -97,7 +98,7 @@ def test_report_module_reads_the_file_alone():
                 assert (node.level, node.module) == (2, "outputs") or (
                     node.level == 1 and node.module in ("hdf5.codec", "hdf5.reader",
                                                         "hdf5.layout", "frfplot", "formatting",
-                                                        "stabilization_plot")), \
+                                                        "stabilization_plot", "page_style")), \
                     f"report imports hammerlab code beyond the HDF5 codec: {node.module}"
                 continue
             mods.add(node.module.split(".")[0])

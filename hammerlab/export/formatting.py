@@ -3,6 +3,9 @@
 * a measured mean is rounded to what its run-to-run standard deviation supports: the std to
   one significant digit (two when that digit is 1), the mean to the same decimal place
   (639.891 +- 0.002 Hz, not 639.8912345 +- 0.0022361);
+* one column, one number of decimals: the most any of its rows supports
+  (`column_decimals`), so the digits line up and no row loses the digits its std gives
+  (416.670 +- 0.050 under 639.891 +- 0.002, not 416.67 +- 0.05);
 * damping is shown in %, as Testlab does (``damping_ratio`` 0.0117 -> ``1.17``);
 * yes/no for booleans, "-" where there is no value;
 * headers are words with their unit in brackets (``peak [Hz]``, ``damping [%]``).
@@ -15,7 +18,7 @@ from __future__ import annotations
 
 import math
 
-__all__ = ["MISSING", "yes_no", "decimals_for", "fmt_fixed", "fmt_cell", "display_rows",
+__all__ = ["MISSING", "yes_no", "decimals_for", "column_decimals", "plural", "fmt_fixed", "fmt_cell", "display_rows",
            "display_headers"]
 
 MISSING = "-"
@@ -34,6 +37,19 @@ def decimals_for(std: float | None, default: int = 2) -> int:
     lead = int(std / 10 ** e)
     d = -e + (1 if lead == 1 else 0)
     return max(0, min(MAX_DECIMALS, d))
+
+
+def column_decimals(stds, default: int = 2) -> int:
+    """The decimals of a column whose rows have the standard deviations ``stds``: the most
+    `decimals_for` gives any of them (``default`` for a row without one; ``default`` for
+    an empty column)."""
+    ds = [decimals_for(s, default) for s in stds]
+    return max(ds) if ds else default
+
+
+def plural(n: int, noun: str, many: str | None = None) -> str:
+    """``1 test``, ``2 tests``; ``many`` is the plural where it is not ``noun + "s"``."""
+    return f"{n} {noun if n == 1 else (many or noun + 's')}"
 
 
 def fmt_fixed(v, decimals: int, signed: bool = False) -> str:
@@ -86,7 +102,10 @@ def display_headers(columns, headers: dict | None = None) -> list[str]:
 
 
 def display_rows(rows, columns) -> list[list[str]]:
-    """``rows`` (dicts) as table cells, every number rounded as the module docstring says."""
+    """``rows`` (dicts) as table cells, every number rounded as the module docstring says,
+    with one number of decimals per column (`column_decimals`)."""
+    rows = list(rows)
+    dec = {c: _column_decimals(rows, c) for c in columns}
     out = []
     for r in rows:
         cells = []
@@ -98,22 +117,38 @@ def display_rows(rows, columns) -> list[list[str]]:
                 continue
             _, how, std_key = rule
             std = r.get(std_key) if std_key else None
-            if how == "hz":
-                cells.append(fmt_fixed(v, decimals_for(std)))
-            elif how == "std_hz":
-                cells.append(fmt_fixed(v, decimals_for(v)))
-            elif how == "pct_ratio":
-                s = None if std is None else 100 * std
-                cells.append(fmt_fixed(100 * v, decimals_for(s)))
-            elif how == "std_pct_ratio":
-                cells.append(fmt_fixed(100 * v, decimals_for(100 * v)))
+            if how in ("hz", "std_hz"):
+                cells.append(fmt_fixed(v, dec[c]))
+            elif how in ("pct_ratio", "std_pct_ratio"):
+                cells.append(fmt_fixed(100 * v, dec[c]))
             elif how == "pct":
                 cells.append(fmt_fixed(v, 1, signed=True))
             elif how == "hz_diff":
-                cells.append(fmt_fixed(v, decimals_for(std), signed=True))
+                cells.append(fmt_fixed(v, dec[c], signed=True))
             elif how == "hz0":
                 cells.append(fmt_fixed(v, 0))
             else:                                           # hz2
                 cells.append(fmt_fixed(v, 2))
         out.append(cells)
     return out
+
+
+def _column_decimals(rows, column: str) -> int | None:
+    """The decimals of ``column`` over ``rows`` for the rules whose decimals follow a std:
+    the row's std (a std column: its own value), in % for the damping rules; None for the
+    other rules."""
+    rule = _RULES.get(column)
+    if rule is None:
+        return None
+    _, how, std_key = rule
+    if how not in ("hz", "std_hz", "pct_ratio", "std_pct_ratio", "hz_diff"):
+        return None
+    scale = 100.0 if how in ("pct_ratio", "std_pct_ratio") else 1.0
+    stds = []
+    for r in rows:
+        v = r.get(column)
+        if v is None or isinstance(v, bool):
+            continue
+        s = r.get(std_key) if std_key else None
+        stds.append(None if s is None else scale * s)
+    return column_decimals(stds)

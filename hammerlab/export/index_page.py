@@ -24,24 +24,18 @@ import h5py
 import numpy as np
 
 from ..errors import InputError
-from .formatting import MISSING, decimals_for, fmt_fixed
+from .formatting import MISSING, column_decimals, fmt_fixed, plural
 from .hdf5 import read_result
 from .hdf5.codec import read_table
 from ..outputs import staged
+from .page_style import PAGE_STYLE
 
 __all__ = ["find_results", "write_index"]
 
-STYLE = """
-body { font-family: sans-serif; margin: 1.5em; max-width: 1200px; }
-table { border-collapse: collapse; margin: 0.5em 0 1.5em; font-size: 0.85em; }
-div.table { max-width: 100%; overflow-x: auto; }
-th, td { border: 1px solid #bbb; padding: 2px 6px; text-align: left; }
-th { background: #eee; }
-td.num { text-align: right; }
-td.bad { color: #b00; }
-tr.doubtful td { background: #fff4e0; }
-img { max-width: 100%; border: 1px solid #ddd; }
-figure { margin: 1em 0; display: inline-block; width: 48%; vertical-align: top; }
+#: the shared page style (`page_style`), index figures two abreast
+STYLE = PAGE_STYLE + """
+div.figures figure { width: 48%; }
+@media print { div.figures figure { width: 100%; } }
 """
 
 
@@ -104,16 +98,22 @@ def _reference(summaries) -> str:
     return "simulation" if cols == {"simulation"} else "experiment"
 
 
-def _cell_hz(hz, ref, std=None, shape=None) -> str:
+def _finite_std(std):
+    """``std``, or None where there is no spread to show (one run: NaN)."""
+    return None if std is None or not np.isfinite(std) else std
+
+
+def _cell_hz(hz, ref, std=None, shape=None, decimals: int = 1) -> str:
+    """A Table 2 cell: the frequency (and its std) to the column's ``decimals``, its error
+    against ``ref`` and whether the shape agrees."""
     if hz is None:
         return f"<td class=num>{MISSING}</td>"
-    if std is not None and not np.isfinite(std):   # one run: no spread to show
-        std = None
+    std = _finite_std(std)
     err = 100 * (hz - ref) / ref
     bad = abs(err) > 10 or shape is False
     shape_txt = "" if shape is None else (" &#10003;" if shape else " &#10007;")
-    spread = "" if std is None else f" &plusmn; {fmt_fixed(std, decimals_for(std))}"
-    return (f"<td class='num{' bad' if bad else ''}'>{fmt_fixed(hz, decimals_for(std, 1))}"
+    spread = "" if std is None else f" &plusmn; {fmt_fixed(std, decimals)}"
+    return (f"<td class='num{' bad' if bad else ''}'>{fmt_fixed(hz, decimals)}"
             f"{spread} ({err:+.1f} %){shape_txt}</td>")
 
 
@@ -124,14 +124,18 @@ def _table2(paper, columns, reference: str = "experiment") -> str:
             "<th>paper experiment [Hz]</th>"
             + "".join(f"<th>{html.escape(h)} [Hz] (error vs {reference})</th>"
                       for h, _ in columns) + "</tr>")
+    # one number of decimals per column: the most any of its rows' std supports
+    decimals = [column_decimals([_finite_std(v[1]) for v in values.values()
+                                 if v[0] is not None], default=1)
+                for _, values in columns]
     body = []
     for t in paper:
         cells = [f"<td>{t['row']}</td>", f"<td>{html.escape(str(t['shape_text']))}</td>",
                  f"<td class=num>{t['simulation_hz']:g}</td>",
                  f"<td class=num>{t['experiment_hz']:g}</td>"]
-        for _, values in columns:
+        for (_, values), d in zip(columns, decimals):
             hz, std, shape = values.get(t["row"], (None, None, None))
-            cells.append(_cell_hz(hz, t[f"{reference}_hz"], std, shape))
+            cells.append(_cell_hz(hz, t[f"{reference}_hz"], std, shape, d))
         body.append("<tr>" + "".join(cells) + "</tr>")
     note = (f"<p>Cells give the frequency and its error against the paper's {reference} "
             "(the column the stage models); "
@@ -151,7 +155,7 @@ def _doubtful_table(summaries, surveys) -> str:
                              r.get("model_mode"), str(r.get("doubt") or "")))
     for s in surveys:
         for r in s.get("doubtful", ()):
-            rows.append((f"survey {s['name']}", f"mode {int(r['mode'])}",
+            rows.append((survey_label(s["name"]), f"mode {int(r['mode'])}",
                          float(r["frequency_hz"]), r.get("model_mode"),
                          str(r.get("doubt") or "")))
     if not rows:
@@ -167,6 +171,20 @@ def _doubtful_table(summaries, surveys) -> str:
             "shown, and given no row of the table above.</p><div class='table'><table>"
             "<tr><th>test</th><th>channel</th><th>frequency [Hz]</th><th>model mode</th>"
             "<th>doubt (why)</th></tr>" + body + "</table></div>")
+
+
+def survey_label(name: str) -> str:
+    """A survey's column and row label: ``survey NAME``, or the name alone where it says
+    "survey" already (no "survey survey")."""
+    return name if "survey" in name.lower() else f"survey {name}"
+
+
+def _contents(summaries, surveys) -> str:
+    """``2 tests and 1 modal survey``: what an index covers, in words."""
+    parts = [plural(len(summaries), "test")] if summaries else []
+    if surveys:
+        parts.append(plural(len(surveys), "modal survey"))
+    return " and ".join(parts)
 
 
 def _test_rows(s: dict) -> dict:
@@ -220,7 +238,7 @@ def _tests_index(folder: Path, files, out: Path, surveys=()) -> list[Path]:
     for s in summaries:
         columns.append((s.test, _test_rows(s)))
     for s in survey_rows:
-        columns.append((f"survey {s['name']}", s["rows"]))
+        columns.append((survey_label(s["name"]), s["rows"]))
     rows = []
     for s in summaries:
         a = s.section_attrs
@@ -257,15 +275,17 @@ def _tests_index(folder: Path, files, out: Path, surveys=()) -> list[Path]:
         tests_table = figs = ""
     page = out / "index.html"
     page.write_text(f"""<!DOCTYPE html>
-<html lang="en"><head><meta charset="utf-8"><title>hammerlab: {len(summaries)} tests, {len(survey_rows)} surveys</title>
+<html lang="en"><head><meta charset="utf-8"><title>hammerlab: {html.escape(_contents(summaries, survey_rows))}</title>
 <style>{STYLE}</style></head><body>
-<h1>Virtual impact tests: {len(summaries)} tests{f", {len(survey_rows)} modal surveys" if survey_rows else ""} of {html.escape(folder.name)}</h1>
+<h1>Virtual impact tests in {html.escape(folder.name)}/: {html.escape(_contents(summaries, survey_rows))}</h1>
 <h2>Bao &amp; Mao (2016) Table 2, with this model and the virtual tests</h2>
 {_table2(paper, columns, reference)}
 {_doubtful_table(summaries, survey_rows)}
 {"<h2>Tests</h2>" if summaries else ""}
 {tests_table}
+<div class="figures">
 {figs}
+</div>
 {surveys_html}
 </body></html>
 """, encoding="utf-8")
@@ -299,7 +319,7 @@ def _campaign_index(folder: Path, files, out: Path) -> list[Path]:
 <h1>Campaign {html.escape(folder.name)}: {len(files)} cases</h1>
 <h2>Bao &amp; Mao (2016) Table 2, with the campaign's virtual tests</h2>
 {_table2(paper or (), columns)}
-{''.join(figs) or '<p>Run <code>hammerlab campaign-report</code> for the plots.</p>'}
+<div class="figures">{''.join(figs) or '<p>Run <code>hammerlab campaign-report</code> for the plots.</p>'}</div>
 </body></html>
 """, encoding="utf-8")
     return [out / p.name for p in plots] + [page]
