@@ -352,7 +352,9 @@ def draw_frf(view: FRFView, channels=None, *, unwrapped_phase: bool = False,
                 labels.append((x, ax_m.annotate(
                     f"{x:.1f}", (x, label_y[key]), textcoords="offset points",
                     xytext=(0, 7 + 9 * label_level[key]), ha="center", fontsize=7,
-                    color=col, gid="mode-label")))
+                    color=col, gid="mode-label", zorder=7,
+                    bbox={"boxstyle": "square,pad=0.1", "fc": "white", "ec": "none",
+                          "alpha": 0.75})))
         out = np.array([x for c, x in view.outside_band if c == k])
         if out.size:
             obstacles.append((out, np.interp(out, f, np.abs(H)), 6.0))
