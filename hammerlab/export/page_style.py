@@ -29,7 +29,7 @@ td.bad {{ color: #b00; }}
 div.table.compact td {{ white-space: nowrap; }}
 div.figures {{ display: flex; flex-wrap: wrap; gap: 0.5em 1.5em; align-items: flex-start; }}
 div.figures figure {{ flex: 0 1 auto; max-width: 100%; }}
-img {{ max-width: 100%; border: 1px solid #ddd; }}
+img {{ max-width: 100%; border: 1px solid #ddd; box-sizing: border-box; }}
 figure {{ margin: 1em 0; }}
 details > summary {{ cursor: pointer; margin: 0.3em 0; }}
 tr.doubtful td {{ background: #fff4e0; }}
@@ -41,7 +41,7 @@ div.doubt-note {{ border-left: 4px solid #e0a040; padding: 0.2em 0.8em; backgrou
   p, li, figcaption, div.doubt-note {{ max-width: none; }}
   div.table, pre {{ overflow: visible !important; max-width: none; }}
   table {{ width: 100%; font-size: 7.5pt; }}
-  th, td, div.table.compact td, td.num {{ white-space: normal; overflow-wrap: anywhere;
+  th, td, div.table.compact td {{ white-space: normal; hyphens: manual;
                                          padding: 1px 3px; }}
   tr, figure, img, svg {{ break-inside: avoid; page-break-inside: avoid; }}
   h2 {{ break-before: page; page-break-before: always; }}
