@@ -66,3 +66,37 @@ def page_checks(page) -> dict:
         return {scrollWidth: de.scrollWidth, clientWidth: de.clientWidth, images: imgs,
                 headers: heads};
     }""")
+
+
+def table_fit(page) -> list[dict]:
+    """Per table box (``div.table``) on the page as laid out now: its scroll and client
+    widths, whether it is folded away (inside a closed ``details``), and the most text
+    lines any of its cells wraps to (the distinct line boxes of the cell's text)."""
+    return page.evaluate("""() => Array.from(document.querySelectorAll('div.table')).map(d => {
+        let lines = 0, worst = '';
+        for (const cell of d.querySelectorAll('td, th')) {
+            const r = document.createRange();
+            r.selectNodeContents(cell);
+            const tops = new Set(Array.from(r.getClientRects())
+                .filter(b => b.width > 0 && b.height > 0).map(b => Math.round(b.top)));
+            if (tops.size > lines) { lines = tops.size; worst = cell.textContent.trim(); }
+        }
+        const t = d.querySelector('table');
+        return {scrollWidth: d.scrollWidth, clientWidth: d.clientWidth,
+                folded: !!d.closest('details:not([open])'), lines: lines, worst: worst,
+                className: d.className, right: t.getBoundingClientRect().right,
+                pageWidth: document.documentElement.clientWidth};
+    })""")
+
+
+#: an A4 page's printable width at 96 px/in, with chromium's default 0.4 in margins
+A4_PRINT_WIDTH_PX = round((210 / 25.4 - 2 * 0.4) * 96)
+
+
+def print_pages(page) -> tuple[bytes, int]:
+    """The page printed to PDF by chromium (A4, print media): the PDF and its page count
+    (its ``/Type /Page`` objects)."""
+    import re
+    page.emulate_media(media="print")
+    pdf = page.pdf(format="A4")
+    return pdf, len(re.findall(rb"/Type\s*/Page(?![s\w])", pdf))

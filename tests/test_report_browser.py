@@ -1,6 +1,8 @@
 """The review pages in a real browser (headless chromium via playwright): no horizontal
-scrolling at 1280 px, every image loads, no console errors, every numeric column has its
-unit."""
+scrolling at 1280 or 1920 px, every image loads, no console errors, every numeric column has
+its unit; at both widths every table fits its box with no cell over two lines, the body
+uses the window's width; in print media the tables fit the page and the PDF renders with a
+page per section."""
 
 from __future__ import annotations
 
@@ -9,7 +11,8 @@ import re
 import pytest
 from click.testing import CliRunner
 
-from browser import browser, open_page, page_checks  # noqa: F401 - the fixture
+from browser import (A4_PRINT_WIDTH_PX, browser, open_page, page_checks,  # noqa: F401
+                     print_pages, table_fit)
 from hammerlab.cli import cli
 from hammerlab.export.hdf5 import write_result
 from hammerlab.virtual_test.chain import run_test
@@ -87,7 +90,8 @@ def test_cross_test_index_in_a_browser(browser, index_page):  # noqa: F811
     sub, errors2, failed2 = open_page(browser, index_page.parent / "test3" / "index.html")
     assert_reviewable(sub, errors2, failed2)
     # the modal survey: a Table 2 column from its own shapes, and its page linked
-    col = next(i for i, h in enumerate(heads) if h.startswith("survey survey"))
+    assert not any(h.startswith("survey survey") for h in heads), heads
+    col = next(i for i, h in enumerate(heads) if h.startswith("survey [Hz]"))
     cells = page.evaluate(f"Array.from(document.querySelectorAll('table')[0].rows).slice(1)"
                           f".map(r => r.cells[{col}].textContent)")
     import h5py
@@ -109,3 +113,89 @@ def test_cross_test_index_in_a_browser(browser, index_page):  # noqa: F811
     assert any(l.endswith("survey/index.html") for l in links)
     sv, errors3, failed3 = open_page(browser, index_page.parent / "survey" / "index.html")
     assert_reviewable(sv, errors3, failed3)
+
+
+# ------------------------------------------------------------------ layout at two widths
+WIDTHS = (1280, 1920)
+
+
+def _pages(report_page, index_page):
+    root = index_page.parent
+    return {"test report": report_page, "index": index_page,
+            "test page of the index": root / "test3" / "index.html",
+            "survey": root / "survey" / "index.html"}
+
+
+@pytest.mark.parametrize("width", WIDTHS)
+def test_every_table_fits_and_no_cell_wraps_past_two_lines(browser, report_page,  # noqa: F811
+                                                           index_page, width):
+    for name, path in _pages(report_page, index_page).items():
+        page, errors, failed = open_page(browser, path, width)
+        c = page_checks(page)
+        assert c["scrollWidth"] <= c["clientWidth"], f"{name} scrolls sideways at {width}"
+        fits = table_fit(page)
+        assert fits, name
+        for t in fits:
+            if t["folded"]:
+                continue                  # the extra columns, folded until asked for
+            assert t["scrollWidth"] <= t["clientWidth"], (name, width, t)
+            assert t["lines"] <= 2, (name, width, t["worst"], t["lines"])
+        assert not errors and not failed, (errors, failed)
+        page.close()
+
+
+@pytest.mark.parametrize("width", WIDTHS)
+def test_the_body_uses_the_window_and_prose_keeps_a_measure(browser, index_page,  # noqa: F811
+                                                            width):
+    page, _, _ = open_page(browser, index_page, width)
+    body, para = page.evaluate("""() => [document.body.getBoundingClientRect().width,
+        Math.max(...Array.from(document.querySelectorAll('p')).map(
+            p => p.getBoundingClientRect().width))]""")
+    assert body >= 0.9 * width, f"the body is {body} px of a {width} px window"
+    font = page.evaluate("parseFloat(getComputedStyle(document.body).fontSize)")
+    assert para <= 60 * font, "a paragraph runs wider than a readable measure"
+    page.close()
+
+
+def test_the_survey_mode_table_folds_its_extra_columns(browser, index_page):  # noqa: F811
+    from hammerlab.export.survey_report import (MODE_COLUMNS, MODE_MAIN_COLUMNS,
+                                                MODE_MORE_COLUMNS)
+    assert set(MODE_MAIN_COLUMNS) | set(MODE_MORE_COLUMNS) == set(MODE_COLUMNS)
+    page, _, _ = open_page(browser, index_page.parent / "survey" / "index.html", 1280)
+    heads = page_checks(page)["headers"]
+    assert len(heads[1]) == len(MODE_MAIN_COLUMNS)   # [0]: the settings
+    assert page.evaluate("document.querySelectorAll('details.more-columns table').length") == 1
+    page.evaluate("document.querySelector('details.more-columns').open = true")
+    more = [t for t in table_fit(page) if not t["folded"]]
+    assert len(more) == len(table_fit(page))
+    page.close()
+
+
+def test_the_index_title_says_what_it_holds_in_words(browser, index_page):  # noqa: F811
+    page, _, _ = open_page(browser, index_page, 1280)
+    h1 = page.evaluate("document.querySelector('h1').textContent")
+    assert h1.endswith(": 2 tests and 1 modal survey"), h1
+    assert "surveys" not in page.title() and "2 tests" in page.title()
+    page.close()
+
+
+def test_pages_print_as_a_report(browser, report_page, index_page):  # noqa: F811
+    for name, path in _pages(report_page, index_page).items():
+        page, _, _ = open_page(browser, path, A4_PRINT_WIDTH_PX)
+        page.emulate_media(media="print")
+        for t in table_fit(page):
+            assert t["scrollWidth"] <= t["clientWidth"], (name, "clipped in print", t)
+            assert t["right"] <= t["pageWidth"] + 1, (name, "wider than the page", t)
+        imgs = page.evaluate("""() => Array.from(document.images).map(i =>
+            i.getBoundingClientRect().right)""")
+        assert all(r <= A4_PRINT_WIDTH_PX + 1 for r in imgs), (name, imgs)
+        # the folded columns print open
+        hidden = page.evaluate("""() => Array.from(document.querySelectorAll('details table'))
+            .filter(t => t.getBoundingClientRect().height === 0).length""")
+        assert hidden == 0, name
+        n_sections = page.evaluate("document.querySelectorAll('h2').length")
+        pdf, pages = print_pages(page)
+        assert pdf[:5] == b"%PDF-", name
+        # each section after the first starts a page of its own
+        assert pages >= n_sections, (name, pages, n_sections)
+        page.close()
