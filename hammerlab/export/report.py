@@ -363,13 +363,25 @@ ONE_FRF_MPC_NOTE = ("MPC is not shown: with one FRF the mode shape is a single n
                     "vector check does not apply).")
 
 
+#: the summary's columns folded under its table (the long text: why a mode is doubtful,
+#: which the note above the figures gives too)
+SUMMARY_MORE_COLUMNS = ("channel", "peak_hz_mean", "doubt")
+
+
 def _summary_section(r) -> str:
-    """The summary table; with one FRF (one response) without the MPC column, which is
-    trivially 1 there, and a sentence saying so."""
+    """The summary table, one line a mode (the reasons for doubt folded under it); with one
+    FRF (one response) without the MPC column, which is trivially 1 there, and a sentence
+    saying so."""
+    cols = tuple(c for c in SUMMARY_COLUMNS if c != "doubt")
+    lead = ""
     if len(_responses(r)) == 1:
-        cols = tuple(c for c in SUMMARY_COLUMNS if c != "mpc")
-        return f"<p>{html.escape(ONE_FRF_MPC_NOTE)}</p>\n" + _html_table(r.summary, cols)
-    return _html_table(r.summary, SUMMARY_COLUMNS)
+        cols = tuple(c for c in cols if c != "mpc")
+        lead = f"<p>{html.escape(ONE_FRF_MPC_NOTE)}</p>\n"
+    table = _html_table(r.summary, cols, css_class="compact")
+    if any(row.get("doubt") for row in r.summary):
+        table += ('\n<details class="more-columns"><summary>why doubtful, per mode</summary>\n'
+                  + _html_table(r.summary, SUMMARY_MORE_COLUMNS) + "\n</details>")
+    return lead + table
 
 
 def _page(r, images) -> str:
