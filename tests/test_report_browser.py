@@ -119,17 +119,31 @@ def test_cross_test_index_in_a_browser(browser, index_page):  # noqa: F811
 WIDTHS = (1280, 1920)
 
 
-def _pages(report_page, index_page):
+@pytest.fixture(scope="module")
+def full_report_page(tmp_path_factory):
+    """test7 as `hammerlab run` measures it by default (its modes include doubtful ones,
+    whose reasons are the longest cells of the summary)."""
+    tmp = tmp_path_factory.mktemp("full")
+    h5 = write_result(run_test(load_test("test7")), tmp / "test7" / "test7.h5")
+    res = CliRunner().invoke(cli, ["report", str(h5), "--out", str(tmp / "rep")])
+    assert res.exit_code == 0, res.output
+    return tmp / "rep" / "index.html"
+
+
+def _pages(report_page, index_page, full_report_page=None):
     root = index_page.parent
-    return {"test report": report_page, "index": index_page,
+    extra = {"default test7 report": full_report_page} if full_report_page else {}
+    return {**extra, "test report": report_page, "index": index_page,
             "test page of the index": root / "test3" / "index.html",
             "survey": root / "survey" / "index.html"}
 
 
 @pytest.mark.parametrize("width", WIDTHS)
 def test_every_table_fits_and_no_cell_wraps_past_two_lines(browser, report_page,  # noqa: F811
-                                                           index_page, width):
-    for name, path in _pages(report_page, index_page).items():
+                                                           index_page, full_report_page,
+                                                           width):
+    assert 'class="doubt-mark"' in full_report_page.read_text()   # the long cells are there
+    for name, path in _pages(report_page, index_page, full_report_page).items():
         page, errors, failed = open_page(browser, path, width)
         c = page_checks(page)
         assert c["scrollWidth"] <= c["clientWidth"], f"{name} scrolls sideways at {width}"
@@ -179,8 +193,9 @@ def test_the_index_title_says_what_it_holds_in_words(browser, index_page):  # no
     page.close()
 
 
-def test_pages_print_as_a_report(browser, report_page, index_page):  # noqa: F811
-    for name, path in _pages(report_page, index_page).items():
+def test_pages_print_as_a_report(browser, report_page, index_page,  # noqa: F811
+                                 full_report_page):
+    for name, path in _pages(report_page, index_page, full_report_page).items():
         page, _, _ = open_page(browser, path, A4_PRINT_WIDTH_PX)
         page.emulate_media(media="print")
         for t in table_fit(page):
