@@ -15,10 +15,20 @@ from hammerlab.virtual_test.chain import run_test
 from hammerlab.virtual_test.config import load_test
 
 
-@pytest.fixture(scope="module", params=["test3", "test7"])
+#: test3's hit measured on both bodies of the servo stage: two channels whose modes at 51
+#: and 69 Hz have their labels and markers within a label's width of each other
+TWO_CHANNELS = {"stage": "stage.servo",
+                "responses": [{"point": "y_stator_top", "direction": "+Z"},
+                              {"point": "y_slider_top", "direction": "+Z"}]}
+CASES = {"test3": ("test3", {}), "test7": ("test7", {}),
+         "servo, two channels": ("test3", TWO_CHANNELS)}
+
+
+@pytest.fixture(scope="module", params=list(CASES))
 def result(request):
-    return run_test(load_test(request.param,
-                              overrides={"acquisition": {"runs": 2, "hits_per_run": 5}}))
+    name, extra = CASES[request.param]
+    return run_test(load_test(name, overrides={
+        **extra, "acquisition": {"runs": 2, "hits_per_run": 5}}))
 
 
 def _boxes(fig, artists):
@@ -139,6 +149,12 @@ def test_the_stabilization_legend_covers_no_pole(result):
 def test_a_single_frf_shows_no_vector_class_and_says_why(result):
     from hammerlab.export.stabilization_plot import ONE_FRF_NOTE
     diagram = _diagram(result)
+    if len(result.spec.responses) > 1:
+        legend = [t.get_text() for t in
+                  _stabilization_figure(diagram).axes[0].get_legend().get_texts()]
+        assert diagram.n_frfs == 2 and any(t.startswith("s ") for t in legend)
+        assert not any(ONE_FRF_NOTE in t for t in legend)
+        return
     assert diagram.n_frfs == 1
     assert (np.asarray(diagram.pole_stability) == 3).any()      # the fit did flag "s"
     fig = _stabilization_figure(diagram)
@@ -162,6 +178,7 @@ def test_several_frfs_keep_the_vector_class():
 
 
 def test_a_one_frf_report_shows_no_mpc_and_says_why(result, tmp_path):
+    """(Several FRFs: the MPC column is there, without the sentence.)"""
     from click.testing import CliRunner
     from hammerlab.cli import cli
     from hammerlab.export.hdf5 import write_result
@@ -171,5 +188,6 @@ def test_a_one_frf_report_shows_no_mpc_and_says_why(result, tmp_path):
     res = CliRunner().invoke(cli, ["report", str(h5), "--out", str(tmp_path / "rep")])
     assert res.exit_code == 0, res.output
     page = (tmp_path / "rep" / "index.html").read_text()
-    assert "MPC [-]" not in page
-    assert html.escape(ONE_FRF_MPC_NOTE) in page
+    one = len(result.spec.responses) == 1
+    assert ("MPC [-]" in page) is not one
+    assert (html.escape(ONE_FRF_MPC_NOTE) in page) is one
