@@ -32,11 +32,8 @@ from .page_style import PAGE_STYLE
 
 __all__ = ["find_results", "write_index"]
 
-#: the shared page style (`page_style`), index figures two abreast
-STYLE = PAGE_STYLE + """
-div.figures figure { width: 48%; }
-@media print { div.figures figure { width: 100%; } }
-"""
+#: the shared page style (`page_style`)
+STYLE = PAGE_STYLE
 
 
 def find_results(folder: Path) -> tuple[list[Path], bool]:

@@ -3,7 +3,7 @@
 On screen the layout is fluid: the body takes the window's width (tables and figures use a
 1920 px screen), while prose keeps a readable measure (`PROSE_MEASURE`). Tables keep their
 numbers on one line; a table wider than the window scrolls inside its own box, never the
-page. Figures sit side by side where two fit.
+page. Figures sit side by side where two fit (`FIGURE_MIN_PX`).
 
 In print (``@media print``) the page reads as a report: no scroll boxes (a table is as
 wide as the page and wraps its cells instead), every section (``h2``) on a new page,
@@ -13,10 +13,13 @@ folded extra columns (``details``) printed open.
 
 from __future__ import annotations
 
-__all__ = ["PAGE_STYLE", "PROSE_MEASURE"]
+__all__ = ["PAGE_STYLE", "PROSE_MEASURE", "FIGURE_MIN_PX"]
 
 #: the widest a paragraph runs on screen
 PROSE_MEASURE = "52em"
+#: the narrowest a figure is shown beside another (two abreast on a 1920 px screen, one a
+#: row at 1280 px, where it keeps its own pixel size)
+FIGURE_MIN_PX = 720
 
 PAGE_STYLE = f"""body {{ font-family: sans-serif; margin: 1.5em 2em; max-width: none; }}
 p, li, figcaption, div.doubt-note {{ max-width: {PROSE_MEASURE}; line-height: 1.35; }}
@@ -28,7 +31,7 @@ td.num {{ text-align: right; white-space: nowrap; }}
 td.bad {{ color: #b00; }}
 div.table.compact td {{ white-space: nowrap; }}
 div.figures {{ display: flex; flex-wrap: wrap; gap: 0.5em 1.5em; align-items: flex-start; }}
-div.figures figure {{ flex: 0 1 auto; max-width: 100%; }}
+div.figures figure {{ flex: 1 1 {FIGURE_MIN_PX}px; max-width: 100%; }}
 img {{ max-width: 100%; border: 1px solid #ddd; box-sizing: border-box; }}
 figure {{ margin: 1em 0; }}
 details > summary {{ cursor: pointer; margin: 0.3em 0; }}
