@@ -214,3 +214,17 @@ def test_pages_print_as_a_report(browser, report_page, index_page,  # noqa: F811
         # each section after the first starts a page of its own
         assert pages >= n_sections, (name, pages, n_sections)
         page.close()
+
+
+def test_figures_stand_two_abreast_at_1920_and_one_a_row_at_1280(browser,  # noqa: F811
+                                                                 report_page):
+    rows = {}
+    for width in WIDTHS:
+        page, _, _ = open_page(browser, report_page, width)
+        tops = page.evaluate("""() => Array.from(document.querySelectorAll(
+            'div.figures > figure')).map(f => Math.round(f.getBoundingClientRect().top))""")
+        assert len(tops) >= 2
+        rows[width] = len(set(tops))
+        page.close()
+    assert rows[1280] == len(tops)              # one a row
+    assert rows[1920] < len(tops)               # some share a row
