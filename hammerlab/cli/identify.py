@@ -229,7 +229,8 @@ def _write_wideband(stored, ident, out: Path, h5file, rows, poles_path) -> list:
               type=click.Path(dir_okay=False),
               help="A measured file's model (a stage config or a shipped name): each mode's "
                    "model partner, the MAC matrix and rigid-body labels at the DOFs "
-                   "--geometry places on it.")
+                   "--geometry places on it, or without --geometry at the nodes that lie "
+                   "at the stage's points or its survey geometry's (within 1 mm).")
 @click.option("--geometry", "geometry_path", default=None, metavar="G.yaml",
               type=click.Path(dir_okay=False),
               help="A measured file's geometry (docs/measured.md): node positions and "
@@ -321,20 +322,40 @@ def _exp_tau(text):
     return tau
 
 
-def _load_model(config_path, geometry):
-    """(stage, modes, geometry) of ``--config`` with the measured geometry, or None."""
-    from ..errors import InputError
+def _load_model(config_path):
+    """(stage with its measurement points, its modes) of ``--config``, or None."""
     if config_path is None:
         return None
-    if geometry is None:
-        raise InputError("a model needs --geometry naming the nodes' points or bodies",
-                         key="--config", value=config_path)
     from ..configio import resolve_config
+    from ..measured.model import with_measurement_points
     from ..structure.config import load_stage
     from ..structure.modal import modes as solve
     from ..structure.model import assemble
     stage = load_stage(resolve_config(config_path, "stage", key="--config"))
-    return stage, solve(assemble(stage)), geometry
+    return with_measurement_points(stage), solve(assemble(stage))
+
+
+def _placed_model(loaded, geometry, frfs, path, config_path):
+    """(stage, modes, geometry) of a loaded model and a measured set: ``--geometry``, or
+    else the nodes placed at the stage's points by their positions
+    (`measured.model.place_by_position`); None without a model."""
+    from ..errors import InputError
+    from ..measured.model import AT_POINT_M, place_by_position
+    if loaded is None:
+        return None, None
+    stage, modes = loaded
+    if geometry is not None:
+        return (stage, modes, geometry), None
+    placed = place_by_position(frfs, stage, source=str(path))
+    if placed is None:
+        raise InputError(f"no node of the file is at a point of the model or of its "
+                         f"measurement geometry (within {AT_POINT_M * 1e3:g} mm): give "
+                         "--geometry naming the nodes' points or bodies", file=str(path),
+                         key="--config", value=config_path)
+    n = len({d.node for d in frfs.channels})
+    note = (f"{len(placed.nodes)} of the {n} nodes placed at points of {stage.name} by "
+            f"their positions (within {AT_POINT_M * 1e3:g} mm)")
+    return (stage, modes, placed), note
 
 
 def _identify_measured(path, method, band, max_order, select, poles_path, out_dir,
@@ -349,8 +370,9 @@ def _identify_measured(path, method, band, max_order, select, poles_path, out_di
     from ..measured.identify import identify_measured
     geometry = load_measured_geometry(geometry_path) if geometry_path else None
     tau = _exp_tau(exp_window)
-    model = _load_model(config_path, geometry)
+    loaded = _load_model(config_path)
     frfs = read_measured(path, geometry, n_averages=averages)
+    model, placed_note = _placed_model(loaded, geometry, frfs, path, config_path)
     if frfs.exp_window_tau_s is not None:
         if tau is not None:
             raise InputError("the file holds time records: the exponential window is the "
@@ -392,9 +414,10 @@ def _identify_measured(path, method, band, max_order, select, poles_path, out_di
     if found.synthesis is not None:
         syn = found.synthesis
         write_rows(out / "synthesis.csv", ["dof", "reference", "correlation", "error_pct"],
-                   [{"dof": labels[c], "reference": frfs.reference.label,
-                     "correlation": float(syn.correlation[c, 0]),
-                     "error_pct": float(syn.error_pct[c, 0])} for c in range(len(labels))])
+                   [{"dof": labels[c], "reference": ref,
+                     "correlation": float(syn.correlation[c, k]),
+                     "error_pct": float(syn.error_pct[c, k])} for c in range(len(labels))
+                    for k, ref in enumerate(frfs.reference_labels)])
         written.append(out / "synthesis.csv")
         written += _write_measured_wideband(frfs, found, out, path, rows,
                                             [k for k, _ in COLUMNS] + ["method", "selection"],
@@ -414,7 +437,7 @@ def _identify_measured(path, method, band, max_order, select, poles_path, out_di
         click.echo(to_json(rows))
     else:
         click.echo(emit(rows, columns, fmt))
-    for note in frfs.notes:
+    for note in frfs.notes + ((placed_note,) if placed_note else ()):
         click.echo(f"note: {note}", err=True)
     if found.synthesis is not None:
         c = found.synthesis.correlation

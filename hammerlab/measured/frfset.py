@@ -16,10 +16,18 @@ of a mobility or receptance FRF becomes 0.
 **Assembly** (`assemble`), from `Record`s (one per FRF or coherence function):
 
 * all FRFs share one frequency axis (to 1e-9 of a line spacing), evenly spaced;
-* either they share one reference DOF (a fixed hammer point or shaker; the channels are
-  the responses) or one response DOF (a roving hammer; by reciprocity the channels are
-  the references, and the identification treats the fixed accelerometer as its
-  reference: `identification.wideband.identify`); a set of several of each is refused;
+* the channels (the identification's outputs, the FRFs' first axis) and the references
+  (its second): one reference DOF shared by every FRF (a fixed hammer point or shaker)
+  makes the responses the channels; one response DOF shared by every FRF (a roving
+  hammer and one fixed accelerometer) makes the hit DOFs the channels and the
+  accelerometer the reference, by reciprocity (``H_ij = H_ji``), as `hammerlab run
+  survey` identifies a roving-hammer survey; several of each (a roving hammer with
+  several fixed accelerometers, or several shakers) is a grid, read when every
+  (response, reference) pair is there once per run: the side with more DOFs is the
+  channels (with more hit DOFs than accelerometers, a roving hammer: the hit DOFs, by
+  reciprocity), the other the references, the FRFs channels x references x lines, and
+  the poly-reference identification fits them together (`identification.wideband`);
+  a grid with a pair missing is refused naming it;
 * the version (run) numbers tell runs apart: several versions with a version 0 are runs
   and their average (version 0, what is identified); several without one are runs whose
   mean is identified; one version is one run;
@@ -137,9 +145,9 @@ class Record:
 @dataclass(frozen=True)
 class RunFRF:
     """One run of a measured set, the attributes the identification reads
-    (`identification.pooled_runs.identify_test`): lines (Hz), accelerance H1 (channels x
-    lines, (m/s^2)/N), coherence (same shape, or None) and the number of averages (or
-    None)."""
+    (`identification.pooled_runs.identify_test`): lines (Hz), accelerance H1 ((m/s^2)/N,
+    channels x lines with one reference, channels x references x lines with several),
+    coherence (same shape, or None) and the number of averages (or None)."""
 
     frequency_hz: np.ndarray
     H1: np.ndarray
@@ -165,9 +173,10 @@ class MeasuredFRFs:
         The DOFs of the FRFs' first axis (the responses, or with a roving hammer the hit
         DOFs), tuple of `Dof`.
     reference:
-        The DOF every channel shares (the reference, or the fixed response).
+        The first of ``references``.
     roving_hammer:
-        True when the channels are the references (one fixed response).
+        True when the channels are the file's references (the hit DOFs) and the
+        references its responses (the fixed accelerometers).
     runs:
         `RunFRF` per run; ``pooled`` the one identified (the average or the only run).
     nodes:
@@ -179,6 +188,9 @@ class MeasuredFRFs:
     exp_window_tau_s:
         The exponential window's time constant (s) the reader applied itself (time
         records through `timedata.hits_to_frfs`), None when it applied none.
+    references:
+        The DOFs of the references axis (the shared reference or fixed response; with
+        several, the FRFs' second axis), tuple of `Dof`; default ``(reference,)``.
     """
 
     source: str
@@ -191,6 +203,11 @@ class MeasuredFRFs:
     trace_lines: tuple = ()
     notes: tuple = ()
     exp_window_tau_s: float | None = None
+    references: tuple = ()
+
+    def __post_init__(self):
+        if not self.references:
+            object.__setattr__(self, "references", (self.reference,))
 
     @property
     def frequency_hz(self) -> np.ndarray:
@@ -199,6 +216,10 @@ class MeasuredFRFs:
     @property
     def channel_labels(self) -> list:
         return [d.label for d in self.channels]
+
+    @property
+    def reference_labels(self) -> list:
+        return [d.label for d in self.references]
 
 
 def _g_label(label: str):
@@ -314,32 +335,34 @@ def assemble(records, *, file: str, nodes: dict | None = None, trace_lines=(),
                              "frequency axes", file=file, key=r.where)
     refs = _distinct([r.reference for r in frfs])
     rsps = _distinct([r.response for r in frfs])
-    if len(refs) == 1:
-        roving, shared = False, refs[0]
-        chan_of = lambda r: r.response  # noqa: E731
-    elif len(rsps) == 1:
-        roving, shared = True, rsps[0]
+    # roving: the file's references (hit DOFs) are the channels, by reciprocity
+    roving = len(refs) > 1 and len(refs) > len(rsps)
+    if roving:
         chan_of = lambda r: r.reference  # noqa: E731
+        ref_of = lambda r: r.response  # noqa: E731
+        channels, references = refs, rsps
     else:
-        raise InputError(f"{len(refs)} references and {len(rsps)} responses: a set of "
-                         "several of each (MIMO) is not read; give one reference (or one "
-                         "response with a roving hammer)", file=file, key=frfs[-1].where)
-    channels = _distinct([chan_of(r) for r in frfs])
+        chan_of = lambda r: r.response  # noqa: E731
+        ref_of = lambda r: r.reference  # noqa: E731
+        channels, references = rsps, refs
+    grid = len(references) > 1
     index = {d.label: i for i, d in enumerate(channels)}
+    rindex = {d.label: k for k, d in enumerate(references)}
     versions = sorted({r.version for r in frfs})
+    shape = (len(channels), len(references), f0.size)
     runs = {}
     for v in versions:
-        H = np.full((len(channels), f0.size), np.nan + 0j)
-        coh = np.full((len(channels), f0.size), np.nan)
+        H = np.full(shape, np.nan + 0j)
+        coh = np.full(shape, np.nan)
         seen: dict = {}
         for r in (x for x in records if x.version == v):
-            c = index.get(chan_of(r).label)
-            if c is None:
+            c, k = index.get(chan_of(r).label), rindex.get(ref_of(r).label)
+            if c is None or k is None:
                 continue
             if r.kind == "coherence":
-                coh[c] = np.real(r.values)
+                coh[c, k] = np.real(r.values)
                 continue
-            prev = seen.get(c)
+            prev = seen.get((c, k))
             if prev is not None:
                 if {prev.estimator, r.estimator} == {"H1", "H2"}:
                     if r.estimator == "H2":
@@ -348,14 +371,13 @@ def assemble(records, *, file: str, nodes: dict | None = None, trace_lines=(),
                     raise InputError(f"a second FRF of {r.response.label} / "
                                      f"{r.reference.label} in run {v} (first: {prev.where})",
                                      file=file, key=r.where)
-            seen[c] = r
-            H[c] = r.values
-        missing = [channels[c].label for c in range(len(channels)) if c not in seen]
-        if missing:
-            raise InputError(f"run {v} has no FRF of {', '.join(missing)} (every run needs "
-                             "every channel)", file=file, key=f"version {v}")
+            seen[(c, k)] = r
+            H[c, k] = r.values
+        _complete(seen, channels, references, roving, grid, v, file)
         n_v = n_averages.get(v) if isinstance(n_averages, dict) else n_averages
         weigh = bool(np.all(np.isfinite(coh))) and n_v is not None
+        if not grid:
+            H, coh = H[:, 0], coh[:, 0]
         runs[v] = RunFRF(f0, H, coh if weigh else None, n_v if weigh else None)
     notes = list(notes)
     if len(versions) > 1 and 0 in versions:
@@ -372,10 +394,31 @@ def assemble(records, *, file: str, nodes: dict | None = None, trace_lines=(),
     if pooled.coherence is None:
         notes.append("no coherence with a number of averages (--averages): unit weights, "
                      "the std is the fit's only")
-    return MeasuredFRFs(source=file, channels=tuple(channels), reference=shared,
+    return MeasuredFRFs(source=file, channels=tuple(channels), reference=references[0],
                         roving_hammer=roving, runs=run_list, pooled=pooled,
                         nodes=dict(nodes or {}), trace_lines=tuple(trace_lines),
-                        notes=tuple(notes))
+                        notes=tuple(notes), references=tuple(references))
+
+
+def _complete(seen, channels, references, roving, grid, version, file) -> None:
+    """Refuse a run that lacks a channel (one reference) or a pair of the grid, naming
+    the first missing FRF as response / reference."""
+    missing = [(c, k) for c in range(len(channels)) for k in range(len(references))
+               if (c, k) not in seen]
+    if not missing:
+        return
+    if not grid:
+        names = ", ".join(channels[c].label for c, _ in missing)
+        raise InputError(f"run {version} has no FRF of {names} (every run needs every "
+                         "channel)", file=file, key=f"version {version}")
+    c, k = missing[0]
+    rsp, ref = (references[k], channels[c]) if roving else (channels[c], references[k])
+    raise InputError(f"run {version} has no FRF of {rsp.label} / {ref.label} "
+                     f"({len(missing)} of the {len(channels) * len(references)} pairs of "
+                     f"{len(channels)} {'hit DOFs' if roving else 'responses'} x "
+                     f"{len(references)} {'fixed responses' if roving else 'references'} "
+                     "missing; a set of several references and responses needs every "
+                     "pair)", file=file, key=f"version {version}")
 
 
 def _distinct(dofs) -> list:

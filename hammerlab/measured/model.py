@@ -8,6 +8,13 @@ the node's position (the file's coordinates, else the geometry's ``at``), at pos
 as the model's own points are; a node the geometry does not name is not compared. The
 direction is the DOF's global unit vector.
 
+Without a measured geometry a file that has node coordinates is placed by them
+(`place_by_position`): a node within `AT_POINT_M` of a named point of the stage or of a
+point of the stage's own measurement geometry (``configs/geometry.yaml``, the survey's
+points, `survey.geometry.stage_with_geometry`), at the stage's pose, is measured at that
+point, on its body; a node near none is not compared. A test that measured at the
+survey's points (a Testlab export of the same geometry) needs no geometry file.
+
 Then the same rules as `hammerlab identify FILE.h5` and `hammerlab run survey`: the
 partner and doubt of each mode (`virtual_test.summary.partners_and_doubts`, by MAC over
 the placed DOFs when there are 3 or more, by frequency otherwise); the MAC matrix against
@@ -24,7 +31,11 @@ import numpy as np
 
 from ..errors import InputError
 
-__all__ = ["ModelComparison", "model_dofs", "compare_with_model"]
+__all__ = ["ModelComparison", "AT_POINT_M", "model_dofs", "with_measurement_points",
+           "place_by_position", "compare_with_model"]
+
+#: a measured node is at a point of the stage when its position is this close (m)
+AT_POINT_M = 1e-3
 
 
 @dataclass(frozen=True)
@@ -70,6 +81,40 @@ def model_dofs(frfs, geometry, stage):
         dofs.append((name, np.asarray(d.vector, float)))
         idx.append(c)
     return replace(stage, points={**stage.points, **new}), dofs, tuple(idx)
+
+
+def with_measurement_points(stage):
+    """``stage`` with the points of its measurement geometry (``stage.geometry_path``,
+    `survey.geometry.load_geometry`) among its named points; the stage itself when it
+    names none."""
+    if stage.geometry_path is None:
+        return stage
+    from ..survey.geometry import load_geometry, stage_with_geometry
+    return stage_with_geometry(stage, load_geometry(stage.geometry_path, stage))
+
+
+def place_by_position(frfs, stage, *, source: str):
+    """A `geometry.MeasuredGeometry` that places every channel's node of ``frfs`` at the
+    named point of ``stage`` it lies at (within `AT_POINT_M`, at the stage's pose; module
+    doc), or None when no node is at one; ``source`` names it in messages. ``stage``
+    should carry its measurement points (`with_measurement_points`)."""
+    from .geometry import GeometryNode, MeasuredGeometry
+    names = list(stage.points)
+    if not names:
+        return None
+    at = np.array([stage.point_position_m(n) for n in names], float).reshape(-1, 3)
+    nodes = {}
+    for d in frfs.channels:
+        if d.position_m is None or d.node in nodes:
+            continue
+        dist = np.linalg.norm(at - np.asarray(d.position_m, float), axis=1)
+        j = int(np.argmin(dist))
+        if dist[j] <= AT_POINT_M:
+            nodes[d.node] = GeometryNode(d.node, None, None, None, names[j])
+    if not nodes:
+        return None
+    return MeasuredGeometry(f"the points of {stage.name} at the nodes of {frfs.source}",
+                            source, nodes)
 
 
 def compare_with_model(frfs, estimates, shapes, geometry, stage, modes) -> ModelComparison:
