@@ -162,8 +162,10 @@ def write_correlation(corr, out, table=None) -> list:
 def frf_pairs(sources) -> list:
     """``[(output id, reference id, [(source index, output index, reference index,
     sign)])]``: every DOF pair of the first source with FRFs that other sources share
-    (`pairing.same_dof` on the outputs and the references), in the first's order."""
-    from .pairing import same_dof
+    (`pairing.same_dof` on the outputs and the references, or by reciprocity,
+    ``H_ij = H_ji``, the first's output on the other's reference and the first's
+    reference on its output: a roving-hammer file read as hit / accelerometer against a
+    test read as accelerometer / hammer), in the first's order."""
     with_frf = [k for k, s in enumerate(sources) if s.frf is not None]
     if not with_frf:
         return []
@@ -174,27 +176,38 @@ def frf_pairs(sources) -> list:
             members = [(with_frf[0], o, r, 1.0)]
             for k in with_frf[1:]:
                 g = sources[k].frf
-                hit = None
-                for o2 in range(len(g.outputs)):
-                    so = same_dof(first.outputs[o], first.output_positions_m[o],
-                                  first.output_directions[o], g.outputs[o2],
-                                  g.output_positions_m[o2], g.output_directions[o2])
-                    if so is None:
-                        continue
-                    for r2 in range(len(g.references)):
-                        sr = same_dof(first.references[r], first.reference_positions_m[r],
-                                      first.reference_directions[r], g.references[r2],
-                                      g.reference_positions_m[r2], g.reference_directions[r2])
-                        if sr is not None:
-                            hit = (k, o2, r2, so * sr)
-                            break
-                    if hit:
-                        break
-                if hit:
-                    members.append(hit)
+                hit = _shared_pair(first, o, r, g)
+                if hit is None:
+                    swapped = _shared_pair(first, o, r, g, reciprocal=True)
+                    hit = None if swapped is None else (swapped[1], swapped[0], swapped[2])
+                if hit is not None:
+                    members.append((k, *hit))
             if len(members) > 1 or len(with_frf) == 1:
                 out.append((first.outputs[o], first.references[r], members))
     return out
+
+
+def _shared_pair(first, o, r, g, *, reciprocal=False):
+    """(index on ``g``'s side of ``first``'s output, of its reference, sign) of the first
+    pair of ``g`` at the same DOFs as ``first``'s output ``o`` and reference ``r``; with
+    ``reciprocal`` ``g``'s references are matched with the output, its outputs with the
+    reference. None when ``g`` has no such pair."""
+    from .pairing import same_dof
+    a = (g.references, g.reference_positions_m, g.reference_directions) if reciprocal \
+        else (g.outputs, g.output_positions_m, g.output_directions)
+    b = (g.outputs, g.output_positions_m, g.output_directions) if reciprocal \
+        else (g.references, g.reference_positions_m, g.reference_directions)
+    for i in range(len(a[0])):
+        so = same_dof(first.outputs[o], first.output_positions_m[o],
+                      first.output_directions[o], a[0][i], a[1][i], a[2][i])
+        if so is None:
+            continue
+        for j in range(len(b[0])):
+            sr = same_dof(first.references[r], first.reference_positions_m[r],
+                          first.reference_directions[r], b[0][j], b[1][j], b[2][j])
+            if sr is not None:
+                return i, j, so * sr
+    return None
 
 
 def _db(H):

@@ -13,7 +13,9 @@
   `hammerlab identify` identifies it (`measured.identify.identify_measured`: wide-band
   pLSCF over the file's band, highest order 60, the automatic selection);
 * a stage config (a ``.yaml`` path or a shipped name such as ``stage``): the model's
-  elastic modes (`source.from_stage`), with ``geometry`` placing a measured set on it;
+  elastic modes (`source.from_stage`), with ``geometry`` placing a measured set on it,
+  else the stage's named points and those of its measurement geometry
+  (`measured.model.with_measurement_points`) placing any source's DOFs at them;
 * a campaign folder (its ``index.csv``): per table mode (``mode_<Hz>_hz_mean`` columns)
   the mean and std over the finished cases of the identified frequency and damping, and
   the samples (``distributions``).
@@ -217,10 +219,11 @@ def _stage(ref: str, name: str, geometry) -> ModalSource:
     from ..structure.config import load_stage
     from ..structure.modal import modes as solve
     from ..structure.model import assemble
+    from ..measured.model import with_measurement_points
     path = resolve_config(ref, "stage")
     stage = load_stage(path)
-    return from_stage(stage, solve(assemble(stage)), label=name, path=str(path),
-                      geometry=geometry)
+    return from_stage(with_measurement_points(stage), solve(assemble(stage)), label=name,
+                      path=str(path), geometry=geometry)
 
 
 def _float(text):

@@ -127,23 +127,22 @@ class ModalSource:
 def from_measured(frfs, found, *, label: str, path: str, kind: str = "measured"):
     """The source of a measured set ``frfs`` (`measured.frfset.MeasuredFRFs`) and its
     identification ``found`` (`measured.identify.MeasuredIdentification`): the modes and
-    std of its rows, the shapes at its channels, its pooled FRF (one reference: the
-    shared DOF)."""
+    std of its rows, the shapes at its channels, its pooled FRF in the identification's
+    orientation (outputs the channels, references its references: with a roving hammer
+    the hit DOFs and the fixed accelerometers, by reciprocity, as a survey's)."""
     rows = found.rows
     nan = float("nan")
-    pos = np.array([d.position_m if d.position_m is not None else [nan] * 3
-                    for d in frfs.channels], float)
-    ref_pos = frfs.reference.position_m if frfs.reference.position_m is not None \
-        else [nan] * 3
-    dirs = np.array([d.vector for d in frfs.channels], float)
-    if frfs.roving_hammer:          # one fixed response, the channels are the references
-        frf = FRFSet(frfs.frequency_hz, np.asarray(frfs.pooled.H1)[None, :, :],
-                     (frfs.reference.label,), tuple(frfs.channel_labels), [ref_pos],
-                     [frfs.reference.vector], pos, dirs)
-    else:
-        frf = FRFSet(frfs.frequency_hz, np.asarray(frfs.pooled.H1)[:, None, :],
-                     tuple(frfs.channel_labels), (frfs.reference.label,), pos, dirs,
-                     [ref_pos], [frfs.reference.vector])
+
+    def placed(dofs):
+        return (np.array([d.position_m if d.position_m is not None else [nan] * 3
+                          for d in dofs], float).reshape(-1, 3),
+                np.array([d.vector for d in dofs], float).reshape(-1, 3))
+    pos, dirs = placed(frfs.channels)
+    ref_pos, ref_dirs = placed(frfs.references)
+    H = np.asarray(frfs.pooled.H1)
+    H = H[:, None, :] if H.ndim == 2 else H
+    frf = FRFSet(frfs.frequency_hz, H, tuple(frfs.channel_labels),
+                 tuple(frfs.reference_labels), pos, dirs, ref_pos, ref_dirs)
     return ModalSource(
         label=label, kind=kind, path=str(path),
         frequency_hz=[r["frequency_hz"] for r in rows],
