@@ -3,7 +3,10 @@
 `hammerlab identify MEASURED.uff` (or ``.unv``, ``.csv``, ``.npz``; any file that is not
 hammerlab's HDF5) reads a measured FRF set (`hammerlab.measured`) and identifies it the
 same way (`hammerlab.measured.identify.identify_measured`); it writes modes.csv,
-shapes.csv, synthesis.csv and, for polymax, stabilization.png and identification.h5.
+shapes.csv, synthesis.csv (per FRF: channel and reference) and, for polymax,
+stabilization.png and identification.h5. ``--config`` places the file's nodes on the
+stage by ``--geometry``, else by their positions at the stage's points and its survey
+geometry's (`hammerlab.measured.model.place_by_position`).
 
 ``--select F1,F2,...`` or ``--poles FILE.csv`` (`picks`) replace the wide-band
 identification's automatic selection by the user's pick, as a manual pick in a
@@ -253,8 +256,10 @@ def identify(h5file, method, band, max_order, select, poles_path, out_dir, confi
     selection auto or manual. The input file is never modified.
 
     A measured FRF set (a universal file, or a CSV or .npz set with --geometry) is
-    identified the same way; it also writes shapes.csv and synthesis.csv, and with
-    --config and --geometry the model partners, mac.csv and rigid-body labels
+    identified the same way (a roving hammer with several fixed accelerometers as one
+    poly-reference identification, the hit DOFs as outputs); it also writes shapes.csv
+    and synthesis.csv, and with --config the model partners, mac.csv and rigid-body
+    labels at the nodes --geometry places, or that lie at the stage's survey points
     (docs/measured.md).
     """
     from ..export.hdf5 import read_result

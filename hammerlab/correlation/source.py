@@ -13,7 +13,9 @@ A source has a ``label`` (what a table or a legend calls it), a ``kind`` (``test
   x lines);
 * for the stage model (``kind == "model"``) no shapes of its own but the stage and its
   modes (`StageModel`), whose shapes `model_shapes_at` evaluates at another source's
-  DOFs: a DOF whose position is a named point of the stage (within `SAME_POINT_M`), or
+  DOFs: a DOF whose position is a named point of the stage (within `SAME_POINT_M`; a
+  stage config's source carries its measurement geometry's points among them,
+  `measured.model.with_measurement_points`), or
   that a measured geometry places on a point or body (`measured.model.model_dofs`), is
   the displacement of that point along the DOF's direction; a DOF a survey or a test file
   puts on a body of the stage is a point of that body at the DOF's position
