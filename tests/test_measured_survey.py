@@ -234,9 +234,11 @@ def survey(tmp_path_factory):
 def test_the_surveys_own_uff_identifies_to_its_modes(survey, tmp_path):
     """The virtual survey's survey.uff (36 hammer DOFs by 2 fixed accelerometers) read
     as a measured grid and identified with the survey's window and band: the survey's
-    modes, each within 3 of its std."""
+    modes, each within 3 of its std; with ``--config stage`` (the nodes at the survey's
+    points, no geometry file) each mode's model partner is the survey's and its shape's
+    rigid-body label names the survey's body and motion."""
     p = _cli("identify", survey / "survey.uff", "--format", "json", "--out", tmp_path / "i",
-             "--exp-window", "0.5s", "--band", "20Hz,1100Hz")
+             "--exp-window", "0.5s", "--band", "20Hz,1100Hz", "--config", "stage")
     assert p.returncode == 0, p.stderr
     rows = json.loads(p.stdout)
     want = _rows(survey / "modes.csv")
@@ -247,6 +249,13 @@ def test_the_surveys_own_uff_identifies_to_its_modes(survey, tmp_path):
         assert abs(r["damping_ratio"] - float(s["damping_ratio"])) \
             <= 3 * float(s["damping_ratio_std"]), (s, r)
     assert "72 FRFs" in p.stderr          # 36 hammer DOFs x 2 accelerometers
+    assert "19 of the 19 nodes placed" in p.stderr
+
+    def body_motion(label):
+        return label.split(" (body")[0], label.split(": ")[1].rsplit(" ", 2)[0]
+    for s, r in zip(want, rows):
+        assert str(r["model_mode"]) == s["model_mode"], (s, r)
+        assert body_motion(r["shape_label"]) == body_motion(s["label"]), (s, r)
 
 
 def test_compare_the_example_with_the_virtual_survey(browser, survey, tmp_path):  # noqa: F811
