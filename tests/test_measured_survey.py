@@ -144,6 +144,7 @@ def test_the_example_is_the_scripts_and_not_hammerlabs(tmp_path):
     assert any(int(s["func_type"]) == 6 for s in sets if s["type"] == 58)
     got = read_uff(EXAMPLE)
     assert len(got.references) == 2 and got.roving_hammer and 12 <= len(got.channels) <= 20
+    assert len({c.node for c in got.channels}) == 10
     turned = [c for c in got.channels
               if not np.allclose(c.vector, np.sign(c.direction)
                                  * np.eye(3)[abs(c.direction) - 1])]

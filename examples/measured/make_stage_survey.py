@@ -1,7 +1,7 @@
 """Write stage_survey.uff: an impact survey of the Bao & Mao (2016) stage as a modal test
 system (Simcenter Testlab, say) exports it, written with pyuff, not by hammerlab's writer.
 
-The test: a roving hammer on 12 DOFs at 9 points of the stage's measurement geometry
+The test: a roving hammer on 12 DOFs at 10 points of the stage's measurement geometry
 (``configs/geometry.yaml``: the points and hit directions of ``hammerlab run survey``),
 two fixed accelerometers, the survey's own references (coarse_1 along +Z, foot_1 along
 +Y), 5 hits averaged per hammer DOF, lines every 0.5 Hz from 0 to 1100 Hz (the band of
