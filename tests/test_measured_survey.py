@@ -288,3 +288,24 @@ def test_compare_the_example_with_the_virtual_survey(browser, survey, tmp_path):
     shown = page.evaluate("() => Array.from(document.images).filter(i => "
                           "i.src.includes('frf_')).length")
     assert shown == 24
+
+
+def test_frfs_overlaid_by_reciprocity():
+    """A roving hammer's FRFs (hit DOF as output, accelerometer as reference) and a
+    test's (accelerometer as output, hammer as reference) at the same two DOFs are one
+    pair to overlay, H_ij = H_ji; the other source's own indices are kept, and a DOF read
+    along the opposite direction flips the sign."""
+    from types import SimpleNamespace
+
+    from hammerlab.correlation.files import frf_pairs
+    from hammerlab.correlation.source import FRFSet
+    f = np.arange(4.0)
+    hit = ([0.1, 0.2, 0.3], [0, 0, -1])
+    acc = ([0.0, 0.0, 0.5], [0, 0, 1])
+    other = ([0.9, 0.0, 0.0], [1, 0, 0])
+    survey = FRFSet(f, np.ones((1, 1, 4)), ("h",), ("a",), [hit[0]], [hit[1]], [acc[0]],
+                    [acc[1]])
+    test = FRFSet(f, np.ones((2, 1, 4)), ("x", "a2"), ("h2",), [other[0], acc[0]],
+                  [other[1], acc[1]], [hit[0]], [[0, 0, 1]])
+    got = frf_pairs([SimpleNamespace(frf=survey), SimpleNamespace(frf=test)])
+    assert got == [("h", "a", [(0, 0, 0, 1.0), (1, 1, 0, -1.0)])]
