@@ -129,7 +129,7 @@ def test_report_draws_what_each_mode_keeps(files, tmp_path):
         res = _cli("report", p, "--out", tmp_path / store)
         assert res.returncode == 0, res.stderr
         names[store] = sorted(Path(x).name for x in res.stdout.split())
-    assert "force.png" in names["full"] and "force.png" not in names["frf"]
+    assert "force_hits.png" in names["full"] and "force_hits.png" not in names["frf"]
     assert "frf_ch01.png" in names["frf"] and "stabilization.png" in names["frf"]
     assert names["summary"] == ["hits.png", "index.html"]
     assert "store summary" in (tmp_path / "summary" / "index.html").read_text()
