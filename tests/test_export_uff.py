@@ -27,8 +27,9 @@ SMALL = {"acquisition": {"runs": 2, "hits_per_run": 5}}
 FRF_REL = 1e-11        # 4E20.12: 13 significant digits
 SHAPE_REL = 1e-5       # 6E13.5 / 1P3E13.5: 6 significant digits
 POOL_REL = 1e-14       # the average's spectra pooled here and by the writer: round-off
-TESTLAB_ORDER = [151, 164, 18, 15, 82]   # a Testlab geometry export (pyuff's test data,
-#                                          "TestLab 161 164 18 15 82.uff") starts so
+TESTLAB_ORDER = [151, 164, 18, 15]   # a Testlab geometry export (pyuff's test data,
+#                                      "TestLab 161 164 18 15 82.uff") starts so; then
+#                                      2420 and 2411 (SDynPy's geometry), then the 82s
 
 
 @pytest.fixture(scope="module")
@@ -200,7 +201,8 @@ def test_nodes_coordinate_systems_and_trace_lines(files):
     assert [d["type"] for d in s[:len(TESTLAB_ORDER)]] == TESTLAB_ORDER
     types = [d["type"] for d in s]
     first55, first58 = types.index(55), types.index(58)
-    assert set(types[4:first55]) == {82} and set(types[first55:first58]) == {55}
+    assert types[4:6] == [2420, 2411]
+    assert set(types[6:first55]) == {82} and set(types[first55:first58]) == {55}
     stage = result.stage
     want = {i + 1: stage.reference_m(b.name) for i, b in enumerate(stage.bodies)}
     want.update({101 + i: stage.point_position_m(n) for i, n in enumerate(stage.points)})
@@ -220,6 +222,21 @@ def test_nodes_coordinate_systems_and_trace_lines(files):
         np.testing.assert_allclose(o, want[int(num)], rtol=SHAPE_REL, atol=1e-9)
         np.testing.assert_allclose(xp - o, [1, 0, 0], atol=SHAPE_REL)   # axes = global
         np.testing.assert_allclose(xzp - o, [1, 0, 1], atol=SHAPE_REL)
+    # 2411: the same nodes and positions, in system 1 = the global system of 2420
+    (n2411,) = _by_type(s, 2411)
+    assert list(map(int, n2411["node_nums"])) == list(map(int, nodes["node_nums"]))
+    assert set(map(int, n2411["def_cs"])) == {1}
+    assert list(map(int, n2411["disp_cs"])) == list(map(int, nodes["node_nums"]))
+    for n, x, y, z in zip(n2411["node_nums"], n2411["x"], n2411["y"], n2411["z"]):
+        np.testing.assert_allclose([x, y, z], want[int(n)], rtol=1e-15, atol=1e-15)
+    (c2420,) = _by_type(s, 2420)
+    mats = dict(zip(map(int, c2420["CS_sys_labels"]), c2420["CS_matrices"]))
+    assert set(mats) == set(want) and set(map(int, c2420["CS_types"])) == {0}
+    np.testing.assert_array_equal(mats[1], np.vstack([np.eye(3), np.zeros(3)]))
+    for num, m in mats.items():
+        np.testing.assert_array_equal(m[:3], np.eye(3))            # axes = global
+        if num != 1:
+            np.testing.assert_allclose(m[3], want[num], rtol=1e-15, atol=1e-15)
     # one closed loop per body with points, through them in point-table order
     loops = {}
     for i, name in enumerate(stage.points):
@@ -347,6 +364,18 @@ def _check_fixed_width(block: list[str]) -> None:
             assert [len(x) for x in body[i:i + 4]] == [50, 40, 78, 39]
     elif t == 15:
         assert all(len(x) == 79 for x in body)
+    elif t == 2420:
+        assert [len(x) for x in body[:2]] == [10, 80]
+        rest = body[2:]
+        assert len(rest) % 6 == 0
+        for i in range(0, len(rest), 6):
+            assert [len(x) for x in rest[i:i + 6]] == [30, 80] + [75] * 4
+            for line in rest[i + 2:i + 6]:
+                for cell in re.findall(r".{25}", line):
+                    assert re.fullmatch(r" *-?\d\.\d{16}E[+-]\d\d", cell), cell
+    elif t == 2411:
+        assert len(body) % 2 == 0
+        assert all(len(x) == (40 if i % 2 == 0 else 75) for i, x in enumerate(body))
     elif t == 82:
         n = int(body[0][10:20])
         assert len(body[0]) == 30 and len(body[1]) == 80
@@ -355,8 +384,8 @@ def _check_fixed_width(block: list[str]) -> None:
     elif t == 55 and int(body[5][10:20]) == 2:          # a model mode: normal mode
         assert [len(x) for x in body[:8]] == [80] * 5 + [60, 40, 52]
         assert all(len(x) == (10 if i % 2 == 0 else 78) for i, x in enumerate(body[8:]))
-    elif t == 55:                     # an identified mode: complex eigenvalue, 2nd order
-        assert int(body[5][10:20]) == 7
+    elif t == 55:                     # an identified mode: complex eigenvalue
+        assert int(body[5][10:20]) == 3
         assert [len(x) for x in body[:8]] == [80] * 5 + [60, 40, 78]
         assert re.fullmatch(r"[ \d-]{20} {9}8 {8}13 {40}", body[4]), body[4]   # 4I10
         assert all(len(x) == (10 if i % 2 == 0 else 78) for i, x in enumerate(body[8:]))
@@ -394,7 +423,7 @@ def test_every_fixed_width_field_has_its_width(files):
         else:
             cur.append(line)
     assert cur is None and blocks
-    assert {int(b[0]) for b in blocks} == {151, 164, 18, 15, 82, 55, 58}
+    assert {int(b[0]) for b in blocks} == {151, 164, 18, 15, 2420, 2411, 82, 55, 58}
     for b in blocks:
         _check_fixed_width(b)
 

@@ -368,7 +368,7 @@ def test_the_uffs_identified_modes_rebuild_the_synthesis_of_the_modes(cli_run, t
     res = CliRunner().invoke(cli, ["export", str(folder / "test3.h5"), "--uff", str(target)])
     assert res.exit_code == 0, res.output
     sets = pyuff.UFF(str(target)).read_sets()
-    modes = [s for s in sets if s["type"] == 55 and s["analysis_type"] == 7]
+    modes = [s for s in sets if s["type"] == 55 and s["analysis_type"] == 3]
     md = _stored(folder)["model"]
     lam0, R0 = md["modal_pole_rad_s"], md["residues"]
     assert [s["mode_n"] for s in modes] == list(range(1, lam0.size + 1))
@@ -441,5 +441,5 @@ def test_peak_picking_has_no_synthesis_anywhere(tmp_path):
         assert "H1_synthesis" not in fh["sections/test3/average"]
     assert read_result(h5).synthesis is None
     sets = pyuff.UFF(str(write_uff(h5, tmp_path / "t.uff"))).read_sets()
-    assert not [s for s in sets if s["type"] == 55 and s["analysis_type"] == 7]
+    assert not [s for s in sets if s["type"] == 55 and s["analysis_type"] == 3]
     assert [s for s in sets if s["type"] == 55]              # the model's modes still are

@@ -84,7 +84,7 @@ def _report_folder(p: Path) -> Path:
 @click.command()
 @H5FILE
 @click.option("--uff", "uff_path", type=click.Path(dir_okay=False), required=True,
-              help="Universal file to write (datasets 151, 164, 18, 15, 82, 55, 58).")
+              help="Universal file to write (datasets 151, 164, 18, 15, 2420, 2411, 82, 55, 58).")
 @click.option("--runs", is_flag=True,
               help="Also write every run's functions (record 6 version number = run, ID "
                    "line 2 names the run) [default: the run average only].")
@@ -94,7 +94,11 @@ def _report_folder(p: Path) -> Path:
 def export(h5file, uff_path, runs, binary):
     """Export a result file as a universal file: nodes with coordinate systems, trace
     lines, model modes, and per response channel H1, H2, coherence, Gyy and Gfy plus the
-    force's Gff (dataset 58) of the run average and, with --runs, of each run."""
+    force's Gff (dataset 58) of the run average and, with --runs, of each run.
+
+    A modal survey's file (survey.h5): geometry, trace lines, the identified shapes at the
+    measured nodes, and per measured DOF and reference the pooled H1 and coherence (the
+    functions the survey file keeps) and, with --runs, each run's; --binary as above."""
     from ..errors import InputError
     from ..export.hdf5 import check_file
     from ..export.hdf5.survey import check_survey_file, is_survey_file
@@ -112,7 +116,7 @@ def export(h5file, uff_path, runs, binary):
                          value=str(uff_path))
     if survey:                            # geometry, trace lines, FRFs, identified shapes
         from ..export.survey_uff import write_survey_uff
-        click.echo(str(write_survey_uff(p, target)))
+        click.echo(str(write_survey_uff(p, target, runs=runs, binary=binary)))
         return
     click.echo(str(write_uff(p, target, runs=runs, binary=binary)))
 

@@ -11,14 +11,22 @@ a Testlab export's order, with the fixed-width records of `export.uff`:
   geometry doc's rule), so that a direction code is the local axis (+1 x .. -3 z);
 * 15, the geometry points as nodes 101, 102, ... (``/geometry/points`` order), global
   coordinates at the pose, displacement system = the node's own, colour = body number;
+* 2420 and 2411, the same systems and nodes as SDynPy reads them (`uff.geometry_records`:
+  system 1 the global system, positions in it);
 * 82, the geometry's trace lines (a 0 lifts the pen);
-* 55, one record per identified mode: complex eigenvalue, first order (analysis type
-  3), 3 translations per node in the node's local system (data characteristic 2,
-  complex single), the measured shape (largest component 1, unscaled: modal A and B 0);
-  a component the survey did not measure at a node is 0 (ID line 4 says so);
-* 58, per output and reference the pooled H1 (function type 4) and its coherence (6):
-  response = the accelerometer's DOF, reference = the hammer's (what was physically
-  measured; a roving hammer's outputs are its references by reciprocity).
+* 55, one record per identified mode: complex eigenvalue (analysis type 3), 3
+  translations per node in the node's local system (data characteristic 2, complex
+  single), the measured shape (largest component 1, unscaled: modal A and B 0). Only the
+  nodes with at least one measured DOF are written (a reader shows the others as
+  unknown, not as still); at such a node a local axis the survey did not measure is 0,
+  and ID line 4 names the nodes where that is so;
+* 58, per output and reference the pooled H1 (function type 4) and its coherence (6),
+  version 0; with ``runs=True`` also each run's H1 and coherence (version = run number,
+  ID line 2 names the run); ``binary=True`` writes them as 58b (`uff.dataset58`).
+  Response = the accelerometer's DOF, reference = the hammer's (what was physically
+  measured; a roving hammer's outputs are its references by reciprocity). The survey
+  file keeps H1 and coherence only (per run and pooled), so the survey's universal file
+  has no H2 and no auto or cross powers, unlike a test's.
 """
 
 from __future__ import annotations
@@ -34,11 +42,11 @@ from ..structure.config import DIRECTIONS
 from ..survey.geometry import local_direction_code
 from .uff import (COHERENCE_AXIS, FREQUENCY_AXIS, FUNC_COHERENCE, FUNC_FRF, LINE_CHARS,
                   Function58, TraceLine, _block, _e_fields, _int, _text, _written_time,
-                  amplitude_axis, dataset15, dataset18, dataset58, dataset82, dataset151,
-                  dataset164, dof_label, uff_date)
+                  amplitude_axis, dataset58, dataset82, dataset151, dataset164, dof_label,
+                  geometry_records, uff_date)
 
 __all__ = ["write_survey_uff", "survey_uff_records", "local_direction_code",
-           "dataset55_complex"]
+           "dataset55_complex", "measured_nodes"]
 
 
 def dataset55_complex(ids, mode_n: int, pole_rad_s: complex, node_values) -> bytes:
@@ -60,22 +68,63 @@ def dataset55_complex(ids, mode_n: int, pole_rad_s: complex, node_values) -> byt
     return _block("55", "".join(out))
 
 
+def measured_nodes(stored) -> tuple[list, list]:
+    """(nodes with at least one measured DOF in ``/geometry/points`` order, those of them
+    where a local axis is not measured)."""
+    frames = {p["name"]: (p["local_x"], p["local_y"], p["local_z"]) for p in
+              stored.geometry["points"]}
+    axes: dict = {}
+    for d in stored.survey["dofs"]:
+        axes.setdefault(d["point"], set()).add(
+            abs(local_direction_code(frames[d["point"]], d["direction"])))
+    nodes = [int(p["uff_node"]) for p in stored.geometry["points"] if p["name"] in axes]
+    partial = [int(p["uff_node"]) for p in stored.geometry["points"]
+               if p["name"] in axes and len(axes[p["name"]]) < 3]
+    return nodes, partial
+
+
 def _node_shapes(stored, mode: int):
-    """(node, 3 complex values in the node's local frame) of one measured shape: each
-    measured DOF's component along the local axis it lies on, 0 where not measured."""
+    """(node, 3 complex values in the node's local frame) of one measured shape at the
+    nodes with a measured DOF: each measured DOF's component along the local axis it
+    lies on, 0 on a local axis not measured there."""
     pts = stored.geometry["points"]
     dofs = stored.survey["dofs"]
     psi = stored.survey["shapes"]["measured"][:, mode]
-    vals = {p["name"]: np.zeros(3, complex) for p in pts}
     frames = {p["name"]: (p["local_x"], p["local_y"], p["local_z"]) for p in pts}
+    vals: dict = {}
     for d, v in zip(dofs, psi):
         code = local_direction_code(frames[d["point"]], d["direction"])
-        vals[d["point"]][abs(code) - 1] += np.sign(code) * v
-    return [(int(p["uff_node"]), vals[p["name"]]) for p in pts]
+        vals.setdefault(d["point"], np.zeros(3, complex))[abs(code) - 1] += np.sign(code) * v
+    return [(int(p["uff_node"]), vals[p["name"]]) for p in pts if p["name"] in vals]
 
 
-def survey_uff_records(h5_path, *, written: datetime | None = None) -> list[bytes]:
-    """The datasets of a survey's universal file (module doc), each as bytes."""
+def _partial_text(partial) -> str:
+    if not partial:
+        return "measured shape, largest 1, unscaled; only nodes with measured DOFs"
+    listed = " ".join(str(n) for n in partial)
+    text = f"measured shape, largest 1, unscaled; unmeasured axes 0 at {listed}"
+    return text if len(text) <= LINE_CHARS else (
+        f"measured shape, largest 1, unscaled; unmeasured axes 0 at {len(partial)} nodes")
+
+
+def _function_sets(sv, runs: bool):
+    """(version, run text, H1, coherence) of the exported sets: the pooled FRFs, then with
+    ``runs`` each run's (``/survey/runs/run_NN``)."""
+    n_avg = int(sv["frf"]["attrs"]["n_averages"])
+    out = [(0, f"pooled ({n_avg} averages per FRF)", sv["frf"]["H1"], sv["frf"]["coherence"])]
+    if runs:
+        names = sorted(k for k in sv["runs"] if k.startswith("run_"))
+        for name in names:
+            k = int(name.removeprefix("run_"))
+            g = sv["runs"][name]
+            out.append((k, f"{name} (run {k} of {len(names)})", g["H1"], g["coherence"]))
+    return out
+
+
+def survey_uff_records(h5_path, *, runs: bool = False, binary: bool = False,
+                       written: datetime | None = None) -> list[bytes]:
+    """The datasets of a survey's universal file (module doc), each as bytes: the pooled
+    functions, and with ``runs`` each run's; ``binary``: functions as 58b."""
     from .hdf5.survey import SURVEY_FORMAT, read_survey
     s = read_survey(h5_path)
     a, sv, geo = s.attrs, s.survey, s.geometry
@@ -86,11 +135,10 @@ def survey_uff_records(h5_path, *, written: datetime | None = None) -> list[byte
     bodies = {b["name"]: b["number"] for b in s.model["bodies"]}
     pts = geo["points"]
     frame = {p["name"]: (p["local_x"], p["local_y"], p["local_z"]) for p in pts}
-    blocks.append(dataset18([
-        (p["uff_node"], p["name"], (p["x_m"], p["y_m"], p["z_m"]),
-         np.array([DIRECTIONS[x] for x in frame[p["name"]]], float)) for p in pts]))
-    blocks.append(dataset15([(p["uff_node"], p["uff_node"], bodies[p["body"]],
-                              (p["x_m"], p["y_m"], p["z_m"])) for p in pts]))
+    blocks += geometry_records([
+        (int(p["uff_node"]), p["name"], bodies[p["body"]], (p["x_m"], p["y_m"], p["z_m"]),
+         np.array([DIRECTIONS[x] for x in frame[p["name"]]], float)) for p in pts],
+        str(a["survey"]))
     lines: dict = {}
     for row in geo["trace_lines"]:
         lines.setdefault(row["line"], (row["label"], []))[1].append(row["node"])
@@ -98,54 +146,55 @@ def survey_uff_records(h5_path, *, written: datetime | None = None) -> list[byte
                for k, (label, nodes) in sorted(lines.items())]
     modes = sv["modes"]
     ident = sv["identification"]["modes"]
+    note = _partial_text(measured_nodes(s)[1])
     for r, row in enumerate(modes):
         f = float(row["frequency_hz"])
         z = float(row["damping_ratio"])
         lam = complex(-z * 2 * np.pi * f, 2 * np.pi * f * np.sqrt(max(1 - z * z, 0.0)))
-        ids = [f"survey mode {r + 1}: {f:.2f} Hz, {100 * z:.2f} %, {row['label']}",
+        ids = [f"identified mode {r + 1}: {f:.2f} Hz, {100 * z:.2f} %, {row['label']}",
                f"{a['survey']} ({a['method'].replace('_', ' ')}), mean of "
                f"{int(ident['n_runs'][r])} runs, MPC {float(row['mpc']):.3f}",
-               date, "measured shape, largest 1, unscaled; DOFs not measured are 0",
+               date, note,
                f"hammerlab {__version__}, {SURVEY_FORMAT}, local node frames (dataset 18)"]
         blocks.append(dataset55_complex(ids, r + 1, lam, _node_shapes(s, r)))
     freq = sv["frf"]["frequency_hz"]
-    H1, coh = sv["frf"]["H1"], sv["frf"]["coherence"]
-    n_avg = int(sv["frf"]["attrs"]["n_averages"])
     hammer_refs = a["method"] == "roving_accelerometer"
     node_of = {p["name"]: int(p["uff_node"]) for p in pts}
     fid = 0
-    for o, d in enumerate(sv["dofs"]):
-        out_dof = (node_of[d["point"]], local_direction_code(frame[d["point"]], d["direction"]),
-                   d["dof_id"])
-        for k, ref in enumerate(sv["references"]):
-            node = node_of.get(ref["point"], int(ref["uff_node"]))
-            code = (local_direction_code(frame[ref["point"]], ref["direction"])
-                    if ref["point"] in frame else int(ref["uff_dir"]))
-            ref_dof = (node, code, ref["dof_id"])
-            # response: the accelerometer; reference: the hammer (what was measured)
-            acc, ham = (out_dof, ref_dof) if hammer_refs else (ref_dof, out_dof)
-            rsp = (dof_label(acc[0], acc[1]), acc[0], acc[1])
-            exc = (dof_label(ham[0], ham[1]), ham[0], ham[1])
-            pair = f"{acc[2]} / {ham[2]}"
-            what = f"{a['survey']}/pooled ({n_avg} averages per FRF)"
-            for name, ftype, ordinate, den, data, definition in (
-                    ("H1", FUNC_FRF, amplitude_axis("m/s^2"), amplitude_axis("N"), H1[o, k],
-                     "H1 = Gfy/Gff in (m/s^2)/N"),
-                    ("Coherence", FUNC_COHERENCE, COHERENCE_AXIS, None, coh[o, k],
-                     "coherence = |Gfy|^2/(Gff Gyy)")):
-                fid += 1
-                fn = Function58((f"{name} {pair}", what, date, definition,
-                                 str(a.get("description", ""))), ftype, fid, 0, 0, rsp, exc,
-                                float(freq[0]), float(freq[1] - freq[0]), FREQUENCY_AXIS,
-                                ordinate, *(() if den is None else (den,)))
-                blocks.append(dataset58(fn, np.asarray(data)))
+    for version, run_text, H1, coh in _function_sets(sv, runs):
+        what = f"{a['survey']}/{run_text}"
+        for o, d in enumerate(sv["dofs"]):
+            out_dof = (node_of[d["point"]],
+                       local_direction_code(frame[d["point"]], d["direction"]), d["dof_id"])
+            for k, ref in enumerate(sv["references"]):
+                node = node_of.get(ref["point"], int(ref["uff_node"]))
+                code = (local_direction_code(frame[ref["point"]], ref["direction"])
+                        if ref["point"] in frame else int(ref["uff_dir"]))
+                ref_dof = (node, code, ref["dof_id"])
+                # response: the accelerometer; reference: the hammer (what was measured)
+                acc, ham = (out_dof, ref_dof) if hammer_refs else (ref_dof, out_dof)
+                rsp = (dof_label(acc[0], acc[1]), acc[0], acc[1])
+                exc = (dof_label(ham[0], ham[1]), ham[0], ham[1])
+                pair = f"{acc[2]} / {ham[2]}"
+                for name, ftype, ordinate, den, data, definition in (
+                        ("H1", FUNC_FRF, amplitude_axis("m/s^2"), amplitude_axis("N"),
+                         H1[o, k], "H1 = Gfy/Gff in (m/s^2)/N"),
+                        ("Coherence", FUNC_COHERENCE, COHERENCE_AXIS, None, coh[o, k],
+                         "coherence = |Gfy|^2/(Gff Gyy)")):
+                    fid += 1
+                    fn = Function58((f"{name} {pair}", what, date, definition,
+                                     str(a.get("description", ""))), ftype, fid, version, 0,
+                                    rsp, exc, float(freq[0]), float(freq[1] - freq[0]),
+                                    FREQUENCY_AXIS, ordinate, *(() if den is None else (den,)))
+                    blocks.append(dataset58(fn, np.asarray(data), binary=binary))
     return blocks
 
 
-def write_survey_uff(h5_path, uff_path) -> Path:
-    """Write the universal file of a survey file, atomically."""
+def write_survey_uff(h5_path, uff_path, *, runs: bool = False, binary: bool = False) -> Path:
+    """Write the universal file of a survey file, atomically (options as
+    `survey_uff_records`)."""
     uff_path = Path(uff_path)
-    blocks = survey_uff_records(h5_path)
+    blocks = survey_uff_records(h5_path, runs=runs, binary=binary)
     with atomic_path(uff_path) as tmp:
         with open(tmp, "wb") as fh:
             fh.writelines(blocks)

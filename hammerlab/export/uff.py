@@ -13,6 +13,9 @@ export has them:
   mass at the pose) and the named points as nodes 101, 102, ... in ``/model/points`` order
   (the ``uff_node`` column, `uffnodes.point_nodes`); coordinates in m in the global system
   0, displacement system = the node's own system from dataset 18, colour = body number;
+* 2420 and 2411, the same systems and nodes in the form SDynPy reads (it skips 18 and
+  15): system 1 is the global system, every node's position is given in it, and each
+  node displaces in its own system (`geometry_records`);
 * 82, trace lines: one per body, a closed loop through the body's points in point-table
   order (`body_trace_lines`), so a geometry shows wireframes; the writer takes any list of
   `TraceLine` node sequences;
@@ -21,7 +24,8 @@ export has them:
   at each point node the point's translation ``u + theta x (p - c)`` and the body rotation;
   modal mass 1, viscous damping ratio from the model;
 * 55, the identified modes (wide-band method; `identified_modes55`), after the model's:
-  complex eigenvalue second order (analysis type 7), one record per mode and reference,
+  complex eigenvalue (analysis type 3, the first-order form modal A and B belong to, and
+  the complex type SDynPy reads), one record per mode and reference,
   3 translations per node (complex, displacement), see "Identified modes" below;
 * 58, functions at nodal DOFs, for the run average (and with ``runs=True`` for every run):
   per response channel H1 and H2 (function type 4), coherence (6), the response auto
@@ -64,7 +68,7 @@ universal file descriptions (dataset 58 record 6: 2(I5,I10),2(1X,10A1,I10,I4); r
 written in an E field keeps a two-digit exponent: magnitudes below 1e-99 are written as
 0, magnitudes of 1e100 or more are refused.
 
-Identified modes (dataset 55, analysis type 7). The identification's model is
+Identified modes (dataset 55, analysis type 3). The identification's model is
 ``H_oi(s) = sum_r s^2 [R_oir / (s - lambda_r) + conj(R_oir) / (s - conj(lambda_r))]`` (the
 accelerance, `identification.lsfd`), with ``R`` the *displacement* (receptance) residues
 in m/(N s) and ``lambda_r`` the structure's poles (window removed). In the I-DEAS
@@ -121,6 +125,7 @@ from ..errors import invalid
 from ..frf.estimators import pool
 
 __all__ = ["write_uff", "uff_records", "dof_label", "TraceLine", "body_trace_lines",
+           "geometry_records", "dataset2411", "dataset2420", "GLOBAL_CS",
            "AxisSpec", "Function58", "dataset58", "dataset82", "uff_date", "modal_a",
            "dataset55_complex", "identified_modes55",
            "FUNC_AUTO_SPECTRUM", "FUNC_CROSS_SPECTRUM", "FUNC_FRF", "FUNC_COHERENCE"]
@@ -202,6 +207,12 @@ def _d25(value: float) -> str:
     return f"{float(value):25.17E}".replace("E", "D")
 
 
+def _d25e(value: float) -> str:
+    """One 1P D25.16 field written with an ``E`` exponent (Fortran reads either letter;
+    SDynPy reads only ``E``), for datasets 2411 and 2420."""
+    return f"{_flush([value])[0]:25.16E}"
+
+
 def _block(number: str, body: str) -> bytes:
     return f"{-1:6d}\n{number:>6}\n{body}{-1:6d}\n".encode("ascii")
 
@@ -254,6 +265,61 @@ def dataset15(nodes) -> bytes:
         out.append(f"{_int(node, 10)}{_int(0, 10)}{_int(disp_cs, 10)}{_int(colour, 10)}"
                    + _e_fields(xyz, 13, 5, 3))
     return _block("15", "".join(out))
+
+
+#: the coordinate system of datasets 2420/2411 every node's position is given in: the
+#: global system (identity axes, origin 0), label 1 as I-DEAS and SDynPy number it
+GLOBAL_CS = 1
+
+
+def dataset2420(systems, part_name: str) -> bytes:
+    """Dataset 2420 (coordinate systems, the form SDynPy and I-DEAS read): record 1 the
+    part UID (1), record 2 the part name, then per system record 3 (label, type 0
+    cartesian, colour 8), record 4 its name, records 5-8 the transformation matrix
+    1P3D25.16: rows 1-3 the system's x, y, z axes in global axes, row 4 its origin (m).
+    ``systems`` = (label, name, axes 3x3 rows x, y, z, origin_m)."""
+    out = [_int(1, 10) + "\n" + _text(part_name, LINE_CHARS) + "\n"]
+    for label, name, axes, origin in systems:
+        rows = np.vstack([np.asarray(axes, float), np.asarray(origin, float)])
+        out.append(f"{_int(label, 10)}{_int(0, 10)}{_int(8, 10)}\n"
+                   + _text(name, LINE_CHARS) + "\n"
+                   + "".join("".join(_d25e(v) for v in row) + "\n" for row in rows))
+    return _block("2420", "".join(out))
+
+
+def dataset2411(nodes) -> bytes:
+    """Dataset 2411 (nodes, double precision): record 1 4I10 (node, export/definition
+    system, displacement system, colour), record 2 1P3D25.16 (coordinates in the
+    definition system, m). ``nodes`` = (node, definition system, displacement system,
+    colour, xyz_m)."""
+    out = []
+    for node, def_cs, disp_cs, colour, xyz in nodes:
+        out.append(f"{_int(node, 10)}{_int(def_cs, 10)}{_int(disp_cs, 10)}{_int(colour, 10)}\n"
+                   + "".join(_d25e(v) for v in np.asarray(xyz, float)) + "\n")
+    return _block("2411", "".join(out))
+
+
+def geometry_records(nodes, part_name: str) -> list[bytes]:
+    """Datasets 18, 15, 2420, 2411 of one geometry. ``nodes`` = (node, name, colour,
+    xyz_m, axes) with ``axes`` the rows x, y, z (global axes) of the node's displacement
+    system, numbered like the node.
+
+    18 and 15 are what Testlab and older readers take (systems at their node, coordinates
+    in the global system 0); 2420 and 2411 what SDynPy takes (it skips 15 and 18): the
+    same systems and numbers, plus system `GLOBAL_CS` = the global system, in which 2411
+    gives every position. A node numbered `GLOBAL_CS` (a body of a test) must then
+    displace along the global axes, and its system sits at the global origin (the origin
+    of a displacement system carries no meaning)."""
+    systems = []
+    for n, name, _, xyz, axes in nodes:
+        if int(n) == GLOBAL_CS and not np.allclose(axes, np.eye(3)):
+            raise invalid(f"node {GLOBAL_CS} must displace along the global axes", value=n)
+        if int(n) != GLOBAL_CS:
+            systems.append((n, name, axes, xyz))
+    return [dataset18([(n, name, xyz, axes) for n, name, _, xyz, axes in nodes]),
+            dataset15([(n, n, colour, xyz) for n, _, colour, xyz, _ in nodes]),
+            dataset2420([(GLOBAL_CS, "global", np.eye(3), np.zeros(3)), *systems], part_name),
+            dataset2411([(n, GLOBAL_CS, n, colour, xyz) for n, _, colour, xyz, _ in nodes])]
 
 
 # ------------------------------------------------------------------ 82, trace lines
@@ -320,9 +386,10 @@ def dataset55(ids, mode_n: int, freq_hz: float, zeta: float, node_values) -> byt
     return _block("55", "".join(out))
 
 
-#: dataset 55 record 6 of an identified mode: structural, complex eigenvalue second order,
-#: 3 DOF global translation, displacement, complex, 3 values per node; ID line 5 codes
-MODEL_STRUCTURAL, ANALYSIS_COMPLEX_SECOND_ORDER, DATA_3DOF, SDT_DISPLACEMENT = 1, 7, 2, 8
+#: dataset 55 record 6 of an identified mode: structural, complex eigenvalue (first-order
+#: form, modal A and B), 3 DOF global translation, displacement, complex, 3 values per
+#: node; ID line 5 codes
+MODEL_STRUCTURAL, ANALYSIS_COMPLEX, DATA_3DOF, SDT_DISPLACEMENT = 1, 3, 2, 8
 DATA_COMPLEX, SDT_EXCITATION_FORCE = 5, 13
 
 
@@ -333,13 +400,13 @@ def modal_a(pole_rad_s) -> np.ndarray:
 
 def dataset55_complex(ids, mode_n: int, load_case: int, eigenvalue: complex,
                       modal_a_: complex, modal_b_: complex, node_values) -> bytes:
-    """Dataset 55 (one complex mode, second order, 3 translations per node, complex): ID
+    """Dataset 55 (one complex mode, analysis type 3, 3 translations per node, complex): ID
     lines 1-4 and ``ids[4]`` as written (I-DEAS Test's ``4I10`` reference line, not
     re-aligned), records 6-8 (the eigenvalue, modal A and modal B, rad/s), then per node
     its number (I10) and 3 complex values (6E13.5: real, imaginary, ...)."""
     out = [_text(t, LINE_CHARS) + "\n" for t in ids[:4]]
     out.append(f"{ids[4][:LINE_CHARS]:<{LINE_CHARS}}\n")
-    out.append("".join(_int(v, 10) for v in (MODEL_STRUCTURAL, ANALYSIS_COMPLEX_SECOND_ORDER,
+    out.append("".join(_int(v, 10) for v in (MODEL_STRUCTURAL, ANALYSIS_COMPLEX,
                                               DATA_3DOF, SDT_DISPLACEMENT, DATA_COMPLEX, 3))
                + "\n")
     out.append("".join(_int(v, 10) for v in (2, 6, load_case, mode_n)) + "\n")
@@ -676,8 +743,8 @@ def uff_records(h5_path, *, runs: bool = False, binary: bool = False, trace_line
              for b in mdl["bodies"]]
     nodes += [(p["uff_node"], p["name"], number[p["body"]], (p["x_m"], p["y_m"], p["z_m"]))
               for p in mdl["points"]]
-    blocks.append(dataset18([(n, name, xyz) for n, name, _, xyz in nodes]))
-    blocks.append(dataset15([(n, n, colour, xyz) for n, _, colour, xyz in nodes]))
+    blocks += geometry_records([(n, name, colour, xyz, np.eye(3))
+                                for n, name, colour, xyz in nodes], s.test)
     lines = body_trace_lines(mdl["bodies"], mdl["points"]) if trace_lines is None \
         else tuple(trace_lines)
     blocks += [dataset82(t) for t in lines]

@@ -178,9 +178,10 @@ reads it with `read_result`), in the order of a Simcenter Testlab export (151, 1
 | 164 | units: SI (m, N, K), code 1 |
 | 18 | coordinate systems: one per node, numbered like the node, cartesian, at the node, axes parallel to the global axes (Testlab writes one system per node too) |
 | 15 | nodes: bodies 1..4 (body number, at the centre of mass at the pose), points 101, 102, ... (`/model/points` order, column `uff_node`); coordinates in m in the global system 0; displacement system = the node's own (dataset 18); colour = body number |
+| 2420, 2411 | the same systems and nodes in the form SDynPy reads (it skips 18 and 15): 2420 system 1 = the global system (identity, origin 0), then each node's system; 2411 every node's position in system 1, displacement system = its own, values 1P3E25.16 |
 | 82 | trace lines: per body a closed loop through its points in `/model/points` order (2 points: one segment, fewer: none), so a geometry shows wireframes; `write_uff(..., trace_lines=[TraceLine(...)])` takes any node sequences (0 = move without drawing) |
 | 55 | one record per model mode: normal mode, 6 DOF per node (x, y, z, rx, ry, rz), mass-normalised shapes (modal mass 1), the model's viscous damping ratio; at body nodes the body coordinates, at point nodes the point translation `u + theta x (p - c)` and the body rotation |
-| 55 | then (wide-band method) one record per identified mode and reference, the pooled FRF's modes (`identification/diagram/modes`): complex eigenvalue second order (analysis type 7), displacement, 3 complex translations per response node; eigenvalue `lambda` (rad/s, window removed), modal A `a = 2i Im(lambda)`, modal B `-lambda a`; at each response node, along the response's direction, `u = a R` (the residue `R`, m/(N s), times modal A: 1/kg, `phi_o phi_i` for a mass-normalised real mode); the reference in ID line 5 (I-DEAS Test's `4I10`: node, direction, 8 displacement, 13 excitation force) and as the load case's number. The modes' accelerance is `H(w) = (iw)^2 sum_r [u/(a (iw - lambda)) + conj(u)/(conj(a) (iw - conj(lambda)))]` (`hammerlab.export.uff`, "Identified modes"; without residual terms and background poles, which the HDF5 file keeps) |
+| 55 | then (wide-band method) one record per identified mode and reference, the pooled FRF's modes (`identification/diagram/modes`): complex eigenvalue (analysis type 3, the first-order form of modal A and B; the complex type SDynPy reads), displacement, 3 complex translations per response node; eigenvalue `lambda` (rad/s, window removed), modal A `a = 2i Im(lambda)`, modal B `-lambda a`; at each response node, along the response's direction, `u = a R` (the residue `R`, m/(N s), times modal A: 1/kg, `phi_o phi_i` for a mass-normalised real mode); the reference in ID line 5 (I-DEAS Test's `4I10`: node, direction, 8 displacement, 13 excitation force) and as the load case's number. The modes' accelerance is `H(w) = (iw)^2 sum_r [u/(a (iw - lambda)) + conj(u)/(conj(a) (iw - conj(lambda)))]` (`hammerlab.export.uff`, "Identified modes"; without residual terms and background poles, which the HDF5 file keeps) |
 | 58 | the run average (and with `--runs` every run): the force's Gff, then per response channel H1, H2, coherence, Gyy, Gfy; abscissa even, 0 .. bandwidth in Hz; complex double (H1, H2, Gfy) or real double |
 
 The functions, their data characteristics (records 8-11: specific data type, length and
@@ -263,13 +264,18 @@ SURVEY_UFF = r"""### The survey's UFF (`survey.uff`, or `hammerlab export survey
 18 with one system per geometry point at the point, its axes the point's local frame (so a
 direction code is a local axis); 15, the geometry points as nodes 101, 102, ...
 (`/geometry/points` order, `uff_node`), global coordinates, displacement system the node's
-own, colour the body number; 82, the geometry's trace lines; 55, one complex mode per
-identified mode (analysis type 3, 3 translations per node in the node's local frame,
-complex single; the measured shape, largest component 1, unscaled: modal A and B 0;
-components the survey did not measure are 0); 58, per measured DOF and reference the
-pooled H1 (type 4) and coherence (type 6), response the accelerometer's DOF and reference
-the hammer's (what was measured: a roving hammer's rows are its references by reciprocity).
-pyuff reads every dataset back (`tests/test_survey.py`).
+own, colour the body number; 2420 and 2411, the same systems and nodes as SDynPy reads
+them (system 1 the global system, every position in it); 82, the geometry's trace lines;
+55, one complex mode per identified mode (analysis type 3, 3 translations per node in the
+node's local frame, complex single; the measured shape, largest component 1, unscaled:
+modal A and B 0), at the nodes with a measured DOF only (a node without one is absent, not
+still), a local axis not measured at such a node 0 (ID line 4 names those nodes); 58, per
+measured DOF and reference the pooled H1 (type 4) and coherence (type 6), version 0, and
+with `--runs` each run's (version = run number), `--binary` as 58b; response the
+accelerometer's DOF and reference the hammer's (what was measured: a roving hammer's rows
+are its references by reciprocity). The survey file keeps no H2 and no auto or cross
+powers, so neither does its UFF.
+pyuff and SDynPy read every dataset back (`tests/test_survey.py`, `tests/test_uff_complete.py`).
 """
 
 IDF_INTRO = r"""## The identification file `hammerlab-identification/1` (`FILE_identify/identification.h5`)
