@@ -521,7 +521,7 @@ def test_survey_uff_read_by_pyuff(pair, pair_outputs):
     by = {}
     for d in sets:
         by.setdefault(d["type"], []).append(d)
-    assert set(by) == {151, 164, 18, 15, 82, 55, 58}
+    assert set(by) == {151, 164, 18, 15, 2420, 2411, 82, 55, 58}
     geo = pair.spec.geometry
     nodes = by[15][0]
     assert list(nodes["node_nums"]) == list(range(101, 101 + len(geo.points)))
@@ -543,21 +543,37 @@ def test_survey_uff_read_by_pyuff(pair, pair_outputs):
 
 
 def test_survey_uff_read_by_sdynpy(pair, pair_outputs, monkeypatch):
-    """SDynPy (optional, `pip install sdynpy`) reads the shapes (55), FRFs and coherences
-    (58) and trace lines (82); its geometry reader wants datasets 2411/2420, not 15/18."""
+    """SDynPy (optional, `pip install sdynpy`) reads the nodes (2411) and their frames
+    (2420: it skips 15 and 18), the shapes (55), FRFs and coherences (58) and trace lines
+    (82): positions, local axes, frequencies and H1 as the survey has them."""
     monkeypatch.setenv("QT_QPA_PLATFORM", "offscreen")      # it imports Qt at import time
-    sdpy = pytest.importorskip("sdynpy")
+    sdpy = pytest.importorskip("sdynpy", reason="SDynPy is optional: pip install sdynpy")
     from sdynpy.core.sdynpy_data import NDDataArray
     from sdynpy.core.sdynpy_shape import ShapeArray
     folder, _ = pair_outputs
     unv = sdpy.fileio.unv.readunv(str(folder / "pair.uff"))
+    geo = sdpy.Geometry.from_unv(unv)
+    points = pair.spec.geometry.points
+    nodes = np.arange(101, 101 + len(points))
+    assert sorted(geo.node.id) == list(nodes)
+    xyz = np.array([pair.stage.point_position_m(p.name) for p in points])
+    assert np.allclose(geo.global_node_coordinate(nodes), xyz, rtol=1e-12, atol=1e-15)
+    normals = np.array([DIRECTIONS[p.normal] for p in points], float)
+    assert np.allclose(geo.global_deflection(sdpy.coordinate_array(nodes, 3)), normals)
     shapes = ShapeArray.from_unv(unv)
     assert shapes.shape == (pair.n_modes,)
     assert np.allclose(shapes.frequency, [r.frequency_hz for r in pair.rows], rtol=1e-4)
     assert np.allclose(shapes.damping, [r.damping_ratio for r in pair.rows], rtol=1e-3)
-    kinds = {type(d).__name__: d.shape for d in NDDataArray.from_unv(unv)}
+    # c1's -Z hit is its local -z (normal +Z): +3 at node 101 is minus the shape
+    k = pair.outputs.index(("c1", "-Z"))
+    got = shapes[0][sdpy.coordinate_array(np.array([101]), 3)]
+    assert complex(np.ravel(got)[0]) == pytest.approx(-pair.shapes[k, 0], rel=1e-4, abs=1e-5)
+    by = {type(d).__name__: d for d in NDDataArray.from_unv(unv)}
     n = pair.H1.shape[0] * pair.H1.shape[1]
-    assert kinds == {"TransferFunctionArray": (n,), "CoherenceArray": (n,)}
+    assert {k: d.shape for k, d in by.items()} == {"TransferFunctionArray": (n,),
+                                                   "CoherenceArray": (n,)}
+    assert np.allclose(by["TransferFunctionArray"].ordinate,
+                       pair.H1.reshape(n, -1), rtol=1e-11, atol=0)
     assert len(unv[82]) == len(pair.spec.geometry.trace_lines)
 
 
