@@ -528,7 +528,8 @@ def test_survey_uff_read_by_pyuff(pair, pair_outputs):
     xyz = np.array([pair.stage.point_position_m(p.name) for p in geo.points])
     assert np.allclose(np.column_stack([nodes["x"], nodes["y"], nodes["z"]]), xyz, atol=1e-8)
     assert len(by[82]) == len(geo.trace_lines)
-    assert len(by[55]) == pair.n_modes and len(by[58]) == 2 * pair.H1.shape[0] * pair.H1.shape[1]
+    # per pair: H1, H2, coherence, Gyy, Gfy, Gff (a test UFF's set)
+    assert len(by[55]) == pair.n_modes and len(by[58]) == 6 * pair.H1.shape[0] * pair.H1.shape[1]
     m0 = by[55][0]
     f, z = pair.rows[0].frequency_hz, pair.rows[0].damping_ratio
     assert abs(m0["eig"]) == pytest.approx(2 * np.pi * f, rel=1e-4)
@@ -570,10 +571,10 @@ def test_survey_uff_read_by_sdynpy(pair, pair_outputs, monkeypatch):
     assert complex(np.ravel(got)[0]) == pytest.approx(-pair.shapes[k, 0], rel=1e-4, abs=1e-5)
     by = {type(d).__name__: d for d in NDDataArray.from_unv(unv)}
     n = pair.H1.shape[0] * pair.H1.shape[1]
-    assert {k: d.shape for k, d in by.items()} == {"TransferFunctionArray": (n,),
-                                                   "CoherenceArray": (n,)}
-    assert np.allclose(by["TransferFunctionArray"].ordinate,
-                       pair.H1.reshape(n, -1), rtol=1e-11, atol=0)
+    assert by["TransferFunctionArray"].shape == (2 * n,)       # H1 and H2
+    assert by["CoherenceArray"].shape == (n,)
+    h1 = [d for d in by["TransferFunctionArray"] if str(d.comment1).startswith("H1 ")]
+    assert np.allclose([d.ordinate for d in h1], pair.H1.reshape(n, -1), rtol=1e-11, atol=0)
     assert len(unv[82]) == len(pair.spec.geometry.trace_lines)
 
 

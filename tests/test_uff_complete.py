@@ -30,6 +30,8 @@ SMALL = {"acquisition": {"runs": 2, "hits_per_run": 5}}
 FRF_REL = 1e-11          # 4E20.12: 13 significant digits
 SHAPE_REL = 1e-5         # E13.5: 6 significant digits
 ALL_TYPES = {151, 164, 18, 15, 2420, 2411, 82, 55, 58}
+#: a survey UFF's pooled functions: name (ID line 1's first word) -> function type
+POOLED = {"H1": 4, "H2": 4, "Coherence": 6, "Gyy": 2, "Gfy": 3, "Gff": 2}
 UNHIT = "  - {name: c6, body: block, at: \"[-150, 0, 20] mm\", normal: -X}\n"
 
 
@@ -199,13 +201,22 @@ def test_survey_uff_by_pyuff(survey_files):
     k = list(map(int, s0["node_nums"])).index(n4)
     assert s0["r1"][k] == 0 and s0["r2"][k] == 0 and s0["r3"][k] != 0
     assert str(n4) in s0["id4"].split()
-    # FRFs: pooled H1 and coherence equal the HDF5 file's, version 0
-    H1 = stored.survey["frf"]["H1"]
-    assert len(by[58]) == 2 * H1.shape[0] * H1.shape[1]
+    # the pooled functions, version 0, the test UFF's set, each equal to the HDF5 file's
+    frf = stored.survey["frf"]
+    n = frf["H1"].shape[0] * frf["H1"].shape[1]
+    assert len(by[58]) == len(POOLED) * n
     assert {s["ver_num"] for s in by[58]} == {0}
-    h1 = [s for s in by[58] if s["func_type"] == 4]
-    np.testing.assert_allclose(np.array([s["data"] for s in h1]),
-                               H1.reshape(-1, H1.shape[-1]), rtol=FRF_REL, atol=0)
+    for name, ftype in POOLED.items():
+        mine = [s for s in by[58] if s["id1"].split()[0] == name]
+        assert len(mine) == n and {s["func_type"] for s in mine} == {ftype}
+        want = frf["coherence" if name == "Coherence" else name]
+        np.testing.assert_allclose(np.array([s["data"] for s in mine]),
+                                   want.reshape(n, -1), rtol=FRF_REL, atol=0)
+    # H1 = Gfy/Gff and H2 = Gyy/conj(Gfy), from the file's densities (one estimate)
+    np.testing.assert_allclose(frf["H1"], frf["Gfy"] / frf["Gff"], rtol=1e-9)
+    ok = np.abs(frf["Gfy"]) > 0
+    np.testing.assert_allclose(frf["H2"][ok], (frf["Gyy"] / np.conj(frf["Gfy"]))[ok],
+                               rtol=1e-9)
 
 
 @pytest.mark.parametrize("kind", ["runs", "binary"])
@@ -214,18 +225,20 @@ def test_survey_uff_runs_and_binary(survey_files, kind):
     sets = [s for s in pyuff.UFF(str(files[kind])).read_sets() if s["type"] == 58]
     sv = stored.survey
     runs = sorted(k for k in sv["runs"] if k.startswith("run_"))
-    per = 2 * sv["frf"]["H1"].shape[0] * sv["frf"]["H1"].shape[1]
-    assert len(sets) == per * (1 + len(runs))
+    n = sv["frf"]["H1"].shape[0] * sv["frf"]["H1"].shape[1]
+    assert len(sets) == n * (len(POOLED) + 2 * len(runs))  # a run: its H1 and coherence
     assert all(s["binary"] == (kind == "binary") for s in sets)
     rel = 0.0 if kind == "binary" else FRF_REL
     for v, name in [(0, None), *((int(r[4:]), r) for r in runs)]:
         g = sv["frf"] if name is None else sv["runs"][name]
-        mine = [s for s in sets if s["ver_num"] == v]
-        assert len(mine) == per
+        mine = [s for s in sets if s["ver_num"] == v and s["id1"].split()[0] in
+                ("H1", "Coherence")]
+        assert len(mine) == 2 * n
         if name:
             assert all(name in s["id2"] for s in mine)
         for ftype, key in ((4, "H1"), (6, "coherence")):
             got = np.array([s["data"] for s in mine if s["func_type"] == ftype])
+            assert got.shape[0] == n
             np.testing.assert_allclose(got, g[key].reshape(-1, g[key].shape[-1]), rtol=rel,
                                        atol=0)
 
@@ -255,9 +268,11 @@ def test_survey_uff_by_sdynpy(survey_files, monkeypatch):
     assert {int(n) for n in shapes[0].coordinate.node} == _measured(stored)
     (frfs,) = [d for d in NDDataArray.from_unv(unv)
                if type(d).__name__ == "TransferFunctionArray"]
-    H1 = stored.survey["frf"]["H1"]
-    np.testing.assert_allclose(np.array([d.ordinate for d in frfs]),
-                               H1.reshape(-1, H1.shape[-1]), rtol=FRF_REL, atol=0)
+    frf = stored.survey["frf"]
+    for name in ("H1", "H2"):
+        mine = [d for d in frfs if str(d.comment1).split()[0] == name]
+        np.testing.assert_allclose(np.array([d.ordinate for d in mine]),
+                                   frf[name].reshape(len(mine), -1), rtol=FRF_REL, atol=0)
 
 
 def test_cli_survey_runs_binary(survey_files, tmp_path):

@@ -20,13 +20,15 @@ a Testlab export's order, with the fixed-width records of `export.uff`:
   nodes with at least one measured DOF are written (a reader shows the others as
   unknown, not as still); at such a node a local axis the survey did not measure is 0,
   and ID line 4 names the nodes where that is so;
-* 58, per output and reference the pooled H1 (function type 4) and its coherence (6),
-  version 0; with ``runs=True`` also each run's H1 and coherence (version = run number,
-  ID line 2 names the run); ``binary=True`` writes them as 58b (`uff.dataset58`).
-  Response = the accelerometer's DOF, reference = the hammer's (what was physically
-  measured; a roving hammer's outputs are its references by reciprocity). The survey
-  file keeps H1 and coherence only (per run and pooled), so the survey's universal file
-  has no H2 and no auto or cross powers, unlike a test's.
+* 58, per output and reference, pooled (version 0), the set a test's file has: H1 and
+  H2 (function type 4), coherence (6), the response's Gyy (2), Gfy (3) and the force's
+  Gff (2) of the measurement the FRF comes from (repeated for each pair of that
+  measurement; a file without H2 and the densities gives H1 and coherence); with
+  ``runs=True`` also each run's H1 and coherence (version = run number, ID line 2 names
+  the run; the survey file keeps no more of a run); ``binary=True`` writes them as 58b
+  (`uff.dataset58`). Response = the accelerometer's DOF, reference = the hammer's (what
+  was physically measured; a roving hammer's outputs are its references by
+  reciprocity). ID line 1 tells H1 from H2 (same function type), as in a test's file.
 """
 
 from __future__ import annotations
@@ -40,10 +42,11 @@ from .. import __version__
 from ..atomic import atomic_path
 from ..structure.config import DIRECTIONS
 from ..survey.geometry import local_direction_code
-from .uff import (COHERENCE_AXIS, FREQUENCY_AXIS, FUNC_COHERENCE, FUNC_FRF, LINE_CHARS,
-                  Function58, TraceLine, _block, _e_fields, _int, _text, _written_time,
-                  amplitude_axis, dataset58, dataset82, dataset151, dataset164, dof_label,
-                  geometry_records, uff_date)
+from .uff import (COHERENCE_AXIS, FREQUENCY_AXIS, FUNC_AUTO_SPECTRUM, FUNC_COHERENCE,
+                  FUNC_CROSS_SPECTRUM, FUNC_FRF, LINE_CHARS, NO_AXIS, Function58, TraceLine,
+                  _block, _e_fields, _int, _text, _written_time, amplitude_axis,
+                  auto_spectrum_axis, cross_spectrum_axis, dataset58, dataset82, dataset151,
+                  dataset164, dof_label, geometry_records, uff_date)
 
 __all__ = ["write_survey_uff", "survey_uff_records", "local_direction_code",
            "dataset55_complex", "measured_nodes"]
@@ -108,17 +111,44 @@ def _partial_text(partial) -> str:
 
 
 def _function_sets(sv, runs: bool):
-    """(version, run text, H1, coherence) of the exported sets: the pooled FRFs, then with
-    ``runs`` each run's (``/survey/runs/run_NN``)."""
+    """(version, run text, functions by name) of the exported sets: the pooled FRFs (H1,
+    H2, coherence, Gyy, Gfy, Gff where the file has them), then with ``runs`` each run's
+    H1 and coherence (``/survey/runs/run_NN``, what the file keeps of a run)."""
     n_avg = int(sv["frf"]["attrs"]["n_averages"])
-    out = [(0, f"pooled ({n_avg} averages per FRF)", sv["frf"]["H1"], sv["frf"]["coherence"])]
+    pooled = {k: sv["frf"][k] for k in ("H1", "H2", "coherence", "Gyy", "Gfy", "Gff")
+              if k in sv["frf"]}
+    out = [(0, f"pooled ({n_avg} averages per FRF)", pooled)]
     if runs:
         names = sorted(k for k in sv["runs"] if k.startswith("run_"))
         for name in names:
             k = int(name.removeprefix("run_"))
             g = sv["runs"][name]
-            out.append((k, f"{name} (run {k} of {len(names)})", g["H1"], g["coherence"]))
+            out.append((k, f"{name} (run {k} of {len(names)})",
+                        {"H1": g["H1"], "coherence": g["coherence"]}))
     return out
+
+
+def _pair_functions(fns, o: int, k: int, rsp, exc, pair: str, acc_id: str, ham_id: str):
+    """(name, function type, response, reference, ordinate, denominator, data,
+    definition, DOF text) of one DOF pair, in a test UFF's order: H1, H2, coherence, Gyy,
+    Gfy, then the force's Gff (repeated per pair: the measurement's own force)."""
+    a, n = amplitude_axis("m/s^2"), amplitude_axis("N")
+    rows = {
+        "H1": (FUNC_FRF, rsp, exc, a, n, "H1 = Gfy/Gff in (m/s^2)/N", pair),
+        "H2": (FUNC_FRF, rsp, exc, a, n, "H2 = Gyy/Gyf in (m/s^2)/N", pair),
+        "coherence": (FUNC_COHERENCE, rsp, exc, COHERENCE_AXIS, NO_AXIS,
+                      "coherence = |Gfy|^2/(Gff Gyy)", pair),
+        "Gyy": (FUNC_AUTO_SPECTRUM, rsp, rsp, auto_spectrum_axis("m/s^2"), NO_AXIS,
+                "Gyy one-sided auto spectral density in (m/s^2)^2/Hz", f"{acc_id} ({pair})"),
+        "Gfy": (FUNC_CROSS_SPECTRUM, rsp, exc, cross_spectrum_axis("m/s^2", "N"), NO_AXIS,
+                "Gfy = <conj(F) Y> one-sided CSD in N (m/s^2)/Hz", pair),
+        "Gff": (FUNC_AUTO_SPECTRUM, exc, exc, auto_spectrum_axis("N"), NO_AXIS,
+                "Gff one-sided auto spectral density in N^2/Hz", f"{ham_id} ({pair})"),
+    }
+    for name, (ftype, r, e, ordinate, den, definition, dofs) in rows.items():
+        if name in fns:
+            yield ("Coherence" if name == "coherence" else name, ftype, r, e, ordinate, den,
+                   fns[name][o, k], definition, dofs)
 
 
 def survey_uff_records(h5_path, *, runs: bool = False, binary: bool = False,
@@ -161,7 +191,7 @@ def survey_uff_records(h5_path, *, runs: bool = False, binary: bool = False,
     hammer_refs = a["method"] == "roving_accelerometer"
     node_of = {p["name"]: int(p["uff_node"]) for p in pts}
     fid = 0
-    for version, run_text, H1, coh in _function_sets(sv, runs):
+    for version, run_text, fns in _function_sets(sv, runs):
         what = f"{a['survey']}/{run_text}"
         for o, d in enumerate(sv["dofs"]):
             out_dof = (node_of[d["point"]],
@@ -175,17 +205,14 @@ def survey_uff_records(h5_path, *, runs: bool = False, binary: bool = False,
                 acc, ham = (out_dof, ref_dof) if hammer_refs else (ref_dof, out_dof)
                 rsp = (dof_label(acc[0], acc[1]), acc[0], acc[1])
                 exc = (dof_label(ham[0], ham[1]), ham[0], ham[1])
-                pair = f"{acc[2]} / {ham[2]}"
-                for name, ftype, ordinate, den, data, definition in (
-                        ("H1", FUNC_FRF, amplitude_axis("m/s^2"), amplitude_axis("N"),
-                         H1[o, k], "H1 = Gfy/Gff in (m/s^2)/N"),
-                        ("Coherence", FUNC_COHERENCE, COHERENCE_AXIS, None, coh[o, k],
-                         "coherence = |Gfy|^2/(Gff Gyy)")):
+                for name, ftype, r, e, ordinate, den, data, definition, dofs in \
+                        _pair_functions(fns, o, k, rsp, exc, f"{acc[2]} / {ham[2]}",
+                                        acc[2], ham[2]):
                     fid += 1
-                    fn = Function58((f"{name} {pair}", what, date, definition,
+                    fn = Function58((f"{name} {dofs}", what, date, definition,
                                      str(a.get("description", ""))), ftype, fid, version, 0,
-                                    rsp, exc, float(freq[0]), float(freq[1] - freq[0]),
-                                    FREQUENCY_AXIS, ordinate, *(() if den is None else (den,)))
+                                    r, e, float(freq[0]), float(freq[1] - freq[0]),
+                                    FREQUENCY_AXIS, ordinate, den)
                     blocks.append(dataset58(fn, np.asarray(data), binary=binary))
     return blocks
 

@@ -291,16 +291,22 @@ def measure_all(spec: SurveySpec, sets, progress=None) -> tuple:
 class MatrixFRF:
     """A survey's FRFs as one matrix: H1 and coherence (n_out, n_ref, lines), the lines
     (Hz) and the averages per FRF; what `identification.identify_test` reads of an
-    estimate."""
+    estimate. H2 and the one-sided densities Gff, Gyy, Gfy of the measurement each FRF
+    comes from, same shape, when the estimates carry them."""
 
     frequency_hz: np.ndarray
     H1: np.ndarray                    # (m/s^2)/N
     coherence: np.ndarray             # 1
     n_averages: int
+    H2: np.ndarray | None = None      # (m/s^2)/N
+    Gff: np.ndarray | None = None     # N^2/Hz, the force's
+    Gyy: np.ndarray | None = None     # (m/s^2)^2/Hz, the response's
+    Gfy: np.ndarray | None = None     # N (m/s^2)/Hz, <conj(F) Y>
 
     def __post_init__(self):
-        for name in ("frequency_hz", "H1", "coherence"):
-            object.__setattr__(self, name, readonly(getattr(self, name)))
+        for name in ("frequency_hz", "H1", "coherence", "H2", "Gff", "Gyy", "Gfy"):
+            if getattr(self, name) is not None:
+                object.__setattr__(self, name, readonly(getattr(self, name)))
 
 
 def frf_matrix(spec: SurveySpec, measurements, spectra, run: int | None = None) -> MatrixFRF:
@@ -311,16 +317,16 @@ def frf_matrix(spec: SurveySpec, measurements, spectra, run: int | None = None) 
     n_out, n_ref = len(spec.outputs), len(spec.references)
     est0 = spectra[0].runs[0]
     f = est0.frequency_hz
-    H = np.zeros((n_out, n_ref, f.size), complex)
-    coh = np.zeros((n_out, n_ref, f.size))
+    shape = (n_out, n_ref, f.size)
+    out = {"H1": np.zeros(shape, complex), "coherence": np.zeros(shape),
+           "H2": np.zeros(shape, complex), "Gff": np.zeros(shape), "Gyy": np.zeros(shape),
+           "Gfy": np.zeros(shape, complex)}
     n_avg = None
     for mm, ms in zip(measurements, spectra):
         est = pool(ms.runs) if run is None else ms.runs[run - 1]
         n_avg = est.n_averages if n_avg is None else min(n_avg, est.n_averages)
-        if mm.output is not None:
-            H[mm.output] = est.H1
-            coh[mm.output] = est.coherence
-        else:
-            H[list(mm.outputs), mm.reference] = est.H1
-            coh[list(mm.outputs), mm.reference] = est.coherence
-    return MatrixFRF(f, H, coh, int(n_avg))
+        at = mm.output if mm.output is not None else (list(mm.outputs), mm.reference)
+        for name, arr in out.items():
+            arr[at] = getattr(est, name)        # Gff (lines,) spreads over the references
+    return MatrixFRF(f, out["H1"], out["coherence"], int(n_avg), out["H2"], out["Gff"],
+                     out["Gyy"], out["Gfy"])

@@ -150,6 +150,10 @@ class SurveyResult:
     table_summary: TableSummary
     rows: tuple                   # SurveyModeRow per identified mode
     consistency: tuple = ()       # ConsistencyRow (roving accelerometer)
+    H2: np.ndarray = None         # (n_out, n_ref, lines), pooled, (m/s^2)/N
+    Gff: np.ndarray = None        # (n_out, n_ref, lines), pooled, N^2/Hz (the force's)
+    Gyy: np.ndarray = None        # (n_out, n_ref, lines), pooled, (m/s^2)^2/Hz
+    Gfy: np.ndarray = None        # (n_out, n_ref, lines), pooled, N (m/s^2)/Hz
     set_frequencies_hz: np.ndarray = None   # (n_sets, n_band), roving accelerometer
     timings_s: dict = field(default_factory=dict)
     elapsed_s: float = 0.0
@@ -160,7 +164,7 @@ class SurveyResult:
         for name in ("output_directions", "frequency_hz", "H1", "coherence", "runs_H1",
                      "runs_coherence", "shapes", "rigid_q", "fit_residual", "body_rank",
                      "body_dofs", "model_band", "model_shapes", "mac", "automac",
-                     "model_automac", "set_frequencies_hz"):
+                     "model_automac", "set_frequencies_hz", "H2", "Gff", "Gyy", "Gfy"):
             v = getattr(self, name)
             if v is not None:
                 object.__setattr__(self, name, readonly(np.asarray(v)))

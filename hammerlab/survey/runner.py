@@ -270,6 +270,7 @@ def run_survey(spec: SurveySpec, progress=None, stage_progress=None) -> SurveyRe
         measurements=_measurement_rows(measurements, spectra),
         hits=tuple(s.hits for s in spectra), frequency_hz=pooled.frequency_hz,
         H1=pooled.H1, coherence=pooled.coherence, n_averages=pooled.n_averages,
+        H2=pooled.H2, Gff=pooled.Gff, Gyy=pooled.Gyy, Gfy=pooled.Gfy,
         runs_H1=np.array([r.H1 for r in runs]),
         runs_coherence=np.array([r.coherence for r in runs]),
         identification=ident, shapes=sh.shapes, rigid_q=fit.q, fit_residual=fit.residual,

@@ -270,11 +270,11 @@ them (system 1 the global system, every position in it); 82, the geometry's trac
 node's local frame, complex single; the measured shape, largest component 1, unscaled:
 modal A and B 0), at the nodes with a measured DOF only (a node without one is absent, not
 still), a local axis not measured at such a node 0 (ID line 4 names those nodes); 58, per
-measured DOF and reference the pooled H1 (type 4) and coherence (type 6), version 0, and
-with `--runs` each run's (version = run number), `--binary` as 58b; response the
-accelerometer's DOF and reference the hammer's (what was measured: a roving hammer's rows
-are its references by reciprocity). The survey file keeps no H2 and no auto or cross
-powers, so neither does its UFF.
+measured DOF and reference the pooled set of a test's UFF (version 0): H1 and H2 (type 4,
+told apart by ID line 1), coherence (6), Gyy (2), Gfy (3) and the measurement's force Gff
+(2); with `--runs` each run's H1 and coherence (version = run number; a run keeps no
+more), `--binary` as 58b; response the accelerometer's DOF and reference the hammer's
+(what was measured: a roving hammer's rows are its references by reciprocity).
 pyuff and SDynPy read every dataset back (`tests/test_survey.py`, `tests/test_uff_complete.py`).
 """
 

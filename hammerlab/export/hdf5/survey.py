@@ -197,6 +197,9 @@ def _survey(g, r: SurveyResult) -> None:
     _put(fg, "frequency_hz", r.frequency_hz)
     _put(fg, "H1", r.H1)
     _put(fg, "coherence", r.coherence)
+    for name in ("H2", "Gff", "Gyy", "Gfy"):
+        if getattr(r, name) is not None:
+            _put(fg, name, getattr(r, name))
     rg = g.create_group("runs")
     for k in range(r.runs_H1.shape[0]):
         gg = rg.create_group(f"run_{k + 1:02d}")
