@@ -30,7 +30,9 @@ import numpy as np
 import yaml
 from matplotlib.figure import Figure
 
+from .checks_html import driving_html
 from .formatting import display_headers, display_rows
+from ..frf.checks import driving_point, survey_pairs
 from .page_style import PAGE_STYLE as _PAGE_STYLE
 from .frfplot import FRFView, build_frf_view, draw_frf
 from .hdf5.reader import read_result
@@ -333,8 +335,11 @@ def doubt_note(rows, frequency_key: str, channel_key: str | None = None) -> str:
 def _settings(res) -> list[tuple[str, str]]:
     s, r = res.section_attrs, res.attrs
     tau = float(s["exponential_tau_s"])
+    driving = survey_pairs([str(s["excitation_dof_id"])],
+                           [c["dof_id"] for c in _responses(res)]).driving
     return [
         ("test", f"{res.test}: {s['description']}"),
+        ("driving point", "yes" if driving else "no"),
         ("excitation", f"{s['excitation_dof_id']}: {s['hammer_model']}, {s['hammer_tip']} tip, "
                        f"{1e3 * float(s['hammer_sensitivity_v_per_n']):.4g} mV/N"),
         ("responses", f"{', '.join(_str_list(s['response_dof_ids']))}: {s['sensor_model']}, "
@@ -366,6 +371,45 @@ ONE_FRF_MPC_NOTE = ("MPC is not shown: with one FRF the mode shape is a single n
 #: the summary's columns folded under its table (the long text: why a mode is doubtful,
 #: which the note above the figures gives too)
 SUMMARY_MORE_COLUMNS = ("channel", "peak_hz_mean", "doubt")
+
+
+def stored_driving_points(r) -> list:
+    """The driving-point checks (`frf.checks.driving_point`) of every response channel of
+    a `StoredResult` on the excitation's point and axis (its FRF taken as the response is
+    oriented), over the analysis band: at the pooled diagram's modes with their residues
+    (pLSCF), or at the summary's peaks of that channel (peak picking, no residues)."""
+    if not r.average:
+        return []
+    sec = r.section_attrs
+    chans = [c["dof_id"] for c in _responses(r)]
+    pairs = survey_pairs([str(sec["excitation_dof_id"])], chans).driving
+    band = (float(sec.get("min_frequency_hz", 0.0)), float(sec.get("max_frequency_hz", np.inf)))
+    diagram = getattr(r.identification, "diagram", None) if r.identification else None
+    out = []
+    for _, k, sign in pairs:
+        if diagram is not None and getattr(diagram, "residues", None) is not None:
+            f_modes = np.asarray(diagram.frequency_hz, float)
+            res = sign * np.asarray(diagram.residues)[k, 0]
+        else:
+            f_modes = np.array([m["peak_hz_mean"] for m in r.summary
+                                if m["channel"] == chans[k]], float)
+            res = None
+        out.append(driving_point(r.average["frequency_hz"], sign * r.average["H1"][k],
+                                 f_modes, r.average["coherence"][k], res, band,
+                                 dof=chans[k]))
+    return out
+
+
+def _driving_section(r) -> str:
+    """Whether the test is a driving point, and if so its checks."""
+    dps = stored_driving_points(r)
+    if not dps:
+        return ""
+    return ("<h2>Driving point</h2>\n<p>driving point: yes (the response "
+            + ", ".join(html.escape(d.dof) for d in dps) + " is on the excitation's point "
+            "and axis). Checks: Im H at every resonance and every residue of one sign, an "
+            "anti-resonance between resonances that peak, phase within 0..180 deg.</p>\n"
+            + "\n".join(driving_html(d) for d in dps))
 
 
 def _summary_section(r) -> str:
@@ -407,6 +451,7 @@ pre {{ background: #f6f6f6; padding: 0.5em; font-size: 0.8em; overflow-x: auto; 
 <div class="figures">
 {figs}
 </div>
+{_driving_section(r)}
 <h2>FRF synthesis of the identified modes</h2>
 {_synthesis_section(r)}
 <h2>All modes seen across the runs (summary)</h2>

@@ -25,7 +25,8 @@ from matplotlib.figure import Figure
 from ..structure.inertia import point_jacobian
 
 __all__ = ["ShapeView", "DISPLAY_FRACTION", "PROJECTIONS", "point_motion", "views_for",
-           "view_from_result", "view_from_stored", "plot_mac", "plot_shapes"]
+           "view_from_result", "view_from_stored", "plot_mac", "plot_shapes",
+           "plot_reciprocity"]
 
 DPI = 110
 #: the largest displacement of a drawn mode, as a fraction of the stage's extent
@@ -217,5 +218,51 @@ def plot_mac(matrix, row_labels, col_labels, path, *, title: str, xlabel: str,
     ax.set_xlabel(xlabel, fontsize=8)
     ax.set_ylabel(ylabel, fontsize=8)
     ax.set_title(title, fontsize=9)
+    fig.savefig(path)
+    return Path(path)
+
+
+def plot_reciprocity(rec, magnitudes, path, *, title: str) -> Path:
+    """A reciprocal pair (`frf.checks.Reciprocity`): |H_ij| and |H_ji| overlaid (log,
+    (m/s^2)/N) with the modes marked, their level difference [dB] with the tolerance band
+    (lines with low coherence hatched), and both coherences [-]."""
+    f = rec.frequency_hz
+    fig = Figure(figsize=(9.0, 7.0), dpi=DPI, layout="constrained")
+    ax_m, ax_d, ax_c = fig.subplots(3, 1, sharex=True, height_ratios=[3, 2, 1.3])
+    a, b = magnitudes
+    ax_m.semilogy(f, a, lw=1.0, color="#1f77b4",
+                  label=f"H({rec.dof_i} / {rec.dof_j})")
+    ax_m.semilogy(f, b, lw=1.0, ls="--", color="#d62728",
+                  label=f"H({rec.dof_j} / {rec.dof_i})")
+    ax_m.set_ylabel("|H| [(m/s^2)/N]")
+    ax_m.legend(fontsize=7, loc="lower right")
+    ax_m.set_title(title, fontsize=9, pad=14)
+    d = np.where(np.isfinite(rec.difference_db), rec.difference_db, np.nan)
+    ax_d.plot(f, d, lw=0.9, color="black", label="20 log10(|H_ij| / |H_ji|)")
+    ax_d.axhspan(-rec.tolerance_db, rec.tolerance_db, color="#2ca02c", alpha=0.15,
+                 label=f"+-{rec.tolerance_db:g} dB")
+    ax_d.plot(f[rec.differs], d[rec.differs], ".", ms=2.5, color="#d62728",
+              label=f"outside, coherence >= {rec.min_coherence:g}")
+    ax_d.set_ylabel("difference [dB]")
+    ax_d.legend(fontsize=7, loc="upper right")
+    lim = float(np.nanmax(np.abs(d))) if np.isfinite(d).any() else 1.0
+    ax_d.set_ylim(-min(max(lim, 2.0), 30) * 1.1, min(max(lim, 2.0), 30) * 1.1)
+    ax_c.plot(f, rec.coherence_ij, lw=0.8, color="#1f77b4")
+    ax_c.plot(f, rec.coherence_ji, lw=0.8, ls="--", color="#d62728")
+    ax_c.axhline(rec.min_coherence, color="grey", lw=0.6, ls=":")
+    ax_c.set_ylim(0, 1.05)
+    ax_c.set_ylabel("coherence [-]")
+    ax_c.set_xlabel("frequency [Hz]")
+    for lo, hi in rec.spans(rec.low_coherence):
+        for ax in (ax_d, ax_c):
+            ax.axvspan(lo - 0.25, hi + 0.25, facecolor="none", edgecolor="grey",
+                       hatch="///", lw=0)
+    for m in rec.at_modes:
+        for ax in (ax_m, ax_d, ax_c):
+            ax.axvline(m.frequency_hz, color="grey", lw=0.5, ls=":")
+        ax_m.annotate(f"{m.mode}", (m.frequency_hz, 1.0), xycoords=("data", "axes fraction"),
+                      fontsize=6, ha="center", va="bottom")
+    for ax in (ax_m, ax_d, ax_c):
+        ax.grid(True, which="both", lw=0.3, alpha=0.5)
     fig.savefig(path)
     return Path(path)

@@ -24,11 +24,13 @@ from pathlib import Path
 import numpy as np
 import yaml
 
+from .checks_html import driving_html, reciprocity_html
 from .report import PAGE_STYLE, _html_table, doubt_note
+from ..frf.checks import survey_checks
 from .stabilization_plot import plot_stabilization
 from ..outputs import staged
-from .survey_plots import (DISPLAY_FRACTION, plot_mac, plot_shapes, point_motion,
-                           view_from_stored)
+from .survey_plots import (DISPLAY_FRACTION, plot_mac, plot_reciprocity, plot_shapes,
+                           point_motion, view_from_stored)
 
 __all__ = ["write_survey_report", "ANIMATION_PERIOD_S", "isometric"]
 
@@ -191,7 +193,44 @@ def _settings(s) -> list[tuple[str, str]]:
     ]
 
 
-def _page(s, images, anim) -> str:
+def stored_checks(s):
+    """The driving-point and reciprocity checks (`frf.checks.survey_checks`) of a stored
+    survey: its pooled FRF matrix over the analysis band, at the identified modes, with
+    the pooled identification's residues."""
+    sv = s.survey
+    frf = sv["frf"]
+    ids = [d["dof_id"] for d in sv["dofs"]]
+    refs = [r["dof_id"] for r in sv["references"]]
+    modes = list(sv["modes"])
+    ident = sv.get("identification", {})
+    residues = ident.get("diagram", {}).get("modes", {}).get("residues")
+    band = (float(sv["attrs"]["min_frequency_hz"]), float(sv["attrs"]["max_frequency_hz"]))
+    return survey_checks(frf["frequency_hz"], frf["H1"], frf["coherence"], ids, refs,
+                         np.array([m["frequency_hz"] for m in modes], float), residues, band)
+
+
+def _checks_section(checks, recip_images) -> str:
+    """The reciprocity pairs (figure, sentence, table at the modes) and driving points."""
+    if not checks.reciprocity and not checks.driving:
+        return ("<h2>Reciprocity and driving points</h2>\n<p>No hammer DOF lies on a "
+                "reference's point and axis: no driving point, no reciprocal pair.</p>")
+    parts = ["<h2>Reciprocity and driving points</h2>",
+             "<p>Reciprocity (H_ij = H_ji): the level difference of each reciprocal pair, "
+             "judged where both coherences are high. Driving points (hammer on a "
+             "reference's point and axis, the FRF taken as the reference is oriented): "
+             "every mode's Im H at resonance and residue of one sign, an anti-resonance "
+             "between resonances that peak, phase within 0..180 deg.</p>"]
+    for rec, (p, cap) in zip(checks.reciprocity, recip_images):
+        parts.append(f'<figure class="wide"><img src="{html.escape(p.name)}" '
+                     f'alt="{html.escape(cap)}"><figcaption>{html.escape(cap)}</figcaption>'
+                     f"</figure>")
+        parts.append(reciprocity_html(rec))
+    for dp in checks.driving:
+        parts.append(driving_html(dp))
+    return "\n".join(parts)
+
+
+def _page(s, images, anim, checks_html: str = "") -> str:
     a = s.attrs
     settings = "\n".join(f"<tr><th>{html.escape(k)}</th><td>{html.escape(v)}</td></tr>"
                          for k, v in _settings(s))
@@ -241,6 +280,7 @@ pre {{ background: #f6f6f6; padding: 0.5em; font-size: 0.8em; overflow-x: auto; 
 <h2>Identified modes</h2>
 {doubt_note(modes, 'frequency_hz')}
 {_mode_tables(modes)}
+{checks_html}
 <h2>Mode animations</h2>
 <p>Isometric view; each mode moves the wireframe by its measured shape's rigid-body fit
 (grey: undeformed).</p>
@@ -307,7 +347,18 @@ def write_survey_report(h5_path, out_dir) -> list[Path]:
                                 title=f"{name}: stabilization diagram of the pooled survey"),
              "stabilization diagram of the pooled survey FRF matrix"),
         ]
+        checks = stored_checks(s)
+        recip = []
+        for k, rec in enumerate(checks.reciprocity):
+            p = out / ("reciprocity.png" if k == 0 else f"reciprocity_{k + 1}.png")
+            recip.append((plot_reciprocity(rec, checks.magnitudes[k], p,
+                                           title=f"{name}: reciprocity {rec.dof_i} / "
+                                                 f"{rec.dof_j} against {rec.dof_j} / "
+                                                 f"{rec.dof_i}"),
+                          f"reciprocal pair {rec.dof_i} / {rec.dof_j}: both FRFs, their "
+                          f"level difference and coherences"))
         page = out / "index.html"
-        page.write_text(_page(s, images, _animation_data(view)), encoding="utf-8")
-        written = [p for p, _ in images] + [page]
+        page.write_text(_page(s, images, _animation_data(view),
+                              _checks_section(checks, recip)), encoding="utf-8")
+        written = [p for p, _ in images] + [p for p, _ in recip] + [page]
     return [final / p.name for p in written]

@@ -15,8 +15,10 @@ A Practitioner's Guide*, ch. 5): every modal constant is ``phi_i^2 / m_r > 0``, 
   ``Im A_r < 0`` (one sign);
 * the imaginary part of the accelerance at each resonance, ``-omega^2 A_r / sigma_r``,
   is positive for every mode (one sign);
-* between any two resonances there is an anti-resonance (a minimum of |H| well below both
-  peaks; judged between the resonances that peak in the FRF);
+* between any two resonances there is an anti-resonance: the accelerance's phase, 0 deg
+  just above a resonance, returns past 90 deg (``Re H < 0``) before the next one, or |H|
+  has a minimum well below both peaks (judged between the resonances that peak in the
+  FRF);
 * the phase of the accelerance stays within 0..180 deg (``Im H >= 0``) for light damping.
 
 Plain arrays in, frozen results out: the reports read them, they compute nothing.
@@ -28,14 +30,17 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["SurveyPairs", "survey_pairs", "ReciprocityAtMode", "Reciprocity", "reciprocity", "ResonanceCheck",
+__all__ = ["SurveyChecks", "survey_checks", "SurveyPairs", "survey_pairs", "ReciprocityAtMode", "Reciprocity", "reciprocity", "ResonanceCheck",
            "DrivingPoint", "driving_point", "TOLERANCE_DB", "MIN_COHERENCE",
-           "ANTIRESONANCE_DEPTH_DB"]
+           "ANTIRESONANCE_DEPTH_DB", "PEAK_PROMINENCE_DB"]
 
 #: a reciprocal pair agrees within this level difference, dB
 TOLERANCE_DB = 1.0
 #: below this coherence (either FRF) a difference is not judged
 MIN_COHERENCE = 0.9
+#: a resonance peaks in an FRF when |H| there stands this far above its minima towards the
+#: neighbouring modes, dB
+PEAK_PROMINENCE_DB = 3.0
 #: an anti-resonance lies at least this far below the lower of its two peaks, dB
 ANTIRESONANCE_DEPTH_DB = 6.0
 
@@ -137,9 +142,11 @@ def reciprocity(frequency_hz, h_ij, h_ji, coherence_ij, coherence_ji, mode_hz=()
 class ResonanceCheck:
     """One resonance of a driving point: the line's frequency [Hz], Im of the accelerance
     there [(m/s^2)/N] and its sign, the residue's imaginary part (m/(N s), None without
-    residues), whether |H| peaks there (a local maximum over +-3 lines: a mode this DOF
-    hardly sees does not), and the anti-resonance (frequency [Hz], depth below the lower
-    of the two peaks [dB], whether it is ANTIRESONANCE_DEPTH_DB deep) before the next
+    residues), whether |H| peaks there (the largest |H| between the neighbouring modes'
+    lines, PEAK_PROMINENCE_DB above the minima on both sides: a mode this DOF hardly sees
+    does not), and the anti-resonance (frequency [Hz], depth below the lower
+    of the two peaks [dB], whether the phase returns past 90 deg or it is
+    ANTIRESONANCE_DEPTH_DB deep) before the next
     resonance that peaks (None for one that does not peak, and for the last one)."""
 
     mode: int
@@ -204,7 +211,15 @@ def driving_point(frequency_hz, accelerance, mode_hz, coherence=None, residues=N
         near = np.flatnonzero(np.abs(f - mode_hz[k]) <= max(0.005 * mode_hz[k], 0.0))
         near = near if near.size else np.array([_line(f, mode_hz[k])])
         lines.append(int(near[np.argmax(np.abs(h[near]))]))
-    peak = [bool(np.all(np.abs(h[ln]) >= np.abs(h[max(ln - 3, 0):ln + 4]))) for ln in lines]
+    a = np.abs(h)
+    peak = []
+    for n, ln in enumerate(lines):              # stands PEAK_PROMINENCE_DB above both sides
+        lo = lines[n - 1] if n else max(0, ln - max(3, int(0.05 * ln)))
+        hi = lines[n + 1] if n + 1 < len(lines) else min(f.size - 1, ln + max(3, int(0.05 * ln)))
+        left, right = a[lo:ln], a[ln + 1:hi + 1]
+        peak.append(bool(left.size and right.size
+                         and _db_ratio(a[ln], left.min()) >= PEAK_PROMINENCE_DB
+                         and _db_ratio(a[ln], right.min()) >= PEAK_PROMINENCE_DB))
     seen = [n for n in range(len(lines)) if peak[n]]   # resonances that peak in this FRF
     nxt = {seen[i]: seen[i + 1] for i in range(len(seen) - 1)}
     res = []
@@ -217,7 +232,8 @@ def driving_point(frequency_hz, accelerance, mode_hz, coherence=None, residues=N
                 m = int(seg[np.argmin(np.abs(h[seg]))])
                 anti_hz = float(f[m])
                 depth = float(_db_ratio(min(abs(h[ln]), abs(h[ln2])), h[m]))
-            ok = bool(depth is not None and depth >= depth_db)
+            # the phase returns past 90 deg (Re H < 0) between the two, or a deep minimum
+            ok = bool(seg.size and (np.any(h[seg].real < 0) or depth >= depth_db))
         ir = None if residues is None else float(np.imag(residues[k]))
         res.append(ResonanceCheck(int(k) + 1, float(f[ln]), float(h[ln].imag), ir, peak[n],
                                   anti_hz, depth, ok))
@@ -269,3 +285,36 @@ def survey_pairs(output_ids, reference_ids) -> SurveyPairs:
                 (ob, sb), (oa, sa) = on[b], on[a]
                 recip.append((ob, a, oa, b, sb * sa))
     return SurveyPairs(driving, tuple(recip))
+
+
+@dataclass(frozen=True)
+class SurveyChecks:
+    """A survey's checks: per reciprocal pair a `Reciprocity` (with the two FRFs'
+    magnitudes over its lines, (m/s^2)/N, for the figure), per driving point a
+    `DrivingPoint`."""
+
+    reciprocity: tuple
+    magnitudes: tuple            # per pair: (|H_ij|, |H_ji|) over its lines
+    driving: tuple
+
+
+def survey_checks(frequency_hz, H1, coherence, output_ids, reference_ids, mode_hz,
+                  residues=None, band_hz=(0.0, np.inf)) -> SurveyChecks:
+    """Every driving point and reciprocal pair of an (outputs x references x lines) FRF
+    matrix (`survey_pairs`), checked over ``band_hz`` at the modes ``mode_hz``;
+    ``residues`` (outputs x references x modes), optional."""
+    f = np.asarray(frequency_hz, float)
+    H1, coherence = np.asarray(H1), np.asarray(coherence)
+    sp = survey_pairs(output_ids, reference_ids)
+    sel = (f >= band_hz[0]) & (f <= band_hz[1])
+    recs, mags = [], []
+    for oa, a, ob, b, sign in sp.reciprocal:
+        recs.append(reciprocity(f, H1[oa, a], sign * H1[ob, b], coherence[oa, a],
+                                coherence[ob, b], mode_hz, band_hz,
+                                dof_i=str(reference_ids[a]), dof_j=str(reference_ids[b])))
+        mags.append((np.abs(H1[oa, a][sel]), np.abs(H1[ob, b][sel])))
+    drv = tuple(driving_point(f, sign * H1[o, r], mode_hz, coherence[o, r],
+                              None if residues is None else sign * np.asarray(residues)[o, r],
+                              band_hz, dof=str(reference_ids[r]))
+                for o, r, sign in sp.driving)
+    return SurveyChecks(tuple(recs), tuple(mags), drv)
