@@ -1,0 +1,106 @@
+"""The driving-point and reciprocity checks on the review pages: the survey page's
+reciprocal pair (a figure, a table of the level difference at each mode, recomputed here
+from the file's FRFs) and driving points; a test page says whether its test is a driving
+point; both pages in headless chromium at 1280 and 1920 px (images load, the new tables
+have units in their headers)."""
+
+from __future__ import annotations
+
+import re
+
+import h5py
+import numpy as np
+import pytest
+from click.testing import CliRunner
+
+from browser import browser, open_page, page_checks  # noqa: F401
+from hammerlab.cli import cli
+from hammerlab.export.checks_html import DRIVING_HEADERS, RECIPROCITY_HEADERS
+from hammerlab.export.hdf5 import write_result
+from hammerlab.export.report import write_report
+from hammerlab.export.survey_report import write_survey_report
+from hammerlab.virtual_test.chain import run_test
+from hammerlab.virtual_test.config import load_test
+
+WIDTHS = (1280, 1920)
+
+
+@pytest.fixture(scope="module")
+def survey_page(tmp_path_factory):
+    tmp = tmp_path_factory.mktemp("checks_survey")
+    res = CliRunner().invoke(cli, ["run", "survey", "--runs", "1", "--hits", "3",
+                                   "--no-plots", "--out", str(tmp), "--format", "csv"])
+    assert res.exit_code == 0, res.output
+    h5 = tmp / "survey" / "survey.h5"
+    write_survey_report(h5, tmp / "rep")
+    return h5, tmp / "rep" / "index.html"
+
+
+@pytest.fixture(scope="module")
+def test_pages(tmp_path_factory):
+    tmp = tmp_path_factory.mktemp("checks_tests")
+    out = {}
+    for name in ("test7", "test3"):
+        r = run_test(load_test(name, overrides={"acquisition": {"runs": 1, "hits_per_run": 3}}))
+        h5 = write_result(r, tmp / name / f"{name}.h5")
+        write_report(h5, tmp / f"{name}_rep")
+        out[name] = tmp / f"{name}_rep" / "index.html"
+    return out
+
+
+def _table_after(text: str, marker: str) -> list[list[str]]:
+    """The rows (cells as text) of the first table after ``marker``."""
+    part = text[text.index(marker):]
+    table = part[:part.index("</table>")]
+    return [re.findall(r"<td>(.*?)</td>", row) for row in table.split("<tr>")[1:]]
+
+
+def test_survey_page_table_is_the_level_difference_of_the_stored_pair(survey_page):
+    h5, page = survey_page
+    text = page.read_text()
+    assert (page.parent / "reciprocity.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    with h5py.File(h5, "r") as f:
+        ids = [x.decode() for x in f["survey/dofs"]["dof_id"]]
+        H = f["survey/frf/H1"][...]
+        fr = f["survey/frf/frequency_hz"][...]
+        modes = f["survey/identification/modes/frequency_hz"][...]
+    # the pair: response coarse_1:+Z / force on foot_1 (the hammer DOF foot_1:-Y, reference
+    # 0) against response foot_1:+Y / force on coarse_1 (coarse_1:-Z, reference 1)
+    a, b = H[ids.index("foot_1:-Y"), 0], H[ids.index("coarse_1:-Z"), 1]
+    rows = _table_after(text, "|H_ij| / |H_ji| [dB]")
+    inband = [m for m in modes if 20.0 <= m <= 1100.0]
+    assert len(rows) == len(inband)
+    for row, fm in zip(rows, inband):
+        n = int(np.argmin(np.abs(fr - fm)))
+        assert float(row[2]) == pytest.approx(20 * np.log10(abs(a[n]) / abs(b[n])), abs=0.006)
+    assert text.count("Driving point ") == 2            # coarse_1:+Z and foot_1:+Y
+
+
+def test_test7_is_labelled_a_driving_point_and_test3_is_not(test_pages):
+    t7 = test_pages["test7"].read_text()
+    assert "<th>driving point</th><td>yes</td>" in t7
+    assert "Driving point table_corner:+Z: <strong>passes</strong>" in t7
+    t3 = test_pages["test3"].read_text()
+    assert "<th>driving point</th><td>no</td>" in t3
+    assert "Driving point " not in t3
+
+
+@pytest.mark.parametrize("width", WIDTHS)
+def test_check_pages_in_a_browser(browser, survey_page, test_pages, width):  # noqa: F811
+    for path, headers in ((survey_page[1], RECIPROCITY_HEADERS),
+                          (test_pages["test7"], DRIVING_HEADERS)):
+        page, errors, failed = open_page(browser, path, width)
+        c = page_checks(page)
+        assert c["scrollWidth"] <= c["clientWidth"], (path, width)
+        assert c["images"] and all(i["ok"] for i in c["images"]), c["images"]
+        assert not errors and not failed, (errors, failed)
+        sizes = page.evaluate("""() => Array.from(document.images).map(i =>
+            [i.src, i.naturalWidth, i.naturalHeight])""")
+        assert all(w > 0 and h > 0 for _, w, h in sizes), sizes
+        want = [h for k, h in headers.items() if k not in ("mode", "verdict", "peaks",
+                                                          "antiresonance_ok")]
+        found = [h for hs in c["headers"] for h in hs]
+        for h in want:
+            assert h in found, (path, h)
+            assert re.search(r"\[[^\]]+\]", h)
+        page.close()
