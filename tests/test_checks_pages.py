@@ -104,3 +104,30 @@ def test_check_pages_in_a_browser(browser, survey_page, test_pages, width):  # n
             assert h in found, (path, h)
             assert re.search(r"\[[^\]]+\]", h)
         page.close()
+
+
+def test_h1_h2_figure_draws_the_stored_estimates_whose_ratio_is_the_coherence(test_pages):
+    from hammerlab.export.hdf5.reader import read_result
+    from hammerlab.export.report import _h1_h2_figure, _records_figure, _first_accepted
+    page = test_pages["test7"]
+    assert {"h1_h2.png", "hit_records.png"} <= {p.name for p in page.parent.iterdir()}
+    assert 'src="h1_h2.png"' in page.read_text() and 'src="hit_records.png"' in page.read_text()
+    r = read_result(page.parent.parent / "test7" / "test7.h5", verify_content=False)
+    ax_h, ax_c = _h1_h2_figure(r).axes
+    (f1, h1), (f2, h2) = [ln.get_xydata().T for ln in ax_h.get_lines()[:2]]
+    coh = ax_c.get_lines()[0].get_ydata()
+    av = r.average
+    n = np.searchsorted(av["frequency_hz"], f1)
+    assert h1 == pytest.approx(np.abs(av["H1"][0][n]))
+    assert h2 == pytest.approx(np.abs(av["H2"][0][n]))
+    assert h1 / h2 == pytest.approx(coh, rel=1e-9)             # gamma^2 = H1 / H2
+    run, h = _first_accepted(r)
+    assert run.accepted[h]
+    axes = _records_figure(r, run, h).axes
+    labels = [ax.get_ylabel() for ax in axes]
+    assert labels.count("acceleration [m/s^2]") == 2 and "force [N]" in labels
+    assert labels.count("window [-]") == 2
+    resp = axes[1].get_lines()[0].get_ydata()
+    assert resp == pytest.approx(run.response_ms2[h, 0])
+    windowed = axes[2].get_lines()[0].get_ydata()
+    assert windowed == pytest.approx(run.window_response * run.response_ms2[h, 0])

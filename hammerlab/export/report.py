@@ -159,6 +159,93 @@ def _force_figure(r) -> Figure:
     return fig
 
 
+def _h1_h2_figure(r) -> Figure:
+    """|H1| and |H2| of the run average (log, (m/s^2)/N) of every response channel, with
+    the ordinary coherence [-]: where noise sits on the response H1 reads low, where it
+    sits on the force H2 reads high (Ewins sec. 4.5); ``H1 / H2`` is the coherence."""
+    av, chans = r.average, _responses(r)
+    f = av["frequency_hz"]
+    sec = r.section_attrs
+    band = (f >= float(sec.get("min_frequency_hz", 0.0))) & \
+           (f <= float(sec.get("max_frequency_hz", np.inf)))
+    fig = Figure(figsize=(10, 5.6), dpi=DPI, layout="constrained")
+    ax_h, ax_c = fig.subplots(2, 1, sharex=True, height_ratios=[3, 1.3])
+    for k, ch in enumerate(chans):
+        ax_h.semilogy(f[band], np.abs(av["H1"][k][band]), lw=1.0, color=f"C{2 * k}",
+                      label=f"|H1| {ch['dof_id']}")
+        ax_h.semilogy(f[band], np.abs(av["H2"][k][band]), lw=0.9, ls="--",
+                      color=f"C{2 * k + 1}", label=f"|H2| {ch['dof_id']}")
+        ax_c.plot(f[band], av["coherence"][k][band], lw=0.8, color=f"C{2 * k}",
+                  label=f"coherence {ch['dof_id']}")
+    ax_h.set_ylabel("|H| [(m/s^2)/N]")
+    ax_h.set_title(f"{r.test}: H1 and H2 of the run average, / "
+                   f"{sec['excitation_dof_id']}", fontsize=10)
+    ax_h.legend(fontsize=7, loc="lower right", ncols=max(1, len(chans)))
+    ax_c.set_ylim(0, 1.05)
+    ax_c.set_ylabel("coherence [-]")
+    ax_c.set_xlabel("frequency [Hz]")
+    for ax in (ax_h, ax_c):
+        ax.grid(True, which="both", lw=0.3, alpha=0.5)
+    return fig
+
+
+def _first_accepted(r):
+    """(run, hit index) of the first accepted hit of a full file, or None."""
+    for run in r.runs:
+        ok = np.flatnonzero(np.asarray(run.accepted, bool))
+        if ok.size:
+            return run, int(ok[0])
+    return None
+
+
+def _records_figure(r, run, h: int) -> Figure:
+    """One accepted hit: its force record [N] with the force window [-] (the pulse, zoomed),
+    and its response records [m/s^2] over the whole record with the exponential window
+    [-] overlaid, each window on a second axis; then the windowed response."""
+    t = run.time_s
+    sec = r.section_attrs
+    t_lo, t_hi = _force_window_s(r)
+    chans = _responses(r)
+    fig = Figure(figsize=(10, 7.2), dpi=DPI, layout="constrained")
+    ax_f, ax_r, ax_w = fig.subplots(3, 1)
+    sel = (t >= t_lo) & (t <= max(t_hi, t_lo + 1.2 * float(sec["force_window_s"])))
+    ax_f.plot(1e3 * t[sel], run.force_n[h][sel], color="tab:blue", lw=0.9, label="force")
+    ax_f.set_ylabel("force [N]")
+    ax_f.set_xlabel("time from record start [ms]")
+    tw = ax_f.twinx()
+    tw.plot(1e3 * t[sel], run.window_force[sel], color="k", lw=0.8, ls="--",
+            label="force window")
+    tw.set_ylim(0, 1.1)
+    tw.set_ylabel("window [-]")
+    ax_f.set_title(f"{_run_name(run)} hit {h + 1}: force record and force window "
+                   f"({1e3 * float(sec['force_window_s']):g} ms)", fontsize=10)
+    ax_f.legend(fontsize=7, loc="upper right")
+    tw.legend(fontsize=7, loc="center right")
+    tau = float(sec["exponential_tau_s"])
+    for k, ch in enumerate(chans):
+        y = run.response_ms2[h, k]
+        ax_r.plot(t, y, lw=0.5, color=f"C{k}", label=f"response {ch['dof_id']}")
+        ax_w.plot(t, run.window_response * y, lw=0.5, color=f"C{k}",
+                  label=f"windowed {ch['dof_id']}")
+    for ax in (ax_r, ax_w):
+        ax.set_ylabel("acceleration [m/s^2]")
+        ax.set_xlabel("time from record start [s]")
+        ax.legend(fontsize=7, loc="upper right")
+    tr = ax_r.twinx()
+    tr.plot(t, run.window_response, color="k", lw=0.8, ls="--",
+            label="exponential window" if np.isfinite(tau) else "response window")
+    tr.set_ylim(0, 1.1)
+    tr.set_ylabel("window [-]")
+    tr.legend(fontsize=7, loc="center right")
+    ax_r.set_title("response time history of the hit, with the response window"
+                   + (f" (exponential, tau {tau:g} s)" if np.isfinite(tau) else ""),
+                   fontsize=10)
+    ax_w.set_title("the response as the FRF sees it (window applied)", fontsize=10)
+    for ax in (ax_f, ax_r, ax_w):
+        ax.grid(True, lw=0.3, alpha=0.5)
+    return fig
+
+
 #: marker and colour of each rejection reason in the hit figure, in the reasons' sorted order
 REJECT_STYLES = tuple(zip("xs^Dv*", ("tab:red", "tab:orange", "tab:purple", "tab:brown",
                                      "tab:pink", "tab:olive")))
@@ -492,6 +579,17 @@ def write_report(h5_path, out_dir, unwrapped_phase: bool = False) -> list[Path]:
             p = out / "force_hits.png"
             _force_figure(r).savefig(p)
             images.append((p, "force pulses and spectra of every hit"))
+            first = _first_accepted(r)
+            if first is not None:
+                p = out / "hit_records.png"
+                _records_figure(r, *first).savefig(p)
+                images.append((p, f"one accepted hit ({_run_name(first[0])}, hit "
+                                  f"{first[1] + 1}): force and response records with the "
+                                  f"force and response windows"))
+        if r.average and "H2" in r.average:
+            p = out / "h1_h2.png"
+            _h1_h2_figure(r).savefig(p)
+            images.append((p, "H1 and H2 of the run average, with the coherence"))
         p = out / "hits.png"
         _hits_figure(r).savefig(p)
         images.append((p, "hit acceptance"))
