@@ -131,3 +131,26 @@ def test_h1_h2_figure_draws_the_stored_estimates_whose_ratio_is_the_coherence(te
     assert resp == pytest.approx(run.response_ms2[h, 0])
     windowed = axes[2].get_lines()[0].get_ydata()
     assert windowed == pytest.approx(run.window_response * run.response_ms2[h, 0])
+
+
+def test_survey_frf_overview_sums_every_stored_frf(survey_page, tmp_path):
+    from hammerlab.export.survey_plots import frf_overview_figure
+    h5, page = survey_page
+    assert 'src="frf_overview.png"' in page.read_text()
+    with h5py.File(h5, "r") as f:
+        H = f["survey/frf/H1"][...]
+        C = f["survey/frf/coherence"][...]
+        fr = f["survey/frf/frequency_hz"][...]
+        ind_f = f["survey/identification/diagram/indicator_frequency_hz"][...]
+        ind = f["survey/identification/diagram/mode_indicator"][...]
+    fig = frf_overview_figure(fr, H, C, (20.0, 1100.0), title="t", indicator_hz=ind_f,
+                              indicator=ind)
+    ax_h, ax_m, ax_c = fig.axes[:3]
+    sel = (fr >= 20.0) & (fr <= 1100.0)
+    lines = ax_h.get_lines()
+    assert len(lines) == H.shape[0] * H.shape[1] + 2            # each FRF, the sum, a key
+    assert lines[-2].get_ydata() == pytest.approx(np.abs(H).sum(axis=(0, 1))[sel])
+    assert ax_c.get_images()[0].get_array().shape == (H.shape[0] * H.shape[1], sel.sum())
+    for ln, curve in zip(ax_m.get_lines(), ind):
+        assert ln.get_ydata() == pytest.approx(curve)
+    assert (page.parent / "frf_overview.png").read_bytes()[:4] == b"\x89PNG"

@@ -95,14 +95,19 @@ def test_report_module_reads_the_file_alone():
             mods |= {a.name.split(".")[0] for a in node.names}
         elif isinstance(node, ast.ImportFrom):
             if node.level:
-                assert (node.level, node.module) == (2, "outputs") or (
+                assert (node.level, node.module) in ((2, "outputs"), (2, "frf.checks")) or (
                     node.level == 1 and node.module in ("hdf5.codec", "hdf5.reader",
                                                         "hdf5.layout", "frfplot", "formatting",
-                                                        "stabilization_plot", "page_style")), \
+                                                        "stabilization_plot", "page_style",
+                                                        "checks_html")), \
                     f"report imports hammerlab code beyond the HDF5 codec: {node.module}"
                 continue
             mods.add(node.module.split(".")[0])
     assert mods <= REPORT_MAY_IMPORT
+    # the checks it shows (plain arrays in) import no hammerlab code at all
+    for rel in ("frf/checks.py", "export/checks_html.py"):
+        t = ast.parse((ROOT / "hammerlab" / rel).read_text())
+        assert not [n for n in ast.walk(t) if isinstance(n, ast.ImportFrom) and n.level], rel
     # the folder writer it uses imports no model code either
     outputs = ast.parse((ROOT / "hammerlab" / "outputs.py").read_text())
     assert {n.module for n in ast.walk(outputs) if isinstance(n, ast.ImportFrom) and n.level} \

@@ -26,7 +26,8 @@ from ..structure.inertia import point_jacobian
 
 __all__ = ["ShapeView", "DISPLAY_FRACTION", "PROJECTIONS", "point_motion", "views_for",
            "view_from_result", "view_from_stored", "plot_mac", "plot_shapes",
-           "plot_reciprocity"]
+           "plot_reciprocity", "plot_frf_overview",
+           "frf_overview_figure"]
 
 DPI = 110
 #: the largest displacement of a drawn mode, as a fraction of the stage's extent
@@ -266,3 +267,57 @@ def plot_reciprocity(rec, magnitudes, path, *, title: str) -> Path:
         ax.grid(True, which="both", lw=0.3, alpha=0.5)
     fig.savefig(path)
     return Path(path)
+
+
+def plot_frf_overview(frequency_hz, H1, coherence, band_hz, path, **kw) -> Path:
+    """Draw `frf_overview_figure` (same arguments, keywords) into ``path``."""
+    frf_overview_figure(frequency_hz, H1, coherence, band_hz, **kw).savefig(path)
+    return Path(path)
+
+
+def frf_overview_figure(frequency_hz, H1, coherence, band_hz, *, title: str,
+                        indicator_hz=None, indicator=None, mode_hz=()) -> Figure:
+    """The survey's FRFs at a glance, over the analysis band: every |H| overlaid (thin)
+    with their sum (the sum of |H| over all FRFs, bold), the complex mode indicator
+    (CMIF: the singular values of the FRF matrix per line, as the identification stored
+    it; its peaks are the modes), and the coherence of every FRF as a map (FRF x
+    frequency, colour 0..1), with the identified modes marked. ``H1`` and ``coherence``
+    (outputs x references x lines), (m/s^2)/N and 1."""
+    f = np.asarray(frequency_hz, float)
+    sel = (f >= band_hz[0]) & (f <= band_hz[1])
+    H = np.abs(np.asarray(H1)).reshape(-1, f.size)[:, sel]
+    C = np.asarray(coherence, float).reshape(-1, f.size)[:, sel]
+    fb = f[sel]
+    fig = Figure(figsize=(10.0, 9.0), dpi=DPI, layout="constrained")
+    ax_h, ax_m, ax_c = fig.subplots(3, 1, sharex=True, height_ratios=[3, 2, 2])
+    for row in H:
+        ax_h.semilogy(fb, row, lw=0.3, color="0.6", alpha=0.6)
+    ax_h.semilogy(fb, H.sum(axis=0), lw=1.3, color="tab:blue",
+                  label=f"sum of |H| over the {H.shape[0]} FRFs")
+    ax_h.plot([], [], lw=0.6, color="0.6", label="each FRF")
+    ax_h.set_ylabel("|H| [(m/s^2)/N]")
+    ax_h.legend(fontsize=7, loc="lower right")
+    ax_h.set_title(title, fontsize=10)
+    if indicator is not None and indicator_hz is not None and np.size(indicator):
+        ind = np.atleast_2d(np.asarray(indicator, float))
+        cmif = ind.shape[0] > 1             # one curve: the identification's sum of |H|
+        for k, curve in enumerate(ind):
+            ax_m.semilogy(indicator_hz, curve, lw=0.9, color=f"C{k}",
+                          label=f"singular value {k + 1}" if cmif else "sum of |H|")
+        ax_m.legend(fontsize=7, loc="lower right")
+        ax_m.set_ylabel(("CMIF" if cmif else "mode indicator") + " [(m/s^2)/N]")
+    else:
+        ax_m.text(0.5, 0.5, "no mode indicator stored", transform=ax_m.transAxes,
+                  ha="center", va="center")
+    im = ax_c.imshow(C, aspect="auto", origin="lower", vmin=0, vmax=1, cmap="viridis",
+                     extent=(fb[0], fb[-1], 0.5, C.shape[0] + 0.5), interpolation="nearest")
+    fig.colorbar(im, ax=ax_c, label="coherence [-]", shrink=0.9)
+    ax_c.set_ylabel("FRF (output x reference) [-]")
+    ax_c.set_xlabel("frequency [Hz]")
+    for fm in mode_hz:
+        if band_hz[0] <= fm <= band_hz[1]:
+            for ax in (ax_h, ax_m):
+                ax.axvline(fm, color="tab:red", lw=0.5, ls=":")
+    for ax in (ax_h, ax_m):
+        ax.grid(True, which="both", lw=0.3, alpha=0.5)
+    return fig

@@ -29,7 +29,8 @@ from .report import PAGE_STYLE, _html_table, doubt_note
 from ..frf.checks import survey_checks
 from .stabilization_plot import plot_stabilization
 from ..outputs import staged
-from .survey_plots import (DISPLAY_FRACTION, plot_mac, plot_reciprocity, plot_shapes,
+from .survey_plots import (DISPLAY_FRACTION, plot_frf_overview, plot_mac,
+                           plot_reciprocity, plot_shapes,
                            point_motion, view_from_stored)
 
 __all__ = ["write_survey_report", "ANIMATION_PERIOD_S", "isometric"]
@@ -332,7 +333,20 @@ def write_survey_report(h5_path, out_dir) -> list[Path]:
         model = [f"{int(j)}: {model_f[int(j) - 1]:.1f} Hz" for j in model_no]
         name = str(s.attrs["survey"])
         view = view_from_stored(s)
+        frf = sv["frf"]
         images = [
+            (plot_frf_overview(frf["frequency_hz"], frf["H1"], frf["coherence"],
+                               (float(sv["attrs"]["min_frequency_hz"]),
+                                float(sv["attrs"]["max_frequency_hz"])),
+                               out / "frf_overview.png",
+                               title=f"{name}: all {np.asarray(frf['H1']).shape[0]} x "
+                                     f"{np.asarray(frf['H1']).shape[1]} FRFs, their sum, the "
+                                     f"CMIF and the coherence",
+                               indicator_hz=diagram.indicator_frequency_hz,
+                               indicator=diagram.mode_indicator,
+                               mode_hz=[r["frequency_hz"] for r in modes]),
+             "every FRF's magnitude and their sum, the complex mode indicator of the FRF "
+             "matrix and every FRF's coherence, with the identified modes"),
             (plot_mac(sv["correlation"]["mac"], test, model, out / "mac.png",
                       title=f"{name}: MAC of the measured shapes against the model's modes",
                       xlabel="model mode", ylabel="test mode"),
