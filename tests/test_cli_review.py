@@ -64,8 +64,8 @@ def test_report_draws_pngs_and_a_page_from_the_file(h5file, tmp_path):
     res = CliRunner().invoke(cli, ["report", str(h5file), "--out", str(out)])
     assert res.exit_code == 0, res.output
     names = sorted(p.name for p in out.iterdir())
-    assert names == ["force_hits.png", "frf_ch01.png", "hits.png", "index.html",
-                     "stabilization.png"]
+    assert names == ["force_hits.png", "frf_ch01.png", "h1_h2.png", "hit_records.png",
+                     "hits.png", "index.html", "stabilization.png"]
     for png in out.glob("*.png"):
         assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
         assert png.stat().st_size > 20_000
