@@ -17,7 +17,8 @@ DRIVING_HEADERS = {"mode": "mode", "frequency_hz": "resonance line [Hz]",
                    "imag_accelerance": "Im H [(m/s^2)/N]",
                    "imag_residue": "Im residue [m/(N s)]", "peaks": "peaks here",
                    "antiresonance_hz": "next anti-resonance [Hz]",
-                   "antiresonance_depth_db": "its depth [dB]", "antiresonance_ok": "deep enough"}
+                   "antiresonance_depth_db": "its depth [dB]",
+                   "antiresonance_ok": "anti-resonance found"}
 
 
 def _table(rows, headers) -> str:
@@ -72,7 +73,7 @@ def driving_html(dp) -> str:
     """One driving point: the verdicts in a sentence, the table per resonance."""
     rows = [{"mode": str(r.mode), "frequency_hz": f"{r.frequency_hz:g}",
              "imag_accelerance": f"{r.imag_accelerance:+.3g}",
-             "imag_residue": _opt(r.imag_residue, "+.3g"), "peaks": _opt(r.peaks, ""),
+             "imag_residue": _opt(r.imag_residue, "+.3g"), "peaks": "yes" if r.peaks else "no",
              "antiresonance_hz": _opt(r.antiresonance_hz, "g"),
              "antiresonance_depth_db": _opt(r.antiresonance_depth_db, ".1f"),
              "antiresonance_ok": _opt(r.antiresonance_ok, "")} for r in dp.resonances]
