@@ -11,8 +11,13 @@ what a reviewer sees is what the file holds. It writes into ``out_dir``:
   and their amplitude spectra ``dt |rfft(w x)|`` with the stored force window
   (`StoredRun.force_amplitude`: `hammerlab.frf.estimators.force_amplitude` of the stored
   records);
+* ``hit_records.png`` (a full file): the first accepted hit's force record with the force
+  window, its response time history with the response (exponential) window, and the
+  windowed response;
+* ``h1_h2.png``: |H1| and |H2| of the run average with the coherence;
 * ``hits.png``: peak force and contact duration per hit, accepted or rejected, by run;
-* ``index.html``: the key settings, the three figures, the comparison and summary tables, and
+* ``index.html``: the key settings (whether the test is a driving point, and if so its
+  checks, `frf.checks.driving_point`), the figures, the comparison and summary tables, and
   the FRF synthesis of the identified model per FRF (its correlation and error; the
   FRF figures draw the synthesis over the measured H1), or why there is none (peak
   picking has no modal model).

@@ -4,7 +4,10 @@ view of every mode.
 `write_survey_report(h5_path, out_dir)` reads the survey file (`hdf5.survey.read_survey`:
 no config, no model code) and writes into ``out_dir``: ``mac.png``, ``automac.png``,
 ``shapes.png``, ``stabilization.png`` (the figures ``hammerlab run survey`` draws, from the
-same arrays) and ``index.html`` with the survey's settings, the modes, the paper's table
+same arrays), ``frf_overview.png`` (every FRF's magnitude, their sum, the stored CMIF, a
+coherence map), ``reciprocity.png`` per reciprocal pair (`survey_plots.plot_reciprocity`)
+and ``index.html`` with the survey's settings, the modes, the reciprocity and
+driving-point checks (`frf.checks.survey_checks` of the stored FRFs), the paper's table
 by the survey alone, the visible model modes, the observability of each body, the
 measurements, and per mode a small animation.
 
