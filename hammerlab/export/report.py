@@ -11,8 +11,13 @@ what a reviewer sees is what the file holds. It writes into ``out_dir``:
   and their amplitude spectra ``dt |rfft(w x)|`` with the stored force window
   (`StoredRun.force_amplitude`: `hammerlab.frf.estimators.force_amplitude` of the stored
   records);
+* ``hit_records.png`` (a full file): the first accepted hit's force record with the force
+  window, its response time history with the response (exponential) window, and the
+  windowed response;
+* ``h1_h2.png``: |H1| and |H2| of the run average with the coherence;
 * ``hits.png``: peak force and contact duration per hit, accepted or rejected, by run;
-* ``index.html``: the key settings, the three figures, the comparison and summary tables, and
+* ``index.html``: the key settings (whether the test is a driving point, and if so its
+  checks, `frf.checks.driving_point`), the figures, the comparison and summary tables, and
   the FRF synthesis of the identified model per FRF (its correlation and error; the
   FRF figures draw the synthesis over the measured H1), or why there is none (peak
   picking has no modal model).
@@ -30,7 +35,9 @@ import numpy as np
 import yaml
 from matplotlib.figure import Figure
 
+from .checks_html import driving_html
 from .formatting import display_headers, display_rows
+from ..frf.checks import driving_point, survey_pairs
 from .page_style import PAGE_STYLE as _PAGE_STYLE
 from .frfplot import FRFView, build_frf_view, draw_frf
 from .hdf5.reader import read_result
@@ -154,6 +161,93 @@ def _force_figure(r) -> Figure:
     ax_f.set_xlim(0, float(sec["bandwidth_hz"]))
     for ax in (ax_t, ax_f):
         ax.grid(True, which="both", lw=0.3, alpha=0.5)
+    return fig
+
+
+def _h1_h2_figure(r) -> Figure:
+    """|H1| and |H2| of the run average (log, (m/s^2)/N) of every response channel, with
+    the ordinary coherence [-]: where noise sits on the response H1 reads low, where it
+    sits on the force H2 reads high (Ewins sec. 4.5); ``H1 / H2`` is the coherence."""
+    av, chans = r.average, _responses(r)
+    f = av["frequency_hz"]
+    sec = r.section_attrs
+    band = (f >= float(sec.get("min_frequency_hz", 0.0))) & \
+           (f <= float(sec.get("max_frequency_hz", np.inf)))
+    fig = Figure(figsize=(10, 5.6), dpi=DPI, layout="constrained")
+    ax_h, ax_c = fig.subplots(2, 1, sharex=True, height_ratios=[3, 1.3])
+    for k, ch in enumerate(chans):
+        ax_h.semilogy(f[band], np.abs(av["H1"][k][band]), lw=1.0, color=f"C{2 * k}",
+                      label=f"|H1| {ch['dof_id']}")
+        ax_h.semilogy(f[band], np.abs(av["H2"][k][band]), lw=0.9, ls="--",
+                      color=f"C{2 * k + 1}", label=f"|H2| {ch['dof_id']}")
+        ax_c.plot(f[band], av["coherence"][k][band], lw=0.8, color=f"C{2 * k}",
+                  label=f"coherence {ch['dof_id']}")
+    ax_h.set_ylabel("|H| [(m/s^2)/N]")
+    ax_h.set_title(f"{r.test}: H1 and H2 of the run average, / "
+                   f"{sec['excitation_dof_id']}", fontsize=10)
+    ax_h.legend(fontsize=7, loc="lower right", ncols=max(1, len(chans)))
+    ax_c.set_ylim(0, 1.05)
+    ax_c.set_ylabel("coherence [-]")
+    ax_c.set_xlabel("frequency [Hz]")
+    for ax in (ax_h, ax_c):
+        ax.grid(True, which="both", lw=0.3, alpha=0.5)
+    return fig
+
+
+def _first_accepted(r):
+    """(run, hit index) of the first accepted hit of a full file, or None."""
+    for run in r.runs:
+        ok = np.flatnonzero(np.asarray(run.accepted, bool))
+        if ok.size:
+            return run, int(ok[0])
+    return None
+
+
+def _records_figure(r, run, h: int) -> Figure:
+    """One accepted hit: its force record [N] with the force window [-] (the pulse, zoomed),
+    and its response records [m/s^2] over the whole record with the exponential window
+    [-] overlaid, each window on a second axis; then the windowed response."""
+    t = run.time_s
+    sec = r.section_attrs
+    t_lo, t_hi = _force_window_s(r)
+    chans = _responses(r)
+    fig = Figure(figsize=(10, 7.2), dpi=DPI, layout="constrained")
+    ax_f, ax_r, ax_w = fig.subplots(3, 1)
+    sel = (t >= t_lo) & (t <= max(t_hi, t_lo + 1.2 * float(sec["force_window_s"])))
+    ax_f.plot(1e3 * t[sel], run.force_n[h][sel], color="tab:blue", lw=0.9, label="force")
+    ax_f.set_ylabel("force [N]")
+    ax_f.set_xlabel("time from record start [ms]")
+    tw = ax_f.twinx()
+    tw.plot(1e3 * t[sel], run.window_force[sel], color="k", lw=0.8, ls="--",
+            label="force window")
+    tw.set_ylim(0, 1.1)
+    tw.set_ylabel("window [-]")
+    ax_f.set_title(f"{_run_name(run)} hit {h + 1}: force record and force window "
+                   f"({1e3 * float(sec['force_window_s']):g} ms)", fontsize=10)
+    ax_f.legend(fontsize=7, loc="upper right")
+    tw.legend(fontsize=7, loc="center right")
+    tau = float(sec["exponential_tau_s"])
+    for k, ch in enumerate(chans):
+        y = run.response_ms2[h, k]
+        ax_r.plot(t, y, lw=0.5, color=f"C{k}", label=f"response {ch['dof_id']}")
+        ax_w.plot(t, run.window_response * y, lw=0.5, color=f"C{k}",
+                  label=f"windowed {ch['dof_id']}")
+    for ax in (ax_r, ax_w):
+        ax.set_ylabel("acceleration [m/s^2]")
+        ax.set_xlabel("time from record start [s]")
+        ax.legend(fontsize=7, loc="upper right")
+    tr = ax_r.twinx()
+    tr.plot(t, run.window_response, color="k", lw=0.8, ls="--",
+            label="exponential window" if np.isfinite(tau) else "response window")
+    tr.set_ylim(0, 1.1)
+    tr.set_ylabel("window [-]")
+    tr.legend(fontsize=7, loc="center right")
+    ax_r.set_title("response time history of the hit, with the response window"
+                   + (f" (exponential, tau {tau:g} s)" if np.isfinite(tau) else ""),
+                   fontsize=10)
+    ax_w.set_title("the response as the FRF sees it (window applied)", fontsize=10)
+    for ax in (ax_f, ax_r, ax_w):
+        ax.grid(True, lw=0.3, alpha=0.5)
     return fig
 
 
@@ -333,8 +427,11 @@ def doubt_note(rows, frequency_key: str, channel_key: str | None = None) -> str:
 def _settings(res) -> list[tuple[str, str]]:
     s, r = res.section_attrs, res.attrs
     tau = float(s["exponential_tau_s"])
+    driving = survey_pairs([str(s["excitation_dof_id"])],
+                           [c["dof_id"] for c in _responses(res)]).driving
     return [
         ("test", f"{res.test}: {s['description']}"),
+        ("driving point", "yes" if driving else "no"),
         ("excitation", f"{s['excitation_dof_id']}: {s['hammer_model']}, {s['hammer_tip']} tip, "
                        f"{1e3 * float(s['hammer_sensitivity_v_per_n']):.4g} mV/N"),
         ("responses", f"{', '.join(_str_list(s['response_dof_ids']))}: {s['sensor_model']}, "
@@ -366,6 +463,45 @@ ONE_FRF_MPC_NOTE = ("MPC is not shown: with one FRF the mode shape is a single n
 #: the summary's columns folded under its table (the long text: why a mode is doubtful,
 #: which the note above the figures gives too)
 SUMMARY_MORE_COLUMNS = ("channel", "peak_hz_mean", "doubt")
+
+
+def stored_driving_points(r) -> list:
+    """The driving-point checks (`frf.checks.driving_point`) of every response channel of
+    a `StoredResult` on the excitation's point and axis (its FRF taken as the response is
+    oriented), over the analysis band: at the pooled diagram's modes with their residues
+    (pLSCF), or at the summary's peaks of that channel (peak picking, no residues)."""
+    if not r.average:
+        return []
+    sec = r.section_attrs
+    chans = [c["dof_id"] for c in _responses(r)]
+    pairs = survey_pairs([str(sec["excitation_dof_id"])], chans).driving
+    band = (float(sec.get("min_frequency_hz", 0.0)), float(sec.get("max_frequency_hz", np.inf)))
+    diagram = getattr(r.identification, "diagram", None) if r.identification else None
+    out = []
+    for _, k, sign in pairs:
+        if diagram is not None and getattr(diagram, "residues", None) is not None:
+            f_modes = np.asarray(diagram.frequency_hz, float)
+            res = sign * np.asarray(diagram.residues)[k, 0]
+        else:
+            f_modes = np.array([m["peak_hz_mean"] for m in r.summary
+                                if m["channel"] == chans[k]], float)
+            res = None
+        out.append(driving_point(r.average["frequency_hz"], sign * r.average["H1"][k],
+                                 f_modes, r.average["coherence"][k], res, band,
+                                 dof=chans[k]))
+    return out
+
+
+def _driving_section(r) -> str:
+    """Whether the test is a driving point, and if so its checks."""
+    dps = stored_driving_points(r)
+    if not dps:
+        return ""
+    return ("<h2>Driving point</h2>\n<p>driving point: yes (the response "
+            + ", ".join(html.escape(d.dof) for d in dps) + " is on the excitation's point "
+            "and axis). Checks: Im H at every resonance and every residue of one sign, an "
+            "anti-resonance between resonances that peak, phase within 0..180 deg.</p>\n"
+            + "\n".join(driving_html(d) for d in dps))
 
 
 def _summary_section(r) -> str:
@@ -407,6 +543,7 @@ pre {{ background: #f6f6f6; padding: 0.5em; font-size: 0.8em; overflow-x: auto; 
 <div class="figures">
 {figs}
 </div>
+{_driving_section(r)}
 <h2>FRF synthesis of the identified modes</h2>
 {_synthesis_section(r)}
 <h2>All modes seen across the runs (summary)</h2>
@@ -447,6 +584,17 @@ def write_report(h5_path, out_dir, unwrapped_phase: bool = False) -> list[Path]:
             p = out / "force_hits.png"
             _force_figure(r).savefig(p)
             images.append((p, "force pulses and spectra of every hit"))
+            first = _first_accepted(r)
+            if first is not None:
+                p = out / "hit_records.png"
+                _records_figure(r, *first).savefig(p)
+                images.append((p, f"one accepted hit ({_run_name(first[0])}, hit "
+                                  f"{first[1] + 1}): force and response records with the "
+                                  f"force and response windows"))
+        if r.average and "H2" in r.average:
+            p = out / "h1_h2.png"
+            _h1_h2_figure(r).savefig(p)
+            images.append((p, "H1 and H2 of the run average, with the coherence"))
         p = out / "hits.png"
         _hits_figure(r).savefig(p)
         images.append((p, "hit acceptance"))

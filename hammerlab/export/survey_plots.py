@@ -25,7 +25,9 @@ from matplotlib.figure import Figure
 from ..structure.inertia import point_jacobian
 
 __all__ = ["ShapeView", "DISPLAY_FRACTION", "PROJECTIONS", "point_motion", "views_for",
-           "view_from_result", "view_from_stored", "plot_mac", "plot_shapes"]
+           "view_from_result", "view_from_stored", "plot_mac", "plot_shapes",
+           "plot_reciprocity", "plot_frf_overview",
+           "frf_overview_figure"]
 
 DPI = 110
 #: the largest displacement of a drawn mode, as a fraction of the stage's extent
@@ -219,3 +221,103 @@ def plot_mac(matrix, row_labels, col_labels, path, *, title: str, xlabel: str,
     ax.set_title(title, fontsize=9)
     fig.savefig(path)
     return Path(path)
+
+
+def plot_reciprocity(rec, magnitudes, path, *, title: str) -> Path:
+    """A reciprocal pair (`frf.checks.Reciprocity`): |H_ij| and |H_ji| overlaid (log,
+    (m/s^2)/N) with the modes marked, their level difference [dB] with the tolerance band
+    (lines with low coherence hatched), and both coherences [-]."""
+    f = rec.frequency_hz
+    fig = Figure(figsize=(9.0, 7.0), dpi=DPI, layout="constrained")
+    ax_m, ax_d, ax_c = fig.subplots(3, 1, sharex=True, height_ratios=[3, 2, 1.3])
+    a, b = magnitudes
+    ax_m.semilogy(f, a, lw=1.0, color="#1f77b4",
+                  label=f"H({rec.dof_i} / {rec.dof_j})")
+    ax_m.semilogy(f, b, lw=1.0, ls="--", color="#d62728",
+                  label=f"H({rec.dof_j} / {rec.dof_i})")
+    ax_m.set_ylabel("|H| [(m/s^2)/N]")
+    ax_m.legend(fontsize=7, loc="lower right")
+    ax_m.set_title(title, fontsize=9, pad=14)
+    d = np.where(np.isfinite(rec.difference_db), rec.difference_db, np.nan)
+    ax_d.plot(f, d, lw=0.9, color="black", label="20 log10(|H_ij| / |H_ji|)")
+    ax_d.axhspan(-rec.tolerance_db, rec.tolerance_db, color="#2ca02c", alpha=0.15,
+                 label=f"+-{rec.tolerance_db:g} dB")
+    ax_d.plot(f[rec.differs], d[rec.differs], ".", ms=2.5, color="#d62728",
+              label=f"outside, coherence >= {rec.min_coherence:g}")
+    ax_d.set_ylabel("difference [dB]")
+    ax_d.legend(fontsize=7, loc="upper right")
+    lim = float(np.nanmax(np.abs(d))) if np.isfinite(d).any() else 1.0
+    ax_d.set_ylim(-min(max(lim, 2.0), 30) * 1.1, min(max(lim, 2.0), 30) * 1.1)
+    ax_c.plot(f, rec.coherence_ij, lw=0.8, color="#1f77b4")
+    ax_c.plot(f, rec.coherence_ji, lw=0.8, ls="--", color="#d62728")
+    ax_c.axhline(rec.min_coherence, color="grey", lw=0.6, ls=":")
+    ax_c.set_ylim(0, 1.05)
+    ax_c.set_ylabel("coherence [-]")
+    ax_c.set_xlabel("frequency [Hz]")
+    for lo, hi in rec.spans(rec.low_coherence):
+        for ax in (ax_d, ax_c):
+            ax.axvspan(lo - 0.25, hi + 0.25, facecolor="none", edgecolor="grey",
+                       hatch="///", lw=0)
+    for m in rec.at_modes:
+        for ax in (ax_m, ax_d, ax_c):
+            ax.axvline(m.frequency_hz, color="grey", lw=0.5, ls=":")
+        ax_m.annotate(f"{m.mode}", (m.frequency_hz, 1.0), xycoords=("data", "axes fraction"),
+                      fontsize=6, ha="center", va="bottom")
+    for ax in (ax_m, ax_d, ax_c):
+        ax.grid(True, which="both", lw=0.3, alpha=0.5)
+    fig.savefig(path)
+    return Path(path)
+
+
+def plot_frf_overview(frequency_hz, H1, coherence, band_hz, path, **kw) -> Path:
+    """Draw `frf_overview_figure` (same arguments, keywords) into ``path``."""
+    frf_overview_figure(frequency_hz, H1, coherence, band_hz, **kw).savefig(path)
+    return Path(path)
+
+
+def frf_overview_figure(frequency_hz, H1, coherence, band_hz, *, title: str,
+                        indicator_hz=None, indicator=None, mode_hz=()) -> Figure:
+    """The survey's FRFs at a glance, over the analysis band: every |H| overlaid (thin)
+    with their sum (the sum of |H| over all FRFs, bold), the complex mode indicator
+    (CMIF: the singular values of the FRF matrix per line, as the identification stored
+    it; its peaks are the modes), and the coherence of every FRF as a map (FRF x
+    frequency, colour 0..1), with the identified modes marked. ``H1`` and ``coherence``
+    (outputs x references x lines), (m/s^2)/N and 1."""
+    f = np.asarray(frequency_hz, float)
+    sel = (f >= band_hz[0]) & (f <= band_hz[1])
+    H = np.abs(np.asarray(H1)).reshape(-1, f.size)[:, sel]
+    C = np.asarray(coherence, float).reshape(-1, f.size)[:, sel]
+    fb = f[sel]
+    fig = Figure(figsize=(10.0, 9.0), dpi=DPI, layout="constrained")
+    ax_h, ax_m, ax_c = fig.subplots(3, 1, sharex=True, height_ratios=[3, 2, 2])
+    for row in H:
+        ax_h.semilogy(fb, row, lw=0.3, color="0.6", alpha=0.6)
+    ax_h.semilogy(fb, H.sum(axis=0), lw=1.3, color="tab:blue",
+                  label=f"sum of |H| over the {H.shape[0]} FRFs")
+    ax_h.plot([], [], lw=0.6, color="0.6", label="each FRF")
+    ax_h.set_ylabel("|H| [(m/s^2)/N]")
+    ax_h.legend(fontsize=7, loc="lower right")
+    ax_h.set_title(title, fontsize=10)
+    if indicator is not None and indicator_hz is not None and np.size(indicator):
+        ind = np.atleast_2d(np.asarray(indicator, float))
+        cmif = ind.shape[0] > 1             # one curve: the identification's sum of |H|
+        for k, curve in enumerate(ind):
+            ax_m.semilogy(indicator_hz, curve, lw=0.9, color=f"C{k}",
+                          label=f"singular value {k + 1}" if cmif else "sum of |H|")
+        ax_m.legend(fontsize=7, loc="lower right")
+        ax_m.set_ylabel(("CMIF" if cmif else "mode indicator") + " [(m/s^2)/N]")
+    else:
+        ax_m.text(0.5, 0.5, "no mode indicator stored", transform=ax_m.transAxes,
+                  ha="center", va="center")
+    im = ax_c.imshow(C, aspect="auto", origin="lower", vmin=0, vmax=1, cmap="viridis",
+                     extent=(fb[0], fb[-1], 0.5, C.shape[0] + 0.5), interpolation="nearest")
+    fig.colorbar(im, ax=ax_c, label="coherence [-]", shrink=0.9)
+    ax_c.set_ylabel("FRF (output x reference) [-]")
+    ax_c.set_xlabel("frequency [Hz]")
+    for fm in mode_hz:
+        if band_hz[0] <= fm <= band_hz[1]:
+            for ax in (ax_h, ax_m):
+                ax.axvline(fm, color="tab:red", lw=0.5, ls=":")
+    for ax in (ax_h, ax_m):
+        ax.grid(True, which="both", lw=0.3, alpha=0.5)
+    return fig
