@@ -47,4 +47,10 @@ def main() -> None:
         signal.signal(signal.SIGINT, signal.SIG_IGN)
         print("hammerlab: aborted", file=sys.stderr)
         sys.exit(130)
-    cli_main()
+    try:
+        cli_main()
+    except KeyboardInterrupt:   # one that came while the command was leaving: exit 130 too
+        import signal
+        from .cli import aborted
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+        aborted()

@@ -30,6 +30,9 @@ ABORTED = "hammerlab: aborted"
 RESEND_S = 0.05
 #: set once a SIGINT came (`_on_interrupt`)
 _INTERRUPTED: list = []
+#: set once `aborted` has said its line (a later interrupt while the process leaves says
+#: nothing more: `hammerlab.entry`)
+_SAID: list = []
 
 
 def _on_interrupt(signum, frame):
@@ -167,5 +170,7 @@ def aborted() -> None:
     """The one line of an interrupted command, exit code 130 (128 + SIGINT). A second
     Ctrl-C while it leaves is ignored: the line stays the only one."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
-    click.echo(ABORTED, err=True)
+    if not _SAID:
+        _SAID.append(True)
+        click.echo(ABORTED, err=True)
     sys.exit(130)
