@@ -121,7 +121,7 @@ def identify_stored(stored, method: str, band_hz, max_order: int, *, select_hz=N
     ``select_hz`` or ``poles_rad_s``: the user's pick for the wide-band method
     (`identification.identify_test`; raises `identification.manual.PickError`)."""
     from ..virtual_test.chain import identify
-    from ..virtual_test.summary import partners_and_doubts
+    from ..virtual_test.summary import estimate_fields, partners_and_doubts
     settings = stored_settings(stored, method, band_hz, max_order, select_hz=select_hz,
                                poles_rad_s=poles_rad_s)
     found = identify([r.frf for r in stored.runs], stored_pooled(stored), settings)
@@ -137,12 +137,7 @@ def identify_stored(stored, method: str, band_hz, max_order: int, *, select_hz=N
     rows = []
     for e, j, d in zip(estimates, part, doubts):
         near = j is not None
-        rows.append({"frequency_hz": float(e.frequency_hz),
-                     "frequency_hz_std": float(e.frequency_hz_std),
-                     "damping_ratio": float(e.damping_ratio),
-                     "damping_ratio_std": float(e.damping_ratio_std),
-                     "mpc": None if e.mpc is None else float(e.mpc), "n_runs": int(e.n_runs),
-                     "channel": channels[e.channel], "method": method, "selection": selection,
+        rows.append({**estimate_fields(e, channels[e.channel], method, selection),
                      "model_mode": j + 1 if near else None,
                      "model_mode_hz": float(fm[j]) if near else None,
                      "model_error_hz": float(e.frequency_hz - fm[j]) if near else None,

@@ -335,6 +335,10 @@ class PlotWorker:
         # child that reads only after its imports) then fails at once instead of waiting
         if self.pid is not None:
             self._proc.terminate()
+        return self._reap()
+
+    def _reap(self) -> int:
+        """The jobs' hand-off joined, the pipe closed, the child's exit code (`wait`)."""
         if self._sender is not None:
             self._sender.join()
             self._sender = None
@@ -348,11 +352,7 @@ class PlotWorker:
         code once reaped."""
         if self.pid is not None and self._proc.exitcode is None:
             self._proc.terminate()
-        if self._sender is not None:
-            self._sender.join()
-            self._sender = None
-        self._close()
-        return self.wait()
+        return self._reap()
 
     def wait(self) -> int:
         """The child's exit code (`multiprocessing.Process.exitcode`: ``-N`` if signal N

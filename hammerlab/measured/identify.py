@@ -50,6 +50,7 @@ def identify_measured(frfs, *, method: str, band_hz, max_order: int,
     from ..identification.doubt import judge
     from ..identification.synthesis import frf_synthesis
     from ..virtual_test.chain import IdentifySettings, identify
+    from ..virtual_test.summary import estimate_fields
     if method == "peaks" and frfs.pooled.coherence is None:
         raise InputError("peak picking needs the coherence and the number of averages "
                          "(--averages); the file gives none, use --method polymax",
@@ -67,12 +68,7 @@ def identify_measured(frfs, *, method: str, band_hz, max_order: int,
     for e in estimates:
         d = judge(mpc=e.mpc, n_channels=e.n_channels, band_hz=e.band_hz,
                   candidates_hz=e.candidates_hz)
-        rows.append({"frequency_hz": float(e.frequency_hz),
-                     "frequency_hz_std": float(e.frequency_hz_std),
-                     "damping_ratio": float(e.damping_ratio),
-                     "damping_ratio_std": float(e.damping_ratio_std),
-                     "mpc": None if e.mpc is None else float(e.mpc), "n_runs": int(e.n_runs),
-                     "channel": labels[e.channel], "method": method, "selection": selection,
+        rows.append({**estimate_fields(e, labels[e.channel], method, selection),
                      "model_mode": None, "model_mode_hz": None, "model_error_hz": None,
                      "model_mode_label": None, "doubtful": d.doubtful, "doubt": d.text})
     comparison = None

@@ -222,3 +222,15 @@ def peaks_outside_band(spec, average) -> tuple:
                                       min_coherence=p.min_coherence):
                 out.append((c, float(pk["f_start"]), float(pk["coh"])))
     return tuple(out)
+
+
+def estimate_fields(e, channel: str, method: str, selection: str) -> dict:
+    """The identified columns of one mode estimate ``e`` (`ModeEstimate`) as a row of
+    ``hammerlab identify``'s table (units in `cli.identify.ROW_UNITS`): a stored test's
+    and a measured file's alike."""
+    return {"frequency_hz": float(e.frequency_hz),
+            "frequency_hz_std": float(e.frequency_hz_std),
+            "damping_ratio": float(e.damping_ratio),
+            "damping_ratio_std": float(e.damping_ratio_std),
+            "mpc": None if e.mpc is None else float(e.mpc), "n_runs": int(e.n_runs),
+            "channel": channel, "method": method, "selection": selection}
