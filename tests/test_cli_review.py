@@ -120,9 +120,11 @@ def test_export_writes_a_uff_pyuff_reads(h5file, tmp_path):
     res = CliRunner().invoke(cli, ["export", str(h5file), "--uff", str(target)])
     assert res.exit_code == 0, res.output
     types = list(pyuff.UFF(str(target)).get_set_types())
-    # Testlab's order (151, 164, 18, 15, 82), then modes; the run average's Gff and per
-    # channel H1, H2, coherence, Gyy, Gfy (tests/test_export_uff.py checks the rest)
-    assert types[:5] == [151, 164, 18, 15, 82] and 55 in types and types.count(58) == 1 + 5
+    # Testlab's order (151, 164, 18, 15), the same frames and nodes as 2420 and 2411 (what
+    # SDynPy reads), 82, then modes; the run average's Gff and per channel H1, H2,
+    # coherence, Gyy, Gfy (tests/test_export_uff.py checks the rest)
+    assert types[:7] == [151, 164, 18, 15, 2420, 2411, 82] and 55 in types and \
+        types.count(58) == 1 + 5
 
 
 @pytest.mark.parametrize("command", [["inspect"], ["report"], ["export", "--uff", "x.uff"]])
