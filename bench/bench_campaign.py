@@ -18,7 +18,7 @@ serially (``--workers 1``, in the runner's process) and on 2 local workers, and 
 2 workers, next mode, ..., Dask 1, Dask 2; ``--reps`` times over, every other rep in the
 reverse order), because the machine may be shared: a neighbour's load then slows the runs
 compared alike. Goal 3's baseline runs first in the plan (``--baseline``, default
-`BASELINE_REV`: the code issue 15 measured at 208 cases/min, 48 min for 10k cases),
+`BASELINE_REV`: the code measured at 208 cases/min, 48 min for 10k cases),
 extracted from this repository's history with
 ``git archive`` and run on 2 workers with its own defaults (it has no store modes and keeps
 every time record): the goal, 30 min where the baseline took 48, is a speed-up of at least
@@ -62,7 +62,7 @@ sweep:
       seed: {{distribution: uniform, low: 1, high: 1000000, integer: true}}
 """
 TARGET_CASES = 10_000
-#: goal 3's baseline: the code issue 15 measured at 208 cases/min (48 min for 10k cases), the
+#: goal 3's baseline: the code measured at 208 cases/min (48 min for 10k cases), the
 #: last commit of wave 1. Its throughput on this machine, in the same run, is the yardstick:
 #: 30 min on the issue's machine is 48/30 = 1.6x the baseline's cases/min here.
 BASELINE_REV = "31d883f8dd2a23c30169b5008da08d198235a2cd"
@@ -181,7 +181,7 @@ def main() -> None:
     ap.add_argument("--keep", default=None, help="keep the campaign folders here")
     ap.add_argument("--baseline", default=BASELINE_REV,
                     help="commit run as goal 3's baseline on 2 workers (default: the code "
-                         "issue 15 measured; 'none' to skip)")
+                         "measured at 208 cases/min; 'none' to skip)")
     ap.add_argument("--child", nargs=4, help=argparse.SUPPRESS)
     a = ap.parse_args()
     if a.child:

@@ -121,7 +121,7 @@ def main(argv=None):
 
     if not args.no_cli:
         import statistics
-        # issue 15's yardstick: a bare process importing the libraries a run needs
+        # the yardstick: a bare process importing the libraries a run needs
         import_line = "import numpy, scipy.linalg, h5py, matplotlib.pyplot"
         with tempfile.TemporaryDirectory() as out:
             def wall(cmd, env=None):

@@ -103,7 +103,7 @@ class Chain:
 
 @dataclass(frozen=True)
 class FrequencyRoute:
-    """The response of a stage with frequency-dependent stiffness, from its FRF (issue 16).
+    """The response of a stage with frequency-dependent stiffness, from its FRF.
 
     Modal superposition needs a constant K; with K(f) the exact response is the inverse
     transform of FRF x pulse spectrum. ``transfer`` holds the whole response chain
