@@ -15,6 +15,11 @@ TABLE_COLUMNS = ("channel", "peak_hz_mean", "peak_hz_std", "damping_ratio_mean",
                  "table_row", "table_experiment_hz", "error_pct", "shape_agrees",
                  "model_mode_hz", "model_error_hz", "model_mode_label", "doubtful", "doubt")
 
+#: the MPC cell of a one-FRF test, and the footnote saying why
+ONE_FRF_MARK = "\u2014"
+ONE_FRF_FOOTNOTE = (f"  MPC {ONE_FRF_MARK}: one FRF, so each mode's shape is one number and "
+                    f"its MPC is 1 whatever the mode (not a check)")
+
 
 def _overrides(runs, hits, seed, config_path) -> dict:
     o: dict = {}
@@ -264,7 +269,11 @@ def _run_all(specs, chains, out_root, carry, no_plots, phase, fmt, first_worker)
                        f"{result.ranges_v[0]:g} V / {result.ranges_v[1]:g} V")
             from ..virtual_test.result import SummaryRow
             headers = SummaryRow.headers()
-            click.echo(emit(rows, [(k, headers[k]) for k in TABLE_COLUMNS], "table"))
+            one_frf = len(spec.responses) == 1
+            shown = [dict(r, mpc=ONE_FRF_MARK) for r in rows] if one_frf else rows
+            click.echo(emit(shown, [(k, headers[k]) for k in TABLE_COLUMNS], "table"))
+            if one_frf:
+                click.echo(ONE_FRF_FOOTNOTE)
             if result.outside_band:
                 p = spec.processing
                 peaks = ", ".join(f"{f:.1f} Hz" + (f" ({spec.responses[c].dof_id})"

@@ -22,7 +22,8 @@ __all__ = ["run_survey_command", "write_survey_outputs", "SURVEY_OUTPUTS", "TABL
 SURVEY_OUTPUTS = {"modes.csv", "consistency.csv", "mac.png", "automac.png", "shapes.png",
                   "stabilization.png"}
 #: the columns the terminal table shows (headers from `SurveyModeRow`)
-TABLE_COLUMNS = ("mode", "frequency_hz", "frequency_hz_std", "damping_ratio", "mpc", "label",
+TABLE_COLUMNS = ("mode", "frequency_hz", "frequency_hz_std", "damping_ratio", "mpc", "mpd_deg",
+                 "complexity", "label",
                  "fit_residual", "model_mode_hz", "mac", "label_agrees", "table_row",
                  "error_pct", "shape_agrees", "doubtful", "doubt")
 

@@ -6,7 +6,9 @@
 * one column, one number of decimals: the most any of its rows supports
   (`column_decimals`), so the digits line up and no row loses the digits its std gives
   (416.670 +- 0.050 under 639.891 +- 0.002, not 416.67 +- 0.05);
-* damping is shown in %, as Testlab does (``damping_ratio`` 0.0117 -> ``1.17``);
+* damping is shown in %, as Testlab does (``damping_ratio`` 0.0117 -> ``1.17``), and a
+  shape's complexity too (a fraction of its energy, 0.0012 -> ``0.12``); a mean phase
+  deviation (deg) to 2 decimals;
 * yes/no for booleans, "-" where there is no value;
 * headers are words with their unit in brackets (``peak [Hz]``, ``damping [%]``).
 
@@ -92,6 +94,8 @@ _RULES = {
     "error_sim_pct": ("error vs sim [%]", "pct", None),
     "model_mode_hz": ("model [Hz]", "hz2", None),
     "model_error_hz": ("peak - model [Hz]", "hz_diff", "peak_hz_std"),
+    "mpd_deg": ("MPD [deg]", "fixed2", None),
+    "complexity": ("complexity [%]", "pct2", None),
 }
 
 
@@ -127,6 +131,10 @@ def display_rows(rows, columns) -> list[list[str]]:
                 cells.append(fmt_fixed(v, dec[c], signed=True))
             elif how == "hz0":
                 cells.append(fmt_fixed(v, 0))
+            elif how == "fixed2":
+                cells.append(fmt_fixed(v, 2))
+            elif how == "pct2":
+                cells.append(fmt_fixed(100 * v, 2))
             else:                                           # hz2
                 cells.append(fmt_fixed(v, 2))
         out.append(cells)

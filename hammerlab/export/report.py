@@ -333,7 +333,8 @@ COMPARISON_COLUMNS = ("channel", "table_row", "table_experiment_hz", "table_simu
                       "shape_agrees", "damping_ratio_mean", "model_mode", "model_mode_hz",
                       "model_mode_label")
 SUMMARY_COLUMNS = ("channel", "peak_hz_mean", "peak_hz_std", "damping_ratio_mean",
-                   "damping_ratio_std", "mpc", "n_runs", "doubtful", "table_row",
+                   "damping_ratio_std", "mpc", "mpd_deg", "complexity", "n_runs", "doubtful",
+                   "table_row",
                    "table_experiment_hz", "error_pct", "shape_agrees", "model_mode_hz",
                    "model_error_hz", "model_mode_label", "doubt")
 #: headers of the columns the display rules do not name (units where there are any)
@@ -454,10 +455,34 @@ def _settings(res) -> list[tuple[str, str]]:
     ]
 
 
-#: why a one-FRF test's summary has no MPC column
-ONE_FRF_MPC_NOTE = ("MPC is not shown: with one FRF the mode shape is a single number, so "
-                    "its phase collinearity is 1 whatever the mode (and the diagram's "
+#: why a one-FRF test's summary has no MPC, MPD or complexity column
+ONE_FRF_MPC_NOTE = ("MPC, MPD and complexity are not shown: with one FRF the mode shape is "
+                    "a single number, so its phase collinearity is 1 and its phase "
+                    "deviation and complexity 0 whatever the mode (and the diagram's "
                     "vector check does not apply).")
+#: the shape indicators of the summary computed from the stored shapes
+SHAPE_INDICATORS = ("mpd_deg", "complexity")
+
+
+def with_shape_indicators(r) -> list[dict]:
+    """The summary rows of a `StoredResult`, each with the mean phase deviation (deg) and
+    complexity (`modal_metrics`) of its mode's stored shape (the identification's modes
+    paired over the runs, ``identification/modes/shapes``, matched by frequency); None
+    where the file holds no shapes (peak picking)."""
+    from ..modal_metrics import complexity, mpd_deg
+    modes = getattr(r.identification, "modes", None) if r.identification else None
+    shapes = None if not modes else modes.get("shapes")
+    out = []
+    for row in r.summary:
+        row = dict(row)
+        row["mpd_deg"] = row["complexity"] = None
+        if shapes is not None and np.size(shapes):
+            f = np.asarray(modes["frequency_hz"], float)
+            k = int(np.argmin(np.abs(f - float(row["peak_hz_mean"]))))
+            psi = np.asarray(shapes)[:, k]
+            row["mpd_deg"], row["complexity"] = mpd_deg(psi), complexity(psi)
+        out.append(row)
+    return out
 
 
 #: the summary's columns folded under its table (the long text: why a mode is doubtful,
@@ -505,15 +530,15 @@ def _driving_section(r) -> str:
 
 
 def _summary_section(r) -> str:
-    """The summary table, one line a mode (the reasons for doubt folded under it); with one
-    FRF (one response) without the MPC column, which is trivially 1 there, and a sentence
-    saying so."""
+    """The summary table, one line a mode (the reasons for doubt folded under it), with
+    the MPC, MPD and complexity of each mode's shape; with one FRF (one response) without
+    them, which are trivially 1, 0 and 0 there, and a sentence saying so."""
     cols = tuple(c for c in SUMMARY_COLUMNS if c != "doubt")
     lead = ""
     if len(_responses(r)) == 1:
-        cols = tuple(c for c in cols if c != "mpc")
+        cols = tuple(c for c in cols if c not in ("mpc",) + SHAPE_INDICATORS)
         lead = f"<p>{html.escape(ONE_FRF_MPC_NOTE)}</p>\n"
-    table = _html_table(r.summary, cols, css_class="compact")
+    table = _html_table(with_shape_indicators(r), cols, css_class="compact")
     if any(row.get("doubt") for row in r.summary):
         table += ('\n<details class="more-columns"><summary>why doubtful, per mode</summary>\n'
                   + _html_table(r.summary, SUMMARY_MORE_COLUMNS) + "\n</details>")

@@ -24,7 +24,8 @@ from matplotlib.figure import Figure
 
 from ..structure.inertia import point_jacobian
 
-__all__ = ["ShapeView", "DISPLAY_FRACTION", "PROJECTIONS", "point_motion", "views_for",
+__all__ = ["ShapeView", "DISPLAY_FRACTION", "PROJECTIONS", "point_motion", "measured_motion",
+           "views_for",
            "view_from_result", "view_from_stored", "plot_mac", "plot_shapes",
            "plot_reciprocity", "plot_frf_overview",
            "frf_overview_figure"]
@@ -49,7 +50,10 @@ class ShapeView:
     body_ref_m: np.ndarray            # (n_bodies, 3) reference points (centres of mass)
     mode_titles: tuple
     rigid_q: np.ndarray               # (6 n_bodies, n_modes)
-    measured_points: tuple            # per mode... the points with a measured DOF (all modes)
+    measured_points: tuple            # the points with a measured DOF (every mode's)
+    dof_point: tuple = ()             # point index of each measured DOF
+    dof_direction: np.ndarray = None  # (n_dofs, 3) unit vector of each measured DOF
+    shapes: np.ndarray = None         # (n_dofs, n_modes) measured shapes, complex
 
 
 def point_motion(view: ShapeView, mode: int) -> np.ndarray:
@@ -59,6 +63,21 @@ def point_motion(view: ShapeView, mode: int) -> np.ndarray:
     out = np.zeros((len(view.point_names), 3))
     for k, (b, p) in enumerate(zip(view.point_body, view.xyz_m)):
         out[k] = point_jacobian(p - view.body_ref_m[b]) @ q[6 * b:6 * b + 6]
+    return out
+
+
+def measured_motion(view: ShapeView, mode: int) -> np.ndarray:
+    """(n_pts, 3) complex motion of every point in a mode as measured: the sum over the
+    point's measured DOFs of the shape's component times the DOF's direction (a point
+    moves only along its measured directions; a point without one stays still). Its
+    real part at phase ``w t`` is ``Re(U e^{i w t})``."""
+    out = np.zeros((len(view.point_names), 3), complex)
+    if view.shapes is None:
+        return out
+    psi = np.asarray(view.shapes)[:, mode]
+    for k, d, v in zip(view.dof_point, np.asarray(view.dof_direction, float), psi):
+        if k >= 0:
+            out[k] += v * d
     return out
 
 
@@ -91,7 +110,10 @@ def view_from_result(result) -> ShapeView:
         body_names=tuple(b.name for b in stage.bodies),
         body_ref_m=np.array([stage.reference_m(b.name) for b in stage.bodies]),
         mode_titles=tuple(_mode_title(r) for r in (row.as_dict() for row in result.rows)),
-        rigid_q=np.asarray(result.rigid_q), measured_points=measured)
+        rigid_q=np.asarray(result.rigid_q), measured_points=measured,
+        dof_point=tuple(idx.get(p, -1) for p, _ in result.outputs),
+        dof_direction=np.asarray(result.output_directions, float),
+        shapes=np.asarray(result.shapes))
 
 
 def view_from_stored(stored) -> ShapeView:
@@ -115,7 +137,12 @@ def view_from_stored(stored) -> ShapeView:
         body_ref_m=np.array([[b["x_m"], b["y_m"], b["z_m"]] for b in bodies]),
         mode_titles=tuple(_mode_title(r) for r in stored.survey["modes"]),
         rigid_q=np.asarray(stored.survey["shapes"]["rigid_motion"]),
-        measured_points=tuple(sorted(measured)))
+        measured_points=tuple(sorted(measured)),
+        dof_point=tuple(names.index(d["point"]) if d["point"] in names else -1
+                        for d in stored.survey["dofs"]),
+        dof_direction=np.array([[d["dx"], d["dy"], d["dz"]] for d in stored.survey["dofs"]],
+                               float).reshape(-1, 3),
+        shapes=np.asarray(stored.survey["shapes"]["measured"]))
 
 
 def _mode_title(row: dict) -> str:

@@ -34,22 +34,25 @@ from .stabilization_plot import plot_stabilization
 from ..outputs import staged
 from .survey_plots import (DISPLAY_FRACTION, plot_frf_overview, plot_mac,
                            plot_reciprocity, plot_shapes,
-                           point_motion, view_from_stored)
+                           measured_motion, point_motion, view_from_stored)
 
-__all__ = ["write_survey_report", "ANIMATION_PERIOD_S", "isometric"]
+__all__ = ["write_survey_report", "ANIMATION_PERIOD_S", "isometric", "view_project",
+           "animation_data"]
 
 ANIMATION_PERIOD_S = 1.6
-SVG_SIZE_PX = (340, 260)
+SVG_SIZE_PX = (400, 300)
+#: the share of the SVG's smaller side left free on each side of the structure
+ANIMATION_MARGIN = 0.08
 MODE_COLUMNS = ("mode", "frequency_hz", "frequency_hz_std", "damping_ratio",
-                "damping_ratio_std", "n_runs", "mpc", "doubtful", "label", "fit_residual",
-                "fit_residual_max", "model_mode", "model_mode_hz", "model_damping_ratio", "mac",
+                "damping_ratio_std", "n_runs", "mpc", "mpd_deg", "complexity", "doubtful",
+                "label", "fit_residual", "fit_residual_max", "model_mode", "model_mode_hz", "model_damping_ratio", "mac",
                 "label_agrees", "model_label", "table_row", "table_experiment_hz", "error_pct",
                 "shape_agrees", "doubt")
 #: the columns the page shows first (one line per mode, fits a 1280 px window); the rest
 #: (`MODE_MORE_COLUMNS`, with the mode number) fold under the table
 MODE_MAIN_COLUMNS = ("mode", "frequency_hz", "frequency_hz_std", "damping_ratio", "mpc",
-                     "doubtful", "label", "model_mode", "model_mode_hz", "mac", "table_row",
-                     "table_experiment_hz", "error_pct")
+                     "mpd_deg", "complexity", "doubtful", "label", "model_mode",
+                     "model_mode_hz", "mac", "table_row", "table_experiment_hz", "error_pct")
 MODE_MORE_COLUMNS = ("mode",) + tuple(c for c in MODE_COLUMNS if c not in MODE_MAIN_COLUMNS)
 #: headers of the columns the display rules do not name (units where there are any)
 HEADERS = {"mode": "mode", "n_runs": "runs", "mpc": "MPC [-]", "label": "measured shape",
@@ -73,6 +76,11 @@ HEADERS = {"mode": "mode", "n_runs": "runs", "mpc": "MPC [-]", "label": "measure
            "identified_std_hz": "identified std [Hz]"}
 
 
+#: the view the animations open in: azimuth and elevation (deg) of the isometric view
+VIEW_AZIMUTH_DEG = 45.0
+VIEW_ELEVATION_DEG = float(np.degrees(np.arcsin(1 / np.sqrt(3))))
+
+
 def isometric(xyz) -> np.ndarray:
     """(n, 3) global coordinates -> (n, 2) screen coordinates of an isometric view, y up:
     ``((x - y) cos 30, z - (x + y) sin 30)`` (the x axis towards the lower right, y
@@ -82,21 +90,20 @@ def isometric(xyz) -> np.ndarray:
     return np.column_stack([(p[:, 0] - p[:, 1]) * c, p[:, 2] - (p[:, 0] + p[:, 1]) * s])
 
 
-def _animation_data(view) -> list[dict]:
-    """Per mode: the wireframe's polylines as point indices, the points' screen positions
-    and screen displacements (px), in the SVG's frame."""
-    base = isometric(view.xyz_m)
-    lo, hi = base.min(axis=0), base.max(axis=0)
-    w, h = SVG_SIZE_PX
-    margin = 0.14
-    scale = min(w, h) * (1 - 2 * margin) / max(float(np.max(hi - lo)), 1e-9)
-    extent = float(np.max(np.ptp(view.xyz_m, axis=0)))
+def view_project(xyz, centre, azimuth_deg: float, elevation_deg: float) -> np.ndarray:
+    """(n, 3) global coordinates (m) -> (n, 2) screen coordinates (m, y up) of the view
+    from azimuth ``a`` and elevation ``e``, the rule of the page's script: relative to
+    ``centre``, ``h = x cos a - y sin a``, ``d = x sin a + y cos a`` (towards the viewer),
+    ``up = z cos e - d sin e``. At a = 45 deg, e = asin(1/sqrt 3) it is the isometric view
+    (`isometric`, up to a scale)."""
+    p = np.asarray(xyz, float) - np.asarray(centre, float)
+    a, e = np.radians(azimuth_deg), np.radians(elevation_deg)
+    h = p[:, 0] * np.cos(a) - p[:, 1] * np.sin(a)
+    d = p[:, 0] * np.sin(a) + p[:, 1] * np.cos(a)
+    return np.column_stack([h, p[:, 2] * np.cos(e) - d * np.sin(e)])
 
-    def to_px(xy):
-        return np.column_stack([w / 2 + scale * (xy[:, 0] - (lo[0] + hi[0]) / 2),
-                                h / 2 - scale * (xy[:, 1] - (lo[1] + hi[1]) / 2)])
 
-    base_px = to_px(base)
+def _polylines(view) -> list[list[int]]:
     lines = []
     for line in view.lines:
         cur = []
@@ -109,52 +116,223 @@ def _animation_data(view) -> list[dict]:
                 cur.append(int(k))
         if len(cur) > 1:
             lines.append(cur)
-    out = []
+    return lines
+
+
+def animation_data(view, node_numbers=None) -> dict:
+    """What the page's script draws (module doc), as plain lists: the points (m), their
+    names and node numbers, the trace lines, the view (size in px, scale in px/m, centre,
+    start azimuth and elevation in deg) and per mode the measured complex motion of every
+    point (``re``, ``im``: `survey_plots.measured_motion`) and its rigid-body fit
+    (``rigid``: `survey_plots.point_motion`), each with the scale (m per unit of the
+    shape) that draws its largest motion as DISPLAY_FRACTION of the stage's extent."""
+    xyz = np.asarray(view.xyz_m, float)
+    w, h = SVG_SIZE_PX
+    centre = 0.5 * (xyz.min(axis=0) + xyz.max(axis=0))
+    radius = max(float(np.max(np.linalg.norm(xyz - centre, axis=1))), 1e-9)
+    scale = min(w, h) * (1 - 2 * ANIMATION_MARGIN) / (2 * radius)
+    extent = float(np.max(np.ptp(xyz, axis=0)))
+    measured = set(view.measured_points)
+    nodes = (list(range(1, len(view.point_names) + 1)) if node_numbers is None
+             else [int(n) for n in node_numbers])
+    modes = []
     for m in range(len(view.mode_titles)):
-        u = point_motion(view, m)
-        peak = float(np.max(np.linalg.norm(u, axis=1))) if u.size else 0.0
-        s = DISPLAY_FRACTION * extent / peak if peak > 0 else 0.0
-        d = isometric(s * u) * scale * np.array([1.0, -1.0])
-        out.append({"id": f"anim-mode-{m + 1}", "base": np.round(base_px, 2).tolist(),
-                    "disp": np.round(d, 2).tolist(), "lines": lines})
-    return out
+        u = measured_motion(view, m)
+        peak = float(np.max(np.linalg.norm(np.abs(u), axis=1))) if u.size else 0.0
+        r = point_motion(view, m)
+        peak_r = float(np.max(np.linalg.norm(r, axis=1))) if r.size else 0.0
+        modes.append({
+            "id": f"anim-mode-{m + 1}", "title": view.mode_titles[m],
+            "re": np.round(u.real, 6).tolist(), "im": np.round(u.imag, 6).tolist(),
+            "scale_measured": DISPLAY_FRACTION * extent / peak if peak > 0 else 0.0,
+            "rigid": np.round(r, 6).tolist(),
+            "scale_rigid": DISPLAY_FRACTION * extent / peak_r if peak_r > 0 else 0.0})
+    return {"points": xyz.tolist(), "names": list(view.point_names), "nodes": nodes,
+            "measured": [k in measured for k in range(len(view.point_names))],
+            "lines": _polylines(view),
+            "view": {"size": [w, h], "scale_px_per_m": scale, "centre": centre.tolist(),
+                     "azimuth_deg": VIEW_AZIMUTH_DEG, "elevation_deg": VIEW_ELEVATION_DEG,
+                     "period_s": ANIMATION_PERIOD_S},
+            "modes": modes}
 
 
 _SCRIPT = """
 (function () {
-  var modes = JSON.parse(document.getElementById('mode-animation-data').textContent);
-  var period = %(period)s * 1000;
-  function pts(m, f, idx) {
-    return idx.map(function (k) {
-      return (m.base[k][0] + f * m.disp[k][0]).toFixed(1) + ',' +
-             (m.base[k][1] + f * m.disp[k][1]).toFixed(1);
-    }).join(' ');
+  var data = JSON.parse(document.getElementById('mode-animation-data').textContent);
+  var V = data.view, W = V.size[0], H = V.size[1], S = V.scale_px_per_m;
+  var NS = 'http://www.w3.org/2000/svg';
+  var st = {az: V.azimuth_deg, el: V.elevation_deg, amp: 1, kind: 'measured',
+            playing: true, phase: 0, last: null};
+  function project(p) {
+    var a = st.az * Math.PI / 180, e = st.el * Math.PI / 180, c = V.centre;
+    var x = p[0] - c[0], y = p[1] - c[1], z = p[2] - c[2];
+    var h = x * Math.cos(a) - y * Math.sin(a), d = x * Math.sin(a) + y * Math.cos(a);
+    return [W / 2 + S * h, H / 2 - S * (z * Math.cos(e) - d * Math.sin(e))];
   }
-  var svgNS = 'http://www.w3.org/2000/svg';
-  modes.forEach(function (m) {
-    var svg = document.getElementById(m.id);
-    m.moving = m.lines.map(function (idx) {
-      var still = document.createElementNS(svgNS, 'polyline');
-      still.setAttribute('points', pts(m, 0, idx));
-      still.setAttribute('class', 'undeformed');
-      svg.appendChild(still);
-      var line = document.createElementNS(svgNS, 'polyline');
-      line.setAttribute('class', 'deformed');
-      svg.appendChild(line);
-      return {el: line, idx: idx};
+  // every point's position (m) in mode m at phase wt: the measured Re(U e^{i wt}) or the
+  // rigid-body fit times cos(wt), times the scale and the amplitude factor
+  function frame3d(m, phase, kind) {
+    var M = data.modes[m], c = Math.cos(phase), s = Math.sin(phase);
+    kind = kind || st.kind;
+    return data.points.map(function (p, k) {
+      var out = [];
+      for (var i = 0; i < 3; i++) {
+        var u = kind === 'rigid' ? M.scale_rigid * M.rigid[k][i] * c
+                                 : M.scale_measured * (M.re[k][i] * c - M.im[k][i] * s);
+        out.push(p[i] + st.amp * u);
+      }
+      return out;
+    });
+  }
+  function el(name, attrs, parent) {
+    var e = document.createElementNS(NS, name);
+    for (var k in attrs) e.setAttribute(k, attrs[k]);
+    parent.appendChild(e);
+    return e;
+  }
+  function pts(xy, idx) {
+    return idx.map(function (k) { return xy[k][0].toFixed(1) + ',' + xy[k][1].toFixed(1); })
+              .join(' ');
+  }
+  var views = data.modes.map(function (M, m) {
+    var svg = document.getElementById(M.id);
+    var g = {svg: svg, still: [], moving: [], dots: [], labels: [], axes: []};
+    data.lines.forEach(function () {
+      g.still.push(el('polyline', {'class': 'undeformed'}, svg));
+    });
+    data.lines.forEach(function () {
+      g.moving.push(el('polyline', {'class': 'deformed'}, svg));
+    });
+    data.points.forEach(function (p, k) {
+      var dot = el('circle', {r: 2.4, 'class': data.measured[k] ? 'node measured'
+                                                                   : 'node unmeasured'}, svg);
+      el('title', {}, dot).textContent = data.nodes[k] + ': ' + data.names[k];
+      g.dots.push(dot);
+      var t = el('text', {'class': 'node-label'}, svg);
+      t.textContent = String(data.nodes[k]);
+      g.labels.push(t);
+    });
+    var triad = el('g', {'class': 'triad'}, svg);
+    ['x', 'y', 'z'].forEach(function (name) {
+      var line = el('line', {'class': 'axis axis-' + name}, triad);
+      var t = el('text', {'class': 'axis-label'}, triad);
+      t.textContent = name;
+      g.axes.push({line: line, text: t});
+    });
+    svg.addEventListener('pointerdown', function (ev) {
+      var x0 = ev.clientX, y0 = ev.clientY, a0 = st.az, e0 = st.el;
+      svg.setPointerCapture(ev.pointerId);
+      function move(e) {
+        setView(a0 - 0.5 * (e.clientX - x0), e0 + 0.5 * (e.clientY - y0));
+      }
+      function up() {
+        svg.removeEventListener('pointermove', move);
+        svg.removeEventListener('pointerup', up);
+      }
+      svg.addEventListener('pointermove', move);
+      svg.addEventListener('pointerup', up);
     });
     svg.setAttribute('data-ready', '1');
+    return g;
   });
-  function frame(t) {
-    var f = Math.sin(2 * Math.PI * t / period);
-    modes.forEach(function (m) {
-      m.moving.forEach(function (l) { l.el.setAttribute('points', pts(m, f, l.idx)); });
+  function draw() {
+    var base = data.points.map(project);
+    var origin = [22, H - 22], c = V.centre;
+    var tips = [[1, 0, 0], [0, 1, 0], [0, 0, 1]].map(function (ax) {
+      var q = project([c[0] + ax[0], c[1] + ax[1], c[2] + ax[2]]), o = project(c);
+      return [(q[0] - o[0]) / S, (q[1] - o[1]) / S];
     });
-    window.requestAnimationFrame(frame);
+    views.forEach(function (g, m) {
+      var xy = frame3d(m, st.phase).map(project);
+      data.lines.forEach(function (idx, j) {
+        g.still[j].setAttribute('points', pts(base, idx));
+        g.moving[j].setAttribute('points', pts(xy, idx));
+      });
+      xy.forEach(function (q, k) {
+        g.dots[k].setAttribute('cx', q[0].toFixed(2));
+        g.dots[k].setAttribute('cy', q[1].toFixed(2));
+        g.labels[k].setAttribute('x', (q[0] + 3).toFixed(1));
+        g.labels[k].setAttribute('y', (q[1] - 3).toFixed(1));
+      });
+      g.axes.forEach(function (a, i) {
+        var x = origin[0] + 16 * tips[i][0], y = origin[1] + 16 * tips[i][1];
+        a.line.setAttribute('x1', origin[0]); a.line.setAttribute('y1', origin[1]);
+        a.line.setAttribute('x2', x.toFixed(1)); a.line.setAttribute('y2', y.toFixed(1));
+        a.text.setAttribute('x', (origin[0] + 21 * tips[i][0] - 3).toFixed(1));
+        a.text.setAttribute('y', (origin[1] + 21 * tips[i][1] + 3).toFixed(1));
+      });
+    });
+    var ph = document.getElementById('anim-phase');
+    if (ph) ph.value = String(Math.round((st.phase * 180 / Math.PI) % 360));
+    var out = document.getElementById('anim-view-text');
+    if (out) out.textContent = 'azimuth ' + st.az.toFixed(0) + ' deg, elevation ' +
+                               st.el.toFixed(0) + ' deg, amplitude x' + st.amp.toFixed(1);
   }
-  window.requestAnimationFrame(frame);
+  function setView(az, elev) {
+    st.az = ((az % 360) + 360) % 360;
+    st.el = Math.max(-90, Math.min(90, elev));
+    draw();
+  }
+  function setPhase(phase) { st.phase = phase; draw(); }
+  function setPlaying(on) {
+    st.playing = on; st.last = null;
+    var b = document.getElementById('anim-play');
+    if (b) b.textContent = on ? 'pause' : 'play';
+  }
+  function tick(t) {
+    if (st.playing) {
+      if (st.last !== null) st.phase = (st.phase + 2 * Math.PI * (t - st.last) /
+                                        (1000 * V.period_s)) % (2 * Math.PI);
+      st.last = t;
+      draw();
+    }
+    window.requestAnimationFrame(tick);
+  }
+  function bind(id, ev, fn) {
+    var e = document.getElementById(id);
+    if (e) e.addEventListener(ev, function () { fn(e); });
+  }
+  bind('anim-play', 'click', function () { setPlaying(!st.playing); });
+  bind('anim-amplitude', 'input', function (e) { st.amp = parseFloat(e.value); draw(); });
+  bind('anim-phase', 'input', function (e) {
+    setPlaying(false); setPhase(parseFloat(e.value) * Math.PI / 180);
+  });
+  bind('anim-kind', 'change', function (e) { st.kind = e.value; draw(); });
+  [['anim-left', -15, 0], ['anim-right', 15, 0], ['anim-up', 0, 10], ['anim-down', 0, -10]]
+    .forEach(function (b) {
+      bind(b[0], 'click', function () { setView(st.az + b[1], st.el + b[2]); });
+    });
+  bind('anim-reset', 'click', function () { setView(V.azimuth_deg, V.elevation_deg); });
+  window.hammerlabAnimation = {data: data, state: st, project: project, frame3d: frame3d,
+                               draw: draw, setView: setView, setPhase: setPhase,
+                               setPlaying: setPlaying};
+  draw();
+  window.requestAnimationFrame(tick);
 })();
 """
+
+#: the controls above the animations (ids the script binds)
+_CONTROLS = """<div class="anim-controls no-print" role="group" aria-label="animation controls">
+<button type="button" id="anim-play">pause</button>
+<label>phase [deg] <input type="range" id="anim-phase" min="0" max="359" step="1"
+ value="0"></label>
+<label>amplitude [x] <input type="range" id="anim-amplitude" min="0" max="4" step="0.1"
+ value="1"></label>
+<label>shape <select id="anim-kind"><option value="measured" selected>measured (complex,
+ each DOF its own phase)</option><option value="rigid">rigid-body fit</option></select>
+</label>
+<span>view <button type="button" id="anim-left" title="azimuth -15 deg">&#8592;</button>
+<button type="button" id="anim-right" title="azimuth +15 deg">&#8594;</button>
+<button type="button" id="anim-up" title="elevation +10 deg">&#8593;</button>
+<button type="button" id="anim-down" title="elevation -10 deg">&#8595;</button>
+<button type="button" id="anim-reset">isometric</button></span>
+<span id="anim-view-text"></span>
+</div>"""
+
+
+def _json_in_html(data) -> str:
+    """JSON safe inside a ``script`` element (no ``</`` closes it early)."""
+    return json.dumps(data).replace("</", "<\\/")
 
 
 def _table(rows, columns, css_class: str = "") -> str:
@@ -247,8 +425,11 @@ def _page(s, images, anim, checks_html: str = "") -> str:
         f'<figure class="anim"><svg class="mode-animation" id="{d["id"]}" width="{w}" '
         f'height="{h}" viewBox="0 0 {w} {h}" role="img" aria-label="mode {k + 1}"></svg>'
         f"<figcaption>mode {r['mode']}: {r['frequency_hz']:.2f} Hz, "
-        f"{100 * r['damping_ratio']:.2f} %, {html.escape(r['label'])}</figcaption></figure>"
-        for k, (d, r) in enumerate(zip(anim, modes)))
+        f"{100 * r['damping_ratio']:.2f} %, MPC {r['mpc']:.3f}, MPD {r['mpd_deg']:.1f} deg, "
+        f"{html.escape(r['label'])}</figcaption></figure>"
+        for k, (d, r) in enumerate(zip(anim["modes"], modes)))
+    legend = ", ".join(f"{n} {html.escape(str(p))}"
+                       for n, p in zip(anim["nodes"], anim["names"]))
     pt = s.survey["paper_table"]
     pa = s.survey["paper_table@attrs"]
     summary = (f"{int(pa['matched'])}/{len(pt)} rows matched, {int(pa['shapes_agree'])} shapes "
@@ -273,9 +454,19 @@ def _page(s, images, anim, checks_html: str = "") -> str:
 {PAGE_STYLE}
 div.anims {{ display: flex; flex-wrap: wrap; gap: 0.5em; }}
 figure.anim {{ margin: 0; width: {w}px; font-size: 0.75em; }}
-svg.mode-animation {{ border: 1px solid #ddd; background: #fcfcfc; }}
+svg.mode-animation {{ border: 1px solid #ddd; background: #fcfcfc; cursor: grab;
+                     touch-action: none; }}
 svg .undeformed {{ fill: none; stroke: #bbb; stroke-width: 1; stroke-dasharray: 3 2; }}
 svg .deformed {{ fill: none; stroke: #c0392b; stroke-width: 1.6; }}
+svg .node.measured {{ fill: #c0392b; }}
+svg .node.unmeasured {{ fill: #fff; stroke: #c0392b; stroke-width: 1; }}
+svg .node-label {{ font-size: 8px; fill: #444; }}
+svg .axis {{ stroke-width: 1.4; }}
+svg .axis-x {{ stroke: #d62728; }} svg .axis-y {{ stroke: #2ca02c; }}
+svg .axis-z {{ stroke: #1f77b4; }}
+svg .axis-label {{ font-size: 9px; font-weight: bold; fill: #333; }}
+div.anim-controls {{ display: flex; flex-wrap: wrap; gap: 0.4em 1.2em; align-items: center;
+                    margin: 0.5em 0; font-size: 0.85em; }}
 pre {{ background: #f6f6f6; padding: 0.5em; font-size: 0.8em; overflow-x: auto; }}
 </style></head><body>
 <h1>{html.escape(str(a['survey']))}: modal survey review</h1>
@@ -286,8 +477,15 @@ pre {{ background: #f6f6f6; padding: 0.5em; font-size: 0.8em; overflow-x: auto; 
 {_mode_tables(modes)}
 {checks_html}
 <h2>Mode animations</h2>
-<p>Isometric view; each mode moves the wireframe by its measured shape's rigid-body fit
-(grey: undeformed).</p>
+<p>Each mode as measured: every measured DOF moves along its direction with its own
+amplitude and phase, Re(&psi; e<sup>i&omega;t</sup>), so a complex mode shows its
+travelling parts; a point moves only along its measured directions (filled dot: a point
+with a measured DOF, hollow: none, it stays still). Or, by the shape selector, each
+body's rigid-body fit of the real shape times cos &omega;t. Grey dashed: undeformed; the
+largest motion is drawn as {100 * DISPLAY_FRACTION:.0f} % of the stage's size times the
+amplitude factor. Drag a view (or use the arrows) to turn it; the triad shows the global
+x, y, z axes. Nodes (UFF numbers): {legend}.</p>
+{_CONTROLS}
 <div class="anims">
 {anims}
 </div>
@@ -312,8 +510,8 @@ pre {{ background: #f6f6f6; padding: 0.5em; font-size: 0.8em; overflow-x: auto; 
                                          "accepted", "rejected_because"))}
 <h2>Resolved survey configuration</h2>
 <pre>{html.escape(yaml.safe_dump(cfg, sort_keys=False))}</pre>
-<script type="application/json" id="mode-animation-data">{json.dumps(anim)}</script>
-<script>{_SCRIPT % {"period": ANIMATION_PERIOD_S}}</script>
+<script type="application/json" id="mode-animation-data">{_json_in_html(anim)}</script>
+<script>{_SCRIPT}</script>
 </body></html>
 """
 
@@ -375,7 +573,8 @@ def write_survey_report(h5_path, out_dir) -> list[Path]:
                           f"reciprocal pair {rec.dof_i} / {rec.dof_j}: both FRFs, their "
                           f"level difference and coherences"))
         page = out / "index.html"
-        page.write_text(_page(s, images, _animation_data(view),
+        nodes = [int(p["uff_node"]) for p in s.geometry["points"]]
+        page.write_text(_page(s, images, animation_data(view, nodes),
                               _checks_section(checks, recip)), encoding="utf-8")
         written = [p for p, _ in images] + [p for p, _ in recip] + [page]
     return [final / p.name for p in written]

@@ -32,10 +32,12 @@ __all__ = ["SurveyModeRow", "MeasurementRow", "ConsistencyRow", "TableSummary",
 @dataclass(frozen=True)
 class SurveyModeRow(TableRow):
     """One identified mode of the survey: frequency, damping and MPC over the runs, the
-    label of its measured shape, its model partner (by MAC and frequency) and its row of
-    the paper's table (by frequency and the measured shape); ``doubtful`` and ``doubt``
-    flag a mode doubtful as one mode and say why (`identification.doubt`: such a mode has
-    no table row)."""
+    mean phase deviation (deg) and complexity (a fraction, 0 real to 0.5; shown in %) of
+    its measured shape (its column of `SurveyResult.shapes`; `modal_metrics.mpd_deg`,
+    `modal_metrics.complexity`), the label of that shape, its model partner (by MAC and
+    frequency) and its row of the paper's table (by frequency and the measured shape);
+    ``doubtful`` and ``doubt`` flag a mode doubtful as one mode and say why
+    (`identification.doubt`: such a mode has no table row)."""
 
     mode: int = _col("1", "mode", "int")
     frequency_hz: float = _col("Hz", "frequency [Hz]", "float")
@@ -44,6 +46,8 @@ class SurveyModeRow(TableRow):
     damping_ratio_std: float = _col("1", "damping std [%]", "float")
     n_runs: int = _col("1", "runs", "int")
     mpc: float = _col("1", "MPC [-]", "float")
+    mpd_deg: float = _col("deg", "MPD [deg]", "float")
+    complexity: float = _col("1", "complexity [%]", "float")
     body: str = _col("", "body", "str")
     motion: str = _col("", "motion", "str")
     share: float = _col("1", "KE share [-]", "float")

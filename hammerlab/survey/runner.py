@@ -30,6 +30,7 @@ from .config import SurveySpec
 from .geometry import dof_rows
 from .result import ConsistencyRow, MeasurementRow, SurveyModeRow, SurveyResult, TableSummary
 from ..comparison.matching import assign_rows
+from ..modal_metrics import complexity, mpd_deg
 from ..virtual_test.summary import estimate_doubt, shared_partner
 from .shapes import (mac_matrix, measured_labels, pair_modes, rigid_fit,
                      visible_modes)
@@ -213,7 +214,8 @@ def _mode_row(i, m, lab, j, modes, fit, mac, mt, doubt) -> SurveyModeRow:
     return SurveyModeRow(
         mode=i + 1, frequency_hz=m.frequency_hz, frequency_hz_std=m.frequency_hz_std,
         damping_ratio=m.damping_ratio, damping_ratio_std=m.damping_ratio_std,
-        n_runs=m.n_runs, mpc=m.mpc, body=lab.body, motion=lab.motion,
+        n_runs=m.n_runs, mpc=m.mpc, mpd_deg=mpd_deg(m.shape), complexity=complexity(m.shape),
+        body=lab.body, motion=lab.motion,
         share=lab.share, label=lab.text(),
         fit_residual=float(res[b]) if np.isfinite(res[b]) else None,
         fit_residual_max=float(finite.max()) if finite.size else None,

@@ -145,7 +145,8 @@ def _mode_set(g: str, outputs: str) -> tuple:
         E(g + '/mpd_deg', 'dataset', shape='modes',
           unit='deg', quantity='mean phase deviation'),
         E(g + '/complexity', 'dataset', shape='modes',
-          unit='1', quantity='mode complexity (0 real, 1 circular)'),
+          unit='1', quantity='mode complexity: energy share in quadrature with the best line '
+                            '(0 real, 0.5 isotropic)'),
         E(g + '/cluster_size', 'dataset', shape='modes',
           unit='1', quantity="poles of the stabilization diagram in the mode's cluster",
           doc="poles of the diagram in the mode's cluster (0: added by the misfit search)"),
@@ -778,12 +779,15 @@ SURVEY = (
     E('/survey/modes', 'table', quantity='the identified modes (modes.csv)',
       doc='the identified modes: `modes.csv` (`SurveyModeRow`)',
       columns='mode frequency_hz frequency_hz_std damping_ratio damping_ratio_std n_runs '
-              'mpc body motion share label fit_residual fit_residual_max model_mode '
+              'mpc mpd_deg complexity body motion share label fit_residual '
+              'fit_residual_max model_mode '
               'model_mode_hz model_damping_ratio model_label mac model_error_hz '
               'damping_error_pct label_agrees table_row table_experiment_hz error_pct '
               'shape_agrees doubtful doubt',
-      columns_note='(`SurveyModeRow`; body, motion, share and label from the measured '
-                   'shape; `doubtful` and `doubt`: a mode doubtful as one mode and why, '
+      columns_note='(`SurveyModeRow`; `mpc` the mean over the runs, `mpd_deg` '
+                   '(deg) and `complexity` (0 real to 0.5) of the measured shape '
+                   '(`survey/shapes/measured`); body, motion, share and label from the '
+                   'measured shape; `doubtful` and `doubt`: a mode doubtful as one mode and why, '
                    'docs/doubt.md)'),
     E('/survey/shapes', 'group', quantity='the measured shapes and their rigid fits'),
     E('/survey/shapes/measured', 'dataset', shape='outputs x modes', unit='1',
