@@ -8,10 +8,12 @@ file alone, `view_from_stored`) draw the same figure. Matplotlib through
 A mode is drawn from its rigid-body fit: the fitted motion of each body's reference
 point moves every point of the body by ``u + theta x (p - c)``
 (`structure.inertia.point_jacobian`), so the whole wireframe moves even where a
-component was not measured (the measured DOFs are marked). Each mode is shown in the two
-of the three projections (top x-y, front x-z, side y-z) in which its points move most,
-undeformed in grey and deformed in colour, the largest displacement drawn as
-DISPLAY_FRACTION of the stage's size.
+component was not measured (the points with a measured DOF are filled markers). Each
+mode has one panel in the isometric view (`view_project`, the view the report's
+animation opens in), undeformed in grey and deformed in red, the points in their body's
+colour, with the x, y, z triad and a 100 mm scale bar; the largest displacement is drawn
+as DISPLAY_FRACTION of the stage's size. The report's animation also moves the measured
+complex shape itself (`measured_motion`).
 """
 
 from __future__ import annotations
@@ -24,18 +26,14 @@ from matplotlib.figure import Figure
 
 from ..structure.inertia import point_jacobian
 
-__all__ = ["ShapeView", "DISPLAY_FRACTION", "PROJECTIONS", "point_motion", "measured_motion",
-           "views_for",
-           "view_from_result", "view_from_stored", "plot_mac", "plot_shapes",
+__all__ = ["ShapeView", "DISPLAY_FRACTION", "point_motion", "measured_motion", "view_project",
+           "VIEW_AZIMUTH_DEG", "VIEW_ELEVATION_DEG", "view_from_result", "view_from_stored", "plot_mac", "plot_shapes",
            "plot_reciprocity", "plot_frf_overview",
            "frf_overview_figure"]
 
 DPI = 110
 #: the largest displacement of a drawn mode, as a fraction of the stage's extent
 DISPLAY_FRACTION = 0.08
-#: the projections: name, the two global axes drawn
-PROJECTIONS = (("top (x-y)", (0, 1)), ("front (x-z)", (0, 2)), ("side (y-z)", (1, 2)))
-
 
 @dataclass(frozen=True)
 class ShapeView:
@@ -54,6 +52,24 @@ class ShapeView:
     dof_point: tuple = ()             # point index of each measured DOF
     dof_direction: np.ndarray = None  # (n_dofs, 3) unit vector of each measured DOF
     shapes: np.ndarray = None         # (n_dofs, n_modes) measured shapes, complex
+
+
+#: the view the animations open in: azimuth and elevation (deg) of the isometric view
+VIEW_AZIMUTH_DEG = 45.0
+VIEW_ELEVATION_DEG = float(np.degrees(np.arcsin(1 / np.sqrt(3))))
+
+
+def view_project(xyz, centre, azimuth_deg: float, elevation_deg: float) -> np.ndarray:
+    """(n, 3) global coordinates (m) -> (n, 2) screen coordinates (m, y up) of the view
+    from azimuth ``a`` and elevation ``e``, the rule of the page's script: relative to
+    ``centre``, ``h = x cos a - y sin a``, ``d = x sin a + y cos a`` (towards the viewer),
+    ``up = z cos e - d sin e``. At a = 45 deg, e = asin(1/sqrt 3) it is the isometric view
+    (`isometric`, up to a scale)."""
+    p = np.asarray(xyz, float) - np.asarray(centre, float)
+    a, e = np.radians(azimuth_deg), np.radians(elevation_deg)
+    h = p[:, 0] * np.cos(a) - p[:, 1] * np.sin(a)
+    d = p[:, 0] * np.sin(a) + p[:, 1] * np.cos(a)
+    return np.column_stack([h, p[:, 2] * np.cos(e) - d * np.sin(e)])
 
 
 def point_motion(view: ShapeView, mode: int) -> np.ndarray:
@@ -79,13 +95,6 @@ def measured_motion(view: ShapeView, mode: int) -> np.ndarray:
         if k >= 0:
             out[k] += v * d
     return out
-
-
-def views_for(u: np.ndarray) -> list[int]:
-    """The two projections (indices into PROJECTIONS) in which the displacements ``u``
-    (n_pts, 3) move most (sum of squared in-plane components)."""
-    energy = [float(np.sum(u[:, list(ax)] ** 2)) for _, ax in PROJECTIONS]
-    return sorted(np.argsort(energy)[::-1][:2].tolist())
 
 
 def _scale(view: ShapeView, u: np.ndarray) -> float:
@@ -168,56 +177,89 @@ def _segments(view: ShapeView, xyz: np.ndarray):
 
 
 _BODY_COLOURS = ("tab:brown", "tab:blue", "tab:green", "tab:purple", "tab:orange", "tab:red")
+#: modes per row of shapes.png
+SHAPE_COLUMNS = 3
 
 
-def _draw_projection(ax, view: ShapeView, u: np.ndarray, which: int) -> None:
-    name, (i, j) = PROJECTIONS[which]
+def _draw_mode(ax, view: ShapeView, u: np.ndarray, title: str) -> None:
+    """One mode in the isometric view (`view_project`): the undeformed wireframe in grey
+    (dashed), the deformed one in red, each point's marker in its body's colour, filled
+    where the point has a measured DOF and hollow where it has none, a 100 mm scale bar
+    and the x, y, z triad."""
+    centre = 0.5 * (view.xyz_m.min(axis=0) + view.xyz_m.max(axis=0))
+
+    def proj(xyz):
+        return 1e3 * view_project(xyz, centre, VIEW_AZIMUTH_DEG, VIEW_ELEVATION_DEG)
+
     s = _scale(view, u)
     for seg in _segments(view, view.xyz_m):
-        ax.plot(1e3 * seg[:, i], 1e3 * seg[:, j], color="0.7", lw=0.8, ls="--")
+        p = proj(seg)
+        ax.plot(p[:, 0], p[:, 1], color="0.72", lw=0.8, ls="--")
     moved = view.xyz_m + s * u
     for seg in _segments(view, moved):
-        ax.plot(1e3 * seg[:, i], 1e3 * seg[:, j], color="tab:red", lw=1.2)
-    for b in range(len(view.body_names)):
-        k = [n for n, bb in enumerate(view.point_body) if bb == b]
-        if not k:
-            continue
-        ax.plot(1e3 * moved[k, i], 1e3 * moved[k, j], "o", ms=3,
-                color=_BODY_COLOURS[b % len(_BODY_COLOURS)])
-    ax.set_title(name, fontsize=8)
-    axes = "xyz"
-    ax.set_xlabel(f"{axes[i]} [mm]", fontsize=7)
-    ax.set_ylabel(f"{axes[j]} [mm]", fontsize=7)
-    ax.tick_params(labelsize=6)
+        p = proj(seg)
+        ax.plot(p[:, 0], p[:, 1], color="tab:red", lw=1.3)
+    pm = proj(moved)
+    measured = set(view.measured_points)
+    for k, (x, y) in enumerate(pm):
+        c = _BODY_COLOURS[view.point_body[k] % len(_BODY_COLOURS)]
+        ax.plot(x, y, "o", ms=4, mec=c, mfc=c if k in measured else "white", mew=1.0)
+    lo, hi = pm.min(axis=0), pm.max(axis=0)
+    span = float(max(hi - lo))
+    o = np.array([lo[0] + 0.1 * span, lo[1] - 0.04 * span])
+    for name, axis in zip("xyz", np.eye(3)):
+        d = proj(np.array([centre + 0.09 * span * 1e-3 * axis]))[0] - proj(centre[None])[0]
+        ax.annotate("", o + d, o, arrowprops=dict(arrowstyle="-|>", lw=0.8, color="0.25"))
+        ax.text(*(o + 1.3 * d), name, fontsize=7, ha="center", va="center", color="0.25")
+    bar = 100.0
+    ax.plot([hi[0] - bar, hi[0]], [o[1], o[1]], color="black", lw=1.5)
+    ax.text(hi[0] - bar / 2, o[1] - 0.02 * span, "100 mm", fontsize=6, ha="center", va="top")
+    ax.set_title(title, fontsize=8)
     ax.set_aspect("equal", adjustable="datalim")
-    ax.grid(True, lw=0.3, alpha=0.5)
+    ax.set_axis_off()
+
+
+def _legend_handles(view: ShapeView) -> list:
+    from matplotlib.lines import Line2D
+    h = [Line2D([], [], color="0.72", lw=0.8, ls="--", label="undeformed"),
+         Line2D([], [], color="tab:red", lw=1.3, label="deformed (rigid-body fit)")]
+    for b, name in enumerate(view.body_names):
+        if b in view.point_body:
+            c = _BODY_COLOURS[b % len(_BODY_COLOURS)]
+            h.append(Line2D([], [], ls="", marker="o", ms=5, mec=c, mfc=c,
+                            label=f"point on {name}"))
+    h.append(Line2D([], [], ls="", marker="o", ms=5, mec="0.3", mfc="0.3",
+                    label="filled: point with a measured DOF"))
+    h.append(Line2D([], [], ls="", marker="o", ms=5, mec="0.3", mfc="white",
+                    label="hollow: no measured DOF"))
+    return h
 
 
 def plot_shapes(view: ShapeView, path) -> Path:
-    """``shapes.png``: every mode, undeformed (grey, dashed) and deformed (red) on the
-    wireframe, in the two projections that show its motion (module doc)."""
+    """``shapes.png``: one panel per mode in the isometric view, undeformed (grey,
+    dashed) and deformed (red) by the mode's rigid-body fit, node markers in their body's
+    colour (filled: measured), with a legend and the drawing scale in the title (module
+    doc)."""
     n = len(view.mode_titles)
-    cols = 2                                  # modes per row, two projections each
+    cols = SHAPE_COLUMNS
     rows = max(1, int(np.ceil(n / cols)))
-    fig = Figure(figsize=(13, 2.9 * rows + 0.6), dpi=DPI, layout="constrained")
+    fig = Figure(figsize=(13, 3.9 * rows + 1.2), dpi=DPI, layout="constrained")
+    axs = np.atleast_1d(fig.subplots(rows, cols, squeeze=False)).ravel()
     if n == 0:
-        ax = fig.subplots(1, 1)
-        ax.text(0.5, 0.5, "no mode identified", ha="center", va="center")
-        ax.set_axis_off()
-    else:
-        sub = fig.subfigures(rows, cols, squeeze=False)
-        for m in range(rows * cols):
-            sf = sub[m // cols, m % cols]
-            if m >= n:
-                continue
-            u = point_motion(view, m)
-            axs = sf.subplots(1, 2)
-            for ax, w in zip(axs, views_for(u)):
-                _draw_projection(ax, view, u, w)
-            sf.suptitle(view.mode_titles[m], fontsize=8)
-    fig.suptitle(f"{view.title}: measured mode shapes (rigid-body fit of the measured DOFs; "
-                 f"grey: undeformed, red: deformed, largest motion "
-                 f"{100 * DISPLAY_FRACTION:.0f} % of the stage's size)", fontsize=9)
+        axs[0].text(0.5, 0.5, "no mode identified", ha="center", va="center")
+    for m, ax in enumerate(axs):
+        if m >= n:
+            ax.set_axis_off()
+            continue
+        _draw_mode(ax, view, point_motion(view, m), view.mode_titles[m])
+    extent = float(np.max(np.ptp(view.xyz_m, axis=0))) if len(view.xyz_m) else 0.0
+    fig.legend(handles=_legend_handles(view), loc="outside lower center",
+               ncol=min(7, 2 + len(view.body_names) + 2), fontsize=8, frameon=False)
+    fig.suptitle(f"{view.title}: measured mode shapes (each body's rigid-body fit of the "
+                 f"measured DOFs), isometric view, x, y, z the global axes\n"
+                 f"geometry to scale (bar: 100 mm); displacements not to scale: the largest "
+                 f"drawn as {100 * DISPLAY_FRACTION:.0f} % of the stage's "
+                 f"{1e3 * extent:.0f} mm", fontsize=9)
     fig.savefig(path)
     return Path(path)
 

@@ -34,10 +34,10 @@ from .stabilization_plot import plot_stabilization
 from ..outputs import staged
 from .survey_plots import (DISPLAY_FRACTION, plot_frf_overview, plot_mac,
                            plot_reciprocity, plot_shapes,
-                           measured_motion, point_motion, view_from_stored)
+                           VIEW_AZIMUTH_DEG, VIEW_ELEVATION_DEG, measured_motion,
+                           point_motion, view_from_stored, view_project)
 
-__all__ = ["write_survey_report", "ANIMATION_PERIOD_S", "isometric", "view_project",
-           "animation_data"]
+__all__ = ["write_survey_report", "ANIMATION_PERIOD_S", "view_project", "animation_data"]
 
 ANIMATION_PERIOD_S = 1.6
 SVG_SIZE_PX = (400, 300)
@@ -74,33 +74,6 @@ HEADERS = {"mode": "mode", "n_runs": "runs", "mpc": "MPC [-]", "label": "measure
            "spread_hz": "spread [Hz]", "half_power_bandwidth_hz": "half-power bandwidth [Hz]",
            "spread_per_bandwidth": "spread / bandwidth [-]", "identified_hz": "identified [Hz]",
            "identified_std_hz": "identified std [Hz]"}
-
-
-#: the view the animations open in: azimuth and elevation (deg) of the isometric view
-VIEW_AZIMUTH_DEG = 45.0
-VIEW_ELEVATION_DEG = float(np.degrees(np.arcsin(1 / np.sqrt(3))))
-
-
-def isometric(xyz) -> np.ndarray:
-    """(n, 3) global coordinates -> (n, 2) screen coordinates of an isometric view, y up:
-    ``((x - y) cos 30, z - (x + y) sin 30)`` (the x axis towards the lower right, y
-    towards the lower left, z up)."""
-    p = np.asarray(xyz, float)
-    c, s = np.cos(np.pi / 6), np.sin(np.pi / 6)
-    return np.column_stack([(p[:, 0] - p[:, 1]) * c, p[:, 2] - (p[:, 0] + p[:, 1]) * s])
-
-
-def view_project(xyz, centre, azimuth_deg: float, elevation_deg: float) -> np.ndarray:
-    """(n, 3) global coordinates (m) -> (n, 2) screen coordinates (m, y up) of the view
-    from azimuth ``a`` and elevation ``e``, the rule of the page's script: relative to
-    ``centre``, ``h = x cos a - y sin a``, ``d = x sin a + y cos a`` (towards the viewer),
-    ``up = z cos e - d sin e``. At a = 45 deg, e = asin(1/sqrt 3) it is the isometric view
-    (`isometric`, up to a scale)."""
-    p = np.asarray(xyz, float) - np.asarray(centre, float)
-    a, e = np.radians(azimuth_deg), np.radians(elevation_deg)
-    h = p[:, 0] * np.cos(a) - p[:, 1] * np.sin(a)
-    d = p[:, 0] * np.sin(a) + p[:, 1] * np.cos(a)
-    return np.column_stack([h, p[:, 2] * np.cos(e) - d * np.sin(e)])
 
 
 def _polylines(view) -> list[list[int]]:
