@@ -151,7 +151,8 @@ def run(tests, run_all, runs, hits, seed, out_dir, config_path, no_plots, phase,
     `hammerlab run survey` runs the modal survey (roving hammer over the stage's
     measurement geometry; `survey_roving_accelerometer` the roving-accelerometer variant)
     and writes OUT/survey/: modes.csv, mac.png, automac.png, shapes.png,
-    stabilization.png, survey.h5 and survey.uff (docs/survey.md).
+    stabilization.png, frf_overview.png, reciprocity.png, survey.h5 and survey.uff
+    (docs/survey.md).
     """
     from ..errors import InputError
 

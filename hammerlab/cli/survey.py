@@ -4,6 +4,7 @@
 with a ``survey`` section) to `run_survey_command`, which runs it with a progress bar and
 writes ``OUT/<survey>/`` through the results-folder protocol (`hammerlab.outputs`):
 ``modes.csv``, ``mac.png``, ``automac.png``, ``shapes.png``, ``stabilization.png``,
+``frf_overview.png``, ``reciprocity.png`` (one per reciprocal pair, the others numbered),
 ``<survey>.h5`` (layout ``hammerlab-survey/1``), ``<survey>.uff`` and, for a roving
 accelerometer, ``consistency.csv``.
 """
@@ -20,7 +21,7 @@ from .render import emit, to_json
 __all__ = ["run_survey_command", "write_survey_outputs", "SURVEY_OUTPUTS", "TABLE_COLUMNS"]
 
 SURVEY_OUTPUTS = {"modes.csv", "consistency.csv", "mac.png", "automac.png", "shapes.png",
-                  "stabilization.png"}
+                  "stabilization.png", "frf_overview.png", "reciprocity.png"}
 #: the columns the terminal table shows (headers from `SurveyModeRow`)
 TABLE_COLUMNS = ("mode", "frequency_hz", "frequency_hz_std", "damping_ratio", "mpc", "mpd_deg",
                  "complexity", "label",
@@ -28,17 +29,41 @@ TABLE_COLUMNS = ("mode", "frequency_hz", "frequency_hz_std", "damping_ratio", "m
                  "error_pct", "shape_agrees", "doubtful", "doubt")
 
 
-def _plots(result, folder: Path) -> list[Path]:
-    """The survey's figures, side by side in the plotting child (`plotworker.draw_parallel`)."""
+def _check_pngs(checks, folder: Path) -> list[Path]:
+    """The reciprocity figures of the checks, as the report names them."""
+    return [folder / ("reciprocity.png" if k == 0 else f"reciprocity_{k + 1}.png")
+            for k in range(len(checks.reciprocity))]
+
+
+def _plots(result, folder: Path, checks=None) -> list[Path]:
+    """The survey's figures, side by side in the plotting child (`plotworker.draw_parallel`):
+    MAC, AutoMAC, shapes, the stabilization diagram, the FRF overview and, with the
+    ``checks`` (`SurveyResult.checks`), each reciprocal pair's figure."""
     from functools import partial
 
     from ..export.stabilization_plot import plot_stabilization
-    from ..export.survey_plots import plot_mac, plot_shapes, view_from_result
+    from ..export.survey_plots import (plot_frf_overview, plot_mac, plot_reciprocity,
+                                       plot_shapes, view_from_result)
     from .plotworker import draw_parallel
     test = [f"{r.mode}: {r.frequency_hz:.1f} Hz" for r in result.rows]
     model = [f"{j + 1}: {result.modes.frequency_hz[j]:.1f} Hz" for j in result.model_band]
     name = result.spec.name
-    return draw_parallel([
+    p = result.spec.base.processing
+    d = result.identification.diagram
+    recip = [] if checks is None else [
+        (partial(plot_reciprocity, title=f"{name}: reciprocity {rec.dof_i} / {rec.dof_j} "
+                                         f"against {rec.dof_j} / {rec.dof_i}"),
+         (rec, mags, png))
+        for rec, mags, png in zip(checks.reciprocity, checks.magnitudes,
+                                  _check_pngs(checks, folder))]
+    return draw_parallel(recip + [
+        (partial(plot_frf_overview,
+                 title=f"{name}: all {result.H1.shape[0]} x {result.H1.shape[1]} FRFs, their "
+                       f"sum, the CMIF and the coherence",
+                 indicator_hz=d.indicator_frequency_hz, indicator=d.mode_indicator,
+                 mode_hz=[r.frequency_hz for r in result.rows]),
+         (result.frequency_hz, result.H1, result.coherence, (p.f_min_hz, p.f_max_hz),
+          folder / "frf_overview.png")),
         (partial(plot_mac, title=f"{name}: MAC of the measured shapes against the model's "
                                  f"modes ({len(result.outputs)} DOFs)",
                  xlabel="model mode", ylabel="test mode"),
@@ -68,8 +93,10 @@ def write_survey_outputs(result, folder: Path, plots: bool = True) -> list[Path]
         files = list(write_survey_tables(result, folder))
         h5 = write_survey(result, folder / f"{result.spec.name}.h5")
         return files + [h5, write_survey_uff(h5, folder / f"{result.spec.name}.uff")]
-    pngs = [folder / n for n in ("mac.png", "automac.png", "shapes.png", "stabilization.png")]
-    return write_beside_plots(_plots, (result, folder), write, pngs, plots=plots,
+    checks = result.checks()
+    pngs = _check_pngs(checks, folder) + [folder / "frf_overview.png"] + [
+        folder / n for n in ("mac.png", "automac.png", "shapes.png", "stabilization.png")]
+    return write_beside_plots(_plots, (result, folder, checks), write, pngs, plots=plots,
                               name=result.spec.name)
 
 

@@ -188,3 +188,15 @@ class SurveyResult:
     @property
     def n_modes(self) -> int:
         return int(self.shapes.shape[1])
+
+    def checks(self):
+        """The driving-point and reciprocity checks (`frf.checks.survey_checks`) of the
+        pooled FRF matrix over the analysis band, at the identified modes, with the pooled
+        identification's residues: what the report computes from the stored file."""
+        from ..frf.checks import survey_checks
+        p = self.spec.base.processing
+        d = self.identification.diagram
+        return survey_checks(self.frequency_hz, self.H1, self.coherence, self.output_ids,
+                             self.reference_ids,
+                             np.array([r.frequency_hz for r in self.rows], float),
+                             getattr(d, "residues", None), (p.f_min_hz, p.f_max_hz))

@@ -834,6 +834,41 @@ SURVEY = (
       columns='model_mode frequency_hz damping_ratio label visible prominence_db test_mode',
       columns_note='(visible: a 3 dB peak within 2 % of the mode in a noise-free FRF of '
                    "the survey that the mode's own term lifts by 3 dB)"),
+    E('/survey/checks', 'group',
+      quantity='reciprocity and driving-point checks of the pooled FRF matrix '
+               '(frf.checks.survey_checks), over the analysis band at the identified modes'),
+    E('/survey/checks@band_hz', 'attribute', shape='2', unit='Hz',
+      quantity='the band the checks judge'),
+    E('/survey/checks@tolerance_db', 'attribute', unit='dB',
+      quantity='a reciprocal pair agrees within this level difference'),
+    E('/survey/checks@min_coherence', 'attribute', unit='1',
+      quantity='below this coherence (either FRF) a line is not judged'),
+    E('/survey/checks/reciprocity', 'table',
+      quantity='each reciprocal pair H_ij / H_ji over the band: the largest judged '
+               '|20 log10(|H_ij| / |H_ji|)| (dB), the share of judged lines within the '
+               'tolerance, the judged, all and differing lines',
+      doc='each reciprocal pair over the band',
+      columns='pair dof_i dof_j max_abs_judged_db fraction_within judged_lines lines '
+              'differing_lines'),
+    E('/survey/checks/reciprocity_at_modes', 'table',
+      quantity='each reciprocal pair at the line of each identified mode: level '
+               'difference (dB), both coherences, verdict (ok, differs, low coherence)',
+      doc='each reciprocal pair at each identified mode',
+      columns='pair mode frequency_hz difference_db coherence_ij coherence_ji verdict'),
+    E('/survey/checks/driving_points', 'table',
+      quantity='each driving point (a hammer DOF on a reference\'s point and axis): '
+               'verdicts (Im H > 0 at every resonance, residues of one sign, an '
+               'anti-resonance between resonances that peak) and the share of coherent '
+               'lines with phase within 0..180 deg',
+      doc='each driving point: its verdicts',
+      columns='dof ok imag_one_sign residues_one_sign antiresonances_ok phase_fraction'),
+    E('/survey/checks/driving_point_resonances', 'table',
+      quantity='each driving point at each resonance: resonance line (Hz), Im of the '
+               'accelerance ((m/s^2)/N), Im of the residue (m/(N s)), whether |H| peaks, '
+               'the next anti-resonance (Hz), its depth (dB) and verdict',
+      doc='each driving point at each resonance',
+      columns='dof mode frequency_hz imag_accelerance imag_residue peaks antiresonance_hz '
+              'antiresonance_depth_db antiresonance_ok'),
     E('/survey/paper_table', 'table',
       quantity="the paper's Table 2 measured by the survey alone: every model mode "
                'competes for the rows, a survey mode through its model partner with its '

@@ -256,11 +256,65 @@ def _survey(g, r: SurveyResult) -> None:
                    else float(ts.max_abs_error_pct),
                    "mean_abs_error_pct": np.nan if ts.mean_abs_error_pct is None
                    else float(ts.mean_abs_error_pct)})
+    write_checks(g.create_group("checks"), r.checks(), (spec.base.processing.f_min_hz,
+                                                         spec.base.processing.f_max_hz))
     if spec.method == "roving_accelerometer":
         _table(g, "consistency", [c.as_dict() for c in r.consistency],
                columns=list(ConsistencyRow.columns()), kinds=ConsistencyRow.kinds(),
                units=ConsistencyRow.units())
         _put(g, "set_frequency_hz", r.set_frequencies_hz)
+
+
+def write_checks(g, checks, band_hz) -> None:
+    """The reciprocity and driving-point checks (`frf.checks.SurveyChecks`) as the group
+    ``g``: per reciprocal pair its verdict over the band and at each mode, per driving
+    point its verdicts and each resonance (docs/hdf5-layout.md)."""
+    from ...frf.checks import MIN_COHERENCE, TOLERANCE_DB
+    set_attrs(g, {"band_hz": np.array(band_hz, float), "tolerance_db": float(TOLERANCE_DB),
+                  "min_coherence": float(MIN_COHERENCE)})
+    pairs, at_modes = [], []
+    for k, rec in enumerate(checks.reciprocity, start=1):
+        judged = ~np.asarray(rec.low_coherence, bool)
+        pairs.append({"pair": k, "dof_i": rec.dof_i, "dof_j": rec.dof_j,
+                      "max_abs_judged_db": rec.max_abs_judged_db,
+                      "fraction_within": rec.fraction_within,
+                      "judged_lines": int(judged.sum()), "lines": int(judged.size),
+                      "differing_lines": int(np.sum(rec.differs))})
+        for m in rec.at_modes:
+            at_modes.append({"pair": k, "mode": m.mode, "frequency_hz": m.frequency_hz,
+                             "difference_db": m.difference_db,
+                             "coherence_ij": m.coherence_ij, "coherence_ji": m.coherence_ji,
+                             "verdict": m.verdict})
+    one = {"pair": "int", "mode": "int", "judged_lines": "int", "lines": "int",
+           "differing_lines": "int"}
+    _table(g, "reciprocity", pairs, kinds={**one, "dof_i": "str", "dof_j": "str"},
+           units={"pair": "1", "judged_lines": "1", "lines": "1", "differing_lines": "1",
+                  "fraction_within": "1"})
+    _table(g, "reciprocity_at_modes", at_modes, kinds={**one, "verdict": "str"},
+           units={"pair": "1", "mode": "1", "coherence_ij": "1", "coherence_ji": "1"})
+    drv, res = [], []
+    for dp in checks.driving:
+        drv.append({"dof": dp.dof, "ok": dp.ok, "imag_one_sign": dp.imag_one_sign,
+                    "residues_one_sign": dp.residues_one_sign,
+                    "antiresonances_ok": dp.antiresonances_ok,
+                    "phase_fraction": dp.phase_fraction})
+        for rc in dp.resonances:
+            res.append({"dof": dp.dof, "mode": rc.mode, "frequency_hz": rc.frequency_hz,
+                        "imag_accelerance": rc.imag_accelerance,
+                        "imag_residue": rc.imag_residue, "peaks": rc.peaks,
+                        "antiresonance_hz": rc.antiresonance_hz,
+                        "antiresonance_depth_db": rc.antiresonance_depth_db,
+                        "antiresonance_ok": rc.antiresonance_ok})
+    _table(g, "driving_points", drv,
+           kinds={"dof": "str", "ok": "bool", "imag_one_sign": "bool",
+                  "residues_one_sign": "bool", "antiresonances_ok": "bool",
+                  "phase_fraction": "float"}, units={"phase_fraction": "1"})
+    _table(g, "driving_point_resonances", res,
+           kinds={"dof": "str", "mode": "int", "frequency_hz": "float",
+                  "imag_accelerance": "float", "imag_residue": "float", "peaks": "bool",
+                  "antiresonance_hz": "float", "antiresonance_depth_db": "float",
+                  "antiresonance_ok": "bool"},
+           units={"mode": "1", "imag_accelerance": "(m/s^2)/N", "imag_residue": "m/(N s)"})
 
 
 def _identification(g, r: SurveyResult) -> None:
