@@ -243,7 +243,12 @@ def plot_shapes(view: ShapeView, path) -> Path:
     n = len(view.mode_titles)
     cols = SHAPE_COLUMNS
     rows = max(1, int(np.ceil(n / cols)))
-    fig = Figure(figsize=(13, 3.9 * rows + 1.2), dpi=DPI, layout="constrained")
+    height = 3.9 * rows + 1.2
+    fig = Figure(figsize=(13, height), dpi=DPI)
+    # fixed margins (in inches: the title above, the legend below) rather than a layout
+    # engine, which measures every text of every panel to place them
+    fig.subplots_adjust(left=0.01, right=0.99, top=1 - 1.0 / height, bottom=0.55 / height,
+                        wspace=0.04, hspace=0.12)
     axs = np.atleast_1d(fig.subplots(rows, cols, squeeze=False)).ravel()
     if n == 0:
         axs[0].text(0.5, 0.5, "no mode identified", ha="center", va="center")
@@ -253,7 +258,7 @@ def plot_shapes(view: ShapeView, path) -> Path:
             continue
         _draw_mode(ax, view, point_motion(view, m), view.mode_titles[m])
     extent = float(np.max(np.ptp(view.xyz_m, axis=0))) if len(view.xyz_m) else 0.0
-    fig.legend(handles=_legend_handles(view), loc="outside lower center",
+    fig.legend(handles=_legend_handles(view), loc="lower center",
                ncol=min(7, 2 + len(view.body_names) + 2), fontsize=8, frameon=False)
     fig.suptitle(f"{view.title}: measured mode shapes (each body's rigid-body fit of the "
                  f"measured DOFs), isometric view, x, y, z the global axes\n"
