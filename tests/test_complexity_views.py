@@ -309,3 +309,32 @@ def test_animation_prints_without_its_controls(browser, survey):  # noqa: F811
     assert "MPD [deg]" in heads and "complexity [%]" in heads
     assert not errors, errors
     page.close()
+
+
+def test_a_test_with_three_responses_shows_its_shapes_indicators(tmp_path):
+    """With several responses the test page's summary gets each mode's MPD and complexity
+    from the stored shapes (matched by frequency), as the test's own SVD computes them;
+    with one it leaves them out (`report.ONE_FRF_MPC_NOTE`)."""
+    from hammerlab.export.hdf5 import write_result
+    from hammerlab.export.hdf5.reader import read_result
+    from hammerlab.export.report import SHAPE_INDICATORS, with_shape_indicators
+    from hammerlab.virtual_test.chain import run_test
+    from hammerlab.virtual_test.config import load_test
+    responses = [{"point": p, "direction": "+Z"}
+                 for p in ("y_stator_top", "y_slider_top", "table_corner")]
+    result = run_test(load_test("test3", overrides={
+        "responses": responses,
+        "acquisition": {"runs": 1, "hits_per_run": 3, "max_hits_per_run": 13}}))
+    h5 = write_result(result, tmp_path / "test3.h5", store="frf")
+    rows = with_shape_indicators(read_result(h5))
+    with h5py.File(h5, "r") as f:
+        g = f["sections/test3/identification/modes"]
+        freq, shapes = g["frequency_hz"][()], g["shapes"][()]
+    assert shapes.shape[0] == 3 and rows
+    for r in rows:
+        k = int(np.argmin(np.abs(freq - r["peak_hz_mean"])))
+        assert abs(freq[k] - r["peak_hz_mean"]) < 1e-9          # the mode's own shape
+        mpd, comp = _own_indicators(shapes[:, k])
+        assert r["mpd_deg"] == pytest.approx(mpd, rel=1e-9, abs=1e-9)
+        assert r["complexity"] == pytest.approx(comp, rel=1e-9, abs=1e-12)
+    assert set(SHAPE_INDICATORS) <= set(rows[0])
