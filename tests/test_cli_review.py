@@ -95,7 +95,8 @@ def test_report_module_reads_the_file_alone():
             mods |= {a.name.split(".")[0] for a in node.names}
         elif isinstance(node, ast.ImportFrom):
             if node.level:
-                assert (node.level, node.module) in ((2, "outputs"), (2, "frf.checks")) or (
+                assert (node.level, node.module) in ((2, "outputs"), (2, "frf.checks"),
+                                                     (2, "modal_metrics")) or (
                     node.level == 1 and node.module in ("hdf5.codec", "hdf5.reader",
                                                         "hdf5.layout", "frfplot", "formatting",
                                                         "stabilization_plot", "page_style",

@@ -460,6 +460,13 @@ ONE_FRF_MPC_NOTE = ("MPC, MPD and complexity are not shown: with one FRF the mod
                     "a single number, so its phase collinearity is 1 and its phase "
                     "deviation and complexity 0 whatever the mode (and the diagram's "
                     "vector check does not apply).")
+#: what the shape indicators of the mode table mean
+COMPLEXITY_NOTE = ("Shape indicators: MPC, the modal phase collinearity (1: every DOF in "
+                   "phase or in antiphase, a real shape; the mean over the runs); MPD, the "
+                   "mean phase deviation of the DOFs from the measured shape's best "
+                   "straight line in the complex plane, in deg (0: real); complexity, the "
+                   "share of the shape's energy in quadrature with that line, in % (0: "
+                   "real, 50: as complex as a shape can be).")
 #: the shape indicators of the summary computed from the stored shapes
 SHAPE_INDICATORS = ("mpd_deg", "complexity")
 
@@ -538,6 +545,8 @@ def _summary_section(r) -> str:
     if len(_responses(r)) == 1:
         cols = tuple(c for c in cols if c not in ("mpc",) + SHAPE_INDICATORS)
         lead = f"<p>{html.escape(ONE_FRF_MPC_NOTE)}</p>\n"
+    elif _method(r) != "peaks":
+        lead = f"<p>{html.escape(COMPLEXITY_NOTE)}</p>\n"
     table = _html_table(with_shape_indicators(r), cols, css_class="compact")
     if any(row.get("doubt") for row in r.summary):
         table += ('\n<details class="more-columns"><summary>why doubtful, per mode</summary>\n'

@@ -28,7 +28,7 @@ import numpy as np
 import yaml
 
 from .checks_html import driving_html, reciprocity_html
-from .report import PAGE_STYLE, _html_table, doubt_note
+from .report import COMPLEXITY_NOTE, PAGE_STYLE, _html_table, doubt_note
 from ..frf.checks import survey_checks
 from .stabilization_plot import plot_stabilization
 from ..outputs import staged
@@ -446,6 +446,7 @@ pre {{ background: #f6f6f6; padding: 0.5em; font-size: 0.8em; overflow-x: auto; 
 <p>Redrawn from <code>{html.escape(Path(s.path).name)}</code> alone.</p>
 <table>{settings}</table>
 <h2>Identified modes</h2>
+<p>{html.escape(COMPLEXITY_NOTE)}</p>
 {doubt_note(modes, 'frequency_hz')}
 {_mode_tables(modes)}
 {checks_html}
