@@ -181,9 +181,13 @@ def survey_uff_records(h5_path, *, runs: bool = False, binary: bool = False,
         f = float(row["frequency_hz"])
         z = float(row["damping_ratio"])
         lam = complex(-z * 2 * np.pi * f, 2 * np.pi * f * np.sqrt(max(1 - z * z, 0.0)))
+        second = (f"{a['survey']} ({a['method'].replace('_', ' ')}), mean of "
+                  f"{int(ident['n_runs'][r])} runs, MPC {float(row['mpc']):.3f}")
+        mpd = "" if row.get("mpd_deg") is None else f", MPD {float(row['mpd_deg']):.1f} deg"
+        if len(second + mpd) <= 80:                 # an ID line's width: whole, or not at all
+            second += mpd
         ids = [f"identified mode {r + 1}: {f:.2f} Hz, {100 * z:.2f} %, {row['label']}",
-               f"{a['survey']} ({a['method'].replace('_', ' ')}), mean of "
-               f"{int(ident['n_runs'][r])} runs, MPC {float(row['mpc']):.3f}",
+               second,
                date, note,
                f"hammerlab {__version__}, {SURVEY_FORMAT}, local node frames (dataset 18)"]
         blocks.append(dataset55_complex(ids, r + 1, lam, _node_shapes(s, r)))
