@@ -108,6 +108,22 @@ def test_survey_file_keeps_the_checks_the_report_draws(survey):
     assert len(res) == sum(len(d.resonances) for d in checks.driving)
 
 
+def test_survey_terminal_says_the_checks(survey):
+    from hammerlab.cli.survey import check_lines
+    result, _, _ = survey
+    checks = result.checks()
+    lines = check_lines(checks)
+    assert len(lines) == len(checks.reciprocity) + len(checks.driving) > 1
+    rec = checks.reciprocity[0]
+    assert f"{100 * rec.fraction_within:.0f} % of the judged lines" in lines[0]
+    assert f"{rec.max_abs_judged_db:.1f} dB" in lines[0]
+    for m in rec.at_modes:
+        assert (f"{m.frequency_hz:.0f} Hz ({m.difference_db:+.1f} dB)" in lines[0]) == \
+            (m.verdict == "differs")
+    for line, dp in zip(lines[len(checks.reciprocity):], checks.driving):
+        assert line.startswith(f"  driving point {dp.dof}: " + ("passes" if dp.ok else "FAILS"))
+
+
 def test_survey_terminal_table_shows_mpd_and_complexity(survey):
     from hammerlab.cli.render import emit
     from hammerlab.cli.survey import TABLE_COLUMNS

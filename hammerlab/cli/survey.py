@@ -127,7 +127,26 @@ def _summary_lines(result) -> list[str]:
            if ts.matched else "")
     lines.append(f"  paper's Table 2 by the survey alone (frequency and measured shape): "
                  f"{ts.matched}/{ts.rows} rows matched, {ts.shapes_agree} shapes agree{err}")
-    return lines
+    return lines + check_lines(result.checks())
+
+
+def check_lines(checks) -> list[str]:
+    """The terminal lines of the reciprocity and driving-point checks: per pair the share
+    of judged lines within the tolerance, the largest judged difference and the modes that
+    differ; per driving point its verdicts (the page and reciprocity.png show them)."""
+    out = []
+    for rec in checks.reciprocity:
+        bad = [f"{m.frequency_hz:.0f} Hz ({m.difference_db:+.1f} dB)" for m in rec.at_modes
+               if m.verdict == "differs"]
+        low = [f"{m.frequency_hz:.0f} Hz" for m in rec.at_modes if m.verdict == "low coherence"]
+        out.append(f"  reciprocity {rec.dof_i} / {rec.dof_j}: {100 * rec.fraction_within:.0f} % "
+                   f"of the judged lines within {rec.tolerance_db:g} dB, largest judged "
+                   f"difference {rec.max_abs_judged_db:.1f} dB; at the modes: "
+                   + (f"differs at {', '.join(bad)}" if bad else "none differs")
+                   + (f"; coherence < {rec.min_coherence:g} at {', '.join(low)}" if low else ""))
+    for dp in checks.driving:
+        out.append(f"  driving point {dp.dof}: {'passes' if dp.ok else 'FAILS'}: {dp.text()}")
+    return out
 
 
 def run_survey_command(name: str, overrides: dict, out_dir: str, no_plots: bool,
