@@ -27,8 +27,8 @@ from matplotlib.figure import Figure
 from ..structure.inertia import point_jacobian
 
 __all__ = ["ShapeView", "DISPLAY_FRACTION", "point_motion", "measured_motion", "view_project",
-           "VIEW_AZIMUTH_DEG", "VIEW_ELEVATION_DEG", "view_from_result", "view_from_stored", "plot_mac", "plot_shapes",
-           "plot_reciprocity", "plot_frf_overview",
+           "VIEW_AZIMUTH_DEG", "VIEW_ELEVATION_DEG", "view_from_result", "view_from_stored",
+           "plot_mac", "plot_shapes", "plot_reciprocity", "plot_frf_overview",
            "frf_overview_figure"]
 
 DPI = 110

@@ -12,10 +12,17 @@ by the survey alone, the visible model modes, the observability of each body, th
 measurements, and per mode a small animation.
 
 The animation is an inline SVG per mode (class ``mode-animation``) moved by one inline
-script: the wireframe in an isometric view, undeformed in grey and deformed in colour by
-``sin(2 pi t / ANIMATION_PERIOD_S)`` times the mode's rigid-fit motion (the figures'
-rule, `survey_plots.point_motion`), scaled like shapes.png. Everything is in the page:
-no network, no library.
+script, from the frame data in the page (JSON, ``mode-animation-data``, `animation_data`):
+each point of the wireframe moves by the MEASURED complex shape, ``Re(U e^{i w t})`` with
+``U`` the sum of its measured DOFs' components times their directions
+(`survey_plots.measured_motion`: each DOF with its own phase), or, by choice, by each
+body's rigid-body fit times ``cos(w t)`` (`survey_plots.point_motion`), the largest
+motion drawn as DISPLAY_FRACTION of the stage's size times an amplitude factor. Node
+labels (the UFF node numbers), an x, y, z triad, and controls: play/pause, phase,
+amplitude, measured or fitted shape, azimuth and elevation (drag a view, or buttons;
+`survey_plots.view_project` is the projection). The script exposes
+``window.hammerlabAnimation`` (its state, ``project``, ``frame3d``, ``setPhase``...), which
+the tests use. Everything is in the page: no network, no library.
 """
 
 from __future__ import annotations
@@ -45,9 +52,9 @@ SVG_SIZE_PX = (400, 300)
 ANIMATION_MARGIN = 0.08
 MODE_COLUMNS = ("mode", "frequency_hz", "frequency_hz_std", "damping_ratio",
                 "damping_ratio_std", "n_runs", "mpc", "mpd_deg", "complexity", "doubtful",
-                "label", "fit_residual", "fit_residual_max", "model_mode", "model_mode_hz", "model_damping_ratio", "mac",
-                "label_agrees", "model_label", "table_row", "table_experiment_hz", "error_pct",
-                "shape_agrees", "doubt")
+                "label", "fit_residual", "fit_residual_max", "model_mode", "model_mode_hz",
+                "model_damping_ratio", "mac", "label_agrees", "model_label", "table_row",
+                "table_experiment_hz", "error_pct", "shape_agrees", "doubt")
 #: the columns the page shows first (one line per mode, fits a 1280 px window); the rest
 #: (`MODE_MORE_COLUMNS`, with the mode number) fold under the table
 MODE_MAIN_COLUMNS = ("mode", "frequency_hz", "frequency_hz_std", "damping_ratio", "mpc",
