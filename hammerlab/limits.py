@@ -19,7 +19,7 @@ from .errors import InputError
 __all__ = ["ALLOW_LARGE_ENV", "MAX_JOB_BYTES", "MAX_JOB_SECONDS", "BOUNDS", "allow_large",
            "set_allow_large", "check_job", "human_bytes", "human_seconds",
            "estimate_test_job", "MAX_CAMPAIGN_CASES", "MAX_SEED", "FILM_BYTES_PER_CELL",
-           "FILM_SECONDS_PER_CELL", "MAX_BATCH_HITS"]
+           "FILM_SECONDS_PER_CELL", "MAX_BATCH_HITS", "NOISE_PEAK_RMS"]
 
 ALLOW_LARGE_ENV = "HAMMERLAB_ALLOW_LARGE"
 #: a job (one virtual test, one film solve, one campaign plan) may take this much memory...
@@ -58,7 +58,14 @@ BOUNDS: dict[str, tuple[float, float]] = {
     "temperature": (1.0, 2000.0),          # K
     "gap_step": (1e-9, 1e-5),              # m: a film solve's gap increment
     "analysis_frequency": (1e-3, 1e6),     # Hz: a film's squeeze frequencies
+    "depth": (0.0, 1e-2),                  # m: a pocket or chamber recess, none .. 10 mm
+    "feed_volume": (0.0, 1e-3),            # m^3: gas between a restrictor and its film, .. 1 L
+    "tilt": (1e-9, 1e-2),                  # rad: a film's tilt for its moment, 1 nrad .. 10 mrad
 }
+
+#: a white-noise record of thousands of samples reaches about 4.3 x its rms; a level at
+#: most this many rms above zero is crossed by noise alone in (nearly) every record
+NOISE_PEAK_RMS = 5.0
 
 #: bytes and seconds one cell of a film grid takes in the sparse LU (fill included), from
 #: solves of the shipped grids (docs/limits.md)

@@ -114,7 +114,8 @@ def test_pocket_outside_pad(capsys, tmp_path):
     data["geometry"]["feeds"][0] = {"x": "-39.5 mm", "y": "0 mm"}
     path = tmp_path / "b.yaml"
     path.write_text(yaml.safe_dump(data))
-    _one_line_error(*run_main(capsys, "bearing", str(path))[::2], "grid", "inside the pad")
+    _one_line_error(*run_main(capsys, "bearing", str(path))[::2], ": geometry.feeds[0]: ",
+                    "inside the")
 
 
 def test_supply_below_ambient(capsys, tmp_path):

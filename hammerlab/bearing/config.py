@@ -12,17 +12,19 @@ import numpy as np
 
 from .. import units
 from ..limits import BOUNDS, FILM_BYTES_PER_CELL, FILM_SECONDS_PER_CELL, check_job
-from ..configio import Field, Section, load_yaml
+from ..configio import REQUIRED, Field, Section, load_yaml
 from ..errors import InputError
 from .film import (DEFAULT_DYNAMIC_FREQUENCIES_HZ, Bearing, Dynamics, FilmSolver, Gas,
                    Operating, Restrictor)
-from .geometry import AnnularBearing, CircularPad, GridError, RectangularPad
+from .geometry import AnnularBearing, CircularPad, GridError, RectangularPad, \
+    resolution_problem
 
 STANDARD_GRAVITY = 9.80665
 #: cells along one axis of a film grid, and gaps in one analysis
 MAX_CELLS_1D = 100_000
 _SIZE = BOUNDS["size"]
 _P = BOUNDS["pressure"]
+_LENGTH = dict(zip(("lo", "hi"), BOUNDS["length"]))
 MAX_GAPS = 10_000
 
 
@@ -50,12 +52,17 @@ def _gas(sec: Section) -> Gas:
     return gas
 
 
+def _depth(sec: Section, key: str, default=REQUIRED) -> float:
+    """A pocket's or chamber's depth: none (0) .. the `limits` bound of a recess."""
+    lo, hi = BOUNDS["depth"]
+    return sec.quantity(key, "length", default, nonnegative=True, lo=lo, hi=hi)
+
+
 def _geometry(kind: str, sec: Section, grid: Section, ambient: float):
     if kind == "circular":
         g = CircularPad(outer_radius_m=sec.quantity("outer_radius", "length", positive=True, lo=_SIZE[0], hi=_SIZE[1]),
                         pocket_radius_m=sec.quantity("pocket_radius", "length", positive=True, lo=_SIZE[0], hi=_SIZE[1]),
-                        pocket_depth_m=sec.quantity("pocket_depth", "length", 0.0,
-                                                    nonnegative=True),
+                        pocket_depth_m=_depth(sec, "pocket_depth", 0.0),
                         radial_cells=grid.number("radial_cells", 200, lo=2, hi=MAX_CELLS_1D,
                                                  integer=True),
                         angular_cells=grid.number("angular_cells", 1, lo=1, hi=MAX_CELLS_1D,
@@ -76,7 +83,7 @@ def _geometry(kind: str, sec: Section, grid: Section, ambient: float):
             feed_radius_m=sec.quantity("feed_radius", "length", positive=True, lo=_SIZE[0], hi=_SIZE[1]),
             chamber_radial_m=ch.quantity("radial_length", "length", positive=True, lo=_SIZE[0], hi=_SIZE[1]),
             chamber_tangential_m=ch.quantity("tangential_length", "length", positive=True, lo=_SIZE[0], hi=_SIZE[1]),
-            chamber_depth_m=ch.quantity("depth", "length", nonnegative=True),
+            chamber_depth_m=_depth(ch, "depth"),
             radial_cells=grid.number("radial_cells", 148, lo=2, hi=MAX_CELLS_1D, integer=True),
             angular_cells=grid.number("angular_cells", 128, lo=2, hi=MAX_CELLS_1D,
                                       integer=True))
@@ -89,7 +96,7 @@ def _geometry(kind: str, sec: Section, grid: Section, ambient: float):
     else:
         feeds = []
         for f in sec.sections("feeds"):
-            feeds.append((f.quantity("x", "length"), f.quantity("y", "length")))
+            feeds.append((f.quantity("x", "length", **_LENGTH), f.quantity("y", "length", **_LENGTH)))
             f.finish()
         if not feeds:
             raise sec.error("feeds", "needs at least one feed", [])
@@ -97,20 +104,76 @@ def _geometry(kind: str, sec: Section, grid: Section, ambient: float):
                            length_y_m=sec.quantity("length_y", "length", positive=True, lo=_SIZE[0], hi=_SIZE[1]),
                            feeds_m=tuple(feeds),
                            pocket_side_m=sec.quantity("pocket_side", "length", positive=True, lo=_SIZE[0], hi=_SIZE[1]),
-                           pocket_depth_m=sec.quantity("pocket_depth", "length",
-                                                       nonnegative=True),
+                           pocket_depth_m=_depth(sec, "pocket_depth"),
                            cells_x=grid.number("cells_x", 200, lo=2, hi=MAX_CELLS_1D,
                                                integer=True),
                            cells_y=grid.number("cells_y", 120, lo=2, hi=MAX_CELLS_1D,
                                                integer=True))
         _check_grid(grid, ("cells_x", "cells_y"), g.cells_x * g.cells_y)
         size = g.pocket_side_m
+    _check_geometry(g, sec, grid)
     sec.finish()
     grid.finish()
     return g, size
 
 
-def _preload(sec: Section, ambient: float) -> float:
+def _check_geometry(g, sec: Section, grid: Section) -> None:
+    """The parts of a bearing must fit the bearing they are part of: chambers in the land,
+    pockets in the pad and apart, a pocket no deeper than it is wide (deeper, it is a bore
+    whose gas volume the film model leaves out), the grid fine enough to resolve them."""
+    mm = 1e3
+    if isinstance(g, AnnularBearing):
+        half_r = g.chamber_radial_m / 2
+        if not g.inner_radius_m < g.feed_radius_m - half_r < g.feed_radius_m + half_r \
+                < g.outer_radius_m:
+            raise sec.error("feed_radius", f"the chambers ({g.chamber_radial_m * mm:g} mm "
+                            f"radially) do not lie inside the land ({g.inner_radius_m * mm:g}"
+                            f" .. {g.outer_radius_m * mm:g} mm)", sec.data["feed_radius"])
+        pitch = 2 * np.pi * g.feed_radius_m / g.n_feeds
+        if g.chamber_tangential_m >= pitch:
+            ch = sec.section("chamber")
+            raise ch.error("tangential_length", f"neighbouring chambers overlap: "
+                           f"{g.n_feeds} feeds at {g.feed_radius_m * mm:g} mm are "
+                           f"{pitch * mm:.3g} mm apart", ch.data["tangential_length"])
+        depth_key, depth_sec, width = "depth", sec.section("chamber"), min(
+            g.chamber_radial_m, g.chamber_tangential_m)
+    elif isinstance(g, RectangularPad):
+        a, lx, ly = g.pocket_side_m / 2, g.length_x_m / 2, g.length_y_m / 2
+        for k, (x0, y0) in enumerate(g.feeds_m):
+            if abs(x0) + a >= lx or abs(y0) + a >= ly:
+                raise sec.error(f"feeds[{k}]", f"the {2 * a * mm:g} mm pocket at this feed "
+                                f"does not lie inside the {2 * lx * mm:g} x {2 * ly * mm:g} "
+                                f"mm pad", sec.data["feeds"][k])
+            for m, (x1, y1) in enumerate(g.feeds_m[:k]):
+                if abs(x1 - x0) < 2 * a and abs(y1 - y0) < 2 * a:
+                    raise sec.error(f"feeds[{k}]", f"its pocket overlaps the pocket of "
+                                    f"feeds[{m}]", sec.data["feeds"][k])
+        depth_key, depth_sec, width = "pocket_depth", sec, g.pocket_side_m
+    else:
+        depth_key, depth_sec, width = "pocket_depth", sec, 2 * g.pocket_radius_m
+    if g.pocket_depth_m > width:
+        raise depth_sec.error(depth_key, f"deeper than the pocket is wide ({width * mm:g} mm)",
+                              depth_sec.data[depth_key])
+    problem = resolution_problem(g)
+    if problem:
+        keys = ("radial_cells", "angular_cells") if isinstance(g, AnnularBearing) \
+            else ("cells_x", "cells_y")
+        key = keys[problem[0]]
+        raise grid.error(key, problem[1], grid.data.get(key, "default"))
+
+
+def _vacuum_room(g) -> tuple[float, str]:
+    """The largest radius a vacuum preload chamber may have in bearing ``g``, and what
+    bounds it: an air-foot's vacuum lies inside the inner vent groove, which seals it from
+    the land; a pad's inside the pad."""
+    if isinstance(g, AnnularBearing):
+        return g.inner_radius_m, "the land's inner_radius"
+    if isinstance(g, CircularPad):
+        return g.outer_radius_m, "the pad's outer_radius"
+    return min(g.length_x_m, g.length_y_m) / 2, "half the pad's shorter side"
+
+
+def _preload(sec: Section, ambient: float, g) -> float:
     if sec.has("force"):
         f = sec.quantity("force", "force", nonnegative=True, hi=BOUNDS["force"][1])
     else:
@@ -118,14 +181,22 @@ def _preload(sec: Section, ambient: float) -> float:
         if p_vac >= ambient:
             raise sec.error("vacuum_pressure", "must be below the ambient pressure "
                             "(vacuum pressures are absolute)", sec.data["vacuum_pressure"])
+        room, what = _vacuum_room(g)
         if sec.has("vacuum_radius"):
-            area = np.pi * sec.quantity("vacuum_radius", "length", positive=True,
-                                        lo=_SIZE[0], hi=_SIZE[1]) ** 2
+            r = sec.quantity("vacuum_radius", "length", positive=True, lo=_SIZE[0], hi=_SIZE[1])
+            if r > room:
+                raise sec.error("vacuum_radius", f"larger than the bearing: more than {what} "
+                                f"({room * 1e3:g} mm)", sec.data["vacuum_radius"])
+            area = np.pi * r ** 2
         elif not sec.has("vacuum_area"):
             raise sec.error("vacuum_radius", "missing required key (or give vacuum_area)")
         else:
             area = sec.quantity("vacuum_area", "area", positive=True,
                                 hi=BOUNDS["size"][1] ** 2)
+            if area > np.pi * room ** 2:
+                raise sec.error("vacuum_area", f"larger than the bearing: more than a circle "
+                                f"of {what} ({np.pi * room ** 2 * 1e6:.4g} mm^2)",
+                                sec.data["vacuum_area"])
         f = (ambient - p_vac) * area
     sec.finish()
     return f
@@ -170,9 +241,32 @@ _ANALYSIS = (
           provenance="[chosen] where the equilibrium gap is sought"),
     Field("frequencies", "frequency", (100.0, 1000.0), shape=(None,), positive=True,
           bounds="analysis_frequency"),
-    Field("tilt", "angle", 10e-6, positive=True),
-    Field("tilt_step", "angle", 1e-6, positive=True),
+    Field("tilt", "angle", 10e-6, positive=True, bounds="tilt"),
+    Field("tilt_step", "angle", 1e-6, positive=True, bounds="tilt"),
 )
+
+
+def _rim_m(g) -> float:
+    """How far the film reaches from the bearing's centre along a tilt's lever: the rim
+    of a round bearing, the end of a pad's longer side."""
+    if isinstance(g, RectangularPad):
+        return max(g.length_x_m, g.length_y_m) / 2
+    return g.outer_radius_m
+
+
+def _check_tilt(an: Section, a: dict, g, gaps: tuple) -> None:
+    """The tilt of the restoring-moment check lifts the rim by tilt x rim: less than the
+    smallest gap the bearing is analysed at (more, the film would touch); its step is at
+    most the tilt."""
+    smallest = min(min(gaps), a["gap_search"][0])
+    lift = a["tilt"] * _rim_m(g)
+    if lift >= smallest:
+        raise an.error("tilt", f"lifts the rim ({_rim_m(g) * 1e3:g} mm out) by "
+                       f"{lift * 1e6:.3g} um, not less than the smallest gap analysed "
+                       f"({smallest * 1e6:g} um)", an.data.get("tilt"))
+    if a["tilt_step"] > a["tilt"]:
+        raise an.error("tilt_step", f"larger than the tilt ({a['tilt'] * 1e6:g} urad) it "
+                       f"differentiates around", an.data.get("tilt_step"))
 
 
 def load_bearing(path: str | Path) -> Bearing:
@@ -201,7 +295,8 @@ def load_bearing(path: str | Path) -> Bearing:
     else:
         weight = ld.quantity("supported_weight", "force", 0.0, nonnegative=True,
                              hi=BOUNDS["force"][1])
-    preload = _preload(ld.section("preload"), gas.ambient_pa) if ld.has("preload") else 0.0
+    preload = _preload(ld.section("preload"), gas.ambient_pa, geometry) \
+        if ld.has("preload") else 0.0
     ld.finish()
 
     an = root.section("analysis", None)
@@ -248,14 +343,17 @@ def _dynamics(sec: Section) -> Dynamics:
         arr = sec.quantity("frequencies", "frequency", shape=(None,), nonnegative=True,
                            hi=BOUNDS["analysis_frequency"][1])
         freqs = tuple(float(f) for f in np.atleast_1d(arr))
-    feed = sec.quantity("feed_volume", "volume", 0.0, nonnegative=True)
+    feed = sec.quantity("feed_volume", "volume", 0.0, nonnegative=True,
+                        **dict(zip(("lo", "hi"), BOUNDS["feed_volume"])))
     n = sec.number("pocket_polytropic_exponent", 1.0, lo=1.0, hi=2.0)
     sec.finish()
     return Dynamics(freqs, float(feed), n)
 
 
 def make_solver(bearing: Bearing, file: str | None = None) -> FilmSolver:
-    """Build the film solver, turning grid problems into an `InputError` on ``grid``."""
+    """Build the film solver, turning grid problems into an `InputError` on ``grid``
+    (`load_bearing` has already named the geometry or grid key of every problem it can
+    see; this is the net under it)."""
     try:
         return FilmSolver(bearing)
     except GridError as exc:

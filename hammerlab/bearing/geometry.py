@@ -111,13 +111,32 @@ def segmented_edges(breaks, n_cells: int, min_per_segment: int = MIN_CELLS_ACROS
     return np.concatenate(parts + [b[-1:]])
 
 
-def _check_resolution(what, sizes_m, cells_m):
-    """Fail if a pocket is smaller than MIN_CELLS_ACROSS_POCKET cells in some direction."""
-    for size, cell in zip(sizes_m, cells_m):
+def resolution_problem(g) -> tuple[int, str] | None:
+    """(direction, why) when the grid of ``g`` puts fewer than MIN_CELLS_ACROSS_POCKET
+    cells across a chamber or pocket (direction 0: radial or x, 1: angular or y), else
+    None. A circular pad's pocket is the grid's inner edge: it needs no cells."""
+    if isinstance(g, AnnularBearing):
+        what, sizes = "chamber", (g.chamber_radial_m, g.chamber_tangential_m)
+        cells = ((g.outer_radius_m - g.inner_radius_m) / g.radial_cells,
+                 g.feed_radius_m * 2 * np.pi / g.n_feeds / g.angular_cells)
+    elif isinstance(g, RectangularPad):
+        what, sizes = "pocket", (g.pocket_side_m, g.pocket_side_m)
+        cells = (g.length_x_m / g.cells_x, g.length_y_m / g.cells_y)
+    else:
+        return None
+    for k, (size, cell) in enumerate(zip(sizes, cells)):
         if size < MIN_CELLS_ACROSS_POCKET * cell * (1 - 1e-9):
-            raise GridError(
-                f"grid too coarse to resolve the {what}: {size * 1e3:g} mm across but cells "
-                f"are {cell * 1e3:.3g} mm (need {MIN_CELLS_ACROSS_POCKET} cells across)")
+            return k, (f"grid too coarse to resolve the {what}: {size * 1e3:g} mm across but "
+                       f"cells are {cell * 1e3:.3g} mm (need {MIN_CELLS_ACROSS_POCKET} cells "
+                       f"across)")
+    return None
+
+
+def _check_resolution(g) -> None:
+    """Fail if a pocket is smaller than MIN_CELLS_ACROSS_POCKET cells in some direction."""
+    problem = resolution_problem(g)
+    if problem:
+        raise GridError(problem[1])
 
 
 def _face_coefficients(faces, length, d_a, d_b, group):
@@ -229,9 +248,7 @@ def annular_network(g: AnnularBearing, full_ring: bool = False) -> FilmNetwork:
         raise GridError("the chambers do not lie inside the bearing land")
     if 2 * half_th >= sector:
         raise GridError("neighbouring chambers overlap")
-    _check_resolution("chamber", (g.chamber_radial_m, g.chamber_tangential_m),
-                      ((g.outer_radius_m - g.inner_radius_m) / g.radial_cells,
-                       rf * sector / g.angular_cells))
+    _check_resolution(g)
     r = segmented_edges([g.inner_radius_m, rf - half_r, rf + half_r, g.outer_radius_m],
                         g.radial_cells)
     one = segmented_edges([0.0, sector / 2 - half_th, sector / 2 + half_th, sector],
@@ -279,8 +296,7 @@ def rectangular_network(g: RectangularPad) -> FilmNetwork:
         for m, (x1, y1) in enumerate(g.feeds_m[:k]):
             if abs(x1 - x0) < 2 * a and abs(y1 - y0) < 2 * a:
                 raise GridError(f"the pockets of feeds {m + 1} and {k + 1} overlap")
-    _check_resolution("pocket", (g.pocket_side_m, g.pocket_side_m),
-                      (g.length_x_m / g.cells_x, g.length_y_m / g.cells_y))
+    _check_resolution(g)
     xs = [-lx, lx] + [x0 + s_ for x0, _ in g.feeds_m for s_ in (-a, a)]
     ys = [-ly, ly] + [y0 + s_ for _, y0 in g.feeds_m for s_ in (-a, a)]
     xe = segmented_edges(xs, g.cells_x, 1)

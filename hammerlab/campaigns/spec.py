@@ -272,8 +272,13 @@ def load_campaign(name_or_path: str | Path, validate: bool = True) -> Campaign:
     else:
         study_secs = [root]
     out = _Cases(path, validate)
+    names: dict[str, str] = {}
     for si, sec in enumerate(study_secs):
         study = _read_study(sec, name if sec is root else f"study{si + 1}", file)
+        if study[0] in names:               # cases and the report are grouped by study name
+            raise sec.error("name", f"two studies of one name (the first is "
+                                    f"{names[study[0]]})", study[0])
+        names[study[0]] = sec.path
         out.add_study(sec.path or "", *study)
     root.finish()
     if not out.cases:

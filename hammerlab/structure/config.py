@@ -225,9 +225,31 @@ def _stage_tree(path: Path, data: dict | None, overrides: dict | None,
     if settings:
         data = copy.deepcopy(data)          # never edit the caller's mapping
     for kp, value, origin in settings:
+        _check_named(data, kp, origin)
         keypath.assign(data, kp, value, origin=origin, key=f"stage.{kp}",
                        what=f"the stage config {path.name}")
     return data
+
+
+#: the stage's mappings of named things, and what one of them is called in a message
+NAMED = {"bearings": "bearing", "joints": "joint", "points": "point", "pose_axes": "pose axis"}
+
+
+def _check_named(data: dict, kp: str, origin: str | None) -> None:
+    """A setting's key path must address a bearing, joint, point or pose axis the stage
+    has (writing one would create a half-defined one, reported as its missing keys)."""
+    from .. import keypath
+    try:
+        tokens = keypath.parse(kp)
+    except ValueError:
+        return                          # keypath.assign names the bad path
+    if len(tokens) < 3 or tokens[0] not in NAMED or not isinstance(data.get(tokens[0]), dict):
+        return
+    known = data[tokens[0]]
+    if tokens[1] not in known:
+        raise InputError(f"no {NAMED[tokens[0]]} '{tokens[1]}' in the stage; known: "
+                         f"{', '.join(sorted(map(str, known)))}", file=origin,
+                         key=f"stage.{kp}", value=tokens[1])
 
 
 def load_stage(path: str | Path | None = None, data: dict | None = None,
@@ -241,6 +263,34 @@ def load_stage(path: str | Path | None = None, data: dict | None = None,
     written at its path (`keypath.assign`).
     """
     path = Path(path) if path is not None else DEFAULT_STAGE
+    try:
+        return _load_stage(path, data, pose_override, motors_override, overrides, settings)
+    except InputError as exc:
+        raise _in_overrides(exc, overrides) or exc from None
+
+
+#: the key of a test file whose mapping is merged over its stage
+OVERRIDES_KEY = "stage_overrides"
+
+
+def _in_overrides(exc: InputError, overrides: dict | None) -> InputError | None:
+    """``exc`` named by its full key path in the test file, when the bad value came from
+    that file's ``stage_overrides`` (the merged stage knows its key only by the stage's
+    path); None otherwise."""
+    if not overrides or not exc.key:
+        return None
+    top = exc.key.split(".")[0].split("[")[0]
+    if top not in overrides or exc.key.startswith(OVERRIDES_KEY + "."):
+        return None
+    src = overrides.source(top) if isinstance(overrides, Tree) else None
+    if src is None or exc.file != src:
+        return None
+    return InputError(exc.message, file=exc.file, key=f"{OVERRIDES_KEY}.{exc.key}",
+                      value=exc.value, has_value=exc.has_value)
+
+
+def _load_stage(path: Path, data, pose_override, motors_override, overrides,
+                settings) -> Stage:
     data = _stage_tree(path, data, overrides, settings)
     root = Section(data, str(path))
     head = root.fields(_HEAD)

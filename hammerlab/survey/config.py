@@ -30,7 +30,7 @@ from ..configio import COMMAND_LINE, Section, plain, resolve_config
 from ..errors import InputError
 from ..limits import check_job, estimate_test_job
 from ..structure.config import load_stage
-from ..virtual_test.config import ChannelSpec, TestSpec, load_merged, spec_from_tree
+from ..virtual_test.config import ChannelSpec, TestSpec, load_merged, size_key, spec_from_tree
 from .geometry import Geometry, load_geometry
 
 __all__ = ["METHODS", "SurveySpec", "load_survey", "is_survey_config", "resolve_survey_path"]
@@ -182,6 +182,8 @@ def _check_size(spec: SurveySpec, sec: Section) -> None:
         channels = 3 * spec.sensors_per_set
     nbytes, seconds = estimate_test_job(n, channels, acq.runs, acq.hits_per_run,
                                         acq.max_hits_per_run)
+    written = spec.base.resolved.get("acquisition", {})
+    key = size_key(acq, written)
     check_job(f"this survey ({measurements} measurements of {acq.runs} runs x "
               f"{acq.hits_per_run} hits)", nbytes, seconds * measurements,
-              file=spec.file, key="acquisition.hits_per_run", value=acq.hits_per_run)
+              file=spec.file, key=f"acquisition.{key}", value=written.get(key))

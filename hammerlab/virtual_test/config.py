@@ -14,9 +14,10 @@ from pathlib import Path
 
 import numpy as np
 
-from ..configio import COMMAND_LINE, extends_bases, Field, Section, Tree, load_tree, plain, \
-    resolve_config, shipped, shipped_names
-from ..limits import BOUNDS as B, MAX_SEED, check_job, estimate_test_job
+from ..configio import COMMAND_LINE, extends_bases, Field, Section, Tree, load_tree, \
+    load_yaml, plain, resolve_config, shipped, shipped_names
+from ..errors import InputError
+from ..limits import BOUNDS as B, MAX_SEED, NOISE_PEAK_RMS, check_job, estimate_test_job
 from ..structure.config import parse_direction
 
 TESTS_DIR = shipped("test")
@@ -186,11 +187,65 @@ def _range(sec: Section, key: str):
     v = sec.raw(key, "auto")
     if v == "auto":
         return None
-    return sec.quantity(key, "voltage", positive=True)
+    return sec.quantity(key, "voltage", positive=True, **_b("voltage"))
+
+
+def _check_ranges(a: Section, acq: AcquisitionSpec, hammer: HammerSpec,
+                  sensor: SensorSpec, noise_response_ms2: float) -> None:
+    """A fixed input range must hold what it is to measure, or every hit is rejected as an
+    overload: the force range the nominal hit's peak voltage (force x the hammer's
+    sensitivity), the response range more than the noise floor's peaks (`NOISE_PEAK_RMS`
+    x its rms voltage: noise alone would fill a smaller range in every record)."""
+    if acq.force_range_v is not None:
+        peak_v = hammer.force_n * hammer.sensitivity_v_per_n
+        if acq.force_range_v < peak_v:
+            raise a.error("force_range", f"below the nominal hit's peak voltage "
+                          f"{peak_v:.3g} V (hammer force {hammer.force_n:g} N x sensitivity "
+                          f"{hammer.sensitivity_v_per_n * 1e3:.4g} mV/N): every hit would "
+                          f"overload", a.data["force_range"])
+    if acq.response_range_v is not None:
+        from ..sensors.accelerometer import SENSORS
+        v_per_ms2 = SENSORS[sensor.model].charge_sensitivity_c_per_ms2 * \
+            sensor.amplifier_gain_v_per_c
+        floor_v = NOISE_PEAK_RMS * noise_response_ms2 * v_per_ms2
+        if acq.response_range_v <= floor_v:
+            raise a.error("response_range", f"not above the noise floor's peaks {floor_v:.3g} V "
+                          f"({NOISE_PEAK_RMS:g} x {noise_response_ms2:g} m/s^2 rms x "
+                          f"{v_per_ms2 * 1e3:.4g} mV/(m/s^2)): every record would overload",
+                          a.data["response_range"])
+
+
+def _check_double_hit(p: Section, proc: "ProcessingSpec", hammer: HammerSpec,
+                      noise_force_n: float) -> None:
+    """The double-hit threshold x the nominal force must stand above the force noise's
+    peaks (`NOISE_PEAK_RMS` x its rms): below, the noise after every hit reads as a second
+    hit (a threshold of 0 rejects every hit)."""
+    floor = NOISE_PEAK_RMS * noise_force_n
+    if proc.double_hit_threshold * hammer.force_n <= floor:
+        need = floor / hammer.force_n
+        raise p.error("double_hit_threshold", f"must be above {need:.3g} (x the nominal force "
+                      f"{hammer.force_n:g} N, above the force noise's peaks {floor:.3g} N = "
+                      f"{NOISE_PEAK_RMS:g} x {noise_force_n:g} N rms): else every hit reads "
+                      f"as a double hit", p.data["double_hit_threshold"])
 
 
 # the shipped plan, for telling which key makes a job large
 _NOMINAL = {"resolution": 8192, "runs": 4, "max_hits_per_run": 60}
+
+
+def size_key(acq, written) -> str:
+    """The acquisition key that makes a job large: the one grown most over the shipped
+    plan (``resolution``, or ``bandwidth`` when ``written`` has no resolution; ``runs``;
+    ``max_hits_per_run``, or ``hits_per_run`` when that is what drives it)."""
+    n = round(2.56 * round(acq.bandwidth_hz / acq.resolution_hz))
+    growth = {"resolution": n / _NOMINAL["resolution"], "runs": acq.runs / _NOMINAL["runs"],
+              "max_hits_per_run": acq.max_hits_per_run / _NOMINAL["max_hits_per_run"]}
+    key = max(growth, key=growth.get)
+    if key == "max_hits_per_run" and acq.hits_per_run * 3 > acq.max_hits_per_run:
+        key = "hits_per_run"
+    if key == "resolution" and "resolution" not in written:
+        key = "bandwidth"
+    return key
 
 
 def _check_size(a: Section, acq, n_responses: int) -> None:
@@ -199,13 +254,7 @@ def _check_size(a: Section, acq, n_responses: int) -> None:
     n = round(2.56 * round(acq.bandwidth_hz / acq.resolution_hz))
     nbytes, seconds = estimate_test_job(n, n_responses, acq.runs, acq.hits_per_run,
                                         acq.max_hits_per_run)
-    growth = {"resolution": n / _NOMINAL["resolution"], "runs": acq.runs / _NOMINAL["runs"],
-              "max_hits_per_run": acq.max_hits_per_run / _NOMINAL["max_hits_per_run"]}
-    key = max(growth, key=growth.get)
-    if key == "max_hits_per_run" and acq.hits_per_run * 3 > acq.max_hits_per_run:
-        key = "hits_per_run"
-    if key == "resolution" and "resolution" not in a.data:
-        key = "bandwidth"
+    key = size_key(acq, a.data)
     check_job(f"this test ({acq.runs} runs, up to {acq.max_hits_per_run} hits of {n} samples)",
               nbytes, seconds, file=a.source(key), key=a.key_path(key), value=a.data.get(key))
 
@@ -232,6 +281,13 @@ def spec_from_tree(path: Path, data: Tree, stage_settings: tuple = (), *,
     False the file names no excitation and responses (a modal survey, `hammerlab.survey`,
     whose channels rove and are read by its own loader): ``excitation`` is None,
     ``responses`` empty, and the size check is the caller's."""
+    try:
+        return _spec(path, data, stage_settings, channels)
+    except InputError as exc:
+        raise _written_as(path, exc) or exc from None
+
+
+def _spec(path: Path, data: Tree, stage_settings: tuple, channels: bool) -> TestSpec:
     root = Section(data, str(path))
     name = root.name("name", path.stem)
     desc = root.string("description", "")
@@ -259,7 +315,10 @@ def spec_from_tree(path: Path, data: Tree, stage_settings: tuple = (), *,
     n = root.section("noise")
     noise = n.fields(_NOISE)
     n.finish()
-    proc = _processing(root.section("processing"), a, acq)
+    _check_ranges(a, acq, hammer, sensor, noise["response"])
+    p = root.section("processing")
+    proc = _processing(p, a, acq)
+    _check_double_hit(p, proc, hammer, noise["force"])
     root.finish()
     resolved = plain(data)
     resolved.pop("extends", None)
@@ -267,6 +326,30 @@ def spec_from_tree(path: Path, data: Tree, stage_settings: tuple = (), *,
     return TestSpec(name, desc, str(path), stage_path, table_path, seed, pose, motors,
                     excitation, responses, shows, rows, hammer, sensor, acq, noise["force"],
                     noise["response"], proc, stage_overrides, resolved, stage_settings)
+
+
+#: the sections of a test file that are mappings of settings, in every file of its chain
+MAPPING_SECTIONS = ("hammer", "sensor", "acquisition", "noise", "processing", "pose",
+                    "excitation", "stage_overrides")
+
+
+def _written_as(path: Path, exc: InputError) -> InputError | None:
+    """The better error for ``exc`` when a file of the extends chain wrote a section as
+    something else than a mapping (a ``sensor: [1, 2]`` in common.yaml, replaced by the
+    mapping of the file that extends it, shows up as a key missing from the mapping): that
+    file and section, or None."""
+    top = (exc.key or "").split(".")[0].split("[")[0]
+    if top not in MAPPING_SECTIONS:
+        return None
+    for base in sorted(extends_bases(path, "test")):
+        try:
+            raw = load_yaml(base)
+        except InputError:
+            continue
+        if top in raw and not isinstance(raw[top], dict):
+            return InputError(f"must be a mapping of keys (the {top} settings), not a "
+                              f"{type(raw[top]).__name__}", file=base, key=top, value=raw[top])
+    return None
 
 
 def _pose(ps: Section) -> Tree:
