@@ -2,7 +2,7 @@
 does its reader refuse it, naming the key?
 
 For each leaf of each shipped config (tests, stage files, bearings, campaigns, the survey
-geometry) written as a number with a unit (or a plain number), the value is replaced by
+geometry, the modal table, the calibration parameters) written as a number with a unit (or a plain number), the value is replaced by
 1e30 (and, with --tiny, 1e-30) of the same unit in a copy of the config folder, and the file's reader is run in process. A
 mutant is *kept* when the reader raises an `InputError` whose key path ends in the
 mutated key; *slipped* when the reader accepts it. Prints one line per slipped key.
@@ -80,6 +80,19 @@ def reader(rel: str, root: Path):
         return lambda: load_test(p)
     if rel.startswith("stage"):
         return lambda: load_stage(p)
+    if rel.startswith("calibration"):
+        from hammerlab.calibration.parameters import check_bounds, load_parameters
+        from hammerlab.configio import load_tree
+        stage = root / {"calibration.servo.yaml": "stage.servo.yaml",
+                        "calibration.revised.yaml": "stage.revised.yaml"}.get(rel, "stage.yaml")
+
+        def calibration():                # what `hammerlab calibrate` reads before a fit
+            data = load_tree(stage, "stage")
+            check_bounds(load_parameters(p, data), stage, data)
+        return calibration
+    if rel == "modal_table.yaml":
+        from hammerlab.comparison.table import load_table
+        return lambda: load_table(p)
     if rel.startswith("geometry"):
         return lambda: load_geometry(p, load_stage(root / "stage.yaml"))
     return None
@@ -125,7 +138,7 @@ def main(argv):
                     f.write_text(text)
     shutil.rmtree(tmp)
     for s in slipped:
-        print(" | ".join(map(str, s))[:240])
+        print(" | ".join(map(str, s))[:400])
     print(f"{total} mutants, {total - len(slipped)} refused naming their key, "
           f"{len(slipped)} not")
     return 1 if slipped else 0

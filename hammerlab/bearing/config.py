@@ -307,6 +307,7 @@ def load_bearing(path: str | Path) -> Bearing:
     if not 0 < search[0] < search[1]:
         raise an.error("gap_search", "expected [smallest, largest] with 0 < smallest < largest",
                        an.data.get("gap_search"))
+    _check_tilt(an, a, geometry, gaps)
     an.finish()
     dynamics = _dynamics(root.section("dynamic", None))
     springs = root.number("springs", 1, lo=1, hi=10_000, integer=True)

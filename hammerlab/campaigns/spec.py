@@ -203,11 +203,14 @@ def _random_draws(rs: Section, origin: dict, file: str) -> list[list[tuple]]:
 def _blamed_parameter(v, dist) -> str:
     """The key under a random parameter that an implausible draw is blamed on: the draws
     take their unit from the location value (mean, low, median), but a normal whose spread
-    outweighs its mean makes implausible draws by its std."""
+    outweighs its mean makes implausible draws by its std, and a uniform's by the end
+    farther from zero."""
     if dist.kind == "choice":
         return ""
     if dist.kind == "normal" and dist.params["std"] > abs(dist.params["mean"]):
         return ".std"
+    if dist.kind == "uniform" and abs(dist.params["high"]) > abs(dist.params["low"]):
+        return ".high"          # draws beyond a bound come from the end farther from zero
     loc = next((x for x in ("mean", "low", "median") if isinstance(v, dict) and x in v), None)
     return f".{loc}" if loc else ""
 

@@ -18,11 +18,14 @@ from pathlib import Path
 import numpy as np
 
 from ..configio import Section, load_yaml, shipped
+from ..limits import BOUNDS
 from ..structure.model import DOF_NAMES
 
 DEFAULT_TABLE = shipped("table", "modal_table")
 SHAPE_PENALTY = 0.5          # the calibration's residual for a row without a partner shape
 MAX_REL_ERROR = 0.25
+#: rows a modal table may number
+MAX_ROWS = 10_000
 #: the row's motions must hold at least this share of the dominant body's kinetic energy
 MIN_MOTION_SHARE = 0.5
 
@@ -60,9 +63,9 @@ def load_table(path: str | Path | None = None) -> tuple[TableMode, ...]:
             seen_on[motion] = tuple(b for n in names for b in stages[n])
     out = []
     for s in root.sections("modes"):
-        row = s.number("row", lo=1, integer=True)
-        sim = s.quantity("simulation", "frequency", positive=True)
-        exp = s.quantity("experiment", "frequency", positive=True)
+        row = s.number("row", lo=1, hi=MAX_ROWS, integer=True)
+        sim = s.quantity("simulation", "frequency", positive=True, hi=BOUNDS["frequency"][1])
+        exp = s.quantity("experiment", "frequency", positive=True, hi=BOUNDS["frequency"][1])
         shape = s.raw("shape")
         if not isinstance(shape, list) or not shape or any(x not in DOF_NAMES for x in shape):
             raise s.error("shape", f"expected a list of {', '.join(DOF_NAMES)}", shape)

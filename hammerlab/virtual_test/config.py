@@ -199,20 +199,19 @@ def _check_ranges(a: Section, acq: AcquisitionSpec, hammer: HammerSpec,
     if acq.force_range_v is not None:
         peak_v = hammer.force_n * hammer.sensitivity_v_per_n
         if acq.force_range_v < peak_v:
-            raise a.error("force_range", f"below the nominal hit's peak voltage "
-                          f"{peak_v:.3g} V (hammer force {hammer.force_n:g} N x sensitivity "
-                          f"{hammer.sensitivity_v_per_n * 1e3:.4g} mV/N): every hit would "
-                          f"overload", a.data["force_range"])
+            raise a.error("force_range", f"below the nominal hit's peak {peak_v:.3g} V "
+                          f"({hammer.force_n:g} N x {hammer.sensitivity_v_per_n * 1e3:.4g} "
+                          f"mV/N): every hit would overload", a.data["force_range"])
     if acq.response_range_v is not None:
         from ..sensors.accelerometer import SENSORS
         v_per_ms2 = SENSORS[sensor.model].charge_sensitivity_c_per_ms2 * \
             sensor.amplifier_gain_v_per_c
         floor_v = NOISE_PEAK_RMS * noise_response_ms2 * v_per_ms2
         if acq.response_range_v <= floor_v:
-            raise a.error("response_range", f"not above the noise floor's peaks {floor_v:.3g} V "
-                          f"({NOISE_PEAK_RMS:g} x {noise_response_ms2:g} m/s^2 rms x "
-                          f"{v_per_ms2 * 1e3:.4g} mV/(m/s^2)): every record would overload",
-                          a.data["response_range"])
+            raise a.error("response_range", f"must exceed the noise floor's peaks "
+                          f"{floor_v:.3g} V ({NOISE_PEAK_RMS:g} x {noise_response_ms2:g} m/s^2 "
+                          f"rms x {v_per_ms2 * 1e3:.4g} mV/(m/s^2)), or every record "
+                          f"overloads", a.data["response_range"])
 
 
 def _check_double_hit(p: Section, proc: "ProcessingSpec", hammer: HammerSpec,
@@ -223,10 +222,10 @@ def _check_double_hit(p: Section, proc: "ProcessingSpec", hammer: HammerSpec,
     floor = NOISE_PEAK_RMS * noise_force_n
     if proc.double_hit_threshold * hammer.force_n <= floor:
         need = floor / hammer.force_n
-        raise p.error("double_hit_threshold", f"must be above {need:.3g} (x the nominal force "
-                      f"{hammer.force_n:g} N, above the force noise's peaks {floor:.3g} N = "
-                      f"{NOISE_PEAK_RMS:g} x {noise_force_n:g} N rms): else every hit reads "
-                      f"as a double hit", p.data["double_hit_threshold"])
+        raise p.error("double_hit_threshold", f"must exceed {need:.3g} ({NOISE_PEAK_RMS:g} x the "
+                      f"{noise_force_n:g} N rms force noise / the {hammer.force_n:g} N "
+                      f"nominal force), or every hit reads as a double hit",
+                      p.data["double_hit_threshold"])
 
 
 # the shipped plan, for telling which key makes a job large

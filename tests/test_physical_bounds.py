@@ -1,0 +1,380 @@
+"""Physical bounds checked where the values sit, before anything is simulated or solved.
+
+Each refusal is asserted by the full key path it names, the value it echoes and the unit
+of its bound (docs/limits.md, "Plausibility bounds"). Most tests call the config readers
+in process; a few run the real CLI to see one line, exit 2 and nothing simulated.
+"""
+
+from __future__ import annotations
+
+import copy
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+import yaml
+
+from hammerlab import units
+from hammerlab.bearing.config import load_bearing
+from hammerlab.campaigns.spec import load_campaign
+from hammerlab.comparison.table import load_table
+from hammerlab.configio import shipped
+from hammerlab.errors import InputError
+from hammerlab.structure.config import load_stage
+from hammerlab.virtual_test.config import load_test
+
+REPO = Path(__file__).resolve().parents[1]
+SHIPPED = shipped("stage", "stage").parent
+TEST3 = SHIPPED / "tests" / "test3.yaml"
+BEARINGS = SHIPPED / "bearings"
+
+
+def refused(call, *args, **kw) -> InputError:
+    with pytest.raises(InputError) as exc:
+        call(*args, **kw)
+    return exc.value
+
+
+def write(tmp_path: Path, name: str, data) -> Path:
+    path = tmp_path / name
+    path.write_text(yaml.safe_dump(data, sort_keys=False))
+    return path
+
+
+def test_variant(tmp_path: Path, body: dict) -> Path:
+    """A test file extending the shipped test3 with ``body`` over it."""
+    return write(tmp_path, "t.yaml", {"extends": str(TEST3), **body})
+
+
+test_variant.__test__ = False        # a helper, not a test
+
+
+def bearing_variant(tmp_path: Path, name: str, change) -> Path:
+    data = yaml.safe_load((BEARINGS / f"{name}.yaml").read_text())
+    change(data)
+    return write(tmp_path, f"{name}.yaml", data)
+
+
+# ----------------------------------------------------------------------- acquisition
+@pytest.mark.parametrize("key", ["force_range", "response_range"])
+def test_an_input_range_above_1_kV_is_refused(key):
+    e = refused(load_test, "test3", {f"acquisition.{key}": "2000 V"})
+    assert e.key == f"acquisition.{key}"
+    assert "(got '2000 V')" in str(e) and "at most 1000 V" in e.message
+
+
+def test_a_range_of_1e20_V_is_one_error_not_a_traceback():
+    e = refused(load_test, "test3", {"acquisition.force_range": "1e20 V"})
+    assert e.key == "acquisition.force_range" and "at most 1000 V" in e.message
+
+
+def test_a_range_below_1_uV_is_refused():
+    e = refused(load_test, "test3", {"acquisition.force_range": "1e-9 V"})
+    assert e.key == "acquisition.force_range"
+    assert "at least 1e-06 V" in e.message and "(got '1e-9 V')" in str(e)
+
+
+def test_a_force_range_below_the_nominal_hit_is_refused_with_the_peak_it_must_hold():
+    # 150 N x 10 mV/lbf (2.248 mV/N) = 0.337 V
+    e = refused(load_test, "test3", {"acquisition.force_range": "0.2 V"})
+    assert e.key == "acquisition.force_range" and "(got '0.2 V')" in str(e)
+    assert "0.337 V" in e.message and "150 N" in e.message and "2.248 mV/N" in e.message
+    spec = load_test("test3", {"acquisition.force_range": "0.5 V"})   # holds the hit
+    assert spec.acquisition.force_range_v == pytest.approx(0.5)
+
+
+def test_a_response_range_within_the_noise_floor_is_refused():
+    # 5 x 0.003 m/s^2 rms x 5 mV/(m/s^2) (CA-YD-117 at 0.1 mV/pC) = 75 uV
+    e = refused(load_test, "test3", {"acquisition.response_range": "50 uV"})
+    assert e.key == "acquisition.response_range" and "(got '50 uV')" in str(e)
+    assert "7.5e-05 V" in e.message and "0.003 m/s^2" in e.message
+    assert load_test("test3", {"acquisition.response_range": "1 V"}).acquisition \
+        .response_range_v == pytest.approx(1.0)
+
+
+def test_a_double_hit_threshold_of_zero_is_refused():
+    e = refused(load_test, "test3", {"processing.double_hit_threshold": 0})
+    assert e.key == "processing.double_hit_threshold" and str(e).endswith("(got 0)")
+    assert "double hit" in e.message and "0.01 N rms" in e.message and "150 N" in e.message
+    # above 5 x 0.01 N / 150 N = 3.3e-4 it is a (strict) threshold the test accepts
+    assert load_test("test3", {"processing.double_hit_threshold": 0.01}) \
+        .processing.double_hit_threshold == 0.01
+
+
+# ----------------------------------------------------------------- the right key named
+def test_a_stage_override_is_named_by_its_full_key_path(tmp_path):
+    path = test_variant(tmp_path, {"stage_overrides": {"bearings": {
+        "coarse_vertical": {"damping_ratio": 5}}}})
+    spec = load_test(path)
+    e = refused(load_stage, spec.stage_path, overrides=spec.stage_overrides)
+    assert e.file == str(path)
+    assert e.key == "stage_overrides.bearings.coarse_vertical.damping_ratio"
+    assert str(e).endswith("(got 5)")
+
+
+def test_a_stage_error_of_the_stage_file_keeps_its_own_key(tmp_path):
+    # the override touches the bearings too, but the bad value is the stage file's
+    stage = yaml.safe_load((SHIPPED / "stage.yaml").read_text())
+    stage["bearings"]["coarse_horizontal"]["damping_ratio"] = 5
+    stage_path = write(tmp_path, "stage.yaml", stage)
+    path = test_variant(tmp_path, {"stage": str(stage_path), "stage_overrides": {
+        "bearings": {"coarse_vertical": {"damping_ratio": 0.02}}}})
+    spec = load_test(path)
+    e = refused(load_stage, spec.stage_path, overrides=spec.stage_overrides)
+    assert e.file == str(stage_path)
+    assert e.key == "bearings.coarse_horizontal.damping_ratio" and str(e).endswith("(got 5)")
+
+
+def test_a_section_a_base_file_wrote_as_a_list_is_named_there(tmp_path):
+    cfg = tmp_path / "configs"
+    shutil.copytree(SHIPPED, cfg)
+    common = cfg / "tests" / "common.yaml"
+    data = yaml.safe_load(common.read_text())
+    data["sensor"] = [1, 2]
+    common.write_text(yaml.safe_dump(data))
+    e = refused(load_test, cfg / "tests" / "test3.yaml")   # test3 writes sensor.model
+    assert os.path.realpath(e.file) == os.path.realpath(common)
+    assert e.key == "sensor" and str(e).endswith("(got [1, 2])")
+    assert "mapping" in e.message
+
+
+def campaign(tmp_path: Path, studies: list) -> Path:
+    return write(tmp_path, "c.yaml", {"name": "c", "studies": studies})
+
+
+def test_an_unknown_bearing_in_a_campaign_grid_names_the_grid_key_and_the_known_ones(tmp_path):
+    path = campaign(tmp_path, [{"name": "a", "tests": ["test3"], "set": {
+        "acquisition.runs": 1, "acquisition.hits_per_run": 1}, "sweep": {"grid": {
+            "stage.bearings.nosuch.stiffness": ["70 N/um", "80 N/um"]}}}])
+    e = refused(load_campaign, path)
+    assert e.file == str(path)
+    assert e.key == "studies[0].sweep.grid.stage.bearings.nosuch.stiffness"
+    assert "no bearing 'nosuch'" in e.message
+    assert "air_foot, coarse_horizontal, coarse_vertical" in e.message
+
+
+def test_two_studies_of_one_name_are_refused(tmp_path):
+    study = {"name": "same", "tests": ["test3"], "set": {"acquisition.runs": 1}}
+    path = campaign(tmp_path, [study, {**study, "set": {"acquisition.runs": 2}}])
+    e = refused(load_campaign, path, validate=False)
+    assert e.key == "studies[1].name" and str(e).endswith("(got 'same')")
+    assert "studies[0]" in e.message
+
+
+# ------------------------------------------------------------------------- bearings
+def test_a_pocket_depth_of_1e300_um_is_refused(tmp_path):
+    path = bearing_variant(tmp_path, "coarse_vertical",
+                           lambda d: d["geometry"].update(pocket_depth="1e300 um"))
+    e = refused(load_bearing, path)
+    assert e.key == "geometry.pocket_depth" and "(got '1e300 um')" in str(e)
+    assert "at most 0.01 m" in e.message
+
+
+def test_a_pocket_deeper_than_it_is_wide_is_refused(tmp_path):
+    path = bearing_variant(tmp_path, "coarse_vertical",
+                           lambda d: d["geometry"].update(pocket_depth="3 mm"))
+    e = refused(load_bearing, path)
+    assert e.key == "geometry.pocket_depth" and "(got '3 mm')" in str(e)
+    assert "wide (2 mm)" in e.message
+
+
+def test_a_chamber_depth_is_bounded_like_a_pocket(tmp_path):
+    path = bearing_variant(tmp_path, "air_foot",
+                           lambda d: d["geometry"]["chamber"].update(depth="1 m"))
+    e = refused(load_bearing, path)
+    assert e.key == "geometry.chamber.depth" and "at most 0.01 m" in e.message
+
+
+def test_a_vacuum_larger_than_the_bearing_is_refused(tmp_path):
+    path = bearing_variant(tmp_path, "air_foot",
+                           lambda d: d["load"]["preload"].update(vacuum_radius="150 mm"))
+    e = refused(load_bearing, path)
+    assert e.key == "load.preload.vacuum_radius" and "(got '150 mm')" in str(e)
+    assert "inner_radius (80 mm)" in e.message
+
+
+def test_a_vacuum_area_larger_than_the_bearing_is_refused(tmp_path):
+    def change(d):
+        pre = d["load"]["preload"]
+        del pre["vacuum_radius"]
+        pre["vacuum_area"] = "0.1 m^2"
+    e = refused(load_bearing, bearing_variant(tmp_path, "air_foot", change))
+    assert e.key == "load.preload.vacuum_area" and "mm^2" in e.message
+    assert "(got '0.1 m^2')" in str(e)
+
+
+def test_a_pocket_outside_its_pad_names_its_feed(tmp_path):
+    path = bearing_variant(tmp_path, "coarse_vertical",
+                           lambda d: d["geometry"]["feeds"][2].update(x="39.5 mm"))
+    e = refused(load_bearing, path)
+    assert e.key == "geometry.feeds[2]" and "80 x 50 mm pad" in e.message
+
+
+def test_overlapping_pockets_name_the_later_feed(tmp_path):
+    path = bearing_variant(tmp_path, "coarse_vertical",
+                           lambda d: d["geometry"]["feeds"][1].update(x="-19 mm"))
+    e = refused(load_bearing, path)
+    assert e.key == "geometry.feeds[1]" and "feeds[0]" in e.message
+
+
+def test_chambers_outside_the_land_name_the_feed_radius(tmp_path):
+    path = bearing_variant(tmp_path, "air_foot",
+                           lambda d: d["geometry"].update(feed_radius="116.5 mm"))
+    e = refused(load_bearing, path)
+    assert e.key == "geometry.feed_radius" and "(got '116.5 mm')" in str(e)
+    assert "80 .. 117 mm" in e.message
+
+
+def test_a_coarse_grid_names_the_grid_key_that_is_too_coarse(tmp_path):
+    path = bearing_variant(tmp_path, "coarse_vertical",
+                           lambda d: d["grid"].update(cells_y=20))
+    e = refused(load_bearing, path)
+    assert e.key == "grid.cells_y" and str(e).endswith("(got 20)")
+    assert "too coarse" in e.message and "mm" in e.message
+
+
+def test_a_tilt_that_lifts_the_rim_past_the_gap_is_refused(tmp_path):
+    path = bearing_variant(tmp_path, "air_foot",
+                           lambda d: d["analysis"].update(tilt="1 mrad"))
+    e = refused(load_bearing, path)   # 1 mrad x 117 mm = 117 um > 2 um
+    assert e.key == "analysis.tilt" and "117 um" in e.message and "2 um" in e.message
+
+
+def test_a_tilt_step_above_the_tilt_is_refused(tmp_path):
+    path = bearing_variant(tmp_path, "air_foot",
+                           lambda d: d["analysis"].update(tilt_step="20 urad"))
+    e = refused(load_bearing, path)
+    assert e.key == "analysis.tilt_step" and "10 urad" in e.message
+
+
+def test_a_modal_table_frequency_of_1e30_Hz_is_refused(tmp_path):
+    data = yaml.safe_load((SHIPPED / "modal_table.yaml").read_text())
+    data["modes"][0]["experiment"] = "1e30 Hz"
+    e = refused(load_table, write(tmp_path, "table.yaml", data))
+    assert e.key == "modes[0].experiment" and "at most 1e+06 Hz" in e.message
+
+
+# ---------------------------------------------- every unit-carrying key of the configs
+def _leaves(obj, path=()):
+    """(key tuple, entries, unit) of every number with a unit under ``obj``."""
+    if isinstance(obj, dict):
+        for k, v in obj.items():
+            yield from _leaves(v, path + (k,))
+    elif isinstance(obj, list):
+        for i, v in enumerate(obj):
+            yield from _leaves(v, path + (i,))
+    elif isinstance(obj, str):
+        m = units.NUMBER_UNIT.fullmatch(obj)
+        if m and m.group("unit") and not m.group("unit").startswith("["):
+            yield path, 1, m.group("unit")
+        elif obj.strip().startswith("[") and "]" in obj and obj.rsplit("]", 1)[1].strip():
+            yield path, obj.count(",") + 1, obj.rsplit("]", 1)[1].strip()
+
+
+def _dotted(path) -> str:
+    out = ""
+    for p in path:
+        out += f"[{p}]" if isinstance(p, int) else (f".{p}" if out else str(p))
+    return out
+
+
+# the shipped files read quickly in process, each by the reader of its kind
+_SWEPT = {"tests/common.yaml": lambda root: load_test(root / "tests" / "test3.yaml"),
+          "stage.yaml": lambda root: load_stage(root / "stage.yaml"),
+          **{f"bearings/{b.name}": (lambda root, n=b.name: load_bearing(root / "bearings" / n))
+             for b in sorted(BEARINGS.glob("*.yaml"))}}
+_CASES = [(rel, path, n, unit) for rel in _SWEPT
+          for path, n, unit in _leaves(yaml.safe_load((SHIPPED / rel).read_text()))]
+
+
+@pytest.fixture(scope="module")
+def config_copy(tmp_path_factory):
+    root = tmp_path_factory.mktemp("bounds") / "configs"
+    shutil.copytree(SHIPPED, root)
+    return root
+
+
+def test_the_sweep_finds_the_unit_carrying_keys():
+    keys = {(rel, _dotted(p)) for rel, p, _, _ in _CASES}
+    assert ("tests/common.yaml", "acquisition.pretrigger") in keys
+    assert ("bearings/coarse_vertical.yaml", "geometry.pocket_depth") in keys
+    assert ("bearings/air_foot.yaml", "load.preload.vacuum_radius") in keys
+    assert ("stage.yaml", "bodies[0].parts[0].size") in keys
+    assert len(_CASES) > 150
+
+
+@pytest.mark.parametrize("rel,path,n,unit", _CASES,
+                         ids=[f"{c[0]}:{_dotted(c[1])}" for c in _CASES])
+def test_every_unit_carrying_key_refuses_1e30_of_its_unit_by_name(config_copy, rel, path,
+                                                                   n, unit):
+    file = config_copy / rel
+    text = file.read_text()
+    data = yaml.safe_load(text)
+    node = data
+    for p in path[:-1]:
+        node = node[p]
+    value = f"1e30 {unit}" if n == 1 else f"[{', '.join(['1e30'] * n)}] {unit}"
+    node[path[-1]] = value
+    file.write_text(yaml.safe_dump(data, sort_keys=False))
+    try:
+        e = refused(_SWEPT[rel], config_copy)
+    finally:
+        file.write_text(text)
+    named = path[:-1] if isinstance(path[-1], int) else path
+    assert e.key.endswith(_dotted(named[-1:])), str(e)
+    assert os.path.realpath(e.file) == os.path.realpath(file), str(e)
+    assert "1e30" in str(e)
+
+
+# ----------------------------------------------------------------- real CLI processes
+def cli(*args, cwd) -> subprocess.CompletedProcess:
+    env = {**os.environ, "PYTHONPATH": str(REPO)}
+    return subprocess.run([sys.executable, "-m", "hammerlab", *args], capture_output=True,
+                          text=True, cwd=cwd, env=env, timeout=120)
+
+
+@pytest.mark.parametrize("body,key,echo", [
+    ({"acquisition": {"force_range": "2000 V"}}, "acquisition.force_range", "'2000 V'"),
+    ({"processing": {"double_hit_threshold": 0}}, "processing.double_hit_threshold", "0"),
+])
+def test_run_refuses_an_impossible_acquisition_before_simulating(tmp_path, body, key, echo):
+    path = test_variant(tmp_path, body)
+    out = tmp_path / "out"
+    proc = cli("run", str(path), "--out", str(out), "--no-plots", cwd=tmp_path)
+    assert proc.returncode == 2, proc.stderr
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1, proc.stderr
+    assert f"{path}: {key}: " in lines[0] and lines[0].endswith(f"(got {echo})")
+    assert proc.stdout == ""                       # no progress, no table: nothing ran
+    assert not (out / "t").exists()
+
+
+def test_bearing_refuses_a_vacuum_larger_than_the_bearing(tmp_path):
+    path = bearing_variant(tmp_path, "air_foot",
+                           lambda d: d["load"]["preload"].update(vacuum_radius="150 mm"))
+    proc = cli("bearing", str(path), cwd=tmp_path)
+    assert proc.returncode == 2
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1 and f"{path}: load.preload.vacuum_radius: " in lines[0]
+    assert "80 mm" in lines[0] and lines[0].endswith("(got '150 mm')")
+    assert proc.stdout == ""
+
+
+def test_a_large_survey_names_the_key_that_makes_it_large():
+    from hammerlab.survey.config import load_survey
+    e = refused(load_survey, "survey", {"acquisition.runs": 100000})
+    assert e.key == "acquisition.runs" and str(e).endswith("(got 100000)")
+    assert "GiB" in e.message
+
+
+def test_an_implausible_uniform_draw_is_blamed_on_the_end_that_made_it(tmp_path):
+    path = campaign(tmp_path, [{"name": "a", "tests": ["test3"], "sweep": {"random": {
+        "draws": 2, "seed": 1, "parameters": {
+            "acquisition.pretrigger": {"distribution": "uniform", "low": "1 ms",
+                                       "high": "1e9 ms"}}}}}])
+    e = refused(load_campaign, path)
+    assert e.key == "studies[0].sweep.random.parameters.acquisition.pretrigger.high"
+    assert "at most 3600 s" in e.message
