@@ -53,6 +53,13 @@ def assign(obj, path, value):
     obj[path[-1]] = value
 
 
+def value_of(number: str, n: int, unit: str):
+    """``number`` as a value of ``n`` entries in ``unit`` (a plain number for unit "")."""
+    if not unit:
+        return float(number)
+    return f"{number} {unit}" if n == 1 else f"[{', '.join([number] * n)}] {unit}"
+
+
 def dotted(path) -> str:
     out = ""
     for p in path:
@@ -115,12 +122,7 @@ def main(argv):
         for path, value, n, unit in leaves(data):
             for fac in factors:
                 total += 1
-                if not unit:
-                    mutant = float(fac)
-                elif n == 1:
-                    mutant = f"{fac} {unit}"
-                else:
-                    mutant = f"[{', '.join([fac] * n)}] {unit}"
+                mutant = value_of(fac, n, unit)
                 d2 = yaml.safe_load(text)
                 assign(d2, path, mutant)
                 f.write_text(yaml.safe_dump(d2, sort_keys=False))

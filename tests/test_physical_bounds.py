@@ -7,7 +7,6 @@ in process; a few run the real CLI to see one line, exit 2 and nothing simulated
 
 from __future__ import annotations
 
-import copy
 import os
 import shutil
 import subprocess
@@ -17,7 +16,6 @@ from pathlib import Path
 import pytest
 import yaml
 
-from hammerlab import units
 from hammerlab.bearing.config import load_bearing
 from hammerlab.campaigns.spec import load_campaign
 from hammerlab.comparison.table import load_table
@@ -93,6 +91,21 @@ def test_a_response_range_within_the_noise_floor_is_refused():
     assert "7.5e-05 V" in e.message and "0.003 m/s^2" in e.message
     assert load_test("test3", {"acquisition.response_range": "1 V"}).acquisition \
         .response_range_v == pytest.approx(1.0)
+
+
+def test_a_response_range_every_hit_fills_is_refused_by_the_ranging_hits():
+    # above the noise floor, but test3's response reaches ~16 mV even 3 sigma low
+    from hammerlab.virtual_test.chain import build_chain, measure, test_stream
+    spec = load_test("test3", {"acquisition.response_range": "0.1 mV"})
+    chain = build_chain(spec)
+    with pytest.raises(InputError) as exc:
+        measure(chain, test_stream(spec), 1)
+    e = exc.value
+    assert e.key == "acquisition.response_range" and str(e).endswith("(got '0.1 mV')")
+    assert "every hit would overload" in e.message and " V; autorange" in e.message
+    ok = load_test("test3", {"acquisition.response_range": "0.5 V"})   # holds the hits
+    ranges, _ = measure(build_chain(ok), test_stream(ok), 1)
+    assert ranges[1] == pytest.approx(0.5)
 
 
 def test_a_double_hit_threshold_of_zero_is_refused():
@@ -258,36 +271,14 @@ def test_a_modal_table_frequency_of_1e30_Hz_is_refused(tmp_path):
 
 
 # ---------------------------------------------- every unit-carrying key of the configs
-def _leaves(obj, path=()):
-    """(key tuple, entries, unit) of every number with a unit under ``obj``."""
-    if isinstance(obj, dict):
-        for k, v in obj.items():
-            yield from _leaves(v, path + (k,))
-    elif isinstance(obj, list):
-        for i, v in enumerate(obj):
-            yield from _leaves(v, path + (i,))
-    elif isinstance(obj, str):
-        m = units.NUMBER_UNIT.fullmatch(obj)
-        if m and m.group("unit") and not m.group("unit").startswith("["):
-            yield path, 1, m.group("unit")
-        elif obj.strip().startswith("[") and "]" in obj and obj.rsplit("]", 1)[1].strip():
-            yield path, obj.count(",") + 1, obj.rsplit("]", 1)[1].strip()
+sys.path.insert(0, str(REPO / "bench"))
+from bounds_sweep import assign, dotted, leaves, reader, value_of  # noqa: E402
 
-
-def _dotted(path) -> str:
-    out = ""
-    for p in path:
-        out += f"[{p}]" if isinstance(p, int) else (f".{p}" if out else str(p))
-    return out
-
-
-# the shipped files read quickly in process, each by the reader of its kind
-_SWEPT = {"tests/common.yaml": lambda root: load_test(root / "tests" / "test3.yaml"),
-          "stage.yaml": lambda root: load_stage(root / "stage.yaml"),
-          **{f"bearings/{b.name}": (lambda root, n=b.name: load_bearing(root / "bearings" / n))
-             for b in sorted(BEARINGS.glob("*.yaml"))}}
+# the shipped files read quickly in process (bench/bounds_sweep.py reads them all)
+_SWEPT = ["tests/common.yaml", "stage.yaml",
+          *(f"bearings/{b.name}" for b in sorted(BEARINGS.glob("*.yaml")))]
 _CASES = [(rel, path, n, unit) for rel in _SWEPT
-          for path, n, unit in _leaves(yaml.safe_load((SHIPPED / rel).read_text()))]
+          for path, _, n, unit in leaves(yaml.safe_load((SHIPPED / rel).read_text())) if unit]
 
 
 @pytest.fixture(scope="module")
@@ -298,7 +289,7 @@ def config_copy(tmp_path_factory):
 
 
 def test_the_sweep_finds_the_unit_carrying_keys():
-    keys = {(rel, _dotted(p)) for rel, p, _, _ in _CASES}
+    keys = {(rel, dotted(p)) for rel, p, _, _ in _CASES}
     assert ("tests/common.yaml", "acquisition.pretrigger") in keys
     assert ("bearings/coarse_vertical.yaml", "geometry.pocket_depth") in keys
     assert ("bearings/air_foot.yaml", "load.preload.vacuum_radius") in keys
@@ -307,24 +298,20 @@ def test_the_sweep_finds_the_unit_carrying_keys():
 
 
 @pytest.mark.parametrize("rel,path,n,unit", _CASES,
-                         ids=[f"{c[0]}:{_dotted(c[1])}" for c in _CASES])
+                         ids=[f"{c[0]}:{dotted(c[1])}" for c in _CASES])
 def test_every_unit_carrying_key_refuses_1e30_of_its_unit_by_name(config_copy, rel, path,
                                                                    n, unit):
     file = config_copy / rel
     text = file.read_text()
     data = yaml.safe_load(text)
-    node = data
-    for p in path[:-1]:
-        node = node[p]
-    value = f"1e30 {unit}" if n == 1 else f"[{', '.join(['1e30'] * n)}] {unit}"
-    node[path[-1]] = value
+    assign(data, path, value_of("1e30", n, unit))
     file.write_text(yaml.safe_dump(data, sort_keys=False))
     try:
-        e = refused(_SWEPT[rel], config_copy)
+        e = refused(reader(rel, config_copy))
     finally:
         file.write_text(text)
     named = path[:-1] if isinstance(path[-1], int) else path
-    assert e.key.endswith(_dotted(named[-1:])), str(e)
+    assert e.key.endswith(dotted(named[-1:])), str(e)
     assert os.path.realpath(e.file) == os.path.realpath(file), str(e)
     assert "1e30" in str(e)
 

@@ -23,7 +23,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from ..arrays import readonly
-from ..errors import HammerlabError
+from ..errors import HammerlabError, InputError
 from ..excitation.hammer import HitDraws, HitScatter, draw_hits, half_sine_spectrum
 from ..limits import MAX_BATCH_HITS
 from ..poleres import pulse_response
@@ -136,7 +136,33 @@ def autorange(chain, rng: np.random.Generator) -> tuple[float, float]:
                                                  acq.autorange_headroom)
     rr = acq.response_range_v or daqmod.autorange_v(float(np.max(np.abs(b.response_v))),
                                                     acq.autorange_headroom)
+    _check_fixed_range(chain, "force_range", acq.force_range_v, b.force_v, trial)
+    _check_fixed_range(chain, "response_range", acq.response_range_v, b.response_v, trial)
     return fr, rr
+
+
+def _check_fixed_range(chain, key: str, range_v: float | None, trial_v: np.ndarray,
+                       trial: HitDraws) -> None:
+    """Refuse a fixed input range that even the weakest plausible hit fills: every hit of
+    the test would be rejected as an overload. The config reader has checked what it can
+    without the structure; here the ranging hits give the channel's peak volts per newton
+    (the least of them), and the weakest plausible hit is the nominal force 3 sigma low
+    (the lognormal scatter of `hammer.force_cv`)."""
+    if range_v is None:
+        return
+    peaks = np.max(np.abs(trial_v.reshape(trial_v.shape[0], -1)), axis=1)
+    per_n = float(np.min(peaks / trial.amplitude_n[:, 0]))
+    h = chain.spec.hammer
+    sigma = np.sqrt(np.log1p(h.force_cv ** 2))
+    weakest_n = h.force_n * float(np.exp(-sigma * sigma / 2 - 3 * sigma))
+    weakest_v = per_n * weakest_n
+    if range_v <= weakest_v:
+        auto = daqmod.autorange_v(float(np.max(peaks)), chain.spec.acquisition.autorange_headroom)
+        written = chain.spec.resolved.get("acquisition", {}).get(key, f"{range_v:g} V")
+        raise InputError(f"every hit would overload: the weakest plausible hit "
+                         f"({weakest_n:.3g} N, -3 sigma) reaches {weakest_v:.3g} V; "
+                         f"autorange would take {auto:g} V", file=chain.spec.file,
+                         key=f"acquisition.{key}", value=written)
 
 
 def record_run(chain, run: int, rng: np.random.Generator, ranges_v,
