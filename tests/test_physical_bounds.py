@@ -241,6 +241,14 @@ def test_chambers_outside_the_land_name_the_feed_radius(tmp_path):
     assert "80 .. 117 mm" in e.message
 
 
+def test_overlapping_chambers_name_their_tangential_length(tmp_path):
+    path = bearing_variant(tmp_path, "air_foot", lambda d: d["geometry"]["chamber"].update(
+        tangential_length="60 mm"))   # 12 feeds at 98.5 mm are 51.6 mm apart
+    e = refused(load_bearing, path)
+    assert e.key == "geometry.chamber.tangential_length" and "51.6 mm apart" in e.message
+    assert str(e).endswith("(got '60 mm')")
+
+
 def test_a_coarse_grid_names_the_grid_key_that_is_too_coarse(tmp_path):
     path = bearing_variant(tmp_path, "coarse_vertical",
                            lambda d: d["grid"].update(cells_y=20))

@@ -17,7 +17,7 @@ from ..errors import InputError
 from .film import (DEFAULT_DYNAMIC_FREQUENCIES_HZ, Bearing, Dynamics, FilmSolver, Gas,
                    Operating, Restrictor)
 from .geometry import AnnularBearing, CircularPad, GridError, RectangularPad, \
-    resolution_problem
+    layout_problem, resolution_problem
 
 STANDARD_GRAVITY = 9.80665
 #: cells along one axis of a film grid, and gaps in one analysis
@@ -121,36 +121,23 @@ def _check_geometry(g, sec: Section, grid: Section) -> None:
     """The parts of a bearing must fit the bearing they are part of: chambers in the land,
     pockets in the pad and apart, a pocket no deeper than it is wide (deeper, it is a bore
     whose gas volume the film model leaves out), the grid fine enough to resolve them."""
-    mm = 1e3
+    problem = layout_problem(g)
+    if problem:
+        part, k, why = problem
+        if part == "feed":
+            raise sec.error(f"feeds[{k}]", why, sec.data["feeds"][k])
+        if part == "feed_radius":
+            raise sec.error("feed_radius", why, sec.data["feed_radius"])
+        ch = sec.section("chamber")
+        raise ch.error("tangential_length", why, ch.data["tangential_length"])
     if isinstance(g, AnnularBearing):
-        half_r = g.chamber_radial_m / 2
-        if not g.inner_radius_m < g.feed_radius_m - half_r < g.feed_radius_m + half_r \
-                < g.outer_radius_m:
-            raise sec.error("feed_radius", f"the chambers ({g.chamber_radial_m * mm:g} mm "
-                            f"radially) do not lie inside the land ({g.inner_radius_m * mm:g}"
-                            f" .. {g.outer_radius_m * mm:g} mm)", sec.data["feed_radius"])
-        pitch = 2 * np.pi * g.feed_radius_m / g.n_feeds
-        if g.chamber_tangential_m >= pitch:
-            ch = sec.section("chamber")
-            raise ch.error("tangential_length", f"neighbouring chambers overlap: "
-                           f"{g.n_feeds} feeds at {g.feed_radius_m * mm:g} mm are "
-                           f"{pitch * mm:.3g} mm apart", ch.data["tangential_length"])
-        depth_key, depth_sec, width = "depth", sec.section("chamber"), min(
-            g.chamber_radial_m, g.chamber_tangential_m)
+        depth_key, depth_sec = "depth", sec.section("chamber")
+        width = min(g.chamber_radial_m, g.chamber_tangential_m)
     elif isinstance(g, RectangularPad):
-        a, lx, ly = g.pocket_side_m / 2, g.length_x_m / 2, g.length_y_m / 2
-        for k, (x0, y0) in enumerate(g.feeds_m):
-            if abs(x0) + a >= lx or abs(y0) + a >= ly:
-                raise sec.error(f"feeds[{k}]", f"the {2 * a * mm:g} mm pocket at this feed "
-                                f"does not lie inside the {2 * lx * mm:g} x {2 * ly * mm:g} "
-                                f"mm pad", sec.data["feeds"][k])
-            for m, (x1, y1) in enumerate(g.feeds_m[:k]):
-                if abs(x1 - x0) < 2 * a and abs(y1 - y0) < 2 * a:
-                    raise sec.error(f"feeds[{k}]", f"its pocket overlaps the pocket of "
-                                    f"feeds[{m}]", sec.data["feeds"][k])
         depth_key, depth_sec, width = "pocket_depth", sec, g.pocket_side_m
     else:
         depth_key, depth_sec, width = "pocket_depth", sec, 2 * g.pocket_radius_m
+    mm = 1e3
     if g.pocket_depth_m > width:
         raise depth_sec.error(depth_key, f"deeper than the pocket is wide ({width * mm:g} mm)",
                               depth_sec.data[depth_key])

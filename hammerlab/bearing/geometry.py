@@ -132,6 +132,42 @@ def resolution_problem(g) -> tuple[int, str] | None:
     return None
 
 
+def layout_problem(g) -> tuple[str, int, str] | None:
+    """(part, index, why) when a part of ``g`` does not fit the bearing, else None: an
+    air-foot's chambers outside its land (part ``feed_radius``) or overlapping their
+    neighbours (``chamber_tangential``); a pad's pocket ``index`` (from 0) outside the pad
+    or over an earlier one (``feed``)."""
+    mm = 1e3
+    if isinstance(g, AnnularBearing):
+        rf, half_r = g.feed_radius_m, g.chamber_radial_m / 2
+        if not (g.inner_radius_m < rf - half_r and rf + half_r < g.outer_radius_m):
+            return "feed_radius", 0, (f"the chambers ({g.chamber_radial_m * mm:g} mm radially) "
+                                      f"do not lie inside the land ({g.inner_radius_m * mm:g} "
+                                      f".. {g.outer_radius_m * mm:g} mm)")
+        pitch = 2 * np.pi * rf / g.n_feeds
+        if g.chamber_tangential_m >= pitch:
+            return "chamber_tangential", 0, (f"neighbouring chambers overlap: {g.n_feeds} "
+                                             f"feeds at {rf * mm:g} mm are {pitch * mm:.3g} "
+                                             f"mm apart")
+    elif isinstance(g, RectangularPad):
+        a, lx, ly = g.pocket_side_m / 2, g.length_x_m / 2, g.length_y_m / 2
+        for k, (x0, y0) in enumerate(g.feeds_m):
+            if abs(x0) + a >= lx or abs(y0) + a >= ly:
+                return "feed", k, (f"the {2 * a * mm:g} mm pocket at ({x0 * mm:g}, "
+                                   f"{y0 * mm:g}) mm does not lie inside the "
+                                   f"{2 * lx * mm:g} x {2 * ly * mm:g} mm pad")
+            for m, (x1, y1) in enumerate(g.feeds_m[:k]):
+                if abs(x1 - x0) < 2 * a and abs(y1 - y0) < 2 * a:
+                    return "feed", k, f"its pocket overlaps the pocket of feeds[{m}]"
+    return None
+
+
+def _check_layout(g) -> None:
+    problem = layout_problem(g)
+    if problem:
+        raise GridError(problem[2])
+
+
 def _check_resolution(g) -> None:
     """Fail if a pocket is smaller than MIN_CELLS_ACROSS_POCKET cells in some direction."""
     problem = resolution_problem(g)
@@ -244,10 +280,7 @@ def annular_network(g: AnnularBearing, full_ring: bool = False) -> FilmNetwork:
     sector = 2 * np.pi / g.n_feeds
     rf, half_r = g.feed_radius_m, g.chamber_radial_m / 2
     half_th = g.chamber_tangential_m / (2 * rf)
-    if not (g.inner_radius_m < rf - half_r and rf + half_r < g.outer_radius_m):
-        raise GridError("the chambers do not lie inside the bearing land")
-    if 2 * half_th >= sector:
-        raise GridError("neighbouring chambers overlap")
+    _check_layout(g)
     _check_resolution(g)
     r = segmented_edges([g.inner_radius_m, rf - half_r, rf + half_r, g.outer_radius_m],
                         g.radial_cells)
@@ -289,13 +322,7 @@ def rectangular_network(g: RectangularPad) -> FilmNetwork:
     """
     a = g.pocket_side_m / 2
     lx, ly = g.length_x_m / 2, g.length_y_m / 2
-    for k, (x0, y0) in enumerate(g.feeds_m):
-        if abs(x0) + a >= lx or abs(y0) + a >= ly:
-            raise GridError(f"the pocket of feed {k + 1} at ({x0 * 1e3:g}, {y0 * 1e3:g}) mm "
-                            f"does not lie inside the pad")
-        for m, (x1, y1) in enumerate(g.feeds_m[:k]):
-            if abs(x1 - x0) < 2 * a and abs(y1 - y0) < 2 * a:
-                raise GridError(f"the pockets of feeds {m + 1} and {k + 1} overlap")
+    _check_layout(g)
     _check_resolution(g)
     xs = [-lx, lx] + [x0 + s_ for x0, _ in g.feeds_m for s_ in (-a, a)]
     ys = [-ly, ly] + [y0 + s_ for _, y0 in g.feeds_m for s_ in (-a, a)]
