@@ -42,12 +42,9 @@ def write(tmp_path: Path, name: str, data) -> Path:
     return path
 
 
-def test_variant(tmp_path: Path, body: dict) -> Path:
+def variant_of_test3(tmp_path: Path, body: dict) -> Path:
     """A test file extending the shipped test3 with ``body`` over it."""
     return write(tmp_path, "t.yaml", {"extends": str(TEST3), **body})
-
-
-test_variant.__test__ = False        # a helper, not a test
 
 
 def bearing_variant(tmp_path: Path, name: str, change) -> Path:
@@ -119,7 +116,7 @@ def test_a_double_hit_threshold_of_zero_is_refused():
 
 # ----------------------------------------------------------------- the right key named
 def test_a_stage_override_is_named_by_its_full_key_path(tmp_path):
-    path = test_variant(tmp_path, {"stage_overrides": {"bearings": {
+    path = variant_of_test3(tmp_path, {"stage_overrides": {"bearings": {
         "coarse_vertical": {"damping_ratio": 5}}}})
     spec = load_test(path)
     e = refused(load_stage, spec.stage_path, overrides=spec.stage_overrides)
@@ -133,7 +130,7 @@ def test_a_stage_error_of_the_stage_file_keeps_its_own_key(tmp_path):
     stage = yaml.safe_load((SHIPPED / "stage.yaml").read_text())
     stage["bearings"]["coarse_horizontal"]["damping_ratio"] = 5
     stage_path = write(tmp_path, "stage.yaml", stage)
-    path = test_variant(tmp_path, {"stage": str(stage_path), "stage_overrides": {
+    path = variant_of_test3(tmp_path, {"stage": str(stage_path), "stage_overrides": {
         "bearings": {"coarse_vertical": {"damping_ratio": 0.02}}}})
     spec = load_test(path)
     e = refused(load_stage, spec.stage_path, overrides=spec.stage_overrides)
@@ -336,7 +333,7 @@ def cli(*args, cwd) -> subprocess.CompletedProcess:
     ({"processing": {"double_hit_threshold": 0}}, "processing.double_hit_threshold", "0"),
 ])
 def test_run_refuses_an_impossible_acquisition_before_simulating(tmp_path, body, key, echo):
-    path = test_variant(tmp_path, body)
+    path = variant_of_test3(tmp_path, body)
     out = tmp_path / "out"
     proc = cli("run", str(path), "--out", str(out), "--no-plots", cwd=tmp_path)
     assert proc.returncode == 2, proc.stderr
