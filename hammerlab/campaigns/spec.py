@@ -203,11 +203,14 @@ def _random_draws(rs: Section, origin: dict, file: str) -> list[list[tuple]]:
 def _blamed_parameter(v, dist) -> str:
     """The key under a random parameter that an implausible draw is blamed on: the draws
     take their unit from the location value (mean, low, median), but a normal whose spread
-    outweighs its mean makes implausible draws by its std."""
+    outweighs its mean makes implausible draws by its std, and a uniform's by the end
+    farther from zero."""
     if dist.kind == "choice":
         return ""
     if dist.kind == "normal" and dist.params["std"] > abs(dist.params["mean"]):
         return ".std"
+    if dist.kind == "uniform" and abs(dist.params["high"]) > abs(dist.params["low"]):
+        return ".high"          # draws beyond a bound come from the end farther from zero
     loc = next((x for x in ("mean", "low", "median") if isinstance(v, dict) and x in v), None)
     return f".{loc}" if loc else ""
 
@@ -272,8 +275,13 @@ def load_campaign(name_or_path: str | Path, validate: bool = True) -> Campaign:
     else:
         study_secs = [root]
     out = _Cases(path, validate)
+    names: dict[str, str] = {}
     for si, sec in enumerate(study_secs):
         study = _read_study(sec, name if sec is root else f"study{si + 1}", file)
+        if study[0] in names:               # cases and the report are grouped by study name
+            raise sec.error("name", f"two studies of one name (the first is "
+                                    f"{names[study[0]]})", study[0])
+        names[study[0]] = sec.path
         out.add_study(sec.path or "", *study)
     root.finish()
     if not out.cases:
