@@ -29,7 +29,7 @@ LAYERS = (
     # table-row declarations, config reading and key paths
     ("foundation", ("hammerlab", "hammerlab.errors", "hammerlab.units", "hammerlab.arrays",
                     "hammerlab.atomic", "hammerlab.columns", "hammerlab.limits", "hammerlab.configio",
-                    "hammerlab.keypath", "hammerlab.outputs")),
+                    "hammerlab.keypath", "hammerlab.outputs", "hammerlab.lifeline")),
     # formulas every model shares: the pole-residue engine, the shape indicators
     ("formulas", ("hammerlab.poleres", "hammerlab.modal_metrics")),
     # the physics and the signal processing, each stage on its own

@@ -149,9 +149,9 @@ def _context():
 
 
 def _local(payloads, out_dir, n_workers):
-    from .worker import watch_parent
+    from ..lifeline import die_with_parent
     ex = ProcessPoolExecutor(max_workers=n_workers, mp_context=_context(),
-                             initializer=watch_parent, initargs=(os.getpid(),))
+                             initializer=die_with_parent, initargs=(os.getpid(),))
     try:
         yield from _bounded(lambda p: ex.submit(run_case, p, str(out_dir)), payloads,
                             n_workers, out_dir)
@@ -159,34 +159,114 @@ def _local(payloads, out_dir, n_workers):
         ex.shutdown(wait=True, cancel_futures=True)
 
 
+#: s a campaign waits for a Dask cluster that stopped answering (its scheduler gone or
+#: unreachable) or that has no worker left, before it stops with one line (exit 2); the
+#: cases finished so far are in the index, and ``--resume`` runs the rest
+CLUSTER_LOST_S = 10.0
+#: s between two looks at the cluster while no case finishes, and the most one look takes
+CLUSTER_POLL_S = 0.5
+CLUSTER_ASK_S = 2.0
+
+
+def _cluster_lost(address: str, what: str) -> InputError:
+    return InputError(f"{what}; the finished cases are kept in the index: start the "
+                      f"cluster again and rerun with --resume", key="--scheduler",
+                      value=address)
+
+
 def _dask(payloads, out_dir, address):
     """The same case function on a Dask distributed cluster (``dask scheduler`` +
     ``dask worker``). Workers write the HDF5 files, so ``out_dir`` must be a path the
-    workers see (same machine or a shared file system)."""
-    from distributed import Client, as_completed
-    client = Client(address, timeout="20s")
+    workers see (same machine or a shared file system). A scheduler that stops answering,
+    or a cluster without a worker, for `CLUSTER_LOST_S` is one `InputError` (exit 2)."""
+    from distributed import Client, wait as wait_any
+    from concurrent.futures import CancelledError   # what Dask's cancelled futures are
+    quiet = _QuietDask()
+    try:
+        client = Client(address, timeout=f"{CLUSTER_LOST_S:g}s")
+    except (OSError, TimeoutError):
+        quiet.restore()
+        raise _cluster_lost(address, f"no Dask scheduler answered within "
+                                     f"{CLUSTER_LOST_S:g} s") from None
     try:
         n_workers = max(1, sum(w.get("nthreads", 1) for w in
                                client.scheduler_info()["workers"].values()))
         queue = deque(payloads)
-        ac = as_completed()
+        pending = set()
         limit = IN_FLIGHT_PER_WORKER * n_workers
-        inflight = 0
+        quiet_since = time.monotonic()
 
         def submit(p):
             return client.submit(run_case, p, str(out_dir), key=f"hammerlab-case-{p['case_id']}",
                                  pure=False, retries=0)
-        while queue and inflight < limit:
-            ac.add(submit(queue.popleft()))
-            inflight += 1
-        for fut in ac:
-            res = fut.result()
-            fut.release()
-            yield res
-            if queue:
-                ac.add(submit(queue.popleft()))
+        while queue or pending:
+            while queue and len(pending) < limit:
+                pending.add(submit(queue.popleft()))
+            try:
+                finished, pending = wait_any(pending, timeout=CLUSTER_POLL_S,
+                                             return_when="FIRST_COMPLETED")
+            except TimeoutError:
+                finished = ()
+            except CancelledError:
+                raise _cluster_lost(address, "lost the Dask scheduler") from None
+            for fut in finished:
+                try:
+                    res = fut.result()
+                except CancelledError:
+                    raise _cluster_lost(address, "lost the Dask scheduler") from None
+                except Exception as exc:     # run_case never raises: the cluster failed it
+                    raise _cluster_lost(address, f"the Dask cluster failed a case "
+                                                 f"({type(exc).__name__})") from None
+                fut.release()
+                yield res
+            if finished:
+                quiet_since = time.monotonic()
+                continue
+            lost = _cluster_trouble(client)
+            if lost is None:
+                quiet_since = time.monotonic()
+            elif time.monotonic() - quiet_since >= CLUSTER_LOST_S:
+                raise _cluster_lost(address, f"{lost} for {CLUSTER_LOST_S:g} s")
     finally:
-        client.close()
+        _close(client)
+        quiet.restore()
+
+
+class _QuietDask:
+    """Dask's own log records off while a campaign is its client: a lost scheduler makes
+    the client log its reconnection and closing tracebacks, and the campaign says what
+    happened in its one line instead."""
+
+    def __init__(self):
+        import logging
+        names = [n for n in logging.root.manager.loggerDict
+                 if n == "distributed" or n.startswith("distributed.")]
+        self.loggers = [(lg, lg.disabled) for lg in map(logging.getLogger, names)]
+        for lg, _ in self.loggers:
+            lg.disabled = True
+
+    def restore(self) -> None:
+        for lg, was in self.loggers:
+            lg.disabled = was
+
+
+def _cluster_trouble(client) -> str | None:
+    """What keeps the cluster from running cases (no scheduler, no worker), or None."""
+    if client.status != "running":
+        return "lost the Dask scheduler"
+    try:
+        workers = client.nthreads(callback_timeout=CLUSTER_ASK_S)
+    except Exception:                        # the scheduler went away while asked
+        return "lost the Dask scheduler"
+    return None if workers else "no Dask worker left"
+
+
+def _close(client) -> None:
+    """Close the client without waiting on a scheduler that is gone."""
+    try:
+        client.close(timeout=CLUSTER_POLL_S)
+    except Exception:                        # nothing left to close properly
+        pass
 
 
 def run_campaign(campaign, out_dir: str | Path | None = None, workers: int | None = None,

@@ -9,27 +9,10 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import os
-import signal
-import threading
 import time
 import traceback
 from collections import OrderedDict
 from pathlib import Path
-
-from ..outputs import pid_alive
-
-WATCH_INTERVAL_S = 0.5
-
-
-def watch_parent(parent_pid: int) -> None:
-    """Worker initializer: the worker kills itself within `WATCH_INTERVAL_S` once the
-    campaign process is gone (a kill -9 of the campaign leaves no worker behind)."""
-    def watch():
-        while pid_alive(parent_pid) and os.getppid() != 1:
-            time.sleep(WATCH_INTERVAL_S)
-        os.kill(os.getpid(), signal.SIGKILL)
-    threading.Thread(target=watch, name="hammerlab-parent-watch", daemon=True).start()
 
 
 def case_path(out_dir: str | Path, case_id: str) -> Path:

@@ -155,15 +155,29 @@ def _main(argv) -> None:
     except InputError as exc:
         click.echo(f"hammerlab: error: {exc.one_line()}", err=True)
         sys.exit(2)
+    except click.exceptions.NoArgsIsHelpError as exc:   # a bare command: its help
+        click.echo(exc.ctx.get_help(), err=True)
+        sys.exit(2)
     except click.ClickException as exc:
-        exc.show()
-        sys.exit(exc.exit_code)
+        click.echo(f"hammerlab: error: {usage_line(exc)}", err=True)
+        sys.exit(2)
     except HammerlabError as exc:
         click.echo(f"hammerlab: error: {exc}", err=True)
         sys.exit(1)
     if _INTERRUPTED:               # a KeyboardInterrupt that Python swallowed
         aborted()
     sys.exit(0)
+
+
+def usage_line(exc: click.ClickException) -> str:
+    """A click error (an unknown option or command, a missing or bad argument) as one line:
+    click's message, and for a usage error the command whose ``--help`` says more (click
+    itself prints the usage, a hint and the message on three lines)."""
+    text = " ".join(exc.format_message().split())
+    ctx = getattr(exc, "ctx", None)
+    if isinstance(exc, click.UsageError) and ctx is not None:
+        text = f"{text.rstrip('.')}; see '{ctx.command_path} --help'"
+    return text
 
 
 def aborted() -> None:

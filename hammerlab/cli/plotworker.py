@@ -67,8 +67,8 @@ def draw_parallel(jobs) -> list:
     sys.stdout.flush()
     sys.stderr.flush()
     ctx = multiprocessing.get_context("fork")
-    procs = [ctx.Process(target=_draw_job, args=(draw, args), name="hammerlab-figure")
-             for draw, args in jobs[1:]]
+    procs = [ctx.Process(target=_draw_job, args=(draw, args, os.getpid()),
+                         name="hammerlab-figure") for draw, args in jobs[1:]]
     for proc in procs:
         proc.start()
     failure = None
@@ -88,9 +88,11 @@ def draw_parallel(jobs) -> list:
     return []
 
 
-def _draw_job(draw, args) -> None:
+def _draw_job(draw, args, parent_pid: int) -> None:
     """One figure of `draw_parallel` in a fork of the child; the exit code says how it
-    went (`_exit_code`)."""
+    went (`_exit_code`). It dies with the child (`hammerlab.lifeline`)."""
+    from ..lifeline import die_with_parent
+    die_with_parent(parent_pid)
     code = 0
     try:
         draw(*args)
@@ -206,10 +208,14 @@ def _terminated(signum, frame):
     raise SystemExit(128 + signum)
 
 
-def _child(fd: int, parent_end: int) -> None:
+def _child(fd: int, parent_end: int, parent_pid: int) -> None:
     """The plotting child (a `multiprocessing` target): its jobs from ``fd`` until the
-    pipe ends, exit code 0 or `_exit_code`'s."""
+    pipe ends, exit code 0 or `_exit_code`'s. It dies with the command (a kill -9 of the
+    command, whose survey workers may hold the pipe open: `hammerlab.lifeline`)."""
     import signal
+
+    from ..lifeline import die_with_parent
+    die_with_parent(parent_pid)
     # a terminal's Ctrl-C reaches the whole process group: the parent handles it (it stops
     # this child with SIGTERM and removes the half-written folder); this child and its
     # figure forks ignore it. SIGINT was blocked across the fork (`PlotWorker.start`): a
@@ -259,7 +265,7 @@ class PlotWorker:
         sys.stderr.flush()
         r, w = os.pipe()
         proc = multiprocessing.get_context("fork").Process(
-            target=_child, args=(r, w), name="hammerlab-plots")
+            target=_child, args=(r, w, os.getpid()), name="hammerlab-plots")
         # SIGINT blocked across the fork: the child must not see a Ctrl-C before it has
         # set it aside (`_child`); one that comes meanwhile reaches this process after it
         # holds the child (which `stop` then ends)

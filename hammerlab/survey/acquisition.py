@@ -220,11 +220,14 @@ def measure(spec: SurveySpec, chain: Chain, mm: Measurement) -> MeasuredSpectra:
 _WORK: dict = {}
 
 
-def _ignore_interrupts() -> None:
+def _worker_init(parent_pid: int) -> None:
     """A worker ignores SIGINT: a terminal's Ctrl-C reaches the whole process group, and
-    the parent, which handles it, ends the pool."""
+    the parent, which handles it, ends the pool. It dies with the parent
+    (`hammerlab.lifeline`): a kill -9 of the survey leaves no worker behind."""
     import signal
+    from ..lifeline import die_with_parent
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    die_with_parent(parent_pid)
 
 
 def _measure_job(key):
@@ -270,7 +273,8 @@ def measure_all(spec: SurveySpec, sets, progress=None) -> tuple:
     try:
         ctx = mp.get_context("fork")
         with ProcessPoolExecutor(max_workers=workers, mp_context=ctx,
-                                 initializer=_ignore_interrupts) as pool_:
+                                 initializer=_worker_init,
+                                 initargs=(os.getpid(),)) as pool_:
             try:
                 futures = {pool_.submit(_measure_job, key): key for key in keys}
                 for n, fut in enumerate(as_completed(futures), start=1):

@@ -1,0 +1,61 @@
+"""Worker processes that die with the process that started them.
+
+A pool's workers (a survey's measurements, a campaign's cases) block on a pipe shared with
+their siblings: a parent killed with SIGKILL runs no clean-up, and the pipe stays open in
+the other workers, so without help they would wait for work forever. `die_with_parent`,
+run first in each worker (a pool's initializer), makes sure they do not:
+
+* on Linux the kernel sends the worker SIGKILL the moment its parent dies
+  (``prctl(PR_SET_PDEATHSIG)``, through ctypes);
+* everywhere (macOS has no such call, and a campaign's workers are children of a fork
+  server, not of the campaign) a daemon thread checks every `WATCH_INTERVAL_S` that the
+  process named and the worker's own parent are still there, and kills the worker if not.
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import sys
+import threading
+import time
+
+from .outputs import pid_alive
+
+__all__ = ["die_with_parent", "WATCH_INTERVAL_S"]
+
+#: s between two looks of a worker's watch thread at its parent
+WATCH_INTERVAL_S = 0.5
+#: prctl option of Linux: the signal a process gets when its parent dies
+PR_SET_PDEATHSIG = 1
+
+
+def _parent_death_signal() -> None:
+    """SIGKILL on the parent's death (Linux); nothing where the call does not exist."""
+    if not sys.platform.startswith("linux"):
+        return
+    import ctypes
+    try:
+        libc = ctypes.CDLL(None, use_errno=True)
+        libc.prctl(PR_SET_PDEATHSIG, int(signal.SIGKILL), 0, 0, 0)
+    except (OSError, AttributeError):      # no prctl in this C library: the watch alone
+        pass
+
+
+def die_with_parent(owner_pid: int) -> None:
+    """Make this (worker) process end once ``owner_pid`` (the command that started the
+    pool) or its own parent is gone (module doc). Called in the worker, before any work."""
+    _parent_death_signal()
+    ppid = os.getppid()
+
+    def orphaned() -> bool:
+        return os.getppid() != ppid or not pid_alive(owner_pid)
+
+    if orphaned():                          # the parent died before the signal was set
+        os.kill(os.getpid(), signal.SIGKILL)
+
+    def watch():
+        while not orphaned():
+            time.sleep(WATCH_INTERVAL_S)
+        os.kill(os.getpid(), signal.SIGKILL)
+    threading.Thread(target=watch, name="hammerlab-parent-watch", daemon=True).start()
