@@ -38,7 +38,7 @@ CLUSTER_EXIT_S = 40.0
 #: s a phase may take to be reached on a loaded machine
 PHASE_TIMEOUT_S = 240.0
 
-#: a campaign of 8 short cases (1 run of 3 hits of test 3 each)
+#: a campaign of 4 short cases (1 run of 3 hits of test 3 each)
 CAMPAIGN = """
 name: lost
 studies:
@@ -48,8 +48,9 @@ studies:
     sweep:
       grid:
         sensor.model: [CA-YD-106, CA-YD-117]
-      repeats: 4
+      repeats: 2
 """
+N_CASES = 4
 
 
 def env() -> dict:
@@ -203,15 +204,17 @@ class Cluster:
                                    _last_line(self.scheduler.text()))
             time.sleep(0.05)
         self.address = json.loads(info.read_text())["address"]
-        self.workers = [Child([sys.executable, "-m", "distributed.cli.dask_worker",
-                               self.address, "--nthreads", "1", "--no-nanny",
-                               "--no-dashboard"], scratch) for _ in range(n_workers)]
-        self._wait_for_workers(n_workers)
+        self.add_workers(n_workers)
 
-    def _wait_for_workers(self, n: int) -> None:
+    def add_workers(self, n: int) -> None:
+        """``n`` more workers, once the scheduler counts them (those killed are not)."""
+        self.workers += [Child([sys.executable, "-m", "distributed.cli.dask_worker",
+                                self.address, "--nthreads", "1", "--no-nanny",
+                                "--no-dashboard"], self.scratch) for _ in range(n)]
+        live = sum(w.p.poll() is None for w in self.workers)
         from distributed import Client
         with Client(self.address, timeout="30s") as client:
-            client.wait_for_workers(n, timeout=120)
+            client.wait_for_workers(live, timeout=PHASE_TIMEOUT_S)
 
     def kill_workers(self) -> None:
         for w in self.workers:
@@ -240,66 +243,62 @@ def _records(out: Path) -> dict:
     return recs
 
 
-def _lost_run(scratch: Path, camp: Path, out: Path, resume: bool, kill: str) -> str | None:
-    """A campaign on a new cluster, whose ``kill`` (``scheduler`` or ``workers``) is
-    killed once one more case is in the index; None if it then stops with exit 2 and one
-    line within `CLUSTER_EXIT_S`."""
-    cluster = Cluster(scratch)
+def _lost_run(scratch: Path, cluster: Cluster, camp: Path, out: Path, resume: bool,
+              kill: str) -> str | None:
+    """A campaign on ``cluster``, whose ``kill`` (``scheduler`` or ``workers``) is killed
+    once one more case is in the index; None if it then stops with exit 2 and one line
+    within `CLUSTER_EXIT_S`."""
+    before = len(_records(out))
+    args = ["campaign", camp, "--out", out, "--scheduler", cluster.address]
+    child = hammerlab(args + (["--resume"] if resume else []), scratch)
     try:
-        before = len(_records(out))
-        args = ["campaign", camp, "--out", out, "--scheduler", cluster.address]
-        child = hammerlab(args + (["--resume"] if resume else []), scratch)
-        try:
-            why = _poll(lambda: len(_records(out)) > before, child, PHASE_TIMEOUT_S)
-            if why:
-                return f"campaign before the {kill} loss: {why}"
-            getattr(cluster, f"kill_{kill}")()
-            rc = child.wait(CLUSTER_EXIT_S)
-            if rc is None:
-                return f"campaign still running {CLUSTER_EXIT_S:g} s after its {kill} loss"
-            lines = [ln for ln in child.text().splitlines()
-                     if ln.strip() and not ln.startswith("campaign ")]
-            if rc != 2 or len(lines) != 1 or not lines[0].startswith("hammerlab: error:"):
-                return (f"{kill} loss: exit {rc} and {len(lines)} lines besides the "
-                        f"progress: {_last_line(chr(10).join(lines))}")
-            if "--resume" not in lines[0]:
-                return f"{kill} loss: the line does not say how to go on: {lines[0][:120]}"
-            if len(_records(out)) >= 8:
-                return f"{kill} loss: the campaign finished before the loss (too fast)"
-            return None
-        finally:
-            child.kill()
+        why = _poll(lambda: len(_records(out)) > before, child, PHASE_TIMEOUT_S)
+        if why:
+            return f"campaign before the {kill} loss: {why}"
+        getattr(cluster, f"kill_{kill}")()
+        rc = child.wait(CLUSTER_EXIT_S)
+        if rc is None:
+            return f"campaign still running {CLUSTER_EXIT_S:g} s after its {kill} loss"
+        lines = [ln for ln in child.text().splitlines()
+                 if ln.strip() and not ln.startswith("campaign ")]
+        if rc != 2 or len(lines) != 1 or not lines[0].startswith("hammerlab: error:"):
+            return (f"{kill} loss: exit {rc} and {len(lines)} lines besides the "
+                    f"progress: {_last_line(chr(10).join(lines))}")
+        if "--resume" not in lines[0]:
+            return f"{kill} loss: the line does not say how to go on: {lines[0][:120]}"
+        if len(_records(out)) >= N_CASES:
+            return f"{kill} loss: the campaign finished before the loss (too fast)"
+        return None
     finally:
-        cluster.close()
+        child.kill()
 
 
-def _reference(case_ids, camp: Path, scratch: Path) -> dict:
-    """The modes of the cases ``case_ids`` run on their own, in this process."""
-    from hammerlab.campaigns import load_campaign
-    from hammerlab.campaigns.worker import run_case
-    campaign = load_campaign(camp)
-    store = campaign.store
-    out = {}
-    for c in campaign.cases:
-        if c.case_id in case_ids:
-            res = run_case({**c.payload(), "store": store}, str(scratch / "alone"))
-            out[c.case_id] = res["modes"]
-    return out
+def _reference(camp: Path, scratch: Path) -> dict:
+    """The index records of the campaign run whole, serially, by a real command."""
+    child = hammerlab(["campaign", camp, "--out", scratch / "alone", "--workers", 1], scratch)
+    rc = child.wait(PHASE_TIMEOUT_S)
+    child.kill()
+    return _records(scratch / "alone") if rc == 0 else {}
 
 
 def dask_loss(scratch: Path) -> str | None:
     """A campaign loses every worker, is resumed, loses its scheduler, is resumed on a
-    new cluster and completes; the cases finished before the first loss and the last
-    case finished agree with the same cases run on their own."""
+    new cluster and completes; every case's modes are those of the campaign run whole,
+    serially."""
     camp = scratch / "lost.yaml"
     camp.write_text(CAMPAIGN)
     out = scratch / "camp"
-    for resume, kill in ((False, "workers"), (True, "scheduler")):
-        why = _lost_run(scratch, camp, out, resume, kill)
+    cluster = Cluster(scratch)
+    try:
+        why = _lost_run(scratch, cluster, camp, out, False, "workers")
         if why:
             return why
-        if kill == "workers":
-            early = set(_records(out))
+        cluster.add_workers(2)                   # the same scheduler, new workers
+        why = _lost_run(scratch, cluster, camp, out, True, "scheduler")
+        if why:
+            return why
+    finally:
+        cluster.close()
     cluster = Cluster(scratch)
     try:
         child = hammerlab(["campaign", camp, "--out", out, "--resume",
@@ -312,14 +311,15 @@ def dask_loss(scratch: Path) -> str | None:
     if rc != 0:
         return f"resume after the losses: exit {rc}: {_last_line(text)}"
     recs = _records(out)
-    if len(recs) != 8 or any(r["status"] != "done" for r in recs.values()):
-        return f"resume after the losses: {len(recs)} of 8 cases in the index, " \
+    if len(recs) != N_CASES or any(r["status"] != "done" for r in recs.values()):
+        return f"resume after the losses: {len(recs)} of {N_CASES} cases in the index, " \
                f"{sum(r['status'] == 'done' for r in recs.values())} done"
-    last = [cid for cid in recs if cid not in early][-1:]
-    want = _reference(early | set(last), camp, scratch)
-    for cid, modes in want.items():
-        if recs[cid]["modes"] != modes:
-            return f"case {cid}: the resumed campaign's modes differ from the case's own"
+    want = _reference(camp, scratch)
+    if set(want) != set(recs):
+        return "the campaign run whole has other cases than the resumed one"
+    for cid, rec in want.items():
+        if recs[cid]["modes"] != rec["modes"]:
+            return f"case {cid}: the resumed campaign's modes differ from the whole run's"
     return None
 
 
