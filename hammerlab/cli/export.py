@@ -17,10 +17,21 @@ H5FILE = click.argument("h5file", metavar="FILE.h5", type=click.Path(dir_okay=Tr
 @click.command()
 @H5FILE
 @click.option("--all-runs", is_flag=True, help="List every run's group, not only the first.")
-def inspect(h5file, all_runs):
-    """Show a result file: the test's key settings and the tree with shapes and units."""
+@click.option("--strict", is_flag=True,
+              help="Refuse a file without a valid seal (exit 2) instead of reading it.")
+def inspect(h5file, all_runs, strict):
+    """Show a result file: the test's key settings, its seal and the tree with shapes and
+    units.
+
+    Every file hammerlab writes is sealed: its 512-byte user block holds the SHA-256 of
+    the rest of the file, checked before the HDF5 library parses it. A file without a
+    valid seal (no user block, a zeroed or overwritten one) is said to be "unsealed" and,
+    by default, still read, as by every command: it is first opened and checked in a
+    child process (a damaged structure cannot crash this one), and each dataset's and
+    attribute's own SHA-256 is checked. With --strict it is refused. A seal that does not
+    match the file is damage and always refused."""
     from ..export.hdf5 import describe
-    for line in describe(h5file, all_runs=all_runs):
+    for line in describe(h5file, all_runs=all_runs, strict=strict):
         click.echo(line)
 
 

@@ -24,7 +24,10 @@ from .layout import (FORMAT, FORMAT_NAME, FORMAT_VERSION, IMPACT, STORE_ATTR, ST
                      SYNTHESIS, SYNTHESIS_MODEL, TIME_RECORDS, USERBLOCK_MAGIC,
                      USERBLOCK_SIZE, concrete)
 
-__all__ = ["check_file", "verify", "store_mode"]
+__all__ = ["check_file", "verify", "store_mode", "unsealed"]
+
+#: the first bytes of an HDF5 file without a user block (the format's signature)
+HDF5_SIGNATURE = b"\x89HDF\r\n\x1a\n"
 
 
 def store_mode(f) -> str:
@@ -33,9 +36,10 @@ def store_mode(f) -> str:
     return v.decode() if isinstance(v, bytes) else str(v)
 
 
-def open_checks(path, seal: bool = True) -> Path:
+def open_checks(path, seal: bool = True, strict: bool = False) -> Path:
     """``path`` as a Path, after the checks before opening it: it exists, is a file, is
-    HDF5, and (``seal``) its user block's SHA-256 matches the rest of the file."""
+    HDF5, and (``seal``) its user block's SHA-256 matches the rest of the file. A file
+    without a seal (`unsealed`) passes unless ``strict`` (module doc, "Seal policy")."""
     p = Path(path)
     if not p.exists():
         raise InputError("no such file", file=str(p))
@@ -47,7 +51,15 @@ def open_checks(path, seal: bool = True) -> Path:
         raise InputError(f"cannot read: {exc}", file=str(p)) from None
     if not ok:
         raise InputError("not an HDF5 file", file=str(p))
-    if seal:
+    why = unsealed(p) if seal or strict else None
+    if why and strict:
+        raise InputError(f"not sealed: {why}; --strict reads only sealed files",
+                         file=str(p))
+    if why:                  # no seal to check before parsing: parsed apart first
+        damage = verify_apart(p)
+        if damage:
+            raise InputError(f"corrupt file: {damage}", file=str(p))
+    elif seal:
         _check_seal(p)
     return p
 
@@ -72,11 +84,11 @@ def reading(p: Path):
                          file=str(p)) from None
 
 
-def check_file(path, verify_content: bool = True) -> Path:
+def check_file(path, verify_content: bool = True, strict: bool = False) -> Path:
     """Raise `InputError` unless ``path`` is a complete, intact hammerlab-impact HDF5 file
     of a version this code reads (the checksums are checked unless ``verify_content`` is
-    False)."""
-    p = open_checks(path, verify_content)
+    False; with ``strict`` it must be sealed too)."""
+    p = open_checks(path, verify_content, strict)
     with reading(p) as f:
         fmt = root_format(f)
         if not isinstance(fmt, str) or not fmt.startswith(FORMAT_NAME + "/"):
@@ -94,6 +106,30 @@ def check_file(path, verify_content: bool = True) -> Path:
         if verify_content:
             verify(f, str(p))
     return p
+
+
+def unsealed(path) -> str | None:
+    """Why the file at ``path`` carries no seal, or None if it does (a seal that does not
+    match is damage, `_check_seal`'s business, not this): no user block, an empty (zeroed)
+    one, or one that holds something else."""
+    with open(path, "rb") as fh:
+        head = fh.read(USERBLOCK_SIZE)
+    if head.startswith(USERBLOCK_MAGIC):
+        return None
+    if head.startswith(HDF5_SIGNATURE):
+        return "it has no user block for the SHA-256 seal"
+    if not head.strip(b"\0"):
+        return f"its {USERBLOCK_SIZE}-byte user block is zeroed"
+    return f"its {USERBLOCK_SIZE}-byte user block holds no hammerlab seal"
+
+
+def seal_text(path) -> str:
+    """The seal line of `hammerlab inspect`."""
+    why = unsealed(path)
+    if why is None:
+        return "sealed: the SHA-256 of the whole file matches its user block"
+    return (f"unsealed: {why}; each dataset's and attribute's SHA-256 was checked, not "
+            f"the file as a whole (inspect --strict refuses such a file)")
 
 
 def _seal(p: Path) -> str | None:
@@ -117,9 +153,16 @@ def _check_seal(p: Path) -> None:
 
 
 def _locate_damage(p: Path) -> str:
-    """Where a file whose digest does not match is damaged, from a child process that opens
-    and verifies it (a damaged structure can crash the HDF5 library, and with it the
-    process: the child's crash is reported as such)."""
+    """Where a file whose digest does not match is damaged (`verify_apart`), else that
+    its content does not match."""
+    return verify_apart(p) or "its content does not match the checksum written with it"
+
+
+def verify_apart(p: Path) -> str | None:
+    """What is damaged in the file ``p``, or None if nothing: found in a child process
+    that opens and verifies it (a damaged structure can crash the HDF5 library, and with
+    it the process: the child's crash is reported as such). A file of another layout is
+    not judged here (the checks of its layout name it)."""
     import multiprocessing as mp
     methods = mp.get_all_start_methods()
     ctx = mp.get_context("fork" if "fork" in methods else "spawn")
@@ -128,20 +171,22 @@ def _locate_damage(p: Path) -> str:
     proc.start()
     child.close()
     try:
-        text = parent.recv() if parent.poll(60) else ""
+        text = parent.recv() if parent.poll(60) else None
     except EOFError:                                  # the child died before it could say
-        text = ""
+        text = None
     proc.join(60)
-    if proc.exitcode != 0 or not text:
+    if proc.exitcode != 0 or text is None:
         return "the HDF5 structure is damaged (the HDF5 library cannot read it)"
-    return text
+    return text or None
 
 
 def _verify_in_child(path: str, conn) -> None:
-    msg = "its content does not match the checksum written with it"
+    msg = ""
     try:
         with h5py.File(path, "r") as f:
-            verify(f, path)
+            fmt = root_format(f)
+            if isinstance(fmt, str) and fmt.startswith("hammerlab-"):
+                verify(f, path)
     except InputError as exc:
         msg = exc.message.removeprefix("corrupt file: ")
         msg = f"{msg} ({exc.key})" if exc.key else msg

@@ -6,7 +6,7 @@ from __future__ import annotations
 import h5py
 import numpy as np
 
-from .checker import check_file, store_mode
+from .checker import check_file, seal_text, store_mode
 from .codec import read_table
 
 __all__ = ["describe"]
@@ -93,22 +93,25 @@ def _survey_lines(f) -> list[str]:
             f"seed {a['seed']}; stage {a['stage_file']}"]
 
 
-def describe(path, all_runs: bool = False) -> list[str]:
-    """Lines for `hammerlab inspect`: key settings, then the tree with shapes and units.
+def describe(path, all_runs: bool = False, strict: bool = False) -> list[str]:
+    """Lines for `hammerlab inspect`: key settings, the seal, then the tree with shapes
+    and units. A file without a seal is refused if ``strict``, else said to be unsealed.
 
     Runs after the first are collapsed to one line unless ``all_runs``.
     """
     from .survey import check_survey_file, is_survey_file
     survey = is_survey_file(path)
-    p = check_survey_file(path) if survey else check_file(path)
+    p = check_survey_file(path, strict) if survey else check_file(path, strict=strict)
+    seal = seal_text(p)
     rows: list[tuple[str, str, str, str, str]] = []
 
     with h5py.File(p, "r") as f:
         if survey:
-            head = [f"{p}  ({f.attrs['format']})"] + _survey_lines(f) + ["", "tree"]
+            head = [f"{p}  ({f.attrs['format']})"] + _survey_lines(f)
         else:
             name = next(iter(f["sections"]))
-            head = [f"{p}  ({f.attrs['format']})"] + _settings_lines(f, name) + ["", "tree"]
+            head = [f"{p}  ({f.attrs['format']})"] + _settings_lines(f, name)
+        head += [f"  {seal}", "", "tree"]
 
         def walk(g, depth):
             for k in g:

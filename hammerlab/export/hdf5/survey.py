@@ -295,10 +295,11 @@ def is_survey_file(path) -> bool:
     return isinstance(fmt, str) and fmt.startswith(SURVEY_FORMAT_NAME + "/")
 
 
-def check_survey_file(path) -> Path:
+def check_survey_file(path, strict: bool = False) -> Path:
     """Raise `InputError` unless ``path`` is a complete, intact survey file of a version
-    this code reads (seal, layout name and version, required objects, checksums)."""
-    p = open_checks(path)
+    this code reads (seal, layout name and version, required objects, checksums; with
+    ``strict`` it must be sealed)."""
+    p = open_checks(path, strict=strict)
     with reading(p) as f:
         fmt = root_format(f)
         if not isinstance(fmt, str) or not fmt.startswith(SURVEY_FORMAT_NAME + "/"):
