@@ -64,12 +64,12 @@ def test_the_state_of_the_user_block_is_named(sealed, tmp_path):
 
 def test_an_unsealed_file_is_read_and_said_to_be_unsealed(sealed, tmp_path):
     zeroed = copy_with_block(sealed, tmp_path / "zeroed.h5", bytes(512))
-    r = hl(["inspect", zeroed], tmp_path)
-    assert r.returncode == 0, r.stderr
-    assert any(ln.strip().startswith("unsealed: its 512-byte user block is zeroed")
-               for ln in r.stdout.splitlines()), r.stdout[:2000]
-    assert not any(ln.strip().startswith("sealed:") for ln in r.stdout.splitlines())
+    lines = [ln.strip() for ln in describe(zeroed)]
+    assert any(ln.startswith("unsealed: its 512-byte user block is zeroed")
+               for ln in lines), lines[:12]
+    assert not any(ln.startswith("sealed:") for ln in lines)
     assert any(ln.strip().startswith("sealed:") for ln in describe(sealed))
+    assert describe(sealed, strict=True)[-1] == describe(sealed)[-1]
 
 
 def test_strict_refuses_an_unsealed_file_in_one_line(sealed, tmp_path):
@@ -79,8 +79,6 @@ def test_strict_refuses_an_unsealed_file_in_one_line(sealed, tmp_path):
     lines = r.stderr.splitlines()
     assert len(lines) == 1, r.stderr
     assert lines[0].startswith(f"hammerlab: error: {garbled}: not sealed"), lines[0]
-    r = hl(["inspect", "--strict", sealed], tmp_path)
-    assert r.returncode == 0 and "sealed: the SHA-256" in r.stdout, r.stderr
 
 
 def _flip_a_dataset_byte(path: Path) -> None:
