@@ -5,12 +5,13 @@ runs real `hammerlab` processes (and, for the campaign faults, a real ``dask sch
 and ``dask worker`` processes) there, and returns None when the promise of docs/limits.md
 and docs/campaigns.md was kept, else one line saying what broke. The promises:
 
-* a `hammerlab run survey` killed with SIGKILL (measuring, identifying or plotting) leaves
-  no process behind: every descendant is gone within `ORPHAN_GRACE_S`;
+* a `hammerlab run survey` killed with SIGKILL (measuring, identifying or plotting), or a
+  campaign on local workers, leaves no process behind: every descendant is gone within
+  `ORPHAN_GRACE_S`;
 * a campaign whose Dask scheduler is killed, or whose every worker is killed, stops with
   exit code 2 and one line on standard error within `CLUSTER_EXIT_S`, and
   ``campaign --resume`` on a new cluster then finishes it with the same case results as
-  the cases run on their own.
+  the campaign run whole; an address where no scheduler listens is one line and exit 2.
 
 Every process started here is in its own session and is killed at the end whatever
 happened (by process id).
@@ -323,7 +324,51 @@ def dask_loss(scratch: Path) -> str | None:
     return None
 
 
+def campaign_parent_kill(scratch: Path) -> str | None:
+    """A campaign on 2 local workers killed with SIGKILL once a case is in its index:
+    the workers, the fork server and the resource tracker go with it."""
+    camp = scratch / "lost.yaml"
+    camp.write_text(CAMPAIGN)
+    out = scratch / "camp"
+    child = hammerlab(["campaign", camp, "--out", out, "--workers", 2], scratch)
+    watched: dict = {}
+
+    def started() -> bool:
+        for pid in proc.descendants(child.p.pid):
+            watched.setdefault(pid, proc._cmdline(pid))
+        return len(watched) >= 2 and bool(_records(out))
+    try:
+        why = _poll(started, child, PHASE_TIMEOUT_S)
+        if why:
+            return f"campaign on local workers: {why}"
+        why = _kill_leaves_nothing(child, watched)
+        return f"campaign killed: {why}" if why else None
+    finally:
+        child.kill()
+
+
+def no_scheduler(scratch: Path) -> str | None:
+    """A campaign pointed at an address where no Dask scheduler listens: one line, exit
+    2, within the client's connection time and the command's start."""
+    camp = scratch / "lost.yaml"
+    camp.write_text(CAMPAIGN)
+    child = hammerlab(["campaign", camp, "--out", scratch / "camp", "--scheduler",
+                       "tcp://127.0.0.1:9"], scratch)
+    try:
+        rc = child.wait(CLUSTER_EXIT_S + 20)
+        if rc is None:
+            return f"still running {CLUSTER_EXIT_S + 20:g} s after its start"
+        lines = [ln for ln in child.text().splitlines() if ln.strip()]
+        if rc != 2 or len(lines) != 1 or "no Dask scheduler" not in lines[0]:
+            return f"exit {rc}, {len(lines)} lines: {_last_line(child.text())}"
+        return None
+    finally:
+        child.kill()
+
+
 CASES: list[tuple[str, Callable[[Path], str | None]]] = [
+    ("campaign parent SIGKILL on local workers", campaign_parent_kill),
+    ("campaign: no Dask scheduler at the address", no_scheduler),
     ("survey parent SIGKILL while measuring",
      lambda d: survey_parent_kill(d, "measuring")),
     ("survey parent SIGKILL while identifying",
