@@ -7,9 +7,10 @@ run first in each worker (a pool's initializer), makes sure they do not:
 
 * on Linux the kernel sends the worker SIGKILL the moment its parent dies
   (``prctl(PR_SET_PDEATHSIG)``, through ctypes);
-* everywhere (macOS has no such call, and a campaign's workers are children of a fork
-  server, not of the campaign) a daemon thread checks every `WATCH_INTERVAL_S` that the
-  process named and the worker's own parent are still there, and kills the worker if not.
+* where that is not enough (macOS has no such call, and a campaign's workers are
+  children of a fork server, not of the campaign) a daemon thread checks every
+  `WATCH_INTERVAL_S` that the process named and the worker's own parent are still there,
+  and kills the worker if not.
 """
 
 from __future__ import annotations
@@ -22,7 +23,7 @@ import time
 
 from .outputs import pid_alive
 
-__all__ = ["die_with_parent", "WATCH_INTERVAL_S"]
+__all__ = ["die_with_parent", "ready", "WATCH_INTERVAL_S"]
 
 #: s between two looks of a worker's watch thread at its parent
 WATCH_INTERVAL_S = 0.5
@@ -30,22 +31,39 @@ WATCH_INTERVAL_S = 0.5
 PR_SET_PDEATHSIG = 1
 
 
-def _parent_death_signal() -> None:
-    """SIGKILL on the parent's death (Linux); nothing where the call does not exist."""
-    if not sys.platform.startswith("linux"):
+_PRCTL: list = []
+
+
+def ready() -> None:
+    """Load what `die_with_parent` needs (ctypes and the C library's prctl) in the parent,
+    before it forks: the child then sets its signal in microseconds (a child that must be
+    stoppable at once, the plotting child, starts as fast as before)."""
+    if _PRCTL or not sys.platform.startswith("linux"):
         return
     import ctypes
     try:
-        libc = ctypes.CDLL(None, use_errno=True)
-        libc.prctl(PR_SET_PDEATHSIG, int(signal.SIGKILL), 0, 0, 0)
+        _PRCTL.append(ctypes.CDLL(None, use_errno=True).prctl)
     except (OSError, AttributeError):      # no prctl in this C library: the watch alone
-        pass
+        _PRCTL.append(None)
+
+
+def _parent_death_signal() -> bool:
+    """SIGKILL on the parent's death (Linux): whether it is set (not where the call does
+    not exist)."""
+    ready()
+    prctl = _PRCTL[0] if _PRCTL else None
+    return prctl is not None and prctl(PR_SET_PDEATHSIG, int(signal.SIGKILL), 0, 0, 0) == 0
 
 
 def die_with_parent(owner_pid: int) -> None:
     """Make this (worker) process end once ``owner_pid`` (the command that started the
-    pool) or its own parent is gone (module doc). Called in the worker, before any work."""
-    _parent_death_signal()
+    pool) or its own parent is gone (module doc). Called in the worker, before any work.
+
+    The watch thread is started only where the kernel's signal does not cover it all: no
+    such signal, or a parent that is not the owner (a fork server). A process that is
+    only the owner's child stays single-threaded (signals such as `PlotWorker.cancel`'s
+    SIGTERM then reach its main thread, as they did before)."""
+    signalled = _parent_death_signal()
     ppid = os.getppid()
 
     def orphaned() -> bool:
@@ -53,6 +71,8 @@ def die_with_parent(owner_pid: int) -> None:
 
     if orphaned():                          # the parent died before the signal was set
         os.kill(os.getpid(), signal.SIGKILL)
+    if signalled and ppid == owner_pid:
+        return
 
     def watch():
         while not orphaned():

@@ -213,9 +213,6 @@ def _child(fd: int, parent_end: int, parent_pid: int) -> None:
     pipe ends, exit code 0 or `_exit_code`'s. It dies with the command (a kill -9 of the
     command, whose survey workers may hold the pipe open: `hammerlab.lifeline`)."""
     import signal
-
-    from ..lifeline import die_with_parent
-    die_with_parent(parent_pid)
     # a terminal's Ctrl-C reaches the whole process group: the parent handles it (it stops
     # this child with SIGTERM and removes the half-written folder); this child and its
     # figure forks ignore it. SIGINT was blocked across the fork (`PlotWorker.start`): a
@@ -224,6 +221,8 @@ def _child(fd: int, parent_end: int, parent_pid: int) -> None:
     signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
     signal.signal(signal.SIGTERM, _terminated)   # `cancel`, `stop`: unwind, then leave
     os.close(parent_end)
+    from ..lifeline import die_with_parent
+    die_with_parent(parent_pid)
     code = 0
     _IN_CHILD.append(True)
     try:
@@ -261,6 +260,9 @@ class PlotWorker:
                 os.environ.get("HAMMERLAB_NO_FORK"):
             return None
         import signal
+
+        from ..lifeline import ready
+        ready()                         # the child's parent-death signal, loaded here
         sys.stdout.flush()
         sys.stderr.flush()
         r, w = os.pipe()

@@ -135,6 +135,15 @@ def _kill_leaves_nothing(child: Child, watched: dict) -> str | None:
     return None
 
 
+def _kill_once(child: Child, seen, watched: dict, what: str) -> str | None:
+    """Wait for ``seen()``, then SIGKILL ``child``: None if nothing it started is left."""
+    try:
+        why = _poll(seen, child, PHASE_TIMEOUT_S) or _kill_leaves_nothing(child, watched)
+        return f"{what}: {why}" if why else None
+    finally:
+        child.kill()
+
+
 def survey_parent_kill(scratch: Path, phase: str) -> str | None:
     """`run survey` (1 run of 2 hits per measurement) killed while ``phase`` runs:
     measuring (its pool's workers exist), identifying (its stage line) or plotting (the
@@ -161,14 +170,7 @@ def survey_parent_kill(scratch: Path, phase: str) -> str | None:
             "survey: identifying" not in child.text(),
             "identifying": lambda: "survey: identifying" in child.text() and kids(0),
             "plotting": lambda: kids(1) and plotting()}[phase]
-    try:
-        why = _poll(seen, child, PHASE_TIMEOUT_S)
-        if why:
-            return f"survey, {phase}: {why}"
-        why = _kill_leaves_nothing(child, watched)
-        return f"survey killed while {phase}: {why}" if why else None
-    finally:
-        child.kill()
+    return _kill_once(child, seen, watched, f"survey killed while {phase}")
 
 
 def proc_children(pid: int) -> set:
@@ -337,14 +339,7 @@ def campaign_parent_kill(scratch: Path) -> str | None:
         for pid in proc.descendants(child.p.pid):
             watched.setdefault(pid, proc._cmdline(pid))
         return len(watched) >= 2 and bool(_records(out))
-    try:
-        why = _poll(started, child, PHASE_TIMEOUT_S)
-        if why:
-            return f"campaign on local workers: {why}"
-        why = _kill_leaves_nothing(child, watched)
-        return f"campaign killed: {why}" if why else None
-    finally:
-        child.kill()
+    return _kill_once(child, started, watched, "campaign on local workers killed")
 
 
 def no_scheduler(scratch: Path) -> str | None:
