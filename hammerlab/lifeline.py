@@ -23,7 +23,7 @@ import time
 
 from .outputs import pid_alive
 
-__all__ = ["die_with_parent", "ready", "WATCH_INTERVAL_S"]
+__all__ = ["die_with_parent", "pool_worker", "ready", "WATCH_INTERVAL_S"]
 
 #: s between two looks of a worker's watch thread at its parent
 WATCH_INTERVAL_S = 0.5
@@ -79,3 +79,12 @@ def die_with_parent(owner_pid: int) -> None:
             time.sleep(WATCH_INTERVAL_S)
         os.kill(os.getpid(), signal.SIGKILL)
     threading.Thread(target=watch, name="hammerlab-parent-watch", daemon=True).start()
+
+
+def pool_worker(owner_pid: int) -> None:
+    """The initializer of a pool's worker (a survey's measurements, a campaign's cases):
+    it ignores SIGINT, since a terminal's Ctrl-C reaches the whole process group and the
+    owner, which handles it, ends the pool (a worker's own KeyboardInterrupt would print
+    its traceback); and it dies with the owner (`die_with_parent`)."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    die_with_parent(owner_pid)

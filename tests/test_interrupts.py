@@ -33,12 +33,12 @@ pytestmark = pytest.mark.skipif(not hasattr(os, "killpg") or sys.platform == "wi
 
 
 class Command:
-    """A `hammerlab run` in its own process group, its standard error read on a thread."""
+    """A `hammerlab` command (`run` unless told) in its own process group, its standard error read on a thread."""
 
-    def __init__(self, args, cwd: Path):
+    def __init__(self, args, cwd: Path, command: str = "run"):
         env = {**os.environ, "PYTHONPATH": str(ROOT)}
         env.pop("HAMMERLAB_NO_FORK", None)
-        self.proc = subprocess.Popen([sys.executable, "-m", "hammerlab", "run", *args],
+        self.proc = subprocess.Popen([sys.executable, "-m", "hammerlab", command, *args],
                                      cwd=cwd, env=env, stdout=subprocess.DEVNULL,
                                      stderr=subprocess.PIPE, start_new_session=True)
         self.pgid = self.proc.pid               # a new session: its leader's id
@@ -211,6 +211,39 @@ def test_survey_interrupted_while_measuring(tmp_path):
     rc = cmd.interrupt()
     assert_aborted(cmd, rc)
     assert not out.exists()
+
+
+def index_lines(out: Path) -> list[dict]:
+    path = out / "index.jsonl"
+    if not path.exists():
+        return []
+    return [json.loads(ln) for ln in path.read_text().splitlines() if ln.strip()]
+
+
+def test_campaign_interrupted_on_local_workers(tmp_path):
+    """The smoke campaign (8 short cases) on two local worker processes, interrupted once
+    a case is indexed: the workers get the SIGINT too and must leave quietly with the
+    campaign; the index keeps whole lines of finished cases only, and ``--resume`` runs
+    the rest to the same 8 cases a campaign that was never stopped has."""
+    out = tmp_path / "camp"
+    config = str(ROOT / "configs" / "campaigns" / "smoke.yaml")
+    cmd = Command([config, "--out", str(out), "--workers", "2"], tmp_path,
+                  command="campaign")
+    cmd.wait_for(lambda: len(index_lines(out)) >= 1, timeout_s=300)
+    rc = cmd.interrupt()
+    assert_aborted(cmd, rc)
+    kept = index_lines(out)                           # every line parses: none half-written
+    assert 1 <= len(kept) < 8, [r["case_id"] for r in kept]
+    assert all(r["status"] == "done" for r in kept), kept
+    res = subprocess.run([sys.executable, "-m", "hammerlab", "campaign", config, "--out",
+                          str(out), "--workers", "2", "--resume"], cwd=tmp_path,
+                         capture_output=True, text=True, timeout=600,
+                         env={**os.environ, "PYTHONPATH": str(ROOT)})
+    assert res.returncode == 0, res.stderr
+    done = {r["case_id"] for r in index_lines(out) if r["status"] == "done"}
+    assert len(done) == 8, sorted(done)
+    assert not list((out / "cases").glob(".*.partial"))
+    assert len(list((out / "cases").glob("*.h5"))) == 8
 
 
 SWALLOWED = """

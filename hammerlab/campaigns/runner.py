@@ -149,9 +149,9 @@ def _context():
 
 
 def _local(payloads, out_dir, n_workers):
-    from ..lifeline import die_with_parent
+    from ..lifeline import pool_worker
     ex = ProcessPoolExecutor(max_workers=n_workers, mp_context=_context(),
-                             initializer=die_with_parent, initargs=(os.getpid(),))
+                             initializer=pool_worker, initargs=(os.getpid(),))
     try:
         yield from _bounded(lambda p: ex.submit(run_case, p, str(out_dir)), payloads,
                             n_workers, out_dir)

@@ -220,16 +220,6 @@ def measure(spec: SurveySpec, chain: Chain, mm: Measurement) -> MeasuredSpectra:
 _WORK: dict = {}
 
 
-def _worker_init(parent_pid: int) -> None:
-    """A worker ignores SIGINT: a terminal's Ctrl-C reaches the whole process group, and
-    the parent, which handles it, ends the pool. It dies with the parent
-    (`hammerlab.lifeline`): a kill -9 of the survey leaves no worker behind."""
-    import signal
-    from ..lifeline import die_with_parent
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-    die_with_parent(parent_pid)
-
-
 def _measure_job(key):
     spec, sets = _WORK["spec"], _WORK["sets"]
     s, k = key
@@ -269,11 +259,12 @@ def measure_all(spec: SurveySpec, sets, progress=None) -> tuple:
         return tuple(out[i] for i in sorted(out))
     import multiprocessing as mp
     from concurrent.futures import ProcessPoolExecutor, as_completed
+    from ..lifeline import pool_worker
     _WORK.update(spec=spec, sets=sets)
     try:
         ctx = mp.get_context("fork")
         with ProcessPoolExecutor(max_workers=workers, mp_context=ctx,
-                                 initializer=_worker_init,
+                                 initializer=pool_worker,
                                  initargs=(os.getpid(),)) as pool_:
             try:
                 futures = {pool_.submit(_measure_job, key): key for key in keys}
