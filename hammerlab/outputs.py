@@ -36,6 +36,7 @@ import re
 import shutil
 import sys
 import tempfile
+from glob import escape as glob_escape
 from pathlib import Path
 
 from .atomic import umask_mode
@@ -45,7 +46,8 @@ from .limits import human_bytes
 __all__ = ["MANIFEST", "KNOWN_OUTPUTS", "prepare_root", "check_target", "clean_stale",
            "in_results_folder",
            "new_temp", "write_manifest", "commit", "disk_full_error", "is_disk_full",
-           "exchange", "undo_root", "pid_alive", "staged", "write_folder"]
+           "exchange", "undo_root", "pid_alive", "staged", "write_folder",
+           "environment_error", "refuse_link", "check_free", "named_target", "SPACE_MARGIN"]
 
 MANIFEST = ".hammerlab-manifest.json"
 #: what a results folder of `hammerlab run` holds when it has no manifest (older versions)
@@ -88,6 +90,68 @@ def exchange(a: Path, b: Path) -> bool:
     raise OSError(err, os.strerror(err), str(b))
 
 
+#: what the system says when the output cannot be written, in words for the user
+_ENVIRONMENT = {errno.ENOSPC: "the disk is full", errno.EDQUOT: "the disk quota is exceeded",
+                errno.EROFS: "the file system is read-only",
+                errno.EACCES: "permission denied", errno.EPERM: "permission denied",
+                errno.ENAMETOOLONG: "the name is too long for the file system (at most 255 "
+                                    "bytes a name)",
+                errno.EXDEV: "the output spans two file systems"}
+#: the same causes as the HDF5 library words them (its errors carry no errno)
+_HDF5_WORDS = (("no space left", errno.ENOSPC), ("disk quota", errno.EDQUOT),
+               ("read-only file system", errno.EROFS), ("permission denied", errno.EACCES),
+               ("file name too long", errno.ENAMETOOLONG))
+
+
+def environment_error(exc: BaseException, where=None) -> InputError | None:
+    """The one error line for an output that the environment refused (a full disk, a
+    read-only file system, no permission, a name too long), naming the path (the one the
+    system names, else ``where``); None for any other error, which stays what it is."""
+    if not isinstance(exc, OSError):
+        return None
+    code = exc.errno if exc.errno in _ENVIRONMENT else None
+    if code is None:
+        text = str(exc).lower()
+        code = next((c for words, c in _HDF5_WORDS if words in text), None)
+    if code is None:
+        return None
+    path = exc.filename or where
+    if code in (errno.ENOSPC, errno.EDQUOT):
+        free = _free_bytes(Path(path)) if path else float("nan")
+        why = f"{_ENVIRONMENT[code]} ({human_bytes(free)} free)" if free == free \
+            else _ENVIRONMENT[code]
+    else:
+        why = _ENVIRONMENT[code]
+    return InputError(f"cannot write: {why}; nothing of it was kept",
+                      file=os.fsdecode(path) if path else None)
+
+
+def refuse_link(path, what: str = "output") -> None:
+    """An InputError if ``path`` is a symbolic link (dangling or not): hammerlab never
+    writes through, replaces or deletes a link inside its output."""
+    if Path(path).is_symlink():
+        raise InputError(f"is a symbolic link; hammerlab does not write through links in "
+                         f"its {what} (remove it or choose another --out)", key="--out",
+                         value=str(path))
+
+
+def named_target(path) -> Path:
+    """A folder the user named (``--out DIR``): a link there is followed once, to the
+    folder it names, which is then written like any other (links inside it refused)."""
+    path = Path(path)
+    return path.resolve() if path.is_symlink() else path
+
+
+def check_free(path, need_bytes: int) -> None:
+    """Before a file of exactly ``need_bytes`` is written at ``path``: an InputError naming
+    it if its file system has less free space than that (no margin: the size is exact)."""
+    free = _free_bytes(Path(path).parent)
+    if free == free and free < need_bytes:
+        raise InputError(f"not enough free disk space: the file needs {human_bytes(need_bytes)}"
+                         f" ({need_bytes} B), {human_bytes(free)} are free; nothing was "
+                         f"written", file=str(path))
+
+
 def is_disk_full(exc: BaseException) -> bool:
     if isinstance(exc, OSError) and exc.errno in (errno.ENOSPC, errno.EDQUOT):
         return True
@@ -97,7 +161,7 @@ def is_disk_full(exc: BaseException) -> bool:
 
 def disk_full_error(where: Path, need_bytes: float | None = None) -> InputError:
     free = _free_bytes(where)
-    need = f"; it needs about {human_bytes(need_bytes)}" if need_bytes else ""
+    need = f"; the results need about {human_bytes(need_bytes)}" if need_bytes else ""
     return InputError(f"the disk is full ({human_bytes(free)} free{need}); nothing was "
                       f"replaced", key="--out", value=str(where))
 
@@ -132,18 +196,25 @@ def prepare_root(out: Path, need_bytes: float = 0.0) -> Path:
         os.close(fd)
         os.unlink(probe)
     except PermissionError:
+        undo_root(out)
         raise InputError("the output folder is not writable", key="--out",
                          value=str(out)) from None
     except OSError as exc:
+        undo_root(out)
         if is_disk_full(exc):
             raise disk_full_error(out, need_bytes) from None
+        if exc.errno == errno.EROFS:
+            raise InputError("the output folder is on a read-only file system", key="--out",
+                             value=str(out)) from None
         raise InputError(f"cannot write in the output folder: {exc.strerror or exc}",
                          key="--out", value=str(out)) from None
     free = _free_bytes(out)
     if need_bytes and free == free and free < SPACE_MARGIN * need_bytes:
+        undo_root(out)
         raise InputError(f"not enough free disk space: the results need about "
-                         f"{human_bytes(need_bytes)}, {human_bytes(free)} are free",
-                         key="--out", value=str(out))
+                         f"{human_bytes(need_bytes)}, with the margin of x {SPACE_MARGIN:g} "
+                         f"that a run wants {human_bytes(SPACE_MARGIN * need_bytes)}, and "
+                         f"{human_bytes(free)} are free", key="--out", value=str(out))
     return out
 
 
@@ -234,45 +305,80 @@ def pid_alive(pid: int) -> bool:
 
 def clean_stale(out: Path, name: str) -> None:
     """Remove the temporaries of runs for ``name`` whose process is gone."""
-    for p in Path(out).glob(f".{name}.*-*-*"):
+    stem = _temp_stem(name)
+    for p in Path(out).glob(f".{glob_escape(stem)}.*-*-*"):
         m = _TEMP.match(p.name)
-        if not m or m.group("name") != name or int(m.group("pid")) == os.getpid():
+        if not m or m.group("name") != stem or int(m.group("pid")) == os.getpid():
             continue
         if not pid_alive(int(m.group("pid"))) and not p.is_symlink():
             shutil.rmtree(p, ignore_errors=True)
 
 
 @contextlib.contextmanager
-def staged(final, *, whole: bool = False, meta: dict | None = None, carry: list[str] = ()):
-    """Yield a new temporary folder beside ``final`` (``.<name>.tmp-<pid>-*``, the name
-    `clean_stale` knows); when the block ends without an error:
+def staged(final, *, whole: bool = False, meta: dict | None = None, carry: list[str] = (),
+           named: bool = False):
+    """Yield a new temporary folder (``.<name>.tmp-<pid>-*``, the name `clean_stale`
+    knows) on ``final``'s own file system; when the block ends without an error:
 
-    * ``whole``: the folder gets its manifest (`write_manifest`, with ``meta``), the old
-      folder's ``carry`` entries are moved into it and it takes ``final``'s place at once
-      (`commit`); the old folder goes;
-    * otherwise: everything in it moves into ``final`` (created if needed, subfolders
-      kept, files of the same name replaced, others left alone).
+    * ``whole``: the folder (made beside ``final``) gets its manifest (`write_manifest`,
+      with ``meta``), the old folder's ``carry`` entries are moved into it and it takes
+      ``final``'s place at once (`commit`); the old folder goes;
+    * otherwise: the folder is made inside ``final`` (created if needed; ``final`` may be
+      a mount point), and everything in it moves into ``final`` (subfolders kept, files of
+      the same name replaced, others left alone). A symbolic link at ``final`` (unless
+      the user ``named`` it) or at any path to be written inside it is refused before
+      anything moves.
 
-    On any error the temporary folder goes and ``final`` is as it was. Either way the
-    temporary folder is gone afterwards."""
+    On any error the temporary folder goes, folders made for it are removed again and
+    ``final`` is as it was. Either way the temporary folder is gone afterwards."""
     final = Path(final)
-    final.parent.mkdir(parents=True, exist_ok=True)
-    tmp = new_temp(final.parent, final.name)
-    try:
-        yield tmp
-        if whole:
+    if whole:
+        final.parent.mkdir(parents=True, exist_ok=True)
+        tmp = new_temp(final.parent, final.name)
+        try:
+            yield tmp
             write_manifest(tmp, meta)
             commit(tmp, final, carry)
-        else:
-            final.mkdir(exist_ok=True)
-            for p in sorted(tmp.rglob("*"), key=lambda q: len(q.parts)):
-                rel = p.relative_to(tmp)
-                if p.is_dir():
-                    (final / rel).mkdir(exist_ok=True)
-                else:
-                    os.replace(p, final / rel)
+        finally:
+            shutil.rmtree(tmp, ignore_errors=True)
+        return
+    if not named:
+        refuse_link(final)
+    if final.exists() and not final.is_dir():
+        raise InputError("exists and is not a folder", key="--out", value=str(final))
+    made = []
+    p = final
+    while not (p.exists() or p.is_symlink()) and p != p.parent:
+        made.append(p)
+        p = p.parent
+    tmp = None
+    try:
+        final.mkdir(parents=True, exist_ok=True)
+        tmp = new_temp(final, final.name)
+        yield tmp
+        entries = sorted(tmp.rglob("*"), key=lambda q: len(q.parts))
+        for e in entries:                        # every link refused before anything moves
+            dest = final / e.relative_to(tmp)
+            refuse_link(dest)
+            if dest.exists() and e.is_dir() != dest.is_dir():
+                raise InputError("exists and is not a " + ("folder" if e.is_dir() else
+                                                           "file"), key="--out",
+                                 value=str(dest))
+        for e in entries:
+            dest = final / e.relative_to(tmp)
+            if e.is_dir():
+                dest.mkdir(exist_ok=True)
+            else:
+                os.replace(e, dest)
+        made = []
     finally:
-        shutil.rmtree(tmp, ignore_errors=True)
+        if tmp is not None:
+            shutil.rmtree(tmp, ignore_errors=True)
+        for p in made:                           # what a failed write made, if empty
+            try:
+                p.rmdir()
+            except OSError:
+                break
 
 
 def write_folder(out: Path, name: str, write, meta: dict, carry: list[str] = (),
@@ -280,20 +386,44 @@ def write_folder(out: Path, name: str, write, meta: dict, carry: list[str] = (),
     """The whole protocol of one results folder ``OUT/<name>``: ``write(tmp)`` fills a new
     temporary folder, which takes the final name at once with its manifest (`staged`,
     ``whole``, moving in ``carry``). On any failure the temporary folder goes and the old
-    results stay; a full disk is one error line (`disk_full_error`, with ``need_bytes``)."""
+    results stay; a full disk is one error line (`disk_full_error`, with ``need_bytes``),
+    and so is another run that put its folder there first."""
     final = Path(out) / name
     try:
         with staged(final, whole=True, meta=meta, carry=carry) as tmp:
             write(tmp)
-    except Exception as exc:
+    except OSError as exc:
         if is_disk_full(exc):
             raise disk_full_error(out, need_bytes) from None
+        if exc.errno in (errno.ENOTEMPTY, errno.EEXIST, errno.ENOENT, errno.EISDIR,
+                         errno.ENOTDIR):
+            raise InputError("another run wrote or removed this folder at the same time; "
+                             "not replaced (run again)", key="--out",
+                             value=str(final)) from None
         raise
     return final
 
 
+def _temp_stem(name: str) -> str:
+    """``name`` as it appears in temporary names: itself, or where it is long (a name of
+    up to 255 bytes must leave room for ``.<name>.tmp-<pid>-<random>``) its first
+    characters and a digest of the rest."""
+    if len(os.fsencode(name)) <= _TEMP_NAME_BYTES:
+        return name
+    import hashlib
+    digest = hashlib.sha256(os.fsencode(name)).hexdigest()[:12]
+    short = name
+    while len(os.fsencode(short)) > _TEMP_NAME_BYTES - 13:
+        short = short[:-1]
+    return f"{short}~{digest}"
+
+
+#: bytes of a name kept whole in temporary names (255 less the ``.tmp-<pid>-<random>``)
+_TEMP_NAME_BYTES = 200
+
+
 def new_temp(out: Path, name: str) -> Path:
-    tmp = Path(tempfile.mkdtemp(prefix=f".{name}.tmp-{os.getpid()}-", dir=out))
+    tmp = Path(tempfile.mkdtemp(prefix=f".{_temp_stem(name)}.tmp-{os.getpid()}-", dir=out))
     os.chmod(tmp, umask_mode(0o777))     # mkdtemp makes it 0700; results are for review
     return tmp
 
@@ -320,7 +450,7 @@ def commit(tmp: Path, final: Path, carry: list[str] = ()) -> None:
         if exchange(tmp, final):
             shutil.rmtree(tmp, ignore_errors=True)       # tmp now holds the old folder
             return
-        old = final.with_name(f".{final.name}.old-{os.getpid()}-0")
+        old = final.with_name(f".{_temp_stem(final.name)}.old-{os.getpid()}-0")
         os.replace(final, old)
         try:
             os.replace(tmp, final)

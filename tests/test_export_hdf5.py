@@ -468,7 +468,8 @@ def test_sigkilled_write_leaves_the_previous_file_intact(h5file, tmp_path):
     try:
         line = proc.stdout.readline()
         assert line.strip() == "half written", proc.stderr.read()
-        assert _leftovers(tmp_path), "the write goes to a temporary file"
+        # built in memory: nothing of the new file is on the disk yet
+        assert _leftovers(tmp_path) == [] and _digest(target) == before
     finally:
         os.kill(proc.pid, signal.SIGKILL)
         proc.wait()

@@ -135,9 +135,19 @@ def _groups(df: pd.DataFrame, key: str):
 
 
 def build_report(directory: Path, out: Path | None = None) -> Report:
+    """The tables and plots of the campaign in ``directory``, written into ``out``
+    (default ``directory/report/``) through `outputs.staged`: all files or none, no link
+    there written through, other files left alone."""
+    from ..outputs import named_target, staged
     plan, df, table = load_campaign_dir(directory)
-    out = out or directory / "report"
-    out.mkdir(parents=True, exist_ok=True)
+    final = named_target(out) if out is not None else Path(directory) / "report"
+    with staged(final) as tmp:
+        rep = _build(plan, df, table, tmp)
+    rep.files = [final / Path(p).relative_to(tmp) for p in rep.files]
+    return rep
+
+
+def _build(plan, df, table, out: Path) -> Report:
     rep = Report()
     done = df[df["status"] == "done"]
     n_fail = int((df["status"] == "failed").sum())

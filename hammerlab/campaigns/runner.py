@@ -8,8 +8,8 @@ keeps only index rows, never results, so its memory is flat in the number of cas
 
 from __future__ import annotations
 
+import json
 import os
-import shutil
 import sys
 import time
 from collections import deque
@@ -60,17 +60,35 @@ def complete_ids(out_dir: Path, store: str = "full") -> set:
 
 def prepare_out_dir(out_dir: Path, resume: bool, force: bool) -> None:
     """Without --resume an existing campaign folder is an error unless --force, which
-    deletes only what a campaign writes there (index, plan, case files)."""
+    deletes only what a campaign wrote there (index, plan, the case files its index and
+    plan name): a file of the user's in ``cases/`` stays."""
     exists = (out_dir / INDEX_JSONL).exists() or (out_dir / "cases").exists()
     if exists and not resume:
         if not force:
             raise InputError("campaign folder already holds results; use --resume to "
                              "finish it or --force to start over", key="--out",
                              value=str(out_dir))
+        ours = _case_files(out_dir)
         for name in (INDEX_JSONL, INDEX_CSV, PLAN_JSON):
             (out_dir / name).unlink(missing_ok=True)
-        shutil.rmtree(out_dir / "cases", ignore_errors=True)
+        cases = out_dir / "cases"
+        if cases.is_dir() and not cases.is_symlink():
+            for p in cases.iterdir():
+                if p.name in ours and not p.is_dir():
+                    p.unlink()
     (out_dir / "cases").mkdir(parents=True, exist_ok=True)
+
+
+def _case_files(out_dir: Path) -> set:
+    """Names of the case files the campaign in ``out_dir`` wrote: those of the cases its
+    index records and its plan lists."""
+    ids = set(read_records(out_dir / INDEX_JSONL))
+    try:
+        plan = json.loads((out_dir / PLAN_JSON).read_text(encoding="utf-8"))
+        ids |= {str(c["case_id"]) for c in plan["cases"]}
+    except (OSError, ValueError, KeyError, TypeError):
+        pass
+    return {case_path(out_dir, cid).name for cid in ids}
 
 
 class Progress:

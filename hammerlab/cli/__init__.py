@@ -1,7 +1,9 @@
 """The `hammerlab` command line: thin click commands over the domain modules.
 
 Every command lives in its own module here and is registered below. User mistakes are
-`InputError`s; `main` prints them as one line on stderr and exits with code 2.
+`InputError`s; `main` prints them as one line on stderr and exits with code 2, as it does
+an output the environment refuses (a full disk, a read-only file system, no permission, a
+name too long: `hammerlab.outputs.environment_error`, naming the path).
 
 A Ctrl-C (SIGINT; a terminal sends it to the whole process group) is one line on stderr,
 ``hammerlab: aborted``, and exit code 130, whatever the command was doing: the commands
@@ -161,6 +163,13 @@ def _main(argv) -> None:
     except HammerlabError as exc:
         click.echo(f"hammerlab: error: {exc}", err=True)
         sys.exit(1)
+    except OSError as exc:
+        from ..outputs import environment_error
+        err = environment_error(exc)     # a full disk, a read-only target: exit 2
+        if err is None:
+            raise
+        click.echo(f"hammerlab: error: {err.one_line()}", err=True)
+        sys.exit(2)
     if _INTERRUPTED:               # a KeyboardInterrupt that Python swallowed
         aborted()
     sys.exit(0)

@@ -151,18 +151,21 @@ def bearing(config, gap_text, fmt, out_dir, dynamic, compare, stage_path):
         click.echo(f"solve time {elapsed:.2f} s")
 
     if out_dir is not None:
+        from .. import outputs
         from ..bearing.plots import plot_curves, plot_dynamic, plot_pressure
-        out = Path(out_dir)
+        final = outputs.named_target(out_dir)
         h_field = eq["gap_m"] if eq is not None else gaps[0]
-        paths = [plot_pressure(solver.solve(h_field), out / f"{b.name}_pressure.png",
-                               f"{b.name}: film pressure at h = {h_field * 1e6:.3g} um")]
         # the curves need several gaps: use the config's range when a single gap was asked
         curve_rows = rows if len(rows) > 1 else performance_rows(solver, b.operating.gaps_m)
-        paths += plot_curves(curve_rows, out / f"{b.name}_load.png",
-                             out / f"{b.name}_stiffness.png", b.name,
-                             None if eq is None else eq["gap_m"] * 1e6)
-        if dyn is not None:
-            paths.append(plot_dynamic(dyn, out / f"{b.name}_dynamic.png", MODE_BAND_HZ))
+        with outputs.staged(final) as out:       # all plots or none, no link written through
+            paths = [plot_pressure(solver.solve(h_field), out / f"{b.name}_pressure.png",
+                                   f"{b.name}: film pressure at h = {h_field * 1e6:.3g} um")]
+            paths += plot_curves(curve_rows, out / f"{b.name}_load.png",
+                                 out / f"{b.name}_stiffness.png", b.name,
+                                 None if eq is None else eq["gap_m"] * 1e6)
+            if dyn is not None:
+                paths.append(plot_dynamic(dyn, out / f"{b.name}_dynamic.png", MODE_BAND_HZ))
+            paths = [final / Path(p).relative_to(out) for p in paths]
         for p in paths:
             click.echo(f"wrote {p}", err=True)
 

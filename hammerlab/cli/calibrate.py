@@ -90,11 +90,10 @@ def calibrate(config_path, table_path, params_path, out_path, seed, starts, repo
         f"hammerlab calibrate --config {rel(stage_path)} --table {rel(table_path)} " \
         f"--params {rel(params_path)} --out {rel(out_path)} --seed {seed} --starts {starts} " \
         f"--report-dir {report_dir}" + (f" --reference {reference}" if reference else "")
-    out_path.parent.mkdir(parents=True, exist_ok=True)
-    out_path.write_text(calibrated_stage_text(cal, data_after, command=command,
-                                              stage_path=rel(stage_path), table_path=rel(table_path),
-                                              params_path=rel(params_path)), encoding="utf-8")
-    files = write_all(cal, unlisted, report_dir, command=command)
+    files = _write(out_path, calibrated_stage_text(
+        cal, data_after, command=command, stage_path=rel(stage_path),
+        table_path=rel(table_path), params_path=rel(params_path)),
+        lambda folder: write_all(cal, unlisted, folder, command=command), report_dir)
     b, a = summary(cal.before), summary(cal.after)
     for tag, s in (("before", b), ("after", a)):
         click.echo(f"{tag:6s}: {s['good']}/{s['rows']} rows within 10 % with the table's "
@@ -109,6 +108,21 @@ def calibrate(config_path, table_path, params_path, out_path, seed, starts, repo
                f"({sum(1 for u in unlisted if u.visible_in)} visible)")
     click.echo(f"wrote {rel(out_path)} and " + ", ".join(rel(f) for f in files) +
                f" ({cal.runtime_s:.1f} s)")
+
+
+def _write(out_path: Path, stage_text: str, write_report, report_dir) -> list:
+    """The calibrated stage file (atomic: whole or not at all) and the report folder
+    (`outputs.staged`: all its files or none, no link in it written through); returns the
+    report's files."""
+    from .. import outputs
+    from ..atomic import atomic_path
+    outputs.refuse_link(out_path)
+    with atomic_path(out_path) as tmp:
+        tmp.write_text(stage_text, encoding="utf-8")
+    final = outputs.named_target(report_dir)
+    with outputs.staged(final) as tmp:
+        files = write_report(tmp)
+    return [final / Path(f).relative_to(tmp) for f in files]
 
 
 def register(cli_group) -> None:

@@ -44,6 +44,9 @@ def report(h5file, out_dir, phase):
     index page over all its tests and surveys: every one's page, and the paper's Table 2
     with this model and each virtual test as further columns [default: DIR/report/].
     """
+    from ..outputs import named_target
+    if out_dir is not None:
+        out_dir = named_target(out_dir)          # a link the user names is followed once
     if Path(h5file).is_dir():
         from ..export.index_page import write_index
         written = write_index(Path(h5file), out_dir)

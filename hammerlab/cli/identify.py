@@ -185,8 +185,41 @@ def _user_pick(select, poles_path, method, band_hz):
     return None, modal_to_pole(f, z), describe
 
 
-def _write_wideband(stored, ident, out: Path, h5file, rows, poles_path) -> list:
-    """The wide-band method's stabilization.png and identification.h5 in ``out``."""
+def _out_folder(out_dir, source) -> Path:
+    """Where `identify` writes: ``--out`` (a link there followed once), else
+    ``FILE_identify/`` next to ``source`` (a link there refused when written); never a
+    folder whose identification.h5 is ``source`` itself."""
+    from .. import outputs
+    from ..errors import InputError
+    out = outputs.named_target(out_dir) if out_dir else \
+        Path(source).with_name(Path(source).stem + "_identify")
+    if not out_dir:
+        outputs.refuse_link(out)
+    h5_out = out / "identification.h5"
+    if h5_out.exists() and h5_out.resolve() == Path(source).resolve():
+        raise InputError("would overwrite the input file with identification.h5",
+                         key="--out", value=str(out))
+    return out
+
+
+def _write_staged(out: Path, write) -> list:
+    """``write(folder)`` into a folder staged inside ``out`` (`outputs.staged`): every
+    file lands in ``out`` or none does, no link there is written through, other files are
+    left alone. Returns the files written, as paths in ``out``."""
+    from .. import outputs
+    try:
+        with outputs.staged(out) as tmp:
+            write(tmp)
+            names = sorted(p.relative_to(tmp) for p in tmp.rglob("*") if p.is_file())
+    except BaseException:
+        outputs.undo_root(out)
+        raise
+    return [out / n for n in names]
+
+
+def _write_wideband(stored, ident, out: Path, h5file, rows, poles_path, base=None) -> list:
+    """The wide-band method's stabilization.png and identification.h5 in ``out`` (its
+    relative names relative to ``base``, the folder it ends up in)."""
     from ..export.hdf5.identification import write_identification_file
     from ..export.stabilization_plot import plot_stabilization
     manual = ident.diagram.selection == "manual"
@@ -197,7 +230,7 @@ def _write_wideband(stored, ident, out: Path, h5file, rows, poles_path) -> list:
     h5 = write_identification_file(out / "identification.h5", ident, source=h5file,
                                    test=stored.test, run_numbers=[r.run for r in stored.runs],
                                    channels=channels, rows=rows, units=ROW_UNITS,
-                                   poles_file=poles_path)
+                                   poles_file=poles_path, base=base)
     return [png, h5]
 
 
@@ -300,11 +333,7 @@ def identify(h5file, method, band, max_order, select, poles_path, out_dir, confi
                                                                         sec["bandwidth_hz"])))
     band_hz = _band(band, default)
     select_hz, poles_rad_s, describe = _user_pick(select, poles_path, method, band_hz)
-    out = Path(out_dir) if out_dir else Path(h5file).with_name(Path(h5file).stem + "_identify")
-    h5_out = out / "identification.h5"
-    if h5_out.exists() and h5_out.resolve() == Path(h5file).resolve():
-        raise InputError("would overwrite the input file with identification.h5",
-                         key="--out", value=str(out))
+    out = _out_folder(out_dir, h5file)
     outputs.prepare_root(out)
     from ..identification.manual import PickError
     try:
@@ -314,11 +343,13 @@ def identify(h5file, method, band, max_order, select, poles_path, out_dir, confi
         outputs.undo_root(out)
         raise describe(exc) from None
     cols = [k for k, _ in COLUMNS] + ["method", "selection"]
-    write_rows(out / "modes.csv", cols, rows)
-    written = [out / "modes.csv"]
-    if ident is not None:
-        written += _write_wideband(stored, ident, out, h5file,
-                                   [{k: r[k] for k in cols} for r in rows], poles_path)
+
+    def write(tmp):
+        write_rows(tmp / "modes.csv", cols, rows)
+        if ident is not None:
+            _write_wideband(stored, ident, tmp, h5file,
+                            [{k: r[k] for k in cols} for r in rows], poles_path, base=out)
+    written = _write_staged(out, write)
     if fmt == "json":
         click.echo(to_json(rows))
     else:
@@ -404,11 +435,7 @@ def _identify_measured(path, method, band, max_order, select, poles_path, out_di
     f = frfs.frequency_hz
     band_hz = _band(band, (float(f[1]), float(f[-1])))
     select_hz, poles_rad_s, describe = _user_pick(select, poles_path, method, band_hz)
-    out = Path(out_dir) if out_dir else Path(path).with_name(Path(path).stem + "_identify")
-    if (out / "identification.h5").exists() and \
-            (out / "identification.h5").resolve() == Path(path).resolve():
-        raise InputError("would overwrite the input file with identification.h5",
-                         key="--out", value=str(out))
+    out = _out_folder(out_dir, path)
     outputs.prepare_root(out)
     try:
         found = identify_measured(frfs, method=method, band_hz=band_hz, max_order=max_order,
@@ -420,38 +447,39 @@ def _identify_measured(path, method, band, max_order, select, poles_path, out_di
     rows = found.rows
     columns = COLUMNS + ([("shape_label", "shape (rigid-body fit)")] if model else [])
     cols = [k for k, _ in columns] + ["method", "selection"]
-    write_rows(out / "modes.csv", cols, rows)
-    written = [out / "modes.csv"]
     labels = frfs.channel_labels
-    shape_rows = [{"mode": r + 1, "frequency_hz": rows[r]["frequency_hz"], "dof": labels[c],
-                   "real": float(found.shapes[c, r].real),
-                   "imag": float(found.shapes[c, r].imag)}
-                  for r in range(found.shapes.shape[1]) for c in range(len(labels))]
-    write_rows(out / "shapes.csv", ["mode", "frequency_hz", "dof", "real", "imag"],
-               shape_rows)
-    written.append(out / "shapes.csv")
-    if found.synthesis is not None:
-        syn = found.synthesis
-        write_rows(out / "synthesis.csv", ["dof", "reference", "correlation", "error_pct"],
-                   [{"dof": labels[c], "reference": ref,
-                     "correlation": float(syn.correlation[c, k]),
-                     "error_pct": float(syn.error_pct[c, k])} for c in range(len(labels))
-                    for k, ref in enumerate(frfs.reference_labels)])
-        written.append(out / "synthesis.csv")
-        written += _write_measured_wideband(frfs, found, out, path, rows,
-                                            [k for k, _ in COLUMNS] + ["method", "selection"],
-                                            poles_path)
-    cmp = found.comparison
-    if cmp is not None and cmp.mac is not None:
-        fm = model[1].frequency_hz
-        write_rows(out / "mac.csv", ["mode", "frequency_hz", "model_mode", "model_mode_hz",
-                                     "mac"],
-                   [{"mode": i + 1, "frequency_hz": rows[i]["frequency_hz"],
-                     "model_mode": j + 1, "model_mode_hz": float(fm[j]),
-                     "mac": float(cmp.mac[i, j])}
-                    for i in range(cmp.mac.shape[0]) for j in range(cmp.mac.shape[1])
-                    if not model[1].rigid[j]])
-        written.append(out / "mac.csv")
+
+    def write(tmp):
+        write_rows(tmp / "modes.csv", cols, rows)
+        shape_rows = [{"mode": r + 1, "frequency_hz": rows[r]["frequency_hz"],
+                       "dof": labels[c], "real": float(found.shapes[c, r].real),
+                       "imag": float(found.shapes[c, r].imag)}
+                      for r in range(found.shapes.shape[1]) for c in range(len(labels))]
+        write_rows(tmp / "shapes.csv", ["mode", "frequency_hz", "dof", "real", "imag"],
+                   shape_rows)
+        if found.synthesis is not None:
+            syn = found.synthesis
+            write_rows(tmp / "synthesis.csv", ["dof", "reference", "correlation",
+                                               "error_pct"],
+                       [{"dof": labels[c], "reference": ref,
+                         "correlation": float(syn.correlation[c, k]),
+                         "error_pct": float(syn.error_pct[c, k])}
+                        for c in range(len(labels))
+                        for k, ref in enumerate(frfs.reference_labels)])
+            _write_measured_wideband(frfs, found, tmp, path, rows,
+                                     [k for k, _ in COLUMNS] + ["method", "selection"],
+                                     poles_path, base=out)
+        cmp = found.comparison
+        if cmp is not None and cmp.mac is not None:
+            fm = model[1].frequency_hz
+            write_rows(tmp / "mac.csv", ["mode", "frequency_hz", "model_mode",
+                                         "model_mode_hz", "mac"],
+                       [{"mode": i + 1, "frequency_hz": rows[i]["frequency_hz"],
+                         "model_mode": j + 1, "model_mode_hz": float(fm[j]),
+                         "mac": float(cmp.mac[i, j])}
+                        for i in range(cmp.mac.shape[0]) for j in range(cmp.mac.shape[1])
+                        if not model[1].rigid[j]])
+    written = _write_staged(out, write)
     if fmt == "json":
         click.echo(to_json(rows))
     else:
@@ -466,7 +494,8 @@ def _identify_measured(path, method, band, max_order, select, poles_path, out_di
         click.echo(f"wrote {p}", err=True)
 
 
-def _write_measured_wideband(frfs, found, out, path, rows, cols, poles_path) -> list:
+def _write_measured_wideband(frfs, found, out, path, rows, cols, poles_path,
+                             base=None) -> list:
     from ..export.hdf5.identification import write_identification_file
     from ..export.stabilization_plot import plot_stabilization
     ident = found.identification
@@ -480,7 +509,7 @@ def _write_measured_wideband(frfs, found, out, path, rows, cols, poles_path) -> 
                                    run_numbers=list(range(1, len(frfs.runs) + 1)),
                                    channels=frfs.channel_labels,
                                    rows=[{k: r[k] for k in cols} for r in rows],
-                                   units=ROW_UNITS, poles_file=poles_path)
+                                   units=ROW_UNITS, poles_file=poles_path, base=base)
     return [png, h5]
 
 

@@ -21,10 +21,9 @@ from pathlib import Path
 import h5py
 
 from ... import __version__
-from ...atomic import atomic_path
 from .codec import attrs_dict, read_table, set_attrs
 from .reader import read_identification
-from .writer import _creation_time, _table, write_identification_group
+from .writer import _creation_time, _table, memory_file, write_identification_group
 
 __all__ = ["IDENTIFICATION_FORMAT", "IDENTIFICATION_FORMAT_NAME", "write_identification_file",
            "read_identification_file"]
@@ -42,27 +41,28 @@ def _relative(path, base: Path) -> str:
 
 
 def write_identification_file(path, ident, *, source, test: str, run_numbers, channels,
-                              rows, units: dict, poles_file=None) -> Path:
+                              rows, units: dict, poles_file=None, base=None) -> Path:
     """Write ``ident`` (a `TestIdentification`) re-identified from the test file
     ``source`` to ``path``, atomically; returns the path.
 
     ``run_numbers`` the number of each run, ``channels`` the response point ids (the
     outputs' order), ``rows`` the modes.csv rows (dicts) with the ``units`` of their
-    columns, ``poles_file`` the ``--poles`` file, if any.
+    columns, ``poles_file`` the ``--poles`` file, if any; ``base`` the folder the file
+    names them relative to (default: its own; the final one where it is written in a
+    staging folder).
     """
     path = Path(path)
-    base = path.parent
+    base = Path(base) if base is not None else path.parent
     created, _ = _creation_time()
-    with atomic_path(path) as tmp:
-        with h5py.File(tmp, "w", libver=("earliest", "latest")) as f:
-            set_attrs(f, {"format": IDENTIFICATION_FORMAT, "hammerlab_version": __version__,
-                          "created_utc": created, "test": test,
-                          "source_file": _relative(source, base)})
-            g = f.create_group("identification")
-            write_identification_group(g, ident, run_numbers, "polymax", list(channels))
-            set_attrs(g, {"poles_file": "" if poles_file is None
-                          else _relative(poles_file, base)})
-            _table(g, "table", rows, units=units)
+    with memory_file(path, sealed=False, libver=("earliest", "latest")) as f:
+        set_attrs(f, {"format": IDENTIFICATION_FORMAT, "hammerlab_version": __version__,
+                      "created_utc": created, "test": test,
+                      "source_file": _relative(source, base)})
+        g = f.create_group("identification")
+        write_identification_group(g, ident, run_numbers, "polymax", list(channels))
+        set_attrs(g, {"poles_file": "" if poles_file is None
+                      else _relative(poles_file, base)})
+        _table(g, "table", rows, units=units)
     return path
 
 

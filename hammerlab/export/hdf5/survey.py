@@ -23,15 +23,13 @@ import numpy as np
 import yaml
 
 from ... import __version__
-from ...atomic import atomic_path
 from ...configio import plain, portable_ref
 from ...errors import InputError
 from ...survey.result import ConsistencyRow, MeasurementRow, SurveyModeRow, SurveyResult
 from ...survey.geometry import local_direction_code
 from .checker import open_checks, reading, root_format, verify
 from .codec import ATTRS_DIGEST_ATTR, attributes_digest, attrs_dict, read_table, set_attrs
-from .layout import USERBLOCK_SIZE
-from .writer import (_creation_time, _modes_datasets, _put, _table, _write_model, seal,
+from .writer import (_creation_time, _modes_datasets, _put, _table, _write_model, memory_file,
                      write_diagram, write_mode_statistics)
 
 __all__ = ["SURVEY_FORMAT_NAME", "SURVEY_FORMAT", "write_survey", "check_survey_file",
@@ -58,15 +56,12 @@ def write_survey(result: SurveyResult, path) -> Path:
     """Write a `SurveyResult` to an HDF5 file (layout `SURVEY_FORMAT`, docs/hdf5-layout.md
     "The survey file"), atomically; returns the path."""
     path = Path(path)
-    with atomic_path(path) as tmp:
-        with h5py.File(tmp, "w", libver=("earliest", "latest"),
-                       userblock_size=USERBLOCK_SIZE) as f:
-            _root(f, result)
-            _write_model(f.create_group("model"), result)
-            _geometry(f.create_group("geometry"), result)
-            _survey(f.create_group("survey"), result)
-            f.attrs[ATTRS_DIGEST_ATTR] = attributes_digest(f)
-        seal(tmp)
+    with memory_file(path, libver=("earliest", "latest")) as f:
+        _root(f, result)
+        _write_model(f.create_group("model"), result)
+        _geometry(f.create_group("geometry"), result)
+        _survey(f.create_group("survey"), result)
+        f.attrs[ATTRS_DIGEST_ATTR] = attributes_digest(f)
     return path
 
 

@@ -2,15 +2,20 @@
 
 The writer writes what the result carries (the stage, modes, sensor figures, pooled
 average, table rows and summary rows); it never rebuilds the chain or re-reads a config.
-The write is atomic: the file is written under a hidden temporary name in the target
-folder, flushed to disk and then renamed over the final name with `os.replace`, so an
-interrupted write never leaves a truncated file under the final name and a previous file
+The file is built in memory (HDF5's core driver, `memory_file`), so the HDF5 library
+never writes to the disk itself (on a full disk it used to fail mid-way, print pages of
+errors and at times crash the process). Its exact size is then checked against the free
+space, and its bytes are written under a hidden temporary name in the target folder,
+flushed to disk and renamed over the final name with `os.replace`: an interrupted or
+failed write never leaves a truncated file under the final name, and a previous file
 there survives until the new one is complete.
 """
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
+import hashlib
 import os
 from datetime import datetime, timezone
 from pathlib import Path
@@ -34,7 +39,7 @@ from .layout import (CORRELATION_TEXT, DERIVED_H2_ATTR, DERIVED_H2_TEXT, ERROR_T
                      H1_RECIPE, STORE_ATTR, STORE_MODES, SYNTHESIS, USERBLOCK_MAGIC,
                      USERBLOCK_SIZE, entry_for)
 
-__all__ = ["write_result", "STORE_COMPRESSION"]
+__all__ = ["write_result", "STORE_COMPRESSION", "memory_file"]
 
 #: (compress arrays above this many values, gzip level) per store mode. A full file keeps
 #: its large time records compressed and its FRFs plain (fast to read); the reduced files
@@ -98,10 +103,9 @@ def write_result(result: TestResult, path, store: str = "full",
     if store not in STORE_MODES:
         raise ValueError(f"store must be one of {', '.join(STORE_MODES)}, not {store!r}")
     path = Path(path)
-    with atomic_path(path) as tmp, compression(*(compress or STORE_COMPRESSION[store])), \
+    with compression(*(compress or STORE_COMPRESSION[store])), \
             compact_datasets(STORE_COMPACT_BYTES[store]), logging_attributes() as log:
-        with h5py.File(tmp, "w", libver=(STORE_LIBVER[store], "latest"),
-                       userblock_size=USERBLOCK_SIZE) as f:
+        with memory_file(path, libver=(STORE_LIBVER[store], "latest")) as f:
             _write_root(f, result)
             put_attr(f, STORE_ATTR, store)
             _write_model(f.create_group("model"), result)
@@ -111,16 +115,58 @@ def write_result(result: TestResult, path, store: str = "full",
             # full test3 file); a reader recomputes it by reading, and
             # tests/test_export_hdf5.py checks that both agree in every store mode
             f.attrs[ATTRS_DIGEST_ATTR] = attributes_digest(f, log)
-        seal(tmp)
     return path
 
 
+#: the steps in which the core driver grows a file in memory (HDF5's default, 64 KiB, makes
+#: a 6.5 MiB test3 file in about 100 reallocations)
+CORE_BLOCK_BYTES = 1 << 20
+
+
+@contextlib.contextmanager
+def memory_file(path, *, sealed: bool = True, **kw):
+    """Yield a new HDF5 file for ``path`` built in memory (the core driver without a
+    backing store: ``f.filename`` is ``path``, nothing touches the disk). When the block
+    ends without an error, the file's image (``FileID.get_file_image``), after a user
+    block with its SHA-256 if ``sealed`` (`seal_image`), is written to ``path`` whole:
+    `write_image`. It costs memory of the file's size and one copy of its bytes."""
+    path = Path(path)
+    if sealed:
+        kw["userblock_size"] = USERBLOCK_SIZE
+    with h5py.File(str(path), "w", driver="core", backing_store=False,
+                   block_size=CORE_BLOCK_BYTES, **kw) as f:
+        yield f
+        f.flush()
+        image = f.id.get_file_image()
+    write_image(path, seal_image(image) if sealed else image)
+
+
+def seal_image(image: bytes) -> bytes:
+    """The file of an HDF5 image made with a `USERBLOCK_SIZE` user block (the image holds
+    what follows the user block): the user block with the SHA-256 of the rest, then the
+    image."""
+    head = USERBLOCK_MAGIC + hashlib.sha256(image).hexdigest().encode() + b"\n"
+    return head.ljust(USERBLOCK_SIZE, b"\0") + image
+
+
 def seal(path: Path) -> None:
-    """Write the SHA-256 of the file after its user block into the user block."""
+    """Write the SHA-256 of a file after its user block into the user block."""
     digest = file_digest(path)
     head = USERBLOCK_MAGIC + digest.encode() + b"\n"
     with open(path, "r+b") as fh:
         fh.write(head.ljust(USERBLOCK_SIZE, b"\0"))
+
+
+def write_image(path: Path, data: bytes) -> None:
+    """Write ``data`` to ``path`` atomically (`atomic_path`) once its file system is seen
+    to have room for exactly that many bytes (`outputs.check_free`): a full disk is one
+    error line before anything is written, and a disk that fills up anyway fails in a
+    plain write, the temporary file removed."""
+    from ...outputs import check_free
+    check_free(path, len(data))
+    with atomic_path(path) as tmp:
+        with open(tmp, "wb") as fh:
+            fh.write(data)
 
 
 def _creation_time() -> tuple[str, bool]:
