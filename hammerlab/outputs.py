@@ -39,7 +39,7 @@ import tempfile
 from glob import escape as glob_escape
 from pathlib import Path
 
-from .atomic import umask_mode
+from .atomic import temp_stem, umask_mode
 from .errors import InputError
 from .limits import human_bytes
 
@@ -47,7 +47,8 @@ __all__ = ["MANIFEST", "KNOWN_OUTPUTS", "prepare_root", "check_target", "clean_s
            "in_results_folder",
            "new_temp", "write_manifest", "commit", "disk_full_error", "is_disk_full",
            "exchange", "undo_root", "pid_alive", "staged", "write_folder",
-           "environment_error", "refuse_link", "check_free", "named_target", "SPACE_MARGIN"]
+           "environment_error", "refuse_link", "refuse_links", "check_free",
+           "named_target", "SPACE_MARGIN"]
 
 MANIFEST = ".hammerlab-manifest.json"
 #: what a results folder of `hammerlab run` holds when it has no manifest (older versions)
@@ -133,6 +134,13 @@ def refuse_link(path, what: str = "output") -> None:
         raise InputError(f"is a symbolic link; hammerlab does not write through links in "
                          f"its {what} (remove it or choose another --out)", key="--out",
                          value=str(path))
+
+
+def refuse_links(folder, names) -> None:
+    """`refuse_link` for each of ``names`` in ``folder``: the files a command is about to
+    write, checked before it computes them."""
+    for name in names:
+        refuse_link(Path(folder) / name)
 
 
 def named_target(path) -> Path:
@@ -305,7 +313,7 @@ def pid_alive(pid: int) -> bool:
 
 def clean_stale(out: Path, name: str) -> None:
     """Remove the temporaries of runs for ``name`` whose process is gone."""
-    stem = _temp_stem(name)
+    stem = temp_stem(name)
     for p in Path(out).glob(f".{glob_escape(stem)}.*-*-*"):
         m = _TEMP.match(p.name)
         if not m or m.group("name") != stem or int(m.group("pid")) == os.getpid():
@@ -391,7 +399,14 @@ def write_folder(out: Path, name: str, write, meta: dict, carry: list[str] = (),
     final = Path(out) / name
     try:
         with staged(final, whole=True, meta=meta, carry=carry) as tmp:
-            write(tmp)
+            try:
+                write(tmp)
+            except InputError as exc:            # named by where the file was to go
+                if exc.file and exc.file.startswith(str(tmp)):
+                    raise InputError(exc.message, file=str(final) + exc.file[len(str(tmp)):],
+                                     key=exc.key, value=exc.value,
+                                     has_value=exc.has_value) from None
+                raise
     except OSError as exc:
         if is_disk_full(exc):
             raise disk_full_error(out, need_bytes) from None
@@ -404,26 +419,8 @@ def write_folder(out: Path, name: str, write, meta: dict, carry: list[str] = (),
     return final
 
 
-def _temp_stem(name: str) -> str:
-    """``name`` as it appears in temporary names: itself, or where it is long (a name of
-    up to 255 bytes must leave room for ``.<name>.tmp-<pid>-<random>``) its first
-    characters and a digest of the rest."""
-    if len(os.fsencode(name)) <= _TEMP_NAME_BYTES:
-        return name
-    import hashlib
-    digest = hashlib.sha256(os.fsencode(name)).hexdigest()[:12]
-    short = name
-    while len(os.fsencode(short)) > _TEMP_NAME_BYTES - 13:
-        short = short[:-1]
-    return f"{short}~{digest}"
-
-
-#: bytes of a name kept whole in temporary names (255 less the ``.tmp-<pid>-<random>``)
-_TEMP_NAME_BYTES = 200
-
-
 def new_temp(out: Path, name: str) -> Path:
-    tmp = Path(tempfile.mkdtemp(prefix=f".{_temp_stem(name)}.tmp-{os.getpid()}-", dir=out))
+    tmp = Path(tempfile.mkdtemp(prefix=f".{temp_stem(name)}.tmp-{os.getpid()}-", dir=out))
     os.chmod(tmp, umask_mode(0o777))     # mkdtemp makes it 0700; results are for review
     return tmp
 
@@ -450,7 +447,7 @@ def commit(tmp: Path, final: Path, carry: list[str] = ()) -> None:
         if exchange(tmp, final):
             shutil.rmtree(tmp, ignore_errors=True)       # tmp now holds the old folder
             return
-        old = final.with_name(f".{_temp_stem(final.name)}.old-{os.getpid()}-0")
+        old = final.with_name(f".{temp_stem(final.name)}.old-{os.getpid()}-0")
         os.replace(final, old)
         try:
             os.replace(tmp, final)

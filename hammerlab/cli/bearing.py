@@ -86,6 +86,13 @@ def bearing(config, gap_text, fmt, out_dir, dynamic, compare, stage_path):
                                "--compare-springs, not both")
     b = load_bearing(config)
     gaps = parse_gaps(gap_text, "--gap") if gap_text is not None else b.operating.gaps_m
+    if out_dir is not None:                      # a folder that cannot take the plots:
+        from .. import outputs                   # refused before the film is solved
+        outputs.prepare_root(outputs.named_target(out_dir))
+        outputs.undo_root(outputs.named_target(out_dir))     # made again when written
+        outputs.refuse_links(outputs.named_target(out_dir),
+                             [f"{b.name}_{k}.png" for k in ("pressure", "load", "stiffness",
+                                                            "dynamic")])
     t0 = time.perf_counter()
     solver = make_solver(b, config)
     rows = performance_rows(solver, gaps)

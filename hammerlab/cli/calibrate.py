@@ -13,6 +13,10 @@ from .options import CONFIG
 
 
 
+#: what the report folder receives (`calibration.report.write_all`)
+REPORT_FILES = ("calibration.md", "calibration.json", "errors.png", "sensitivity.png")
+
+
 @click.command()
 @CONFIG
 @click.option("--table", "table_path", type=click.Path(dir_okay=False), default=None,
@@ -40,14 +44,9 @@ def calibrate(config_path, table_path, params_path, out_path, seed, starts, repo
               tests_dir, reference):
     """Fit the free parameters of the stage to the modal table (frequency and shape),
     with random starts, sensitivities, identifiability and linearised uncertainty."""
-    from ..calibration.fit import calibrate as run_fit
-    from ..calibration.objective import Problem
-    from ..calibration.parameters import check_bounds, load_parameters
-    from ..calibration.report import calibrated_stage_text, summary, write_all
-    from ..calibration.visibility import load_tests, unlisted_modes
-    from ..comparison.table import DEFAULT_TABLE, load_table
-    from ..configio import load_yaml, resolve_config, shipped
-    from ..structure.config import DEFAULT_STAGE, load_stage
+    from ..comparison.table import DEFAULT_TABLE
+    from ..configio import resolve_config, shipped
+    from ..structure.config import DEFAULT_STAGE
 
     stage_path = resolve_config(config_path, "stage", key="--config") if config_path \
         else DEFAULT_STAGE
@@ -56,6 +55,30 @@ def calibrate(config_path, table_path, params_path, out_path, seed, starts, repo
     params_path = resolve_config(params_path, "calibration", key="--params") if params_path \
         else shipped("calibration", "calibration")
     out_path = Path(out_path) if out_path else Path(report_dir) / "stage.calibrated.yaml"
+    from .. import outputs                       # where the results go, before the fit
+    outputs.prepare_root(outputs.named_target(report_dir))
+    try:
+        outputs.prepare_root(out_path.parent)
+        outputs.refuse_links(outputs.named_target(report_dir), REPORT_FILES)
+        outputs.refuse_link(out_path)
+        _fit_and_write(stage_path, table_path, params_path, out_path, seed, starts,
+                       report_dir, tests_dir, reference)
+    except BaseException:                        # a failed calibration leaves no folders
+        outputs.undo_root(out_path.parent)
+        outputs.undo_root(outputs.named_target(report_dir))
+        raise
+
+
+def _fit_and_write(stage_path, table_path, params_path, out_path, seed, starts, report_dir,
+                   tests_dir, reference):
+    from ..calibration.fit import calibrate as run_fit
+    from ..calibration.objective import Problem
+    from ..calibration.parameters import check_bounds, load_parameters
+    from ..calibration.report import calibrated_stage_text, summary, write_all
+    from ..calibration.visibility import load_tests, unlisted_modes
+    from ..comparison.table import load_table
+    from ..configio import load_yaml
+    from ..structure.config import load_stage
     stage_data = load_yaml(stage_path)
     load_stage(stage_path, data=stage_data)            # the source file must be valid itself
     params = load_parameters(params_path, stage_data)
@@ -116,7 +139,6 @@ def _write(out_path: Path, stage_text: str, write_report, report_dir) -> list:
     report's files."""
     from .. import outputs
     from ..atomic import atomic_path
-    outputs.refuse_link(out_path)
     with atomic_path(out_path) as tmp:
         tmp.write_text(stage_text, encoding="utf-8")
     final = outputs.named_target(report_dir)

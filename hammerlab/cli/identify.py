@@ -185,6 +185,11 @@ def _user_pick(select, poles_path, method, band_hz):
     return None, modal_to_pole(f, z), describe
 
 
+#: the files `identify` may write into its folder
+WRITTEN = ("modes.csv", "shapes.csv", "synthesis.csv", "mac.csv", "stabilization.png",
+           "identification.h5")
+
+
 def _out_folder(out_dir, source) -> Path:
     """Where `identify` writes: ``--out`` (a link there followed once), else
     ``FILE_identify/`` next to ``source`` (a link there refused when written); never a
@@ -195,6 +200,7 @@ def _out_folder(out_dir, source) -> Path:
         Path(source).with_name(Path(source).stem + "_identify")
     if not out_dir:
         outputs.refuse_link(out)
+    outputs.refuse_links(out, WRITTEN)                # before the identification runs
     h5_out = out / "identification.h5"
     if h5_out.exists() and h5_out.resolve() == Path(source).resolve():
         raise InputError("would overwrite the input file with identification.h5",
