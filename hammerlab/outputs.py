@@ -21,9 +21,17 @@
   results; a disk that fills up anyway is one error line, the old results intact.
 
 `staged` is the one writer of folders: the results folders above (``whole=True``,
-`write_folder`) and the review folders of ``hammerlab report`` (``whole=False``: a report
-may be written into a folder of the user's that holds other files, so its files move in
-one by one, each atomically, and nothing else there is touched).
+`write_folder`) and the folders of ``report``, ``identify``, ``campaign-report``,
+``calibrate --report-dir`` and ``bearing --out`` (``whole=False``: such a folder may be
+one of the user's that holds other files, so the new files are staged in a hidden folder
+inside it, on its own file system even where it is a mount point, and move in one by one,
+each atomically, once all are written; a link at any of their names is refused before
+anything moves, and nothing else there is touched).
+
+What the system refuses while writing (a full disk, a read-only file system, no
+permission, a name longer than 255 bytes) is one line naming the path
+(`environment_error`, which the CLI's ``main`` applies to any such OSError); the
+temporaries go, so no partial file is left.
 """
 
 from __future__ import annotations
@@ -285,7 +293,10 @@ def check_target(out: Path, name: str, force: bool, new_names: set[str]) -> list
     if not final.is_dir():
         raise InputError("exists and is not a results folder (not replaced)", key="--out",
                          value=str(final))
-    extra = foreign_files(final, name)
+    try:
+        extra = foreign_files(final, name)
+    except FileNotFoundError:                # another run replaced it just now
+        return []
     if not extra:
         return []
     if not force:
