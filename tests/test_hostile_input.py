@@ -12,7 +12,6 @@ were written they fail.
 
 from __future__ import annotations
 
-import hashlib
 import os
 import re
 import shutil
@@ -27,6 +26,8 @@ import h5py
 import pytest
 
 from fuzzing import oracle, proc, yamltext
+from fuzzing.faults_output import can_mount as _can_mount
+from fuzzing.faults_output import state as tree_state
 from fuzzing.generate import alias_bomb, deep_mapping
 from fuzzing.mutant import REJECT, Mutant
 
@@ -160,20 +161,6 @@ def assert_no_crash(r: proc.Run, root: Path):
     if r.returncode == 2:
         probs += problems_of_refusal(r, root)
     assert not probs, "\n".join(probs)
-
-
-def tree_state(folder: Path) -> dict:
-    """relative path -> sha256 of every file under ``folder`` (links and folders too)."""
-    out = {}
-    for p in sorted(folder.rglob("*")):
-        rel = str(p.relative_to(folder))
-        if p.is_symlink():
-            out[rel] = "link:" + os.readlink(p)
-        elif p.is_file():
-            out[rel] = hashlib.sha256(p.read_bytes()).hexdigest()
-        else:
-            out[rel] = "dir"
-    return out
 
 
 @pytest.fixture(scope="module")
@@ -587,19 +574,6 @@ def test_export_refuses_to_overwrite_its_input(h5copy, tmp_path):
     r = hl(["export", h5copy, "--uff", h5copy], cwd=tmp_path)
     assert_refused(r, tmp_path, h5copy.name)
     assert h5copy.read_bytes() == before, "the result file was overwritten"
-
-
-def _can_mount() -> str | None:
-    """None if this process may mount a tmpfs in a private mount namespace, else why not."""
-    if not shutil.which("unshare"):
-        return "no unshare(1)"
-    try:
-        r = subprocess.run(["unshare", "-m", "--propagation", "private", "sh", "-c",
-                            "mount -t tmpfs -o size=64k tmpfs /mnt && umount /mnt"],
-                           capture_output=True, text=True, timeout=20)
-    except (OSError, subprocess.SubprocessError) as exc:
-        return f"unshare failed: {exc}"
-    return None if r.returncode == 0 else f"cannot mount in a namespace: {r.stderr.strip()}"
 
 
 def test_a_read_only_output_folder_is_refused_before_simulating(tree):

@@ -250,37 +250,22 @@ def in_namespace(scratch: Path, mode: str, mnt: Path, args, size: str = SMALL_TM
     return rc, (logs / "err").read_text(errors="replace"), listing
 
 
-def _full(args_of: Callable[[Path, Path], list], name: str):
-    """A case: the command ``args_of(scratch, target)`` writes into a full tmpfs; one
-    error line naming the target, nothing but the filler left there."""
+def _refused_on(mode: str, args_of: Callable[[Path, Path], list], name: str):
+    """A case: the command ``args_of(scratch, target)`` writes into a full tmpfs
+    (``full``) or a read-only mount (``ro``); one error line naming the target, nothing
+    written there (on the full disk: nothing but the filler)."""
     def case(scratch: Path) -> str | None:
         s = sentinel(scratch)
         before = state(s)
-        mnt = scratch / "full"
-        rc, err, listing = in_namespace(scratch, "full", mnt, args_of(scratch, mnt))
+        mnt = scratch / mode
+        rc, err, listing = in_namespace(scratch, mode, mnt, args_of(scratch, mnt))
         if rc is None:
             return err
         left = [x for x in listing if x != "filler"]
         return first(refusal(rc, err, mnt.name),
-                     f"files left on the full disk: {left[:3]}" if left else None,
+                     f"files left in the {mode} target: {left[:3]}" if left else None,
                      kept(before, s))
-    case.__name__ = f"full_{name}"
-    return case
-
-
-def _read_only(args_of: Callable[[Path, Path], list], name: str):
-    """A case: the command writes into a read-only mount; one error line naming it."""
-    def case(scratch: Path) -> str | None:
-        s = sentinel(scratch)
-        before = state(s)
-        mnt = scratch / "ro"
-        rc, err, listing = in_namespace(scratch, "ro", mnt, args_of(scratch, mnt))
-        if rc is None:
-            return err
-        return first(refusal(rc, err, mnt.name),
-                     f"written on a read-only mount: {listing[:3]}" if listing else None,
-                     kept(before, s))
-    case.__name__ = f"read_only_{name}"
+    case.__name__ = f"{mode}_{name}"
     return case
 
 
@@ -329,95 +314,77 @@ COMMANDS = {"run": _run, "report": _report, "identify": _identify, "export": _ex
 
 
 # ----------------------------------------------------------------------- links
+def through_links(scratch: Path, links: dict, args, name: str) -> str | None:
+    """Make each ``links`` path a link to its sentinel entry, run ``hammerlab args``:
+    refused in one line naming ``name``, the sentinel tree unchanged."""
+    s = sentinel(scratch)
+    for link, target in links.items():
+        link.parent.mkdir(parents=True, exist_ok=True)
+        link.symlink_to(s / target)
+    before = state(s)
+    r = hl(args, cwd=scratch)
+    return first(refusal(r.returncode, r.stderr, name), kept(before, s))
+
+
 def link_identify_modes_csv(scratch: Path) -> str | None:
     """identify --out DIR, DIR/modes.csv and DIR/stabilization.png links to files
     elsewhere: refused, the files elsewhere unchanged."""
-    s = sentinel(scratch)
     out = scratch / "idf"
-    out.mkdir()
-    (out / "modes.csv").symlink_to(s / "precious.csv")
-    (out / "stabilization.png").symlink_to(s / "precious.png")
-    before = state(s)
-    r = hl(["identify", copy_result(scratch), "--out", out], cwd=scratch)
-    return first(refusal(r.returncode, r.stderr, "modes.csv"), kept(before, s))
+    return through_links(scratch, {out / "modes.csv": "precious.csv",
+                                   out / "stabilization.png": "precious.png"},
+                         ["identify", copy_result(scratch), "--out", out], "modes.csv")
 
 
 def link_identify_default_folder(scratch: Path) -> str | None:
     """identify FILE, FILE_identify/ a link to a folder elsewhere: refused."""
-    s = sentinel(scratch)
     h5 = copy_result(scratch)
-    (h5.parent / "test3_identify").symlink_to(s / "folder")
-    before = state(s)
-    r = hl(["identify", h5], cwd=scratch)
-    return first(refusal(r.returncode, r.stderr, "test3_identify"), kept(before, s))
+    return through_links(scratch, {h5.parent / "test3_identify": "folder"},
+                         ["identify", h5], "test3_identify")
 
 
 def link_report_default_folder(scratch: Path) -> str | None:
     """report FILE, FILE_report/ a link to a folder elsewhere: refused."""
-    s = sentinel(scratch)
     h5 = copy_result(scratch)
-    (h5.parent / "test3_report").symlink_to(s / "folder")
-    before = state(s)
-    r = hl(["report", h5], cwd=scratch)
-    return first(refusal(r.returncode, r.stderr, "test3_report"), kept(before, s))
+    return through_links(scratch, {h5.parent / "test3_report": "folder"}, ["report", h5],
+                         "test3_report")
 
 
 def link_report_folder_index(scratch: Path) -> str | None:
     """report DIR (a folder of results), DIR/report/ a link to a folder elsewhere:
     refused."""
-    s = sentinel(scratch)
-    h5 = copy_result(scratch)
     d = scratch / "results"
     (d / "test3").mkdir(parents=True)
-    shutil.move(str(h5), d / "test3" / "test3.h5")
-    (d / "report").symlink_to(s / "folder")
-    before = state(s)
-    r = hl(["report", d], cwd=scratch)
-    return first(refusal(r.returncode, r.stderr, "report"), kept(before, s))
+    shutil.move(str(copy_result(scratch)), d / "test3" / "test3.h5")
+    return through_links(scratch, {d / "report": "folder"}, ["report", d], "report")
 
 
 def link_campaign_report_folder(scratch: Path) -> str | None:
     """campaign-report DIR, DIR/report/ a link to a folder elsewhere: refused."""
-    s = sentinel(scratch)
     d = copy_campaign(scratch)
-    (d / "report").symlink_to(s / "folder")
-    before = state(s)
-    r = hl(["campaign-report", d], cwd=scratch)
-    return first(refusal(r.returncode, r.stderr, "report"), kept(before, s))
+    return through_links(scratch, {d / "report": "folder"}, ["campaign-report", d],
+                         "report")
 
 
 def link_bearing_plot(scratch: Path) -> str | None:
     """bearing --out DIR, DIR/<bearing>_pressure.png a link to a file elsewhere:
     refused before the film is solved."""
-    s = sentinel(scratch)
     out = scratch / "plots"
-    out.mkdir()
-    (out / "coarse_vertical_pressure.png").symlink_to(s / "precious.png")
-    before = state(s)
-    r = hl(_bearing(scratch, scratch)[:-1] + [out], cwd=scratch)
-    return first(refusal(r.returncode, r.stderr, "coarse_vertical_pressure.png"),
-                 kept(before, s))
+    return through_links(scratch, {out / "coarse_vertical_pressure.png": "precious.png"},
+                         _bearing(scratch, scratch)[:-1] + [out],
+                         "coarse_vertical_pressure.png")
 
 
 def link_calibrate_report(scratch: Path) -> str | None:
     """calibrate --report-dir DIR, DIR/calibration.md a link to a file elsewhere:
     refused before the fit."""
-    s = sentinel(scratch)
-    (scratch / "calibration").mkdir()
-    (scratch / "calibration" / "calibration.md").symlink_to(s / "precious.csv")
-    before = state(s)
-    r = hl(_calibrate(scratch, scratch), cwd=scratch)
-    return first(refusal(r.returncode, r.stderr, "calibration.md"), kept(before, s))
+    return through_links(scratch, {scratch / "calibration/calibration.md": "precious.csv"},
+                         _calibrate(scratch, scratch), "calibration.md")
 
 
 def link_run_results_folder(scratch: Path) -> str | None:
     """run --out OUT, OUT/test3 a link to a folder elsewhere: refused before simulating."""
-    s = sentinel(scratch)
-    (scratch / "out").mkdir()
-    (scratch / "out" / "test3").symlink_to(s / "folder")
-    before = state(s)
-    r = hl(_run(scratch, scratch / "out"), cwd=scratch)
-    return first(refusal(r.returncode, r.stderr, "test3"), kept(before, s))
+    return through_links(scratch, {scratch / "out/test3": "folder"},
+                         _run(scratch, scratch / "out"), "test3")
 
 
 def link_export_uff(scratch: Path) -> str | None:
@@ -461,6 +428,21 @@ def disk_fills_during_run(scratch: Path) -> str | None:
     return first(refusal(rc, err, "out"),
                  f"files left on the full disk: {left[:3]}" if left else None,
                  kept(before, s))
+
+
+def disk_fills_during_survey(scratch: Path) -> str | None:
+    """run survey (1 run, 1 hit a point, no plots) into a 64 MiB tmpfs that fills up
+    while it measures: one error line, nothing left on the disk but the filler."""
+    mnt = scratch / "fill"
+    rc, err, listing = in_namespace(
+        scratch, "fill", mnt, ["run", CONFIGS / "tests/survey.yaml", "--out", mnt / "out",
+                               "--runs", "1", "--hits", "1", "--no-plots"],
+        size="64m", wait="measuring")
+    if rc is None:
+        return err
+    left = [x for x in listing if x != "filler"]
+    return first(refusal(rc, err, "out"),
+                 f"files left on the full disk: {left[:3]}" if left else None)
 
 
 # ----------------------------------------------------------------------- mount point
@@ -546,13 +528,14 @@ CASES: list[tuple[str, Callable[[Path], str | None]]] = [
     ("force: campaign --force keeps the user's file in cases/",
      force_keeps_user_files_in_cases),
     ("full disk: the disk fills while run writes", disk_fills_during_run),
+    ("full disk: the disk fills while run survey measures", disk_fills_during_survey),
     ("mount point: report --out onto a mount point", report_onto_mount_point),
     ("long name: a 249-byte test name is written", long_test_name_fits),
     ("long name: a 300-byte test name is one line", long_name_too_long),
     ("long name: report --out a 300-byte folder name", long_report_folder),
     ("race: two runs into one folder", race_for_one_folder),
-    *[(f"full disk: {name.replace('_', '-')}", _full(fn, name))
+    *[(f"full disk: {name.replace('_', '-')}", _refused_on("full", fn, name))
       for name, fn in COMMANDS.items()],
-    *[(f"read-only: {name.replace('_', '-')}", _read_only(fn, name))
+    *[(f"read-only: {name.replace('_', '-')}", _refused_on("ro", fn, name))
       for name, fn in COMMANDS.items()],
 ]

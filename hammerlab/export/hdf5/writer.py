@@ -128,8 +128,9 @@ def memory_file(path, *, sealed: bool = True, **kw):
     """Yield a new HDF5 file for ``path`` built in memory (the core driver without a
     backing store: ``f.filename`` is ``path``, nothing touches the disk). When the block
     ends without an error, the file's image (``FileID.get_file_image``), after a user
-    block with its SHA-256 if ``sealed`` (`seal_image`), is written to ``path`` whole:
-    `write_image`. It costs memory of the file's size and one copy of its bytes."""
+    block with its SHA-256 if ``sealed`` (`seal_block`), is written to ``path`` whole:
+    `write_image`. It costs memory of twice the file's size for a moment (the driver's
+    buffer and the image)."""
     path = Path(path)
     if sealed:
         kw["userblock_size"] = USERBLOCK_SIZE
@@ -138,15 +139,14 @@ def memory_file(path, *, sealed: bool = True, **kw):
         yield f
         f.flush()
         image = f.id.get_file_image()
-    write_image(path, seal_image(image) if sealed else image)
+    write_image(path, (seal_block(image), image) if sealed else (image,))
 
 
-def seal_image(image: bytes) -> bytes:
-    """The file of an HDF5 image made with a `USERBLOCK_SIZE` user block (the image holds
-    what follows the user block): the user block with the SHA-256 of the rest, then the
-    image."""
+def seal_block(image: bytes) -> bytes:
+    """The user block of an HDF5 image made with a `USERBLOCK_SIZE` user block (the
+    image holds what follows it): the SHA-256 of the image, padded with zeros."""
     head = USERBLOCK_MAGIC + hashlib.sha256(image).hexdigest().encode() + b"\n"
-    return head.ljust(USERBLOCK_SIZE, b"\0") + image
+    return head.ljust(USERBLOCK_SIZE, b"\0")
 
 
 def seal(path: Path) -> None:
@@ -157,16 +157,17 @@ def seal(path: Path) -> None:
         fh.write(head.ljust(USERBLOCK_SIZE, b"\0"))
 
 
-def write_image(path: Path, data: bytes) -> None:
-    """Write ``data`` to ``path`` atomically (`atomic_path`) once its file system is seen
-    to have room for exactly that many bytes (`outputs.check_free`): a full disk is one
-    error line before anything is written, and a disk that fills up anyway fails in a
-    plain write, the temporary file removed."""
+def write_image(path: Path, parts) -> None:
+    """Write the bytes ``parts``, one after the other, to ``path`` atomically
+    (`atomic_path`) once its file system is seen to have room for exactly that many bytes
+    (`outputs.check_free`): a full disk is one error line before anything is written, and
+    a disk that fills up anyway fails in a plain write, the temporary file removed."""
     from ...outputs import check_free
-    check_free(path, len(data))
+    check_free(path, sum(len(b) for b in parts))
     with atomic_path(path) as tmp:
         with open(tmp, "wb") as fh:
-            fh.write(data)
+            for b in parts:
+                fh.write(b)
 
 
 def _creation_time() -> tuple[str, bool]:
