@@ -125,14 +125,25 @@ def environment_error(exc: BaseException, where=None) -> InputError | None:
     if code is None:
         return None
     path = exc.filename or where
+    shown = os.fsdecode(path) if path else None
+    if shown and code == errno.ENAMETOOLONG:
+        shown = _elided(shown)
     if code in (errno.ENOSPC, errno.EDQUOT):
         free = _free_bytes(Path(path)) if path else float("nan")
         why = f"{_ENVIRONMENT[code]} ({human_bytes(free)} free)" if free == free \
             else _ENVIRONMENT[code]
     else:
         why = _ENVIRONMENT[code]
-    return InputError(f"cannot write: {why}; nothing of it was kept",
-                      file=os.fsdecode(path) if path else None)
+    return InputError(f"cannot write: {why}; nothing of it was kept", file=shown)
+
+
+def _elided(path: str, keep: int = 24) -> str:
+    """``path`` with every name longer than 64 bytes shown by its ends and its length
+    (a 300-byte name would fill the error line)."""
+    def short(name: str) -> str:
+        n = len(os.fsencode(name))
+        return name if n <= 64 else f"{name[:keep]}...{name[-keep:]} ({n} bytes)"
+    return "/".join(short(x) for x in path.split("/"))
 
 
 def refuse_link(path, what: str = "output") -> None:

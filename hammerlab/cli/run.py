@@ -200,11 +200,12 @@ def _validate_and_run(names, overrides, out_dir, force, no_plots, phase, fmt,
     from .. import outputs
     out_root = outputs.prepare_root(Path(out_dir), sum(_output_bytes(s) for s in specs))
     carry = {}
-    for spec in specs:
-        outputs.clean_stale(out_root, spec.name)
-        carry[spec.name] = outputs.check_target(
-            out_root, spec.name, force, OUTPUT_NAMES | {f"{spec.name}.h5", outputs.MANIFEST})
     try:
+        for spec in specs:
+            outputs.clean_stale(out_root, spec.name)
+            carry[spec.name] = outputs.check_target(
+                out_root, spec.name, force,
+                OUTPUT_NAMES | {f"{spec.name}.h5", outputs.MANIFEST})
         all_rows = _run_all(specs, chains, out_root, carry, no_plots, phase, fmt,
                             first_worker)
     except BaseException:

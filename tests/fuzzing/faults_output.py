@@ -35,6 +35,8 @@ CONFIGS = ROOT / "configs"
 CHEAP = ("--runs", "1", "--hits", "3", "--no-plots")
 #: a command refuses or finishes within this time (a hang is a broken promise)
 LIMIT_S = 120.0
+#: an error line is at most this long, the scratch folder's path not counted
+MAX_LINE_CHARS = 250
 #: a tmpfs this small holds no test3 result file (about 3.4 MiB with one run of 3 hits)
 SMALL_TMPFS = "1m"
 
@@ -59,9 +61,10 @@ def hl(args, cwd, timeout=LIMIT_S) -> proc.Run:
                     timeout_s=timeout)
 
 
-def refusal(rc, stderr: str, *names: str) -> str | None:
+def refusal(rc, stderr: str, *names: str, root: Path) -> str | None:
     """What is wrong with a refusal: exit 2, no traceback, no HDF5 library noise, one
-    ``hammerlab: error`` line, the last one, naming every one of ``names``."""
+    ``hammerlab: error`` line, the last one, naming every one of ``names``, of at most
+    `MAX_LINE_CHARS` without the path of ``root`` (the scratch folder)."""
     lines = [x for x in stderr.splitlines() if x.strip()]
     errors = [x for x in lines if x.startswith("hammerlab: error")]
     if "Traceback (most recent call last)" in stderr:
@@ -77,6 +80,9 @@ def refusal(rc, stderr: str, *names: str) -> str | None:
     missing = [n for n in names if n not in errors[0]]
     if missing:
         return f"the error line does not name {missing[0]!r}: {errors[0][:160]}"
+    shown = errors[0].replace(str(root), "")
+    if len(shown) > MAX_LINE_CHARS:
+        return f"a {len(shown)}-character error line: {shown[:120]}"
     return None
 
 
@@ -262,7 +268,7 @@ def _refused_on(mode: str, args_of: Callable[[Path, Path], list], name: str):
         if rc is None:
             return err
         left = [x for x in listing if x != "filler"]
-        return first(refusal(rc, err, mnt.name),
+        return first(refusal(rc, err, mnt.name, root=scratch),
                      f"files left in the {mode} target: {left[:3]}" if left else None,
                      kept(before, s))
     case.__name__ = f"{mode}_{name}"
@@ -323,7 +329,7 @@ def through_links(scratch: Path, links: dict, args, name: str) -> str | None:
         link.symlink_to(s / target)
     before = state(s)
     r = hl(args, cwd=scratch)
-    return first(refusal(r.returncode, r.stderr, name), kept(before, s))
+    return first(refusal(r.returncode, r.stderr, name, root=scratch), kept(before, s))
 
 
 def link_identify_modes_csv(scratch: Path) -> str | None:
@@ -394,7 +400,8 @@ def link_export_uff(scratch: Path) -> str | None:
     (scratch / "x.uff").symlink_to(s / "precious.csv")
     before = state(s)
     r = hl(["export", copy_result(scratch), "--uff", scratch / "x.uff"], cwd=scratch)
-    return first(None if r.returncode == 0 else refusal(r.returncode, r.stderr, "x.uff"),
+    return first(None if r.returncode == 0
+                 else refusal(r.returncode, r.stderr, "x.uff", root=scratch),
                  kept(before, s))
 
 
@@ -425,7 +432,7 @@ def disk_fills_during_run(scratch: Path) -> str | None:
     if rc is None:
         return err
     left = [x for x in listing if x != "filler"]
-    return first(refusal(rc, err, "out"),
+    return first(refusal(rc, err, "out", root=scratch),
                  f"files left on the full disk: {left[:3]}" if left else None,
                  kept(before, s))
 
@@ -441,7 +448,7 @@ def disk_fills_during_survey(scratch: Path) -> str | None:
     if rc is None:
         return err
     left = [x for x in listing if x != "filler"]
-    return first(refusal(rc, err, "out"),
+    return first(refusal(rc, err, "out", root=scratch),
                  f"files left on the full disk: {left[:3]}" if left else None)
 
 
@@ -483,7 +490,7 @@ def long_name_too_long(scratch: Path) -> str | None:
                     encoding="utf-8")
     r = hl(["run", spec, "--out", scratch / "out", *CHEAP], cwd=scratch)
     left = [p.name for p in (scratch / "out").iterdir()] if (scratch / "out").exists() else []
-    return first(refusal(r.returncode, r.stderr),
+    return first(refusal(r.returncode, r.stderr, root=scratch),
                  f"written for a name too long: {left[:2]}" if left else None)
 
 
@@ -491,7 +498,7 @@ def long_report_folder(scratch: Path) -> str | None:
     """report FILE --out DIR/<a 300-byte name>: exit 2, one line naming the path."""
     out = scratch / ("r" * 300)
     r = hl(["report", copy_result(scratch), "--out", out], cwd=scratch)
-    return refusal(r.returncode, r.stderr, "rrrr")
+    return refusal(r.returncode, r.stderr, "rrrr", root=scratch)
 
 
 # ----------------------------------------------------------------------- races
@@ -506,7 +513,7 @@ def race_for_one_folder(scratch: Path) -> str | None:
         for p in ps:
             _, err = p.communicate(timeout=LIMIT_S)
             if p.returncode != 0:
-                why = refusal(p.returncode, err, "test3")
+                why = refusal(p.returncode, err, "test3", root=scratch)
                 if why:
                     return f"the run that lost the race: {why}"
         names = sorted(x.name for x in (scratch / "out" / "test3").iterdir())
