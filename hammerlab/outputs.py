@@ -112,10 +112,10 @@ _HDF5_WORDS = (("no space left", errno.ENOSPC), ("disk quota", errno.EDQUOT),
                ("file name too long", errno.ENAMETOOLONG))
 
 
-def environment_error(exc: BaseException, where=None) -> InputError | None:
+def environment_error(exc: BaseException) -> InputError | None:
     """The one error line for an output that the environment refused (a full disk, a
-    read-only file system, no permission, a name too long), naming the path (the one the
-    system names, else ``where``); None for any other error, which stays what it is."""
+    read-only file system, no permission, a name too long), naming the path the system
+    names; None for any other error, which stays what it is."""
     if not isinstance(exc, OSError):
         return None
     code = exc.errno if exc.errno in _ENVIRONMENT else None
@@ -124,7 +124,7 @@ def environment_error(exc: BaseException, where=None) -> InputError | None:
         code = next((c for words, c in _HDF5_WORDS if words in text), None)
     if code is None:
         return None
-    path = exc.filename or where
+    path = exc.filename
     shown = os.fsdecode(path) if path else None
     if shown and code == errno.ENAMETOOLONG:
         shown = _elided(shown)
@@ -146,12 +146,12 @@ def _elided(path: str, keep: int = 24) -> str:
     return "/".join(short(x) for x in path.split("/"))
 
 
-def refuse_link(path, what: str = "output") -> None:
+def refuse_link(path) -> None:
     """An InputError if ``path`` is a symbolic link (dangling or not): hammerlab never
     writes through, replaces or deletes a link inside its output."""
     if Path(path).is_symlink():
-        raise InputError(f"is a symbolic link; hammerlab does not write through links in "
-                         f"its {what} (remove it or choose another --out)", key="--out",
+        raise InputError("is a symbolic link; hammerlab does not write through links in "
+                         "its output (remove it or choose another --out)", key="--out",
                          value=str(path))
 
 
@@ -345,8 +345,7 @@ def clean_stale(out: Path, name: str) -> None:
 
 
 @contextlib.contextmanager
-def staged(final, *, whole: bool = False, meta: dict | None = None, carry: list[str] = (),
-           named: bool = False):
+def staged(final, *, whole: bool = False, meta: dict | None = None, carry: list[str] = ()):
     """Yield a new temporary folder (``.<name>.tmp-<pid>-*``, the name `clean_stale`
     knows) on ``final``'s own file system; when the block ends without an error:
 
@@ -355,9 +354,9 @@ def staged(final, *, whole: bool = False, meta: dict | None = None, carry: list[
       ``final``'s place at once (`commit`); the old folder goes;
     * otherwise: the folder is made inside ``final`` (created if needed; ``final`` may be
       a mount point), and everything in it moves into ``final`` (subfolders kept, files of
-      the same name replaced, others left alone). A symbolic link at ``final`` (unless
-      the user ``named`` it) or at any path to be written inside it is refused before
-      anything moves.
+      the same name replaced, others left alone). A symbolic link at ``final`` or at any
+      path to be written inside it is refused before anything moves (a folder the user
+      names is resolved first: `named_target`).
 
     On any error the temporary folder goes, folders made for it are removed again and
     ``final`` is as it was. Either way the temporary folder is gone afterwards."""
@@ -372,8 +371,7 @@ def staged(final, *, whole: bool = False, meta: dict | None = None, carry: list[
         finally:
             shutil.rmtree(tmp, ignore_errors=True)
         return
-    if not named:
-        refuse_link(final)
+    refuse_link(final)
     if final.exists() and not final.is_dir():
         raise InputError("exists and is not a folder", key="--out", value=str(final))
     made = []
@@ -419,6 +417,7 @@ def write_folder(out: Path, name: str, write, meta: dict, carry: list[str] = (),
     results stay; a full disk is one error line (`disk_full_error`, with ``need_bytes``),
     and so is another run that put its folder there first."""
     final = Path(out) / name
+    written = False
     try:
         with staged(final, whole=True, meta=meta, carry=carry) as tmp:
             try:
@@ -429,16 +428,20 @@ def write_folder(out: Path, name: str, write, meta: dict, carry: list[str] = (),
                                      key=exc.key, value=exc.value,
                                      has_value=exc.has_value) from None
                 raise
-    except OSError as exc:
+            written = True
+    except Exception as exc:
         if is_disk_full(exc):
             raise disk_full_error(out, need_bytes) from None
-        if exc.errno in (errno.ENOTEMPTY, errno.EEXIST, errno.ENOENT, errno.EISDIR,
-                         errno.ENOTDIR):
+        if written and isinstance(exc, OSError) and exc.errno in _RACE:
             raise InputError("another run wrote or removed this folder at the same time; "
                              "not replaced (run again)", key="--out",
                              value=str(final)) from None
         raise
     return final
+
+
+#: what taking the final name fails with when another run took or removed it meanwhile
+_RACE = (errno.ENOTEMPTY, errno.EEXIST, errno.ENOENT, errno.EISDIR, errno.ENOTDIR)
 
 
 def new_temp(out: Path, name: str) -> Path:

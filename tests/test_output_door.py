@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import errno
 import json
+import os
 import unittest
 
 import pytest
@@ -136,3 +137,24 @@ def test_force_deletes_only_the_campaigns_own_case_files(tmp_path):
     runner.prepare_out_dir(out, resume=False, force=True)
     assert sorted(p.name for p in (out / "cases").iterdir()) == ["mine.h5", "notes.txt"]
     assert not (out / INDEX_JSONL).exists()
+
+
+def test_a_run_that_loses_the_race_for_its_folder_is_one_line(tmp_path, monkeypatch):
+    """Another run's folder takes the name between the check and the rename (made here
+    at that instant): the rename fails as the kernel says, and that is one error line;
+    the other run's folder stays."""
+    real = outputs.os.replace
+
+    def replace(src, dst):
+        if ".tmp-" in str(src) and not os.path.exists(dst):
+            os.mkdir(dst)
+            with open(os.path.join(dst, "summary.csv"), "w") as fh:
+                fh.write("the other run's\n")
+        return real(src, dst)
+    monkeypatch.setattr(outputs.os, "replace", replace)
+    with pytest.raises(InputError, match="at the same time") as exc:
+        outputs.write_folder(tmp_path, "test3", lambda tmp: (tmp / "frf.csv").write_text(
+            "ours\n"), {})
+    assert "\n" not in exc.value.one_line()
+    assert (tmp_path / "test3" / "summary.csv").read_text() == "the other run's\n"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["test3"]
