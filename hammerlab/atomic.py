@@ -54,7 +54,9 @@ def atomic_path(final: str | os.PathLike):
             os.close(fd)
         os.chmod(tmp, umask_mode())
         os.replace(tmp, final)
-    except BaseException:
+    except BaseException as exc:
         with contextlib.suppress(FileNotFoundError):
             os.unlink(tmp)
-        raise
+        if isinstance(exc, OSError) and exc.filename is None and exc.errno:
+            raise OSError(exc.errno, exc.strerror, str(final)) from None   # a write's
+        raise                                                               # error, named

@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import csv
 import io
+import contextlib
 import json
 import os
 from pathlib import Path
@@ -79,12 +80,24 @@ class IndexWriter:
 
     def append(self, record: dict) -> None:
         line = json.dumps(record, sort_keys=True, allow_nan=False) + "\n"
-        self._fh.write(line.encode())
-        self._fh.flush()
-        os.fsync(self._fh.fileno())
+        with self._named():
+            self._fh.write(line.encode())
+            self._fh.flush()
+            os.fsync(self._fh.fileno())
 
     def close(self) -> None:
-        self._fh.close()
+        with self._named():
+            self._fh.close()
+
+    @contextlib.contextmanager
+    def _named(self):
+        """An OSError of a write (a full disk: no file name of its own) names the index."""
+        try:
+            yield
+        except OSError as exc:
+            if exc.filename is not None or not exc.errno:
+                raise
+            raise OSError(exc.errno, exc.strerror, str(self.path)) from None
 
 
 def csv_columns(swept, table) -> list[str]:

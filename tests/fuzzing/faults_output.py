@@ -452,6 +452,27 @@ def disk_fills_during_survey(scratch: Path) -> str | None:
                  f"files left on the full disk: {left[:3]}" if left else None)
 
 
+def disk_fills_during_campaign(scratch: Path) -> str | None:
+    """A two-case campaign into a 64 MiB tmpfs that fills up once the first case is
+    done: no traceback; exit 2 with one line, or exit 0 with the second case recorded as
+    failed; nothing but the campaign's own files left (no partial case file)."""
+    spec = scratch / "two.yaml"
+    spec.write_text(TINY_CAMPAIGN.replace("[test3]", f"[{CONFIGS / 'tests/test3.yaml'}]")
+                    .replace("[CA-YD-117]", "[CA-YD-117, CA-YD-106]"))
+    mnt = scratch / "fill"
+    rc, err, listing = in_namespace(scratch, "fill", mnt,
+                                    ["campaign", spec, "--out", mnt / "camp", "--workers",
+                                     "1"], size="64m", wait="1/2")
+    if rc is None:
+        return err
+    partial = [x for x in listing if x.endswith(".partial") or "/.tmp" in x]
+    if partial:
+        return f"partial files left: {partial[:2]}"
+    if rc == 0 and "Traceback" not in err:
+        return None
+    return refusal(rc, err, "camp", root=scratch)
+
+
 # ----------------------------------------------------------------------- mount point
 def report_onto_mount_point(scratch: Path) -> str | None:
     """report FILE --out MNT, MNT a mount point: the report is written there (staged on
@@ -536,6 +557,7 @@ CASES: list[tuple[str, Callable[[Path], str | None]]] = [
      force_keeps_user_files_in_cases),
     ("full disk: the disk fills while run writes", disk_fills_during_run),
     ("full disk: the disk fills while run survey measures", disk_fills_during_survey),
+    ("full disk: the disk fills while a campaign runs", disk_fills_during_campaign),
     ("mount point: report --out onto a mount point", report_onto_mount_point),
     ("long name: a 249-byte test name is written", long_test_name_fits),
     ("long name: a 300-byte test name is one line", long_name_too_long),
