@@ -382,6 +382,7 @@ def staged(final, *, whole: bool = False, meta: dict | None = None, carry: list[
     tmp = None
     try:
         final.mkdir(parents=True, exist_ok=True)
+        clean_stale(final, final.name)           # what a killed write left in it
         tmp = new_temp(final, final.name)
         yield tmp
         entries = sorted(tmp.rglob("*"), key=lambda q: len(q.parts))

@@ -14,6 +14,8 @@ from __future__ import annotations
 import errno
 import json
 import os
+import subprocess
+import sys
 import unittest
 
 import pytest
@@ -158,3 +160,16 @@ def test_a_run_that_loses_the_race_for_its_folder_is_one_line(tmp_path, monkeypa
     assert "\n" not in exc.value.one_line()
     assert (tmp_path / "test3" / "summary.csv").read_text() == "the other run's\n"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["test3"]
+
+
+def test_a_staged_folder_removes_what_a_killed_write_left_inside_it(tmp_path):
+    out = tmp_path / "rep"
+    dead = subprocess.Popen([sys.executable, "-c", "pass"])
+    dead.wait()                                          # a pid whose process is gone
+    left = out / f".rep.tmp-{dead.pid}-abc"
+    left.mkdir(parents=True)
+    (left / "index.html").write_text("half")
+    (out / "notes.txt").write_text("the user's")
+    with outputs.staged(out) as tmp:
+        (tmp / "index.html").write_text("page")
+    assert sorted(p.name for p in out.iterdir()) == ["index.html", "notes.txt"]
