@@ -192,8 +192,8 @@ WRITTEN = ("modes.csv", "shapes.csv", "synthesis.csv", "mac.csv", "stabilization
 
 def _out_folder(out_dir, source) -> Path:
     """Where `identify` writes: ``--out`` (a link there followed once), else
-    ``FILE_identify/`` next to ``source`` (a link there refused when written); never a
-    folder whose identification.h5 is ``source`` itself."""
+    ``FILE_identify/`` next to ``source`` (a link there refused); refused at once if a
+    file it writes is a link there, or if its identification.h5 is ``source`` itself."""
     from .. import outputs
     from ..errors import InputError
     out = outputs.named_target(out_dir) if out_dir else \
