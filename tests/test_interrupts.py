@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -112,6 +113,9 @@ def figure_forks(pgid: int) -> list[int]:
     return [p for p, parent in procs.items() if parent in children]
 
 
+CAMPAIGN_PROGRESS = re.compile(r"^campaign \S+: \[[#.]+\] \d+/\d+ \(\d+ done, \d+ failed\)")
+
+
 def assert_aborted(cmd: Command, rc: int) -> None:
     text = cmd.text()
     assert rc == 130, text
@@ -120,7 +124,9 @@ def assert_aborted(cmd: Command, rc: int) -> None:
     lines = [ln for ln in text.replace("\r", "\n").split("\n") if ln.strip()]
     assert lines and lines[-1] == "hammerlab: aborted", text
     assert sum("aborted" in ln for ln in lines) == 1, text
-    assert not any("error" in ln or "failed" in ln for ln in lines), text
+    # a campaign's progress line counts its failed cases ("0 failed"): not an error line
+    said = [ln for ln in lines if not CAMPAIGN_PROGRESS.match(ln)]
+    assert not any("error" in ln or "failed" in ln for ln in said), text
     # the group's leader has exited; its children must be gone with it
     deadline = time.monotonic() + 5
     while group_members(cmd.pgid) and time.monotonic() < deadline:
