@@ -52,7 +52,7 @@ from .errors import InputError
 from .limits import human_bytes
 
 __all__ = ["MANIFEST", "KNOWN_OUTPUTS", "prepare_root", "check_target", "clean_stale",
-           "in_results_folder",
+           "in_results_folder", "derived_folder",
            "new_temp", "write_manifest", "commit", "disk_full_error", "is_disk_full",
            "exchange", "undo_root", "pid_alive", "staged", "write_folder",
            "environment_error", "refuse_link", "refuse_links", "check_free",
@@ -279,15 +279,27 @@ def in_results_folder(path) -> bool:
     return ours is not None and path.name in ours
 
 
+def derived_folder(path, suffix: str) -> Path:
+    """The default folder of what a command derives from the file ``path`` (``report``:
+    ``_report``, ``identify``: ``_identify``): beside the results folder that holds
+    ``path`` (``OUT/test3/test3.h5`` -> ``OUT/test3_report/``), since the next run of the
+    test replaces that folder whole; next to any other file (``FILE_report/``)."""
+    path = Path(path)
+    if in_results_folder(path):
+        return path.parent.with_name(path.parent.name + suffix)
+    return path.with_name(path.stem + suffix)
+
+
 def foreign_files(folder: Path, name: str) -> list[str]:
     """Entries of an existing results folder that hammerlab did not write. A review
-    folder ``<name>_report`` inside it (what ``hammerlab report`` wrote there before it
-    wrote beside the folder) is the user's: kept like their other files."""
+    folder ``<name>_report`` or ``<name>_identify`` inside it (what ``report`` and
+    ``identify`` wrote there before they wrote beside the folder) is the user's: kept
+    like their other files (a manual pick may be in it)."""
     ours = _ours(folder)
     if ours is None:
         ours = set(KNOWN_OUTPUTS) | {f"{name}.h5", f"{name}.uff", MANIFEST}
-    # what `identify` derives from the results beside them (stale with new results)
-    ours |= {f"{name}_identify", f"{name}.uff"}
+    # what `export --uff` writes beside the results by default
+    ours |= {f"{name}.uff"}
     return sorted(p.name for p in folder.iterdir() if p.name not in ours)
 
 

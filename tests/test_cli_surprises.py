@@ -39,27 +39,34 @@ def tree(folder: Path) -> dict:
 
 @pytest.fixture(scope="module")
 def out(tmp_path_factory) -> Path:
-    """OUT with test3 (one run of 3 hits, with its plots) and the report of its file."""
+    """OUT with test3 (one run of 3 hits, with its plots), the report of its file and its
+    identification."""
     out = tmp_path_factory.mktemp("surprises") / "out"
     res = hammerlab("run", "test3", "--runs", 1, "--hits", 3, "--out", out)
     assert res.returncode == 0, res.stderr
     res = hammerlab("report", out / "test3" / "test3.h5")
     assert res.returncode == 0, res.stderr
+    res = hammerlab("identify", out / "test3" / "test3.h5")
+    assert res.returncode == 0, res.stderr
     return out
 
 
 def test_report_goes_beside_the_results_folder_and_survives_a_rerun(out):
-    """The report is the user's review document: written beside OUT/test3/ (which the
-    next run replaces whole), so a rerun leaves it byte for byte as it was."""
-    report = out / "test3_report"
+    """The report and an identification (maybe a manual pick) are the user's review
+    documents: written beside OUT/test3/ (which the next run replaces whole), so a rerun
+    leaves them byte for byte as they were."""
+    report, identified = out / "test3_report", out / "test3_identify"
     assert (report / "index.html").is_file()
+    assert (identified / "modes.csv").is_file() and (identified / "identification.h5").is_file()
     assert not (out / "test3" / "test3_report").exists()
-    before = tree(report)
+    assert not (out / "test3" / "test3_identify").exists()
+    before, before_identified = tree(report), tree(identified)
     old_h5 = (out / "test3" / "test3.h5").stat().st_ino
     res = hammerlab("run", "test3", "--runs", 1, "--hits", 3, "--seed", 5, "--out", out)
     assert res.returncode == 0, res.stderr
     assert (out / "test3" / "test3.h5").stat().st_ino != old_h5      # replaced
     assert tree(report) == before
+    assert tree(identified) == before_identified
 
 
 def test_a_report_written_into_the_results_folder_is_kept_too(out, tmp_path):

@@ -86,13 +86,9 @@ def report(h5file, out_dir, phase):
 
 
 def _report_folder(p: Path) -> Path:
-    """Where `report` writes by default: beside the results folder that holds ``p``
-    (``OUT/test3/test3.h5`` -> ``OUT/test3_report/``), since the next run of the test
-    replaces that folder whole; next to any other file (``FILE_report/``)."""
-    from ..outputs import in_results_folder
-    if in_results_folder(p):
-        return p.parent.with_name(p.parent.name + "_report")
-    return p.with_name(p.stem + "_report")
+    """Where `report` writes by default (`outputs.derived_folder`)."""
+    from ..outputs import derived_folder
+    return derived_folder(p, "_report")
 
 
 @click.command()

@@ -192,12 +192,13 @@ WRITTEN = ("modes.csv", "shapes.csv", "synthesis.csv", "mac.csv", "stabilization
 
 def _out_folder(out_dir, source) -> Path:
     """Where `identify` writes: ``--out`` (a link there followed once), else
-    ``FILE_identify/`` next to ``source`` (a link there refused); refused at once if a
+    ``FILE_identify/`` (beside a results folder that holds ``source``:
+    `outputs.derived_folder`; a link there refused); refused at once if a
     file it writes is a link there, or if its identification.h5 is ``source`` itself."""
     from .. import outputs
     from ..errors import InputError
     out = outputs.named_target(out_dir) if out_dir else \
-        Path(source).with_name(Path(source).stem + "_identify")
+        outputs.derived_folder(source, "_identify")
     if not out_dir:
         outputs.refuse_link(out)
     outputs.refuse_links(out, WRITTEN)                # before the identification runs
@@ -279,7 +280,8 @@ def _refuse_survey(path) -> None:
                    "itself qualifies), one pole per row; exactly these modes are identified.")
 @click.option("--out", "out_dir", type=click.Path(file_okay=False), default=None,
               help="Folder for modes.csv, stabilization.png and identification.h5 "
-                   "[default: FILE_identify/].")
+                   "[default: OUT/<test>_identify/ beside the results folder OUT/<test>/ of "
+                   "FILE, else FILE_identify/ next to FILE].")
 @click.option("--config", "config_path", default=None, metavar="STAGE.yaml",
               type=click.Path(dir_okay=False),
               help="A measured file's model (a stage config or a shipped name): each mode's "
