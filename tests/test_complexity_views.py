@@ -140,7 +140,24 @@ def test_survey_terminal_table_shows_mpd_and_complexity(survey):
         assert c[k - 1] == f"{row.mpd_deg:.2f}"
 
 
+def _mpc_cells(output: str, footnote: str) -> list[str]:
+    """The cells of the MPC column of a terminal table, located by the dashes under its
+    header, down to the footnote right under the table."""
+    lines = output.splitlines()
+    head = next(i for i, line in enumerate(lines) if "MPC [-]" in line)
+    end = lines.index(footnote)
+    spans, pos = [], 0
+    for dashes in lines[head + 1].split("  "):
+        spans.append((pos, pos + len(dashes)))
+        pos += len(dashes) + 2
+    start = lines[head].index("MPC [-]")
+    lo, hi = next(sp for sp in spans if sp[0] <= start < sp[1])
+    return [line[lo:hi].strip() for line in lines[head + 2:end]]
+
+
 def test_a_one_frf_test_prints_no_mpc_of_1(tmp_path):
+    """`run test7` (one FRF) and `identify` of its file: the MPC column is a dash in every
+    row, and the footnote says why; its modes.csv keeps the computed value."""
     from click.testing import CliRunner
 
     from hammerlab.cli import cli
@@ -148,20 +165,16 @@ def test_a_one_frf_test_prints_no_mpc_of_1(tmp_path):
     res = CliRunner().invoke(cli, ["run", "test7", "--runs", "1", "--hits", "3",
                                    "--no-plots", "--out", str(tmp_path)])
     assert res.exit_code == 0, res.output
-    lines = res.output.splitlines()
-    head = next(i for i, line in enumerate(lines) if "MPC [-]" in line)
-    end = lines.index(ONE_FRF_FOOTNOTE)            # the footnote right under the table
-    # the MPC column's span from the dashes under its header
-    spans, pos = [], 0
-    for dashes in lines[head + 1].split("  "):
-        spans.append((pos, pos + len(dashes)))
-        pos += len(dashes) + 2
-    start = lines[head].index("MPC [-]")
-    lo, hi = next(sp for sp in spans if sp[0] <= start < sp[1])
-    body = lines[head + 2:end]
-    assert body, res.output
-    assert all(line[lo:hi].strip() == ONE_FRF_MARK for line in body), body
-    assert ONE_FRF_FOOTNOTE in res.output
+    cells = _mpc_cells(res.output, ONE_FRF_FOOTNOTE)
+    assert cells and all(c == ONE_FRF_MARK for c in cells), cells
+    res = CliRunner().invoke(cli, ["identify", str(tmp_path / "test7" / "test7.h5")])
+    assert res.exit_code == 0, res.output
+    cells = _mpc_cells(res.output, ONE_FRF_FOOTNOTE)
+    assert cells and all(c == ONE_FRF_MARK for c in cells), cells
+    import csv
+    with open(tmp_path / "test7_identify" / "modes.csv", newline="") as fh:
+        mpc = [float(r["mpc"]) for r in csv.DictReader(fh)]
+    assert len(mpc) == len(cells) and all(abs(m - 1) < 1e-9 for m in mpc)
 
 
 # ----------------------------------------------------------------------------- the page
