@@ -33,6 +33,7 @@ import importlib.resources
 import math
 import os
 import re
+import stat
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Iterable
@@ -41,11 +42,13 @@ import numpy as np
 import yaml
 
 from . import units
-from .errors import InputError
-from .limits import BOUNDS
+from .errors import InputError, short_repr
+from .limits import BOUNDS, human_bytes
 
 __all__ = ["Tree", "Section", "Field", "REQUIRED", "shipped", "shipped_names", "resolve_config",
-           "portable_ref", "load_yaml", "load_tree", "deep_merge", "plain", "MAX_DEPTH", "KINDS", "COMMAND_LINE"]
+           "portable_ref", "load_yaml", "load_tree", "deep_merge", "plain", "MAX_DEPTH", "KINDS", "COMMAND_LINE",
+           "MAX_FILE_BYTES", "MAX_NODES", "MAX_TEXT_CHARS", "MAX_EXTENDS", "MAX_NAME",
+           "MAX_NAME_BYTES", "check_budget", "OverBudget"]
 
 _MISSING = object()
 #: the default of a `Field` that must be written
@@ -53,10 +56,23 @@ REQUIRED = _MISSING
 
 #: deepest nesting of mappings and lists a config may have
 MAX_DEPTH = 32
+#: the largest config file read (the largest shipped one is about 12 KiB)
+MAX_FILE_BYTES = 8 * 1024 ** 2
+#: values (mappings, lists, keys and scalars) a config file may expand to, every use of a
+#: YAML alias counted in full (the largest shipped config has about 430)
+MAX_NODES = 100_000
+#: characters of text (keys and scalars) a config file may expand to, aliases counted in
+#: full
+MAX_TEXT_CHARS = 16 * 1024 ** 2
+#: files in one ``extends`` chain, the file itself included
+MAX_EXTENDS = 32
 #: a command-line value's "file" in error messages
 COMMAND_LINE = "command line"
-#: names that become folder names (`Section.name`)
+#: names that become folder names (`Section.name`): at most this many characters...
 MAX_NAME = 100
+#: ... and this many bytes in UTF-8, so that the folder and its temporaries
+#: (``.<name>_identify.tmp-<pid>-<8 characters>``) fit the 255 bytes of a file name
+MAX_NAME_BYTES = 200
 NAME = re.compile(rf"(?=.{{1,{MAX_NAME}}}$)[^\W_](?:(?:\w|[ .+()-])*(?:\w|[.+()-]))?")
 
 # kind -> (folder inside the shipped configs, glob of the shipped files of that kind)
@@ -117,7 +133,8 @@ def resolve_config(ref, kind: str, *, base_dir: str | Path | None = None,
     the writing file, then in the same config tree's folder of that kind (a campaign in
     ``my_configs/campaigns/`` naming ``test3`` finds ``my_configs/tests/test3.yaml``), then
     among the shipped configs. ``file``/``key`` say where ``ref``
-    was written, for the error.
+    was written, for the error. A file that is not a regular file (a FIFO, a device, a
+    folder) or is larger than `MAX_FILE_BYTES` is refused here, by what it is.
     """
     where = {"file": file, "key": key}
     if not isinstance(ref, str) or not ref.strip():
@@ -139,14 +156,33 @@ def resolve_config(ref, kind: str, *, base_dir: str | Path | None = None,
         candidates.append(shipped(kind, ref))
     for c in candidates:
         if c.is_file():
+            size = c.stat().st_size
+            if size > MAX_FILE_BYTES:        # refused before anyone reads or hashes it
+                raise InputError(f"{_too_large(c, size).message}", value=ref, **where)
             return Path(os.path.normpath(c.absolute()))      # links kept, '..' folded
     if bare:
         known = ", ".join(shipped_names(kind))
         raise InputError(f"no {kind} config of that name (give a path, or one of: {known})",
                          value=ref, **where)
-    if candidates[0].is_dir():
-        raise InputError(f"is a folder, not a {kind} config file", value=ref, **where)
+    try:
+        what = _not_regular(os.stat(candidates[0]).st_mode)
+    except (OSError, ValueError):
+        what = None
+    if what:
+        raise InputError(f"is {what}, not a {kind} config file", value=ref, **where)
     raise InputError("file not found", value=ref, **where)
+
+
+def _not_regular(mode: int) -> str | None:
+    """What a file of ``mode`` is if it is not a regular file (a folder, a FIFO, ...)."""
+    if stat.S_ISREG(mode):
+        return None
+    for test, what in ((stat.S_ISDIR, "a folder"), (stat.S_ISFIFO, "a named pipe (FIFO)"),
+                       (stat.S_ISCHR, "a character device"), (stat.S_ISBLK, "a block device"),
+                       (stat.S_ISSOCK, "a socket")):
+        if test(mode):
+            return what
+    return "not a regular file"
 
 
 # ----------------------------------------------------------------------------- trees
@@ -173,6 +209,10 @@ class Tree(dict):
 
     def __reduce__(self):
         return (Tree, (dict(self), self.origin))
+
+    def __repr__(self):
+        # bounded: a shared sub-tree (a YAML alias) is shown, never expanded
+        return f"Tree({short_repr(self, 200)})"
 
 
 # a Tree dumps as the plain mapping it is (yaml.safe_dump of a loaded config just works)
@@ -294,9 +334,20 @@ class _DuplicateKey(Exception):
         self.key, self.mark = key, mark
 
 
-class _TooDeep(Exception):
+class OverBudget(Exception):
+    """YAML refused by `check_budget` (too deep, or expanding to too much)."""
+
+
+class _TooDeep(OverBudget):
     def __init__(self, mark):
         self.mark = mark
+
+
+class _TooBig(OverBudget):
+    """A config that expands beyond `MAX_NODES` values or `MAX_TEXT_CHARS` characters."""
+
+    def __init__(self, mark, what: str, key: str | None):
+        self.mark, self.what, self.key = mark, what, key
 
 
 def _key_on_line(text: str, line: int) -> str | None:
@@ -307,20 +358,95 @@ def _key_on_line(text: str, line: int) -> str | None:
     return m.group(1) if m else None
 
 
-def _check_depth(text: str, loader=None) -> None:
-    """Raise `_TooDeep` at the first mapping or list nested deeper than `MAX_DEPTH`, from
-    the parser's events (before anything is built). ``loader`` is the parser: the fast one
-    by default; the pure-Python `yaml.SafeLoader`, which reads tokens lazily and has no
-    nesting limit of its own, where the fast one (libyaml, whose scanner may refuse deep
-    nesting before it yields an event) has failed."""
-    depth = 0
+class _Open:
+    """A mapping or list being parsed: what it expands to so far, and where the parser is
+    in it (for naming the key path)."""
+
+    __slots__ = ("is_map", "anchor", "nodes", "chars", "key", "want_key", "index")
+
+    def __init__(self, is_map: bool, anchor):
+        self.is_map, self.anchor = is_map, anchor
+        self.nodes, self.chars = 1, 0
+        self.key, self.want_key, self.index = None, True, 0
+
+    def enter(self, key) -> None:
+        """A node starts in here: in a mapping it is a key (``key``, its text if a
+        scalar) or the value of the key before it."""
+        if self.is_map:
+            if self.want_key:
+                self.key, self.want_key = (key if isinstance(key, str) else "?"), False
+            else:
+                self.want_key = True
+
+    def add(self, nodes: int, chars: int) -> None:
+        """A node inside this one is complete, and expands to ``nodes`` and ``chars``."""
+        self.nodes, self.chars = self.nodes + nodes, self.chars + chars
+        if not self.is_map:
+            self.index += 1
+
+
+def _path_text(stack: list) -> str | None:
+    """The dotted key path (``a.b[2].c``) at the parser's position; long keys cut."""
+    out = ""
+    for o in stack:
+        if o.is_map:
+            if o.key is None:
+                break
+            k = o.key if len(o.key) <= 40 else o.key[:37] + "..."
+            out = f"{out}.{k}" if out else k
+        else:
+            out += f"[{o.index}]"
+    return out or None
+
+
+def check_budget(text: str, loader=None) -> None:
+    """Refuse, from the parser's events and before anything is built, YAML that nests
+    deeper than `MAX_DEPTH` (`_TooDeep`) or expands to more than `MAX_NODES` values or
+    `MAX_TEXT_CHARS` characters, every use of an alias counted as the whole value it
+    stands for (`_TooBig`, naming the key path where the budget ran out). An alias bomb is
+    so refused after its few hundred bytes are read, whatever it would expand to.
+
+    ``loader`` is the parser: the fast one by default; the pure-Python `yaml.SafeLoader`,
+    which reads tokens lazily and has no nesting limit of its own, where the fast one
+    (libyaml, whose scanner may refuse deep nesting before it yields an event) has
+    failed."""
+    stack: list[_Open] = []
+    anchors: dict = {}
+    nodes = chars = 0
     for event in yaml.parse(text, Loader=loader or _BaseLoader):
-        if isinstance(event, yaml.CollectionStartEvent):
-            depth += 1
-            if depth > MAX_DEPTH:
+        done = None
+        if isinstance(event, yaml.CollectionEndEvent):
+            o = stack.pop()
+            if o.anchor is not None:
+                anchors[o.anchor] = (o.nodes, o.chars)
+            done = (o.nodes, o.chars)
+        elif isinstance(event, yaml.CollectionStartEvent):
+            if len(stack) >= MAX_DEPTH:
                 raise _TooDeep(event.start_mark)
-        elif isinstance(event, yaml.CollectionEndEvent):
-            depth -= 1
+            if stack:
+                stack[-1].enter(None)
+            stack.append(_Open(isinstance(event, yaml.MappingStartEvent), event.anchor))
+            nodes += 1
+        elif isinstance(event, yaml.ScalarEvent):
+            done = (1, len(event.value))
+            if event.anchor is not None:
+                anchors[event.anchor] = done
+            if stack:
+                stack[-1].enter(event.value)
+            nodes, chars = nodes + 1, chars + done[1]
+        elif isinstance(event, yaml.AliasEvent):
+            done = anchors.get(event.anchor, (1, 0))
+            if stack:
+                stack[-1].enter(None)
+            nodes, chars = nodes + done[0], chars + done[1]
+        else:
+            continue
+        if nodes > MAX_NODES or chars > MAX_TEXT_CHARS:
+            what = (f"{MAX_NODES:,} values" if nodes > MAX_NODES else
+                    f"{MAX_TEXT_CHARS // 1024 ** 2} Mi characters of text")
+            raise _TooBig(event.start_mark, what, _path_text(stack))
+        if done is not None and stack:
+            stack[-1].add(*done)
 
 
 class _StrictLoader(_BaseLoader):
@@ -368,16 +494,35 @@ def load_yaml(path: str | Path) -> Tree:
 
 
 def _read_text(path: Path) -> str:
-    """The UTF-8 text of a file, every failure one `InputError` naming it."""
+    """The UTF-8 text of a file, every failure one `InputError` naming it. Only a regular
+    file of at most `MAX_FILE_BYTES` is read (a FIFO, a device or a folder is refused by
+    what it is, before it is opened for reading)."""
     file = str(path)
     try:
-        raw = path.read_bytes()
+        what = _not_regular(os.stat(path).st_mode)
+        if what:
+            raise InputError(f"is {what}, not a YAML file", file=file)
+        fd = os.open(path, os.O_RDONLY | os.O_NONBLOCK | getattr(os, "O_NOCTTY", 0)
+                     | getattr(os, "O_CLOEXEC", 0))
     except FileNotFoundError:
         raise InputError("file not found", file=file) from None
     except IsADirectoryError:
         raise InputError("is a folder, not a YAML file", file=file) from None
     except OSError as exc:
         raise InputError(f"cannot read file: {exc.strerror or exc}", file=file) from None
+    try:
+        with os.fdopen(fd, "rb") as fh:
+            st = os.fstat(fh.fileno())
+            what = _not_regular(st.st_mode)       # swapped between the two looks
+            if what:
+                raise InputError(f"is {what}, not a YAML file", file=file)
+            if st.st_size > MAX_FILE_BYTES:
+                raise _too_large(file, st.st_size)
+            raw = fh.read(MAX_FILE_BYTES + 1)
+    except OSError as exc:
+        raise InputError(f"cannot read file: {exc.strerror or exc}", file=file) from None
+    if len(raw) > MAX_FILE_BYTES:                 # it grew while being read
+        raise _too_large(file, len(raw))
     try:
         text = raw.decode("utf-8")
     except UnicodeDecodeError as exc:
@@ -387,24 +532,39 @@ def _read_text(path: Path) -> str:
     return text
 
 
+def _too_large(file: str, size: int) -> InputError:
+    return InputError(f"file of {human_bytes(size)}{' or more' if size == MAX_FILE_BYTES + 1 else ''}"
+                      f": a config file may be at most {human_bytes(MAX_FILE_BYTES)}", file=file)
+
+
+def _budget_error(exc: Exception, file: str, text: str) -> InputError:
+    """The one line for a `check_budget` refusal: the line, the key path, the cap."""
+    if isinstance(exc, _TooDeep):
+        return InputError(f"line {exc.mark.line + 1}: nested deeper than {MAX_DEPTH} levels",
+                          file=file, key=_key_on_line(text, exc.mark.line))
+    return InputError(f"line {exc.mark.line + 1}: expands beyond the cap of {exc.what} "
+                      f"a config may hold (every use of a YAML alias counted in full)",
+                      file=file, key=exc.key or _key_on_line(text, exc.mark.line))
+
+
 def parse_yaml_file(path: str | Path) -> Tree:
     """Load a YAML mapping as a `Tree` (every key's origin is ``path``), turning every
     failure into one `InputError` line.
 
-    The file is plain YAML (`yaml.safe_load` reads it the same way). Refused: duplicate
-    keys, nesting deeper than `MAX_DEPTH`, anything but a mapping at the top, non-UTF-8
-    text, and the old dialect's unquoted ``[a, b, c] unit`` (the message says how to write
+    The file is plain YAML (`yaml.safe_load` reads it the same way). Refused: anything but
+    a regular file of at most `MAX_FILE_BYTES`, duplicate keys, nesting deeper than
+    `MAX_DEPTH`, more than `MAX_NODES` values or `MAX_TEXT_CHARS` characters once aliases
+    are expanded (`check_budget`), anything but a mapping at the top, non-UTF-8 text, and the old dialect's unquoted ``[a, b, c] unit`` (the message says how to write
     it now, `old_dialect_values`).
     """
     path = Path(path)
     file = str(path)
     text = _read_text(path)
     try:
-        _check_depth(text)
+        check_budget(text)
         data = yaml.load(text, Loader=_StrictLoader)
-    except _TooDeep as exc:
-        raise InputError(f"line {exc.mark.line + 1}: nested deeper than {MAX_DEPTH} levels",
-                         file=file, key=_key_on_line(text, exc.mark.line)) from None
+    except (_TooDeep, _TooBig) as exc:
+        raise _budget_error(exc, file, text) from None
     except _DuplicateKey as exc:
         raise InputError(f"line {exc.mark.line + 1}: key written twice in one mapping",
                          file=file, key=str(exc.key), value=exc.key) from None
@@ -416,11 +576,9 @@ def parse_yaml_file(path: str | Path) -> Tree:
             raise _old_dialect_error(file, found) from None
         if _BaseLoader is not yaml.SafeLoader:
             try:                      # is it nesting the fast parser refused on its own?
-                _check_depth(text, yaml.SafeLoader)
-            except _TooDeep as deep:
-                raise InputError(f"line {deep.mark.line + 1}: nested deeper than "
-                                 f"{MAX_DEPTH} levels", file=file,
-                                 key=_key_on_line(text, deep.mark.line)) from None
+                check_budget(text, yaml.SafeLoader)
+            except (_TooDeep, _TooBig) as over:
+                raise _budget_error(over, file, text) from None
             except (yaml.YAMLError, RecursionError):
                 pass
         mark = getattr(exc, "problem_mark", None)
@@ -441,7 +599,9 @@ def load_tree(path: str | Path, kind: str, _chain: tuple = ()) -> Tree:
     """A config file merged over the file it ``extends`` (recursively, one base per file).
 
     ``extends:`` is resolved like any config reference (`resolve_config`): relative to the
-    extending file, or a shipped config of the same ``kind`` by name.
+    extending file, or a shipped config of the same ``kind`` by name. A chain may hold
+    `MAX_EXTENDS` files; a file that comes back (the same real file, through any link or
+    spelling) is a loop.
     """
     path = Path(path)
     data = load_yaml(path)
@@ -450,9 +610,12 @@ def load_tree(path: str | Path, kind: str, _chain: tuple = ()) -> Tree:
     base = data.pop("extends")
     data.origin.pop("extends", None)
     base_path = resolve_config(base, kind, base_dir=path.parent, file=str(path), key="extends")
-    chain = _chain + (path.resolve(),)
-    if base_path.resolve() in chain or len(chain) > 8:
+    chain = _chain + (os.path.realpath(path),)
+    if os.path.realpath(base_path) in chain:
         raise InputError("extends loops back to a file already extended", file=str(path),
+                         key="extends", value=base)
+    if len(chain) >= MAX_EXTENDS:
+        raise InputError(f"extends chain longer than {MAX_EXTENDS} files", file=str(path),
                          key="extends", value=base)
     return deep_merge(load_tree(base_path, kind, chain), data)
 
@@ -462,7 +625,7 @@ def extends_bases(path: str | Path, kind: str) -> set[str]:
     telling, of two values that disagree, which one a more derived file wrote)."""
     out: set[str] = set()
     path = Path(path)
-    for _ in range(8):
+    for _ in range(MAX_EXTENDS):
         try:
             base = load_yaml(path).get("extends")
             if base is None:
@@ -471,7 +634,10 @@ def extends_bases(path: str | Path, kind: str) -> set[str]:
                                   key="extends")
         except (InputError, OSError):
             break
-        out.add(os.path.realpath(path))
+        real = os.path.realpath(path)
+        if real in out:
+            break
+        out.add(real)
     return out
 
 
@@ -613,12 +779,16 @@ class Section:
     def name(self, key: str, default=_MISSING) -> str:
         """A name that becomes a file or folder name (a test's results folder, a campaign's
         folder): letters, digits, spaces and ``._+-()``, starting with a letter or digit,
-        not ending in a space, at most `MAX_NAME` characters; so no separator, never
-        ``..``, absolute or empty."""
+        not ending in a space, at most `MAX_NAME` characters and `MAX_NAME_BYTES` bytes in
+        UTF-8; so no separator, never ``..``, absolute, empty or too long for a folder."""
         v = self.string(key, default)
         if not NAME.fullmatch(v):
             raise self.error(key, f"a name is 1-{MAX_NAME} letters, digits, spaces or ._+-(), "
                                   f"first a letter or digit (it names a folder)", v)
+        if len(v.encode("utf-8")) > MAX_NAME_BYTES:
+            raise self.error(key, f"a name may be at most {MAX_NAME_BYTES} bytes in UTF-8 "
+                                  f"(it names a folder); this one is "
+                                  f"{len(v.encode('utf-8'))} bytes", v)
         return v
 
     def boolean(self, key: str, default=_MISSING) -> bool:

@@ -16,6 +16,9 @@ itself are `HammerlabError`s.
 
 from __future__ import annotations
 
+import builtins
+import datetime
+import os
 import reprlib
 
 #: an error line echoes at most about this many characters of the bad value
@@ -25,11 +28,45 @@ VALUE_ECHO_CHARS = 64
 LINE_CHARS = 220
 
 
+class _BoundedRepr(reprlib.Repr):
+    """`reprlib.Repr` that never falls back to an object's own ``repr``: subclasses of the
+    containers and scalars a config holds (a `configio.Tree` is a dict) are shown as their
+    base type, anything else by its type name (its ``repr`` may walk an expanded alias
+    bomb, or be as long as it likes)."""
+
+    _AS = ((bool, None), (str, "repr_str"), (int, "repr_int"), (dict, "repr_dict"),
+           (list, "repr_list"), (tuple, "repr_tuple"), (frozenset, "repr_frozenset"),
+           (set, "repr_set"))
+
+    def repr_instance(self, x, level):
+        if x is None or isinstance(x, bool):
+            return builtins.repr(x)
+        if isinstance(x, (float, complex)):         # numpy's float64 too, as a plain number
+            return builtins.repr(complex(x) if isinstance(x, complex) else float(x))
+        for base, method in self._AS:
+            if isinstance(x, base) and method:
+                return getattr(self, method)(x, level)
+        if isinstance(x, (bytes, bytearray)):
+            return builtins.repr(bytes(x[:self.maxstring]))
+        if isinstance(x, (datetime.date, datetime.time, datetime.timedelta)):
+            return builtins.repr(x)
+        if isinstance(x, os.PathLike):
+            return self.repr_str(os.fspath(x), level)
+        shape = getattr(x, "shape", None)          # a numpy array or scalar: its numbers
+        if isinstance(shape, tuple) and hasattr(x, "dtype") and hasattr(x, "tolist"):
+            if getattr(x, "size", 0) <= self.maxlist:
+                return self.repr1(x.tolist(), level)
+            return f"<array of shape {shape}>"
+        return f"<{type(x).__name__}>"
+
+
 def short_repr(value, limit: int = VALUE_ECHO_CHARS) -> str:
     """``repr(value)`` cut to about ``limit`` characters, without walking a huge or deeply
-    nested value (an alias bomb or a 4 MB string under an unknown key)."""
-    r = reprlib.Repr()
+    nested value (an alias bomb or a 4 MB string under an unknown key) and without calling
+    the ``repr`` of an object it does not know (`_BoundedRepr`)."""
+    r = _BoundedRepr()
     r.maxlevel, r.maxdict, r.maxlist, r.maxtuple, r.maxset = 3, 4, 6, 6, 6
+    r.maxfrozenset = r.maxdeque = r.maxarray = 6
     r.maxstring, r.maxother, r.maxlong = limit, limit, 40
     try:
         text = r.repr(value)

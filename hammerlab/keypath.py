@@ -20,7 +20,7 @@ import re
 import yaml
 
 from . import units
-from .configio import Tree
+from .configio import OverBudget, Tree, check_budget
 from .errors import InputError
 
 __all__ = ["parse", "text", "split_unit_list", "split_scalar", "Target", "locate", "assign"]
@@ -71,8 +71,9 @@ def _load_list(body: str):
     """YAML of a list body, memoised (a calibration rewrites the same few lists thousands
     of times); callers get a copy (`_copy_nested`), never the cached lists."""
     try:
+        check_budget(body)            # an alias bomb in a text stays unread: copies expand it
         return yaml.safe_load(body)
-    except yaml.YAMLError:
+    except (yaml.YAMLError, OverBudget, RecursionError):
         return _UNREADABLE
 
 

@@ -282,16 +282,14 @@ def test_declared_fields_are_read_by_one_reader(tmp_path):
         assert (e.value.file, e.value.key, e.value.value) == (str(p), key, value)
 
 
-def test_alias_bomb_loads_in_linear_time(tmp_path):
+def test_alias_bomb_is_refused_before_it_is_built(tmp_path):
     lines = ["a0: &a0 [lol, lol, lol, lol, lol, lol, lol, lol, lol]"]
     for i in range(1, 10):
         lines.append(f"a{i}: &a{i} [" + ", ".join([f"*a{i - 1}"] * 9) + "]")
     bomb = write(tmp_path / "bomb.yaml", "\n".join(lines) + "\n")
-    data = load_yaml(bomb)                       # 9^10 leaves if expanded: not expanded
-    sec = Section(data, str(bomb))
-    with pytest.raises(InputError) as e:
-        sec.finish()
-    assert len(e.value.one_line()) < 300
+    with pytest.raises(InputError, match="100,000 values") as e:
+        load_yaml(bomb)                          # 9^10 leaves if expanded
+    assert e.value.key.startswith("a5") and len(e.value.one_line()) < 300
 
 
 def test_extends_loops_are_refused(tmp_path):
