@@ -1,14 +1,18 @@
 """The full hostile-input fuzz of the hammerlab CLI: every mutant of every
-shipped config kind, run through the real command, judged by the oracle.
+shipped config kind, run through the real command, judged by the oracle; then every
+fault case of ``tests/fuzzing/faults_*.py``.
 
-    python bench/fuzz_cli.py                    # all ~1200 mutants, 2 at a time (~25 min)
-    python bench/fuzz_cli.py --limit 200        # a stratified sample
-    python bench/fuzz_cli.py --kind bearing --match nan --json out.json --repro repro/
+    python bench/fuzz_cli.py                    # all mutants (2 at a time), then all faults
+    python bench/fuzz_cli.py --limit 200        # a stratified sample of mutants, all faults
+    python bench/fuzz_cli.py --faults           # the fault cases alone
+    python bench/fuzz_cli.py --no-faults --kind bearing --match nan --json out.json
 
 Prints the counts per config kind, per command and per mutation kind, then the failures
 grouped by cause (one example mutant each), and run times as ratios to the CLI's bare
 start-up (`hammerlab --version`) measured in the same run. ``--repro DIR`` writes each
-cause's example mutant file and its command line there. Exit code 1 if any mutant fails.
+cause's example mutant file and its command line there. The fault cases print kept or
+broken each, with what broke. The last line is the total, ``kept X / Y`` (mutants and
+fault cases). Exit code 1 if any promise was broken.
 """
 
 from __future__ import annotations
@@ -26,7 +30,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "tests"))
 
 import fuzzing  # noqa: E402
-from fuzzing import oracle, proc  # noqa: E402
+from fuzzing import faults, oracle, proc  # noqa: E402
 
 
 def _baseline_s(n: int = 5) -> float:
@@ -58,8 +62,43 @@ def main(argv=None) -> int:
     ap.add_argument("--json", dest="json_path", help="write every verdict to this file")
     ap.add_argument("--repro", help="write one example mutant per failure cause here")
     ap.add_argument("--quiet", action="store_true", help="no line per mutant")
+    part = ap.add_mutually_exclusive_group()
+    part.add_argument("--faults", action="store_true", help="the fault cases alone")
+    part.add_argument("--no-faults", action="store_true", help="the mutants alone")
     args = ap.parse_args(argv)
+    kept = total = 0
+    if not args.faults:
+        k, n = _mutants(args)
+        kept, total = kept + k, total + n
+    if not args.no_faults:
+        k, n = _faults()
+        kept, total = kept + k, total + n
+    print(f"\nkept {kept} / {total}" + (f" ({100 * kept / total:.1f} %)" if total else ""))
+    return 0 if kept == total else 1
 
+
+def _faults() -> tuple[int, int]:
+    """Run every fault case once, one at a time; (kept, cases)."""
+    cases = faults.discover()
+    print(f"\nhammerlab faults: {len(cases)} cases from "
+          f"{len({m for m, _, _ in cases})} modules", flush=True)
+    outcomes = []
+    with tempfile.TemporaryDirectory(prefix="hammerlab-faults-") as tmp:
+        for i, (module, name, case) in enumerate(cases, 1):
+            o = faults.run_case(module, name, case, Path(tmp) / f"case{i:03d}")
+            outcomes.append(o)
+            print(f"[{i:3d}/{len(cases)}] {'kept  ' if o.ok else 'BROKEN'} {o.id} "
+                  f"({o.elapsed_s:.1f} s)" + ("" if o.ok else f" :: {o.broken}"), flush=True)
+    broken = [o for o in outcomes if not o.ok]
+    print(f"\n{len(outcomes)} fault cases: {len(outcomes) - len(broken)} kept, "
+          f"{len(broken)} broken")
+    for o in broken:
+        print(f"  BROKEN {o.id}: {o.broken}")
+    return len(outcomes) - len(broken), len(outcomes)
+
+
+def _mutants(args) -> tuple[int, int]:
+    """Run the mutants the arguments select, print the tables; (kept, mutants)."""
     mutants = fuzzing.generate(args.seed)
     if args.kind:
         mutants = [m for m in mutants if m.kind in args.kind]
@@ -102,6 +141,7 @@ def main(argv=None) -> int:
             by_cat[f"{m.category} ({m.expect})"] += 1
     print(f"\n{len(verdicts)} mutants in {wall / 60:.1f} min: {len(verdicts) - len(failing)} "
           f"kept every promise, {len(failing)} broke at least one")
+    print(f"mutants: kept {len(verdicts) - len(failing)} / {len(verdicts)}")
     _table("per config kind", {k: by_kind[k] for k in n_kind}, n_kind)
     _table("per command", {k: by_cmd[k] for k in n_cmd}, n_cmd)
     _table("per mutation kind (expected outcome)", {k: by_cat[k] for k in n_cat}, n_cat)
@@ -161,7 +201,7 @@ def main(argv=None) -> int:
                          f"cd SANDBOX/work; hammerlab {' '.join(m.argv)}\n")
         (out / "README.txt").write_text("".join(lines))
         print(f"wrote {len(lines)} reproducers under {out}")
-    return 1 if failing else 0
+    return len(verdicts) - len(failing), len(verdicts)
 
 
 if __name__ == "__main__":

@@ -612,11 +612,11 @@ def load_tree(path: str | Path, kind: str, _chain: tuple = ()) -> Tree:
     base_path = resolve_config(base, kind, base_dir=path.parent, file=str(path), key="extends")
     chain = _chain + (os.path.realpath(path),)
     if os.path.realpath(base_path) in chain:
-        raise InputError("extends loops back to a file already extended", file=str(path),
+        raise InputError("loops back to a file already extended", file=str(path),
                          key="extends", value=base)
     if len(chain) >= MAX_EXTENDS:
-        raise InputError(f"extends chain longer than {MAX_EXTENDS} files", file=str(path),
-                         key="extends", value=base)
+        raise InputError(f"more than {MAX_EXTENDS} files in one chain of extends",
+                         file=str(path), key="extends", value=base)
     return deep_merge(load_tree(base_path, kind, chain), data)
 
 

@@ -13,7 +13,7 @@ import collections
 import pytest
 
 import fuzzing
-from fuzzing import oracle, proc
+from fuzzing import bounded, faults, oracle, proc
 from fuzzing.generate import KIND_FILES
 from fuzzing.mutant import ACCEPT, REJECT, Mutant
 from fuzzing.oracle import CONFIGS
@@ -24,7 +24,9 @@ SAMPLE_SIZE = 80
 ISSUE_KINDS = {"unknown_key", "missing_key", "renamed_key", "drop_unit", "wrong_unit",
                "misspelt_unit", "nan", "inf", "zero", "negative", "huge", "tiny", "wrong_type",
                "duplicate_key", "alias_bomb", "deep_nesting", "garbage", "bad_name",
-               "bad_path", "absurd_size", "control"}
+               "bad_path", "absurd_size", "control", *bounded.CATEGORIES}
+#: every config kind, the survey included (its file is edited by `fuzzing.bounded` only)
+KINDS = set(KIND_FILES) | set(bounded.EXTRA_FILES)
 
 ALL = fuzzing.generate(SEED)
 SAMPLE = fuzzing.sample(ALL, SAMPLE_SIZE, SEED)
@@ -39,29 +41,70 @@ def test_generator_is_deterministic():
 
 
 def test_full_set_covers_every_kind_file_and_mutation_of_the_issue():
-    assert len(ALL) >= 800
+    assert len(ALL) >= 1000
     files = {m.file for m in ALL}
-    assert files == {f"configs/{rel}" for rels in KIND_FILES.values() for rel in rels}
+    assert files == {f"configs/{rel}" for kinds in (KIND_FILES, bounded.EXTRA_FILES)
+                     for rels in kinds.values() for rel in rels}
     assert ISSUE_KINDS <= {m.category for m in ALL}
     commands = collections.Counter(m.command for m in ALL)
     assert set(commands) == {"run", "modes", "campaign", "bearing", "calibrate"}
     for kind in KIND_FILES:
         outcomes = {m.expect for m in ALL if m.kind == kind}
         assert outcomes == {ACCEPT, REJECT}, kind
+    for category in ("alias_bomb", "text_bomb", "wide_list", "special_file"):
+        assert KINDS <= {m.kind for m in ALL if m.category == category}, category
+    # the kinds whose name names a folder (a stage's name is a title; calibration has none)
+    assert {m.kind for m in ALL if m.category == "long_name"} == {"test", "survey",
+                                                                 "campaign", "bearing"}
+    where = {m.keypath for m in ALL if m.kind == "campaign" and m.category == "alias_bomb"}
+    assert {"studies[].set", "studies[].grid"} <= where
+    specials = " ".join(m.description for m in ALL if m.category == "special_file")
+    for what in ("fifo", "zero", "folder", "sparse", "big_text"):
+        assert f"({what})" in specials, what
+
+
+def test_special_files_are_made_as_named(tmp_path):
+    oracle.make_special(tmp_path / "p", bounded.FIFO)
+    oracle.make_special(tmp_path / "d", bounded.FOLDER)
+    oracle.make_special(tmp_path / "s", "sparse:5000000000")
+    oracle.make_special(tmp_path / "l", "link:/dev/zero")
+    import stat
+    assert stat.S_ISFIFO((tmp_path / "p").stat().st_mode) and (tmp_path / "d").is_dir()
+    assert (tmp_path / "s").stat().st_size == 5_000_000_000
+    assert (tmp_path / "s").stat().st_blocks * 512 < 2 ** 20      # nothing written
+    assert stat.S_ISCHR((tmp_path / "l").stat().st_mode)
 
 
 def test_every_mutant_changes_its_file_and_blames_a_real_file():
     names = {p.name for p in CONFIGS.rglob("*.yaml")}
     for m in ALL:
-        assert m.content != (CONFIGS / m.file.removeprefix("configs/")).read_bytes(), m.id
-        assert set(m.blame) <= names, m.id
+        made = {rel.rsplit("/", 1)[-1] for rel, _ in m.setup}
+        if m.keypath.startswith("argv."):    # the command line names a special file
+            assert any(made_name in " ".join(m.argv) for made_name in made), m.id
+        else:
+            assert m.content != (CONFIGS / m.file.removeprefix("configs/")).read_bytes(), \
+                m.id
+        assert set(m.blame) <= names | made | {"zero"}, m.id
 
 
 def test_sample_spans_every_config_kind_and_both_outcomes():
     assert len(SAMPLE) == SAMPLE_SIZE == len({m.id for m in SAMPLE})
-    assert {m.kind for m in SAMPLE} == set(KIND_FILES)
+    assert {m.kind for m in SAMPLE} == KINDS
     assert {m.expect for m in SAMPLE} == {ACCEPT, REJECT}
-    assert len({m.category for m in SAMPLE}) >= 20
+    assert {m.category for m in SAMPLE} == {m.category for m in ALL}
+
+
+def test_fault_cases_are_found_and_one_runs(tmp_path):
+    cases = faults.discover()
+    ids = [f"{m}:{n}" for m, n, _ in cases]
+    assert len(ids) == len(set(ids)) and any(m == "faults_config" for m, _, _ in cases)
+    assert all(callable(c) for _, _, c in cases)
+    module, name, case = next(c for c in cases if "urandom" in c[1])
+    assert faults.run_case(module, name, case, tmp_path / "case").ok
+    broken = faults.run_case("self-test", "raises", lambda p: 1 / 0, tmp_path / "case")
+    assert not broken.ok and "ZeroDivisionError" in broken.broken
+    said = faults.run_case("self-test", "says", lambda p: "wrote\nthere", tmp_path / "c")
+    assert said.broken == "wrote there" and not (tmp_path / "c").exists()
 
 
 def _mutant(expect=REJECT, blame=("common.yaml",), keys=("seed",)) -> Mutant:

@@ -24,7 +24,8 @@ import random
 import re
 from pathlib import Path
 
-from . import schema, yamltext
+from . import bounded, schema, yamltext
+from .bounded import alias_bomb
 from .mutant import ACCEPT, REJECT, SANDBOX, Mutant
 from .oracle import CONFIGS
 
@@ -123,15 +124,6 @@ def _leaf_key(path) -> str:
 
 def _typo(key: str) -> str:
     return key[:-2] + key[-1] if len(key) > 3 else key + "x"
-
-
-def alias_bomb(depth: int = 9, width: int = 9):
-    """``&a [lol x9]`` nested ``depth`` deep, as shared Python lists: YAML writes it with
-    anchors and aliases (a few hundred bytes), expanding it gives width**depth items."""
-    node = ["lol"] * width
-    for _ in range(depth - 1):
-        node = [node] * width
-    return node
 
 
 def deep_mapping(depth: int = 200, width: int = 4):
@@ -765,6 +757,7 @@ def generate(seed: int = 11) -> list[Mutant]:
             g.specific(src, g.rng_for(src, "specific"))
             out += g.finish(CAP.get(rel, CAP_DEFAULT.get(kind)), g.rng_for(src, "cap"),
                             whole=rel in PRIMARY)
+    out += bounded.bounded_mutants()
     ids = [m.id for m in out]
     assert len(ids) == len(set(ids)), "mutant ids must be unique"
     return out
@@ -793,8 +786,9 @@ def _cap(mutants, cap, rng, whole: bool):
 
 
 def sample(mutants, n: int, seed: int = 11) -> list[Mutant]:
-    """A stratified sample of ``n`` mutants: round robin over (kind, category, outcome)
-    groups, in a seeded order, so every kind and mutation kind is in it."""
+    """A stratified sample of ``n`` mutants: first one group of each mutation kind, then
+    round robin over (kind, category, outcome) groups, in a seeded order, so that every
+    mutation kind is in it (there are more groups than a CI sample has mutants)."""
     rng = random.Random(seed)
     groups: dict = {}
     for m in mutants:
@@ -804,6 +798,11 @@ def sample(mutants, n: int, seed: int = 11) -> list[Mutant]:
     for k in order:
         rng.shuffle(groups[k])
     out: list[Mutant] = []
+    seen: set = set()
+    for k in order:
+        if k[1] not in seen and len(out) < n:
+            seen.add(k[1])
+            out.append(groups[k].pop())
     while len(out) < n and any(groups.values()):
         for k in order:
             if groups[k] and len(out) < n:

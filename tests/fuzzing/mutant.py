@@ -49,7 +49,9 @@ class Mutant:
     description:
         One line for people: what was changed.
     setup:
-        Extra files ``(relative path, bytes)`` created before the run (victims).
+        Extra files ``(relative path, bytes)`` created before the run (victims), or
+        ``(relative path, token)`` for a file bytes cannot describe (a FIFO, a folder, a
+        sparse file, a link: `oracle.make_special`).
     allowed_writes:
         Sandbox-relative folders an accepted run may write into.
     """

@@ -70,8 +70,27 @@ def make_sandbox(root: Path, mutant: Mutant) -> Path:
     for rel, data in (*mutant.setup, (mutant.file, mutant.content)):
         target = sb / rel
         target.parent.mkdir(parents=True, exist_ok=True)
-        target.write_bytes(data.replace(SANDBOX.encode(), str(sb).encode()))
+        if isinstance(data, str):
+            make_special(target, data.replace(SANDBOX, str(sb)))
+        else:
+            target.write_bytes(data.replace(SANDBOX.encode(), str(sb).encode()))
     return sb
+
+
+def make_special(target: Path, token: str) -> None:
+    """A file that bytes cannot describe: ``fifo`` (a named pipe), ``folder``,
+    ``sparse:<bytes>`` (a file of that size with no data written) or ``link:<target>``."""
+    if token == "fifo":
+        os.mkfifo(target)
+    elif token == "folder":
+        target.mkdir()
+    elif token.startswith("sparse:"):
+        with open(target, "wb") as fh:
+            fh.truncate(int(token.split(":", 1)[1]))
+    elif token.startswith("link:"):
+        os.symlink(token.split(":", 1)[1], target)
+    else:
+        raise ValueError(f"unknown special file {token!r}")
 
 
 def snapshot(folder: Path) -> dict:
@@ -257,4 +276,4 @@ def run_all(mutants, root: Path, workers: int = 2, progress=None) -> list[Verdic
 
 
 __all__ = ["ACCEPT", "REJECT", "Failure", "Verdict", "run_mutant", "run_all", "judge",
-           "make_sandbox", "snapshot", "diff", "normalise", "traceback_signature"]
+           "make_sandbox", "make_special", "snapshot", "diff", "normalise", "traceback_signature"]
