@@ -22,6 +22,12 @@
   `Section.finish` reports any key nobody read, so a typo never passes silently. Duplicate
   keys are refused at load time. Every error is an `InputError` carrying the file, the
   dotted key path and the (shortened) bad value.
+* **Bounded reading**: only a regular file of at most `MAX_FILE_BYTES` is read (a FIFO,
+  a device, a folder is refused by what it is, before it is opened for reading); the
+  parser's events are counted before anything is built (`check_budget`: at most
+  `MAX_NODES` values and `MAX_TEXT_CHARS` characters, aliases counted in full, and
+  `MAX_DEPTH` levels); an ``extends`` chain holds at most `MAX_EXTENDS` files; a `Tree`'s
+  repr, like every error echo (`errors.short_repr`), never expands a shared value.
 * **Declared fields**: a loader lists its keys as `Field`s (name, quantity, default,
   bounds, provenance) and reads them with `Section.fields`, one reader for all of them.
 """
