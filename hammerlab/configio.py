@@ -52,8 +52,8 @@ from .errors import InputError, short_repr
 from .limits import BOUNDS, human_bytes
 
 __all__ = ["Tree", "Section", "Field", "REQUIRED", "shipped", "shipped_names", "resolve_config",
-           "portable_ref", "load_yaml", "load_tree", "deep_merge", "plain", "MAX_DEPTH", "KINDS", "COMMAND_LINE",
-           "MAX_FILE_BYTES", "MAX_NODES", "MAX_TEXT_CHARS", "MAX_EXTENDS", "MAX_NAME",
+           "portable_ref", "load_yaml", "load_tree", "deep_merge", "plain", "MAX_DEPTH", "KINDS",
+           "COMMAND_LINE", "MAX_FILE_BYTES", "MAX_NODES", "MAX_TEXT_CHARS", "MAX_EXTENDS", "MAX_NAME",
            "MAX_NAME_BYTES", "check_budget", "OverBudget"]
 
 _MISSING = object()
@@ -164,7 +164,7 @@ def resolve_config(ref, kind: str, *, base_dir: str | Path | None = None,
         if c.is_file():
             size = c.stat().st_size
             if size > MAX_FILE_BYTES:        # refused before anyone reads or hashes it
-                raise InputError(f"{_too_large(c, size).message}", value=ref, **where)
+                raise InputError(_too_large(size), value=ref, **where)
             return Path(os.path.normpath(c.absolute()))      # links kept, '..' folded
     if bare:
         known = ", ".join(shipped_names(kind))
@@ -523,12 +523,12 @@ def _read_text(path: Path) -> str:
             if what:
                 raise InputError(f"is {what}, not a YAML file", file=file)
             if st.st_size > MAX_FILE_BYTES:
-                raise _too_large(file, st.st_size)
+                raise InputError(_too_large(st.st_size), file=file)
             raw = fh.read(MAX_FILE_BYTES + 1)
     except OSError as exc:
         raise InputError(f"cannot read file: {exc.strerror or exc}", file=file) from None
     if len(raw) > MAX_FILE_BYTES:                 # it grew while being read
-        raise _too_large(file, len(raw))
+        raise InputError(_too_large(len(raw)), file=file)
     try:
         text = raw.decode("utf-8")
     except UnicodeDecodeError as exc:
@@ -538,9 +538,11 @@ def _read_text(path: Path) -> str:
     return text
 
 
-def _too_large(file: str, size: int) -> InputError:
-    return InputError(f"file of {human_bytes(size)}{' or more' if size == MAX_FILE_BYTES + 1 else ''}"
-                      f": a config file may be at most {human_bytes(MAX_FILE_BYTES)}", file=file)
+def _too_large(size: int) -> str:
+    """The message for a config file of ``size`` bytes, above `MAX_FILE_BYTES`."""
+    more = " or more" if size == MAX_FILE_BYTES + 1 else ""     # it grew while read
+    return f"file of {human_bytes(size)}{more}: a config file may be at most " \
+           f"{human_bytes(MAX_FILE_BYTES)}"
 
 
 def _budget_error(exc: Exception, file: str, text: str) -> InputError:

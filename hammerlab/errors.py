@@ -34,7 +34,7 @@ class _BoundedRepr(reprlib.Repr):
     base type, anything else by its type name (its ``repr`` may walk an expanded alias
     bomb, or be as long as it likes)."""
 
-    _AS = ((bool, None), (str, "repr_str"), (int, "repr_int"), (dict, "repr_dict"),
+    _AS = ((str, "repr_str"), (int, "repr_int"), (dict, "repr_dict"),
            (list, "repr_list"), (tuple, "repr_tuple"), (frozenset, "repr_frozenset"),
            (set, "repr_set"))
 
@@ -44,7 +44,7 @@ class _BoundedRepr(reprlib.Repr):
         if isinstance(x, (float, complex)):         # numpy's float64 too, as a plain number
             return builtins.repr(complex(x) if isinstance(x, complex) else float(x))
         for base, method in self._AS:
-            if isinstance(x, base) and method:
+            if isinstance(x, base):
                 return getattr(self, method)(x, level)
         if isinstance(x, (bytes, bytearray)):
             return builtins.repr(bytes(x[:self.maxstring]))
