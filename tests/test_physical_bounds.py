@@ -151,6 +151,23 @@ def test_a_section_a_base_file_wrote_as_a_list_is_named_there(tmp_path):
     assert "mapping" in e.message
 
 
+@pytest.mark.parametrize("test", ["test3", "test5"])
+def test_a_section_renamed_in_a_base_file_is_named_there_not_as_a_missing_key(tmp_path,
+                                                                              test):
+    """common.yaml's ``sensor:`` renamed ``sensr:``: test3 (no sensor of its own) and
+    test5 (only sensor.model) then miss sensor.amplifier_gain; the cause named is the
+    unknown key in common.yaml, with the key it resembles."""
+    cfg = tmp_path / "configs"
+    shutil.copytree(SHIPPED, cfg)
+    common = cfg / "tests" / "common.yaml"
+    data = yaml.safe_load(common.read_text())
+    data["sensr"] = data.pop("sensor")
+    common.write_text(yaml.safe_dump(data))
+    e = refused(load_test, cfg / "tests" / f"{test}.yaml")
+    assert os.path.realpath(e.file) == os.path.realpath(common)
+    assert e.key == "sensr" and "unknown key (did you mean sensor?)" in e.message
+
+
 def campaign(tmp_path: Path, studies: list) -> Path:
     return write(tmp_path, "c.yaml", {"name": "c", "studies": studies})
 

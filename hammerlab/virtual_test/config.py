@@ -283,7 +283,9 @@ def spec_from_tree(path: Path, data: Tree, stage_settings: tuple = (), *,
     try:
         return _spec(path, data, stage_settings, channels)
     except InputError as exc:
-        raise _written_as(path, exc) or exc from None
+        better = _written_as(path, exc) or (_unknown_first(path, data, exc) if channels
+                                            else None)
+        raise better or exc from None
 
 
 def _spec(path: Path, data: Tree, stage_settings: tuple, channels: bool) -> TestSpec:
@@ -330,6 +332,30 @@ def _spec(path: Path, data: Tree, stage_settings: tuple, channels: bool) -> Test
 #: the sections of a test file that are mappings of settings, in every file of its chain
 MAPPING_SECTIONS = ("hammer", "sensor", "acquisition", "noise", "processing", "pose",
                     "excitation", "stage_overrides")
+
+
+#: the top-level keys of a test file (`_spec` reads these and no other)
+TOP_KEYS = ("extends", "name", "description", "stage", "stage_overrides", "table", "seed",
+            "pose", "motors", "excitation", "responses", "shows", "table_rows", "hammer",
+            "sensor", "acquisition", "noise", "processing")
+
+
+def _unknown_first(path: Path, data: Tree, exc: InputError) -> InputError | None:
+    """For a key missing from a test, the unknown top-level key of its chain if there is
+    one, named in the file that wrote it: a section renamed by a typo (``sensr:`` in
+    common.yaml) shows up as a key missing from the section, but the typo is the cause.
+    None when no key is unknown or ``exc`` is not a missing key."""
+    if not exc.message.startswith("missing required key") or not isinstance(data, dict):
+        return None
+    unknown = [k for k in data if k not in TOP_KEYS]
+    if not unknown:
+        return None
+    import difflib
+    k = unknown[0]
+    near = difflib.get_close_matches(str(k), TOP_KEYS, n=1)
+    hint = f" (did you mean {near[0]}?)" if near else ""
+    return Section(data, str(path)).error(k, f"unknown key{hint}; {exc.key or 'a key'} is "
+                                             f"missing", data[k])
 
 
 def _written_as(path: Path, exc: InputError) -> InputError | None:
