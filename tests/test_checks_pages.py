@@ -11,14 +11,11 @@ import re
 import h5py
 import numpy as np
 import pytest
-from click.testing import CliRunner
 
 from browser import browser, open_page, page_checks  # noqa: F401
-from hammerlab.cli import cli
 from hammerlab.export.checks_html import DRIVING_HEADERS, RECIPROCITY_HEADERS
 from hammerlab.export.hdf5 import write_result
 from hammerlab.export.report import write_report
-from hammerlab.export.survey_report import write_survey_report
 from hammerlab.virtual_test.chain import run_test
 from hammerlab.virtual_test.config import load_test
 
@@ -26,14 +23,9 @@ WIDTHS = (1280, 1920)
 
 
 @pytest.fixture(scope="module")
-def survey_page(tmp_path_factory):
-    tmp = tmp_path_factory.mktemp("checks_survey")
-    res = CliRunner().invoke(cli, ["run", "survey", "--runs", "1", "--hits", "3",
-                                   "--no-plots", "--out", str(tmp), "--format", "csv"])
-    assert res.exit_code == 0, res.output
-    h5 = tmp / "survey" / "survey.h5"
-    write_survey_report(h5, tmp / "rep")
-    return h5, tmp / "rep" / "index.html"
+def survey_page(small_survey):
+    """The session's small survey (conftest): survey.h5 and its report page."""
+    return small_survey[1], small_survey[2]
 
 
 @pytest.fixture(scope="module")

@@ -21,22 +21,16 @@ import pytest
 from browser import (A4_PRINT_WIDTH_PX, browser, open_page, print_pages,  # noqa: F401
                      table_fit)
 from hammerlab.export.hdf5.codec import read_table
-from hammerlab.export.hdf5.survey import read_survey, write_survey
-from hammerlab.export.survey_report import write_survey_report
-from hammerlab.survey import load_survey, run_survey
+from hammerlab.export.hdf5.survey import read_survey
 
 #: the share of the stage's extent the page draws the largest motion as (the figures' rule)
 FRACTION = 0.08
 
 
 @pytest.fixture(scope="module")
-def survey(tmp_path_factory):
-    tmp = tmp_path_factory.mktemp("complexity")
-    result = run_survey(load_survey("survey", {"acquisition": {"runs": 1, "hits_per_run": 3,
-                                                               "max_hits_per_run": 13}}))
-    h5 = write_survey(result, tmp / "survey.h5")
-    write_survey_report(h5, tmp / "report")
-    return result, h5, tmp / "report" / "index.html"
+def survey(small_survey):
+    """The session's small survey (conftest): result, survey.h5, report page."""
+    return small_survey
 
 
 def _own_indicators(psi):
