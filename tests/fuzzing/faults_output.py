@@ -490,15 +490,17 @@ def report_onto_mount_point(scratch: Path) -> str | None:
 
 # ----------------------------------------------------------------------- long names
 def long_test_name_fits(scratch: Path) -> str | None:
-    """A test whose name takes 249 bytes (83 three-byte letters): its folder and file
-    names fit the file system's 255 bytes, so the run writes them (its temporaries are
-    named shorter)."""
-    name = "\u3042" * 83
+    """A test whose name takes 200 bytes, the most a name may take (66 three-byte letters
+    and 2 ASCII ones): its folder, its files and the folders derived from it
+    (``<name>_identify``) fit the file system's 255 bytes, so the run writes them (its
+    temporaries are named shorter)."""
+    name = "\u3042" * 66 + "ab"
+    assert len(name.encode("utf-8")) == 200
     spec = scratch / "long.yaml"
     spec.write_text(f"extends: {CONFIGS / 'tests/test3.yaml'}\nname: {name}\n",
                     encoding="utf-8")
     r = hl(["run", spec, "--out", scratch / "out", *CHEAP], cwd=scratch)
-    return first(ran(r, "run of a 249-byte name"),
+    return first(ran(r, "run of a 200-byte name"),
                  None if (scratch / "out" / name / f"{name}.h5").is_file()
                  else "no result file under the long name")
 
@@ -559,7 +561,7 @@ CASES: list[tuple[str, Callable[[Path], str | None]]] = [
     ("full disk: the disk fills while run survey measures", disk_fills_during_survey),
     ("full disk: the disk fills while a campaign runs", disk_fills_during_campaign),
     ("mount point: report --out onto a mount point", report_onto_mount_point),
-    ("long name: a 249-byte test name is written", long_test_name_fits),
+    ("long name: a 200-byte test name (the most allowed) is written", long_test_name_fits),
     ("long name: a 300-byte test name is one line", long_name_too_long),
     ("long name: report --out a 300-byte folder name", long_report_folder),
     ("race: two runs into one folder", race_for_one_folder),
