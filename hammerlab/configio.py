@@ -555,6 +555,20 @@ def _budget_error(exc: Exception, file: str, text: str) -> InputError:
                       file=file, key=exc.key or _key_on_line(text, exc.mark.line))
 
 
+def load_stored_yaml(text: str, file: str, key: str):
+    """Plain YAML stored in a file hammerlab wrote (a result file's ``config_yaml``
+    attribute, named ``key``), read with `yaml.safe_load` once `check_budget` has seen it
+    expand to no more than a config may: a forged file's alias bomb is one `InputError`
+    naming the file and the attribute, not minutes and gigabytes."""
+    try:
+        check_budget(text)
+    except (_TooDeep, _TooBig) as exc:
+        err = _budget_error(exc, file, text)
+        raise InputError(f"the stored config {err.message}; not read", file=file,
+                         key=key) from None
+    return yaml.safe_load(text)
+
+
 def parse_yaml_file(path: str | Path) -> Tree:
     """Load a YAML mapping as a `Tree` (every key's origin is ``path``), turning every
     failure into one `InputError` line.

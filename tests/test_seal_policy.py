@@ -107,3 +107,25 @@ def test_a_seal_that_does_not_match_is_refused_even_without_strict(sealed, tmp_p
     _flip_a_dataset_byte(changed)
     with pytest.raises(InputError, match="corrupt file"):
         check_file(changed)
+
+
+def test_a_forged_file_with_an_alias_bomb_in_its_stored_config_is_refused(sealed, tmp_path):
+    """An unsealed file whose attribute checksum was forged to match a config_yaml that is
+    an alias bomb (9 levels of 9 aliases: 387 M values once walked): `inspect` and
+    `report` refuse it in one line naming the attribute and the cap, before anything
+    walks it."""
+    from hammerlab.export.hdf5 import codec
+    forged = copy_with_block(sealed, tmp_path / "forged.h5", bytes(512))
+    levels = ["a: &a [x, x, x, x, x, x, x, x, x]"]
+    for i in range(1, 9):
+        prev, name = chr(96 + i), chr(97 + i)
+        levels.append(f"{name}: &{name} [" + ", ".join([f"*{prev}"] * 9) + "]")
+    with h5py.File(forged, "r+") as f:
+        f.attrs["config_yaml"] = "\n".join(levels) + "\n"
+        f.attrs[codec.ATTRS_DIGEST_ATTR] = codec.attributes_digest(f)
+    for command in ("inspect", "report"):
+        r = hl([command, forged], tmp_path)
+        lines = r.stderr.strip().splitlines()
+        assert r.returncode == 2 and len(lines) == 1, (command, r.stderr[-1000:])
+        assert "/@config_yaml" in lines[0] and "100,000 values" in lines[0], lines[0]
+    assert not (tmp_path / "forged_report").exists()

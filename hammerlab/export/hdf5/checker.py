@@ -18,6 +18,7 @@ import yaml
 
 from ... import __version__
 from ...errors import InputError
+from ...configio import load_stored_yaml
 from .codec import (ATTRS_DIGEST_ATTR, DIGEST_ATTR, attributes_digest, content_digest,
                     file_digest)
 from .layout import (FORMAT, FORMAT_NAME, FORMAT_VERSION, IMPACT, STORE_ATTR, STORE_MODES,
@@ -266,7 +267,7 @@ def _plain_yaml(f, file: str) -> None:
         text = f.attrs[a]
         text = text.decode("utf-8", "replace") if isinstance(text, bytes) else str(text)
         try:
-            data = yaml.safe_load(text)
+            data = load_stored_yaml(text, file, f"/@{a}")
         except yaml.YAMLError as exc:
             problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
             raise InputError(f"the stored config is not plain YAML ({problem}); not read",
