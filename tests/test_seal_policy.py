@@ -109,13 +109,11 @@ def test_a_seal_that_does_not_match_is_refused_even_without_strict(sealed, tmp_p
         check_file(changed)
 
 
-def test_a_forged_file_with_an_alias_bomb_in_its_stored_config_is_refused(sealed, tmp_path):
-    """An unsealed file whose attribute checksum was forged to match a config_yaml that is
-    an alias bomb (9 levels of 9 aliases: 387 M values once walked): `inspect` and
-    `report` refuse it in one line naming the attribute and the cap, before anything
-    walks it."""
+def forge_bomb(src: Path, dst: Path) -> Path:
+    """A copy of ``src``, unsealed, whose config_yaml is an alias bomb (9 levels of 9
+    aliases: 387 M values once walked) and whose attribute checksum is forged to match."""
     from hammerlab.export.hdf5 import codec
-    forged = copy_with_block(sealed, tmp_path / "forged.h5", bytes(512))
+    forged = copy_with_block(src, dst, bytes(512))
     levels = ["a: &a [x, x, x, x, x, x, x, x, x]"]
     for i in range(1, 9):
         prev, name = chr(96 + i), chr(97 + i)
@@ -123,9 +121,25 @@ def test_a_forged_file_with_an_alias_bomb_in_its_stored_config_is_refused(sealed
     with h5py.File(forged, "r+") as f:
         f.attrs["config_yaml"] = "\n".join(levels) + "\n"
         f.attrs[codec.ATTRS_DIGEST_ATTR] = codec.attributes_digest(f)
+    return forged
+
+
+def test_a_forged_file_with_an_alias_bomb_in_its_stored_config_is_refused(sealed, tmp_path):
+    """A forged test file (`forge_bomb`): `inspect` and `report` refuse it in one line
+    naming the attribute and the cap, before anything walks it."""
+    forged = forge_bomb(sealed, tmp_path / "forged.h5")
     for command in ("inspect", "report"):
         r = hl([command, forged], tmp_path)
         lines = r.stderr.strip().splitlines()
         assert r.returncode == 2 and len(lines) == 1, (command, r.stderr[-1000:])
         assert "/@config_yaml" in lines[0] and "100,000 values" in lines[0], lines[0]
     assert not (tmp_path / "forged_report").exists()
+
+
+def test_a_forged_survey_file_with_an_alias_bomb_is_refused(small_survey, tmp_path):
+    """The same forgery of a survey file: refused by the survey file's check."""
+    from hammerlab.export.hdf5.survey import check_survey_file
+    forged = forge_bomb(small_survey[1], tmp_path / "survey.h5")
+    with pytest.raises(InputError) as exc:
+        check_survey_file(forged)
+    assert exc.value.key == "/@config_yaml" and "100,000 values" in exc.value.message

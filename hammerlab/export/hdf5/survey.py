@@ -23,7 +23,7 @@ import numpy as np
 import yaml
 
 from ... import __version__
-from ...configio import plain, portable_ref
+from ...configio import load_stored_yaml, plain, portable_ref
 from ...errors import InputError
 from ...survey.result import ConsistencyRow, MeasurementRow, SurveyModeRow, SurveyResult
 from ...survey.geometry import local_direction_code
@@ -363,6 +363,11 @@ def check_survey_file(path, strict: bool = False) -> Path:
                 raise InputError("incomplete survey file: missing", file=str(p),
                                  key=f"/{name}")
         verify(f, str(p))
+        for name in ("config_yaml", "stage_yaml"):   # read under the config budget
+            if name in f.attrs:
+                text = f.attrs[name]
+                load_stored_yaml(text.decode("utf-8", "replace") if isinstance(text, bytes)
+                                 else str(text), str(p), f"/@{name}")
     return p
 
 
