@@ -114,6 +114,26 @@ def test_a_figure_failing_in_a_fork_is_reported_and_a_full_disk_is_one_error(tmp
     assert err.value.errno == __import__("errno").ENOSPC
 
 
+def test_a_figure_whose_folder_its_run_removed_fails_without_a_traceback(tmp_path, capfd):
+    """An interrupted run removes its staging folder while a figure fork may still be
+    drawing into it: that fork's FileNotFoundError is a failure (exit code 1) but not a
+    bug, so nothing is printed; the same error with its folder still there (a real bug)
+    prints its traceback."""
+    from hammerlab.cli.plotworker import _exit_code
+    gone = tmp_path / "staging"
+    try:
+        open(gone / "stabilization.png", "w+b")
+    except FileNotFoundError as exc:
+        assert _exit_code(exc) == 1
+    assert capfd.readouterr().err == ""
+    try:
+        open(tmp_path / "missing" / "x.png", "w+b")
+    except FileNotFoundError as exc:
+        (tmp_path / "missing").mkdir()          # the folder exists: something else failed
+        assert _exit_code(exc) == 1
+    assert "FileNotFoundError" in capfd.readouterr().err
+
+
 def test_the_job_is_handed_over_without_waiting_for_the_child(tmp_path):
     """A test's job (14 MB pickled) is far more than a pipe holds, and the child takes it
     only once its imports are done: the files must be written meanwhile, not after. The

@@ -41,6 +41,13 @@ class _DrawingFailed(Exception):
         self.code = code
 
 
+def _folder_removed(exc: BaseException) -> bool:
+    """Whether ``exc`` is a figure's file that could not be opened because its folder is
+    gone (a run's staging folder, removed by the run on its way out)."""
+    name = getattr(exc, "filename", None) if isinstance(exc, FileNotFoundError) else None
+    return bool(name) and not os.path.isdir(os.path.dirname(os.fspath(name)) or ".")
+
+
 def _exit_code(exc: BaseException) -> int:
     """The child's exit code for a failure, its traceback printed unless already shown."""
     if isinstance(exc, _DrawingFailed):
@@ -50,6 +57,8 @@ def _exit_code(exc: BaseException) -> int:
     from ..outputs import is_disk_full
     if is_disk_full(exc):
         return CHILD_DISK_FULL
+    if _folder_removed(exc):       # the run removed its staging folder (it was interrupted
+        return 1                   # or failed) while this figure was drawn: nothing to say
     import traceback
     traceback.print_exc()
     return 1
