@@ -258,11 +258,12 @@ def _complete(f, file: str) -> None:
         raise InputError(f"holds time records although its store mode is {store}",
                          file=file, key=extra)
     _synthesis_complete(f["sections"][next(iter(f["sections"]))], file)
-    _plain_yaml(f, file)
+    check_stored_yaml(f, file)
 
 
-def _plain_yaml(f, file: str) -> None:
-    """The stored configs are plain YAML mappings (no Python tags)."""
+def check_stored_yaml(f, file: str) -> None:
+    """The stored configs (``config_yaml``, ``stage_yaml``) of a result or survey file are
+    plain YAML mappings (no Python tags), within the config budget."""
     for a in ("config_yaml", "stage_yaml"):
         text = f.attrs[a]
         text = text.decode("utf-8", "replace") if isinstance(text, bytes) else str(text)

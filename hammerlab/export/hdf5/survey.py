@@ -23,11 +23,11 @@ import numpy as np
 import yaml
 
 from ... import __version__
-from ...configio import load_stored_yaml, plain, portable_ref
+from ...configio import plain, portable_ref
 from ...errors import InputError
 from ...survey.result import ConsistencyRow, MeasurementRow, SurveyModeRow, SurveyResult
 from ...survey.geometry import local_direction_code
-from .checker import open_checks, reading, root_format, verify
+from .checker import check_stored_yaml, open_checks, reading, root_format, verify
 from .codec import ATTRS_DIGEST_ATTR, attributes_digest, attrs_dict, read_table, set_attrs
 from .writer import (_creation_time, _modes_datasets, _put, _table, _write_model, memory_file,
                      write_diagram, write_mode_statistics)
@@ -363,11 +363,7 @@ def check_survey_file(path, strict: bool = False) -> Path:
                 raise InputError("incomplete survey file: missing", file=str(p),
                                  key=f"/{name}")
         verify(f, str(p))
-        for name in ("config_yaml", "stage_yaml"):   # read under the config budget
-            if name in f.attrs:
-                text = f.attrs[name]
-                load_stored_yaml(text.decode("utf-8", "replace") if isinstance(text, bytes)
-                                 else str(text), str(p), f"/@{name}")
+        check_stored_yaml(f, str(p))
     return p
 
 
