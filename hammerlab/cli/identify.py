@@ -360,10 +360,10 @@ def identify(h5file, method, band, max_order, select, poles_path, out_dir, confi
     written = _write_staged(out, write)
     if fmt == "json":
         click.echo(to_json(rows))
-    elif fmt == "table" and sum(c["role"] == "response" for c in stored.channels) == 1:
-        from .run import ONE_FRF_FOOTNOTE, ONE_FRF_MARK     # MPC of one FRF is always 1
-        click.echo(emit([dict(r, mpc=ONE_FRF_MARK) for r in rows], COLUMNS, fmt))
-        click.echo(ONE_FRF_FOOTNOTE)
+    elif fmt == "table":
+        from .run import mode_table
+        click.echo(mode_table(rows, COLUMNS, one_frf=sum(c["role"] == "response"
+                                                         for c in stored.channels) == 1))
     else:
         click.echo(emit(rows, COLUMNS, fmt))
     for p in written:

@@ -21,6 +21,15 @@ ONE_FRF_FOOTNOTE = (f"  MPC {ONE_FRF_MARK}: one FRF, so each mode's shape is one
                     f"its MPC is 1 whatever the mode (not a check)")
 
 
+def mode_table(rows, columns, one_frf: bool) -> str:
+    """The terminal table of a test's modes; with one FRF its MPC cells are
+    `ONE_FRF_MARK` and `ONE_FRF_FOOTNOTE` follows the table."""
+    if not one_frf:
+        return emit(rows, columns, "table")
+    return emit([dict(r, mpc=ONE_FRF_MARK) for r in rows], columns, "table") + "\n" + \
+        ONE_FRF_FOOTNOTE
+
+
 def _overrides(runs, hits, seed, config_path) -> dict:
     o: dict = {}
     if runs is not None:
@@ -271,11 +280,8 @@ def _run_all(specs, chains, out_root, carry, no_plots, phase, fmt, first_worker)
                        f"{result.ranges_v[0]:g} V / {result.ranges_v[1]:g} V")
             from ..virtual_test.result import SummaryRow
             headers = SummaryRow.headers()
-            one_frf = len(spec.responses) == 1
-            shown = [dict(r, mpc=ONE_FRF_MARK) for r in rows] if one_frf else rows
-            click.echo(emit(shown, [(k, headers[k]) for k in TABLE_COLUMNS], "table"))
-            if one_frf:
-                click.echo(ONE_FRF_FOOTNOTE)
+            click.echo(mode_table(rows, [(k, headers[k]) for k in TABLE_COLUMNS],
+                                  one_frf=len(spec.responses) == 1))
             if result.outside_band:
                 p = spec.processing
                 peaks = ", ".join(f"{f:.1f} Hz" + (f" ({spec.responses[c].dof_id})"
