@@ -153,6 +153,16 @@ def snapshot(folder: Path) -> dict:
     return {p.name: p.read_bytes() for p in sorted(folder.iterdir())}
 
 
+def assert_left_as_it_was(out: Path, name: str, before: dict | None) -> None:
+    """No output folder made by the interrupted run, or (``before``, `old_results`) the
+    older results folder alone in ``out``, byte for byte."""
+    if before is None:
+        assert not out.exists(), sorted(p.name for p in out.rglob("*"))
+    else:
+        assert sorted(p.name for p in out.iterdir()) == [name]
+        assert snapshot(out / name) == before
+
+
 def run_lines(cmd: Command, n: int) -> bool:
     return cmd.text().count(" hits accepted of ") >= n
 
@@ -176,11 +186,7 @@ def test_test3_interrupted(tmp_path, phase):
         cmd.wait_for(lambda: staging(out, "test3") and figure_forks(cmd.pgid))
     rc = cmd.interrupt()
     assert_aborted(cmd, rc)
-    if before is None:
-        assert not out.exists(), sorted(p.name for p in out.rglob("*"))
-    else:
-        assert sorted(p.name for p in out.iterdir()) == ["test3"]
-        assert snapshot(out / "test3") == before
+    assert_left_as_it_was(out, "test3", before)
 
 
 @pytest.mark.parametrize("phase", ["identification", "plotting"])
@@ -200,11 +206,7 @@ def test_survey_interrupted(tmp_path, phase):
                      timeout_s=300)
     rc = cmd.interrupt()
     assert_aborted(cmd, rc)
-    if before is None:
-        assert not out.exists(), sorted(p.name for p in out.rglob("*"))
-    else:
-        assert sorted(p.name for p in out.iterdir()) == ["survey"]
-        assert snapshot(out / "survey") == before
+    assert_left_as_it_was(out, "survey", before)
 
 
 def test_survey_interrupted_while_measuring(tmp_path):
