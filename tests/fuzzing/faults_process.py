@@ -49,9 +49,9 @@ studies:
     sweep:
       grid:
         sensor.model: [CA-YD-106, CA-YD-117]
-      repeats: 2
+      repeats: 3
 """
-N_CASES = 4
+N_CASES = 6                                      # enough that a loss always finds work
 
 
 def env() -> dict:
@@ -262,6 +262,8 @@ def _lost_run(scratch: Path, cluster: Cluster, camp: Path, out: Path, resume: bo
         rc = child.wait(CLUSTER_EXIT_S)
         if rc is None:
             return f"campaign still running {CLUSTER_EXIT_S:g} s after its {kill} loss"
+        if rc == 0 and len(_records(out)) >= N_CASES:
+            return f"{kill} loss: the campaign finished before the loss (too fast)"
         lines = [ln for ln in child.text().splitlines()
                  if ln.strip() and not ln.startswith("campaign ")]
         if rc != 2 or len(lines) != 1 or not lines[0].startswith("hammerlab: error:"):
@@ -270,7 +272,7 @@ def _lost_run(scratch: Path, cluster: Cluster, camp: Path, out: Path, resume: bo
         if "--resume" not in lines[0]:
             return f"{kill} loss: the line does not say how to go on: {lines[0][:120]}"
         if len(_records(out)) >= N_CASES:
-            return f"{kill} loss: the campaign finished before the loss (too fast)"
+            return f"{kill} loss: every case was in the index after the loss"
         return None
     finally:
         child.kill()
@@ -296,7 +298,11 @@ def dask_loss(scratch: Path) -> str | None:
         why = _lost_run(scratch, cluster, camp, out, False, "workers")
         if why:
             return why
-        cluster.add_workers(2)                   # the same scheduler, new workers
+        # The same scheduler with one new worker: the cases now run one at a time, so
+        # when the next lands in the index at least two are still to run, and the
+        # scheduler's loss cannot come after the campaign's end (2 workers finished the
+        # last 2 cases together, and the campaign exited 0 before the kill: 1 CI run in 4).
+        cluster.add_workers(1)
         why = _lost_run(scratch, cluster, camp, out, True, "scheduler")
         if why:
             return why
