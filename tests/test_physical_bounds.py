@@ -114,6 +114,47 @@ def test_a_double_hit_threshold_of_zero_is_refused():
         .processing.double_hit_threshold == 0.01
 
 
+
+# A check between two values from different files names the one written last: the value
+# the user just changed, not the shipped one it now disagrees with.
+def test_a_force_noise_set_on_the_command_line_is_named_not_the_shipped_threshold():
+    # 5 x 5 N rms / 150 N = 0.167 > the shipped 0.075 of common.yaml
+    e = refused(load_test, "test3", {"noise.force": "5 N"})
+    assert e.key == "noise.force" and e.file == "command line" and str(e).endswith("(got '5 N')")
+    assert "processing.double_hit_threshold (0.075, shipped common.yaml)" in e.message
+    assert "must exceed 0.167" in e.message
+
+
+def test_a_force_noise_swept_by_a_campaign_is_named_by_its_grid_key(tmp_path):
+    path = campaign(tmp_path, [{"name": "a", "tests": ["test3"], "set": {
+        "acquisition.runs": 1, "acquisition.hits_per_run": 1}, "sweep": {"grid": {
+            "noise.force": ["0.01 N", "5 N"]}}}])
+    e = refused(load_campaign, path)
+    assert e.file == str(path) and e.key == "studies[0].sweep.grid.noise.force"
+    assert str(e).endswith("(got '5 N')")
+    assert "with it, processing.double_hit_threshold (0.075, shipped common.yaml) must " \
+           "exceed 0.167" in str(e)              # the cause first, before any cut line
+
+
+def test_of_two_values_in_one_derived_file_the_checked_one_is_named(tmp_path):
+    # both written by the test file itself: the threshold, whose rule it is, is named
+    path = variant_of_test3(tmp_path, {"noise": {"force": "5 N", "response": "0.003 m/s^2"},
+                                       "processing": {"double_hit_threshold": 0.1}})
+    e = refused(load_test, path)
+    assert e.file == str(path) and e.key == "processing.double_hit_threshold"
+    assert "5 x 5 N rms force noise / 150 N nominal force" in e.message
+
+
+def test_a_hammer_sensitivity_raised_over_a_fixed_force_range_is_named(tmp_path):
+    # the test file fixes a 0.5 V range, holding 150 N x 2.248 mV/N = 0.34 V; a command
+    # line sensitivity of 10 mV/N makes the peak 1.5 V: the sensitivity is the change
+    path = variant_of_test3(tmp_path, {"acquisition": {"force_range": "0.5 V"}})
+    e = refused(load_test, path, {"hammer.sensitivity": "10 mV/N"})
+    assert e.key == "hammer.sensitivity" and e.file == "command line"
+    assert f"acquisition.force_range ('0.5 V', {os.path.relpath(path)}" in e.message or \
+        f"acquisition.force_range ('0.5 V', {path}" in e.message
+    assert "is below the nominal hit's peak 1.5 V" in e.message
+
 # ----------------------------------------------------------------- the right key named
 def test_a_stage_override_is_named_by_its_full_key_path(tmp_path):
     path = variant_of_test3(tmp_path, {"stage_overrides": {"bearings": {

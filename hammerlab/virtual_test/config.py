@@ -16,7 +16,7 @@ import numpy as np
 
 from ..configio import COMMAND_LINE, extends_bases, Field, Section, Tree, load_tree, \
     load_yaml, plain, resolve_config, shipped, shipped_names
-from ..errors import InputError
+from ..errors import InputError, short_repr
 from ..limits import BOUNDS as B, MAX_SEED, NOISE_PEAK_RMS, check_job, estimate_test_job
 from ..structure.config import parse_direction
 
@@ -191,41 +191,87 @@ def _range(sec: Section, key: str):
 
 
 def _check_ranges(a: Section, acq: AcquisitionSpec, hammer: HammerSpec,
-                  sensor: SensorSpec, noise_response_ms2: float) -> None:
+                  sensor: SensorSpec, noise_response_ms2: float, path: Path, h: Section,
+                  s: Section, n: Section) -> None:
     """A fixed input range must hold what it is to measure, or every hit is rejected as an
     overload: the force range the nominal hit's peak voltage (force x the hammer's
     sensitivity), the response range more than the noise floor's peaks (`NOISE_PEAK_RMS`
-    x its rms voltage: noise alone would fill a smaller range in every record)."""
+    x its rms voltage: noise alone would fill a smaller range in every record). Of the
+    values in a failed check, the one written last is named (`_cross_error`)."""
     if acq.force_range_v is not None:
         peak_v = hammer.force_n * hammer.sensitivity_v_per_n
         if acq.force_range_v < peak_v:
-            raise a.error("force_range", f"below the nominal hit's peak {peak_v:.3g} V "
-                          f"({hammer.force_n:g} N x {hammer.sensitivity_v_per_n * 1e3:.4g} "
-                          f"mV/N): every hit would overload", a.data["force_range"])
+            raise _cross_error(path, (a, "force_range"), [(h, "force"), (h, "sensitivity")],
+                               f"is below the nominal hit's peak {peak_v:.3g} V",
+                               f" ({hammer.force_n:g} N x {hammer.sensitivity_v_per_n * 1e3:.4g}"
+                               f" mV/N)", ": every hit would overload")
     if acq.response_range_v is not None:
         from ..sensors.accelerometer import SENSORS
         v_per_ms2 = SENSORS[sensor.model].charge_sensitivity_c_per_ms2 * \
             sensor.amplifier_gain_v_per_c
         floor_v = NOISE_PEAK_RMS * noise_response_ms2 * v_per_ms2
         if acq.response_range_v <= floor_v:
-            raise a.error("response_range", f"must exceed the noise floor's peaks "
-                          f"{floor_v:.3g} V ({NOISE_PEAK_RMS:g} x {noise_response_ms2:g} m/s^2 "
-                          f"rms x {v_per_ms2 * 1e3:.4g} mV/(m/s^2)), or every record "
-                          f"overloads", a.data["response_range"])
+            raise _cross_error(path, (a, "response_range"),
+                               [(n, "response"), (s, "amplifier_gain"), (s, "model")],
+                               f"must exceed the noise floor's peaks {floor_v:.3g} V",
+                               f" ({NOISE_PEAK_RMS:g} x {noise_response_ms2:g} m/s^2 rms x "
+                               f"{v_per_ms2 * 1e3:.4g} mV/(m/s^2))", ": every record overloads")
 
 
 def _check_double_hit(p: Section, proc: "ProcessingSpec", hammer: HammerSpec,
-                      noise_force_n: float) -> None:
+                      noise_force_n: float, path: Path, h: Section, n: Section) -> None:
     """The double-hit threshold x the nominal force must stand above the force noise's
     peaks (`NOISE_PEAK_RMS` x its rms): below, the noise after every hit reads as a second
     hit (a threshold of 0 rejects every hit)."""
     floor = NOISE_PEAK_RMS * noise_force_n
     if proc.double_hit_threshold * hammer.force_n <= floor:
         need = floor / hammer.force_n
-        raise p.error("double_hit_threshold", f"must exceed {need:.3g} ({NOISE_PEAK_RMS:g} x the "
-                      f"{noise_force_n:g} N rms force noise / the {hammer.force_n:g} N "
-                      f"nominal force), or every hit reads as a double hit",
-                      p.data["double_hit_threshold"])
+        raise _cross_error(path, (p, "double_hit_threshold"), [(n, "force"), (h, "force")],
+                           f"must exceed {need:.3g}", f" ({NOISE_PEAK_RMS:g} x {noise_force_n:g}"
+                           f" N rms force noise / {hammer.force_n:g} N nominal force)",
+                           ": every hit would read as a double hit")
+
+
+def _cross_error(path: Path, checked: tuple, others: list, rule: str, detail: str,
+                 outcome: str) -> InputError:
+    """The error of a check between values that may come from different files: it names
+    the value written last, the one just changed. Files rank base < ``path`` < override
+    (command line, campaign). ``checked`` (the value ``rule`` is about: "must exceed
+    0.167") is named unless one of ``others`` was written later; then the message says
+    the checked value and where it was set, and leaves out the ``detail`` of the rule's
+    figure to stay on one line."""
+    sec, key = checked
+    bases = extends_bases(path, "test")
+    here = os.path.realpath(path)
+
+    def rank(src) -> int:
+        if not src or src == COMMAND_LINE:
+            return 2 if src else 0
+        real = os.path.realpath(src)
+        return 0 if real in bases else 1 if real == here else 2
+
+    best, best_rank = checked, rank(sec.source(key))
+    for o_sec, o_key in others:
+        r = rank(o_sec.source(o_key))
+        if r > best_rank:
+            best, best_rank = (o_sec, o_key), r
+    if best is checked:
+        return sec.error(key, rule + detail + outcome, sec.data[key])
+    b_sec, b_key = best
+    return b_sec.error(b_key, f"with it, {sec.key_path(key)} ({short_repr(sec.data[key], 24)}"
+                              f", {_file_words(sec.source(key))}) {rule}{outcome}",
+                       b_sec.data[b_key])
+
+
+def _file_words(src) -> str:
+    """A config file named briefly in a message about another file's value: a shipped
+    test config by its name, another by the shorter of its relative and absolute path."""
+    if not src or src == COMMAND_LINE:
+        return str(src)
+    if os.path.dirname(os.path.realpath(src)) == os.path.realpath(shipped("test")):
+        return f"shipped {os.path.basename(src)}"
+    rel = os.path.relpath(src)
+    return rel if len(rel) < len(str(src)) else str(src)
 
 
 # the shipped plan, for telling which key makes a job large
@@ -307,8 +353,10 @@ def _spec(path: Path, data: Tree, stage_settings: tuple, channels: bool) -> Test
         raise root.error("responses", "at least one response channel is needed", [])
     shows = _shows(root)
     rows = _table_rows(root, table_path)
-    hammer = _hammer(root.section("hammer"))
-    sensor = _sensor(root.section("sensor"))
+    h = root.section("hammer")
+    hammer = _hammer(h)
+    s = root.section("sensor")
+    sensor = _sensor(s)
     a = root.section("acquisition")
     acq = _acquisition(a, hammer, path)
     if channels:
@@ -316,10 +364,10 @@ def _spec(path: Path, data: Tree, stage_settings: tuple, channels: bool) -> Test
     n = root.section("noise")
     noise = n.fields(_NOISE)
     n.finish()
-    _check_ranges(a, acq, hammer, sensor, noise["response"])
+    _check_ranges(a, acq, hammer, sensor, noise["response"], path, h, s, n)
     p = root.section("processing")
     proc = _processing(p, a, acq)
-    _check_double_hit(p, proc, hammer, noise["force"])
+    _check_double_hit(p, proc, hammer, noise["force"], path, h, n)
     root.finish()
     resolved = plain(data)
     resolved.pop("extends", None)
