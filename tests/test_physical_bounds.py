@@ -209,6 +209,30 @@ def test_a_section_renamed_in_a_base_file_is_named_there_not_as_a_missing_key(tm
     assert e.key == "sensr" and "unknown key (did you mean sensor?)" in e.message
 
 
+
+def test_the_top_level_keys_named_as_unknown_are_those_the_test_reader_reads(monkeypatch):
+    """`TOP_KEYS` (which names a renamed section as unknown before its missing key) must
+    be the top-level keys `_spec` reads: a key it reads but TOP_KEYS lacks would be called
+    unknown in a file that is right."""
+    from hammerlab import configio
+    from hammerlab.virtual_test import config as test_config
+    read: set = set()
+    real_raw = configio.Section.raw
+
+    def recording_raw(self, key, *args, **kw):
+        if self.path == "" and self.file and self.file.endswith(".yaml") \
+                and "/tests/" in self.file.replace(os.sep, "/"):
+            read.add(key)
+        return real_raw(self, key, *args, **kw)
+    monkeypatch.setattr(configio.Section, "raw", recording_raw)
+    for name in ["test1", "test3", "test7"]:
+        load_test(name)
+    load_test("test3", {"motors": "free"})      # the one top-level key no shipped test sets
+    assert read, "the recording saw no key"
+    assert read <= set(test_config.TOP_KEYS), read - set(test_config.TOP_KEYS)
+    # and TOP_KEYS holds nothing the reader ignores (besides extends, taken by the loader)
+    assert set(test_config.TOP_KEYS) - read == {"extends"}
+
 def campaign(tmp_path: Path, studies: list) -> Path:
     return write(tmp_path, "c.yaml", {"name": "c", "studies": studies})
 
