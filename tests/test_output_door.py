@@ -32,6 +32,7 @@ SAMPLE = [
     faults.link_bearing_plot,
     faults.link_calibrate_report,
     faults.disk_fills_during_run,
+    faults.disk_full_campaign_resumes,
     faults.report_onto_mount_point,
     faults.long_test_name_fits,
     faults.long_report_folder,

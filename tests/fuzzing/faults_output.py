@@ -19,6 +19,7 @@ from __future__ import annotations
 import atexit
 import functools
 import hashlib
+import json
 import os
 import shutil
 import subprocess
@@ -203,6 +204,13 @@ NAMESPACE = textwrap.dedent("""
       dd if=/dev/zero of="$MNT/filler" bs=1k count=$((avail - LEAVE_K)) > /dev/null 2>&1
       wait $pid
       echo $? > "$LOGS/rc"
+      if [ -n "$AGAIN" ]; then           # space freed, then the command rerun with $AGAIN
+        find "$MNT" -mindepth 1 | sort > "$LOGS/listing_full"
+        rm -f "$MNT/filler"
+        "$@" $AGAIN > "$LOGS/out_again" 2> "$LOGS/err_again"
+        echo $? > "$LOGS/rc_again"
+        cp -r "$MNT/$KEEP" "$LOGS/kept" 2> /dev/null
+      fi
     else
       "$@" > "$LOGS/out" 2> "$LOGS/err"
       echo $? > "$LOGS/rc"
@@ -227,13 +235,17 @@ def can_mount() -> str | None:
 
 
 def in_namespace(scratch: Path, mode: str, mnt: Path, args, size: str = SMALL_TMPFS,
-                 wait: str = "", leave_kib: int = 0):
+                 wait: str = "", leave_kib: int = 0, again: str = "", keep: str = ""):
     """Run ``hammerlab args`` with ``mnt`` a full tmpfs (``full``), a read-only bind
     mount of itself (``ro``), a fresh tmpfs (``mount``) or a tmpfs that is filled up once
     the command has printed ``wait`` on stderr, but for ``leave_kib`` KiB (``fill``), in a
     private mount namespace;
     returns (exit code, stderr, the paths under ``mnt`` afterwards, relative). A death
-    by a signal is exit code 128 + the signal."""
+    by a signal is exit code 128 + the signal. With ``again`` (``fill`` only) the filler
+    is then removed and the command run once more with ``again`` added to its arguments:
+    its exit code, stderr and listing are in ``scratch/logs`` (``rc_again``,
+    ``err_again``, ``listing_full`` the listing before it), and ``mnt/keep`` is copied
+    to ``scratch/logs/kept`` (the tmpfs goes with the namespace)."""
     why = can_mount()
     if why:
         raise unittest.SkipTest(why)
@@ -241,7 +253,8 @@ def in_namespace(scratch: Path, mode: str, mnt: Path, args, size: str = SMALL_TM
     logs.mkdir(exist_ok=True)
     mnt.mkdir(parents=True, exist_ok=True)
     env = proc.child_env({"MODE": mode, "MNT": str(mnt), "SIZE": size, "LOGS": str(logs),
-                          "WAIT": wait, "LEAVE_K": str(leave_kib)})
+                          "WAIT": wait, "LEAVE_K": str(leave_kib), "AGAIN": again,
+                          "KEEP": keep})
     r = proc.run(["unshare", "-m", "--propagation", "private", "sh", "-c", NAMESPACE, "sh",
                   *proc.hammerlab_argv(), *map(str, args)], cwd=scratch,
                  timeout_s=LIMIT_S, env=env)
@@ -473,6 +486,56 @@ def disk_fills_during_campaign(scratch: Path) -> str | None:
     return refusal(rc, err, "camp", root=scratch)
 
 
+def disk_full_campaign_resumes(scratch: Path) -> str | None:
+    """The two-case campaign whose disk fills once its first case is done, then, with the
+    space freed, ``--resume``: exit 0, both cases done in the index with the modes of
+    the campaign run whole on a roomy disk, no partial file."""
+    spec = scratch / "two.yaml"
+    spec.write_text(TINY_CAMPAIGN.replace("[test3]", f"[{CONFIGS / 'tests/test3.yaml'}]")
+                    .replace("[CA-YD-117]", "[CA-YD-117, CA-YD-106]"))
+    mnt = scratch / "fill"
+    rc, err, listing = in_namespace(scratch, "fill", mnt,
+                                    ["campaign", spec, "--out", mnt / "camp", "--workers",
+                                     "1"], size="64m", wait="1/2", again="--resume",
+                                    keep="camp")
+    if rc is None:
+        return err
+    logs = scratch / "logs"
+    if "Traceback" in err or rc not in (0, 2):
+        return f"the campaign on the filling disk: exit {rc}: {err.strip()[-200:]}"
+    rc2 = int((logs / "rc_again").read_text())
+    err2 = (logs / "err_again").read_text(errors="replace")
+    if rc2 != 0:
+        return f"--resume after freeing the space: exit {rc2}: {err2.strip()[-200:]}"
+    partial = [x for x in listing if x.endswith(".partial") or "/.tmp" in x]
+    if partial:
+        return f"partial files left after the resume: {partial[:2]}"
+    resumed = _index(logs / "kept")
+    whole = scratch / "whole"
+    r = hl(["campaign", spec, "--out", whole, "--workers", "1"], cwd=scratch)
+    if r.returncode != 0:
+        return f"the whole campaign: exit {r.returncode}: {r.stderr[-200:]}"
+    want = _index(whole)
+    if len(want) != 2 or set(resumed) != set(want):
+        return f"resumed cases {sorted(resumed)}, the whole run's {sorted(want)}"
+    for cid, rec in want.items():
+        if resumed[cid]["status"] != "done":
+            return f"case {cid} is {resumed[cid]['status']} after the resume"
+        if resumed[cid]["modes"] != rec["modes"]:
+            return f"case {cid}: the resumed modes differ from the whole run's"
+    return None
+
+
+def _index(folder: Path) -> dict:
+    """A campaign folder's index records by case id, the last record of a case winning."""
+    path = folder / "index.jsonl"
+    recs = {}
+    for line in (path.read_text().splitlines() if path.exists() else []):
+        r = json.loads(line)
+        recs[r["case_id"]] = r
+    return recs
+
+
 # ----------------------------------------------------------------------- mount point
 def report_onto_mount_point(scratch: Path) -> str | None:
     """report FILE --out MNT, MNT a mount point: the report is written there (staged on
@@ -560,6 +623,8 @@ CASES: list[tuple[str, Callable[[Path], str | None]]] = [
     ("full disk: the disk fills while run writes", disk_fills_during_run),
     ("full disk: the disk fills while run survey measures", disk_fills_during_survey),
     ("full disk: the disk fills while a campaign runs", disk_fills_during_campaign),
+    ("full disk: a campaign whose disk filled resumes once space is freed",
+     disk_full_campaign_resumes),
     ("mount point: report --out onto a mount point", report_onto_mount_point),
     ("long name: a 200-byte test name (the most allowed) is written", long_test_name_fits),
     ("long name: a 300-byte test name is one line", long_name_too_long),
