@@ -13,6 +13,7 @@ import numpy as np
 import pytest
 
 from browser import browser, open_page, page_checks  # noqa: F401
+from hammerlab.cli.run import driving_point_lines
 from hammerlab.export.checks_html import DRIVING_HEADERS, RECIPROCITY_HEADERS
 from hammerlab.export.hdf5 import write_result
 from hammerlab.export.report import write_report
@@ -37,6 +38,7 @@ def test_pages(tmp_path_factory):
         h5 = write_result(r, tmp / name / f"{name}.h5")
         write_report(h5, tmp / f"{name}_rep")
         out[name] = tmp / f"{name}_rep" / "index.html"
+        out[f"{name}_terminal"] = driving_point_lines(r)
     return out
 
 
@@ -75,6 +77,15 @@ def test_test7_is_labelled_a_driving_point_and_test3_is_not(test_pages):
     t3 = test_pages["test3"].read_text()
     assert "<th>driving point</th><td>no</td>" in t3
     assert "Driving point " not in t3
+
+
+def test_the_run_prints_the_driving_point_verdict_the_page_gives_from_the_file(test_pages):
+    # the terminal's checks come from the run in memory, the page's from the stored file
+    [line] = test_pages["test7_terminal"]
+    assert line.startswith("  driving point table_corner:+Z: passes: Im H > 0 at ")
+    page = re.sub(r"<[^>]+>", "", test_pages["test7"].read_text()).replace("&gt;", ">")
+    assert line.strip().replace("driving point", "Driving point", 1) + "." in page
+    assert test_pages["test3_terminal"] == []          # test 3 is not a driving point
 
 
 @pytest.mark.parametrize("width", WIDTHS)

@@ -290,6 +290,8 @@ def _run_all(specs, chains, out_root, carry, no_plots, phase, fmt, first_worker)
                 click.echo(f"  peaks outside the analysis band {p.f_min_hz:g}-"
                            f"{p.f_max_hz:g} Hz (coherent, not identified): {peaks}")
             click.echo(synthesis_text(result))
+            for line in driving_point_lines(result):
+                click.echo(line)
             click.echo(f"  wrote {final}/ in {result.elapsed_s:.2f} s of simulation")
         elif fmt == "csv":
             from ..export.tables import summary_csv_text
@@ -311,6 +313,29 @@ def synthesis_text(result) -> str:
         lines.append(f"    {ch.dof_id} / {ref}: correlation {syn.correlation[c, 0]:.5f}, "
                      f"error {syn.error_pct[c, 0]:.3g} %")
     return "\n".join(lines)
+
+
+def driving_point_lines(result) -> list:
+    """A test's terminal lines on its driving points (a response on the excitation's point
+    and axis, `frf.checks.one_reference_driving_points`): per such response whether it
+    passes, and each verdict in words; none for a test that is not a driving point."""
+    import numpy as np
+    from ..frf.checks import one_reference_driving_points
+    spec, avg = result.spec, result.average
+    ids = [ch.dof_id for ch in spec.responses]
+    diagram = result.identification.diagram if result.identification else None
+    if diagram is not None and getattr(diagram, "residues", None) is not None:
+        modes = np.asarray(diagram.frequency_hz, float)
+        residues = np.asarray(diagram.residues)[:, 0]
+    else:                        # peak picking: each channel's peaks, no residues
+        modes = [np.array([r.peak_hz_mean for r in result.summary if r.channel == c], float)
+                 for c in ids]
+        residues = None
+    band = (spec.processing.f_min_hz, spec.processing.f_max_hz)
+    return [f"  driving point {dp.dof}: {'passes' if dp.ok else 'FAILS'}: {dp.text()}"
+            for dp in one_reference_driving_points(spec.excitation.dof_id, ids,
+                                                   avg.frequency_hz, avg.H1, avg.coherence,
+                                                   modes, residues, band)]
 
 
 def _check_name(name) -> None:

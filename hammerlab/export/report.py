@@ -37,7 +37,7 @@ from matplotlib.figure import Figure
 
 from .checks_html import driving_html
 from .formatting import display_headers, display_rows
-from ..frf.checks import driving_point, survey_pairs
+from ..frf.checks import survey_pairs, one_reference_driving_points
 from .page_style import PAGE_STYLE as _PAGE_STYLE
 from .frfplot import FRFView, build_frf_view, draw_frf
 from .hdf5.reader import read_result
@@ -498,30 +498,26 @@ SUMMARY_MORE_COLUMNS = ("channel", "peak_hz_mean", "doubt")
 
 
 def stored_driving_points(r) -> list:
-    """The driving-point checks (`frf.checks.driving_point`) of every response channel of
-    a `StoredResult` on the excitation's point and axis (its FRF taken as the response is
-    oriented), over the analysis band: at the pooled diagram's modes with their residues
-    (pLSCF), or at the summary's peaks of that channel (peak picking, no residues)."""
+    """The driving-point checks (`frf.checks.one_reference_driving_points`) of every response
+    channel of a `StoredResult` on the excitation's point and axis, over the analysis
+    band: at the pooled diagram's modes with their residues (pLSCF), or at the summary's
+    peaks of that channel (peak picking, no residues)."""
     if not r.average:
         return []
     sec = r.section_attrs
     chans = [c["dof_id"] for c in _responses(r)]
-    pairs = survey_pairs([str(sec["excitation_dof_id"])], chans).driving
     band = (float(sec.get("min_frequency_hz", 0.0)), float(sec.get("max_frequency_hz", np.inf)))
     diagram = getattr(r.identification, "diagram", None) if r.identification else None
-    out = []
-    for _, k, sign in pairs:
-        if diagram is not None and getattr(diagram, "residues", None) is not None:
-            f_modes = np.asarray(diagram.frequency_hz, float)
-            res = sign * np.asarray(diagram.residues)[k, 0]
-        else:
-            f_modes = np.array([m["peak_hz_mean"] for m in r.summary
-                                if m["channel"] == chans[k]], float)
-            res = None
-        out.append(driving_point(r.average["frequency_hz"], sign * r.average["H1"][k],
-                                 f_modes, r.average["coherence"][k], res, band,
-                                 dof=chans[k]))
-    return out
+    if diagram is not None and getattr(diagram, "residues", None) is not None:
+        modes, residues = np.asarray(diagram.frequency_hz, float), \
+            np.asarray(diagram.residues)[:, 0]
+    else:
+        modes = [np.array([m["peak_hz_mean"] for m in r.summary if m["channel"] == c], float)
+                 for c in chans]
+        residues = None
+    return list(one_reference_driving_points(sec["excitation_dof_id"], chans,
+                                    r.average["frequency_hz"], r.average["H1"],
+                                    r.average["coherence"], modes, residues, band))
 
 
 def _driving_section(r) -> str:

@@ -30,8 +30,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["SurveyChecks", "survey_checks", "SurveyPairs", "survey_pairs", "ReciprocityAtMode", "Reciprocity", "reciprocity", "ResonanceCheck",
-           "DrivingPoint", "driving_point", "TOLERANCE_DB", "MIN_COHERENCE",
+__all__ = ["SurveyChecks", "survey_checks", "SurveyPairs", "survey_pairs",
+           "one_reference_driving_points", "ReciprocityAtMode", "Reciprocity", "reciprocity",
+           "ResonanceCheck", "DrivingPoint", "driving_point", "TOLERANCE_DB", "MIN_COHERENCE",
            "ANTIRESONANCE_DEPTH_DB", "PEAK_PROMINENCE_DB"]
 
 #: a reciprocal pair agrees within this level difference, dB
@@ -318,3 +319,23 @@ def survey_checks(frequency_hz, H1, coherence, output_ids, reference_ids, mode_h
                               band_hz, dof=str(reference_ids[r]))
                 for o, r, sign in sp.driving)
     return SurveyChecks(tuple(recs), tuple(mags), drv)
+
+
+def one_reference_driving_points(excitation_id, response_ids, frequency_hz, H1, coherence, mode_hz,
+                        residues=None, band_hz=(0.0, np.inf)) -> tuple:
+    """The `DrivingPoint` of every response of a one-reference test that is on the
+    excitation's point and axis (``point:+Z`` against a hammer along ``-Z``: its FRF
+    taken as the response is oriented), checked over ``band_hz``. ``H1`` and
+    ``coherence`` are (responses x lines); ``mode_hz`` is the modes' frequencies (Hz):
+    an array for every response, or a list with one array per response (peaks picked
+    per channel); ``residues`` (responses x modes) or None."""
+    f = np.asarray(frequency_hz, float)
+    per_response = isinstance(mode_hz, (list, tuple))
+    out = []
+    for _, k, sign in survey_pairs([str(excitation_id)], [str(r) for r in response_ids]).driving:
+        modes = mode_hz[k] if per_response else mode_hz
+        res = None if residues is None else sign * np.asarray(residues)[k]
+        out.append(driving_point(f, sign * np.asarray(H1)[k], np.asarray(modes, float),
+                                 np.asarray(coherence)[k], res, band_hz,
+                                 dof=str(response_ids[k])))
+    return tuple(out)
