@@ -39,6 +39,7 @@ def test_pages(tmp_path_factory):
         write_report(h5, tmp / f"{name}_rep")
         out[name] = tmp / f"{name}_rep" / "index.html"
         out[f"{name}_terminal"] = driving_point_lines(r)
+        out[f"{name}_h5"] = h5
     return out
 
 
@@ -157,3 +158,27 @@ def test_survey_frf_overview_sums_every_stored_frf(survey_page, tmp_path):
     for ln, curve in zip(ax_m.get_lines(), ind):
         assert ln.get_ydata() == pytest.approx(curve)
     assert (page.parent / "frf_overview.png").read_bytes()[:4] == b"\x89PNG"
+
+
+def test_the_test_file_stores_the_driving_point_verdicts_the_page_computes(test_pages):
+    from hammerlab.export.hdf5 import read_result
+    from hammerlab.export.hdf5.codec import read_table
+    from hammerlab.export.report import stored_driving_points
+    with h5py.File(test_pages["test7_h5"], "r") as f:
+        g = f["sections/test7/checks"]
+        assert list(g.attrs["band_hz"]) == [20.0, 1100.0]
+        [row] = read_table(g["driving_points"])
+        res = read_table(g["driving_point_resonances"])
+        units = dict(zip(g["driving_point_resonances"].dtype.names,
+                         g["driving_point_resonances"].attrs["column_units"]))
+    [dp] = stored_driving_points(read_result(test_pages["test7_h5"]))   # the page's
+    assert row["dof"] == dp.dof == "table_corner:+Z" and bool(row["ok"]) is dp.ok is True
+    assert row["phase_fraction"] == pytest.approx(dp.phase_fraction)
+    assert [r["frequency_hz"] for r in res] == pytest.approx(
+        [rc.frequency_hz for rc in dp.resonances])
+    assert [r["imag_accelerance"] for r in res] == pytest.approx(
+        [rc.imag_accelerance for rc in dp.resonances], rel=1e-9)
+    assert all(r["imag_accelerance"] > 0 for r in res)     # a driving point's signature
+    assert units["imag_accelerance"] == "(m/s^2)/N" and units["frequency_hz"] == "Hz"
+    with h5py.File(test_pages["test3_h5"], "r") as f:      # not a driving point: empty
+        assert f["sections/test3/checks/driving_points"].shape == (0,)

@@ -316,26 +316,11 @@ def synthesis_text(result) -> str:
 
 
 def driving_point_lines(result) -> list:
-    """A test's terminal lines on its driving points (a response on the excitation's point
-    and axis, `frf.checks.one_reference_driving_points`): per such response whether it
-    passes, and each verdict in words; none for a test that is not a driving point."""
-    import numpy as np
-    from ..frf.checks import one_reference_driving_points
-    spec, avg = result.spec, result.average
-    ids = [ch.dof_id for ch in spec.responses]
-    diagram = result.identification.diagram if result.identification else None
-    if diagram is not None and getattr(diagram, "residues", None) is not None:
-        modes = np.asarray(diagram.frequency_hz, float)
-        residues = np.asarray(diagram.residues)[:, 0]
-    else:                        # peak picking: each channel's peaks, no residues
-        modes = [np.array([r.peak_hz_mean for r in result.summary if r.channel == c], float)
-                 for c in ids]
-        residues = None
-    band = (spec.processing.f_min_hz, spec.processing.f_max_hz)
+    """A test's terminal lines on its driving points (`TestResult.driving_points`): per
+    response on the excitation's point and axis whether it passes, and each verdict in
+    words; none for a test that is not a driving point."""
     return [f"  driving point {dp.dof}: {'passes' if dp.ok else 'FAILS'}: {dp.text()}"
-            for dp in one_reference_driving_points(spec.excitation.dof_id, ids,
-                                                   avg.frequency_hz, avg.H1, avg.coherence,
-                                                   modes, residues, band)]
+            for dp in result.driving_points()]
 
 
 def _check_name(name) -> None:

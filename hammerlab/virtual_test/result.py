@@ -169,3 +169,23 @@ class TestResult:
     def comparison(self) -> tuple:
         """The summary rows with a partner in the paper's table."""
         return tuple(r for r in self.summary if r.table_row is not None)
+
+    def driving_points(self) -> tuple:
+        """The driving-point checks (`frf.checks.one_reference_driving_points`) of every
+        response on the excitation's point and axis, over the analysis band: at the pooled
+        diagram's modes with their residues (wide-band), or at the channel's summary peaks
+        without residues (peak picking); empty for a test that is not a driving point."""
+        from ..frf.checks import one_reference_driving_points
+        spec, avg = self.spec, self.average
+        ids = [ch.dof_id for ch in spec.responses]
+        diagram = self.identification.diagram if self.identification else None
+        if diagram is not None and getattr(diagram, "residues", None) is not None:
+            modes = np.asarray(diagram.frequency_hz, float)
+            residues = np.asarray(diagram.residues)[:, 0]
+        else:
+            modes = [np.array([r.peak_hz_mean for r in self.summary if r.channel == c],
+                              float) for c in ids]
+            residues = None
+        return one_reference_driving_points(
+            spec.excitation.dof_id, ids, avg.frequency_hz, avg.H1, avg.coherence, modes,
+            residues, (spec.processing.f_min_hz, spec.processing.f_max_hz))

@@ -30,6 +30,7 @@ from ...survey.geometry import local_direction_code
 from .checker import check_stored_yaml, open_checks, reading, root_format, verify
 from .codec import ATTRS_DIGEST_ATTR, attributes_digest, attrs_dict, read_table, set_attrs
 from .writer import (_creation_time, _modes_datasets, _put, _table, _write_model, memory_file,
+                     write_driving_points,
                      write_diagram, write_mode_statistics)
 
 __all__ = ["SURVEY_FORMAT_NAME", "SURVEY_FORMAT", "write_survey", "check_survey_file",
@@ -287,29 +288,7 @@ def write_checks(g, checks, band_hz) -> None:
                   "fraction_within": "1"})
     _table(g, "reciprocity_at_modes", at_modes, kinds={**one, "verdict": "str"},
            units={"pair": "1", "mode": "1", "coherence_ij": "1", "coherence_ji": "1"})
-    drv, res = [], []
-    for dp in checks.driving:
-        drv.append({"dof": dp.dof, "ok": dp.ok, "imag_one_sign": dp.imag_one_sign,
-                    "residues_one_sign": dp.residues_one_sign,
-                    "antiresonances_ok": dp.antiresonances_ok,
-                    "phase_fraction": dp.phase_fraction})
-        for rc in dp.resonances:
-            res.append({"dof": dp.dof, "mode": rc.mode, "frequency_hz": rc.frequency_hz,
-                        "imag_accelerance": rc.imag_accelerance,
-                        "imag_residue": rc.imag_residue, "peaks": rc.peaks,
-                        "antiresonance_hz": rc.antiresonance_hz,
-                        "antiresonance_depth_db": rc.antiresonance_depth_db,
-                        "antiresonance_ok": rc.antiresonance_ok})
-    _table(g, "driving_points", drv,
-           kinds={"dof": "str", "ok": "bool", "imag_one_sign": "bool",
-                  "residues_one_sign": "bool", "antiresonances_ok": "bool",
-                  "phase_fraction": "float"}, units={"phase_fraction": "1"})
-    _table(g, "driving_point_resonances", res,
-           kinds={"dof": "str", "mode": "int", "frequency_hz": "float",
-                  "imag_accelerance": "float", "imag_residue": "float", "peaks": "bool",
-                  "antiresonance_hz": "float", "antiresonance_depth_db": "float",
-                  "antiresonance_ok": "bool"},
-           units={"mode": "1", "imag_accelerance": "(m/s^2)/N", "imag_residue": "m/(N s)"})
+    write_driving_points(g, checks.driving)
 
 
 def _identification(g, r: SurveyResult) -> None:

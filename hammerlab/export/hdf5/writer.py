@@ -379,6 +379,10 @@ def _write_section(sec, result: TestResult, store: str = "full") -> None:
              "coherence": coh} for c, f, coh in result.outside_band],
            kinds={"channel_index": "int", "channel": "str", "frequency_hz": "float",
                   "coherence": "float"}, units={"coherence": "1"})
+    checks = sec.create_group("checks")
+    set_attrs(checks, {"band_hz": np.array([spec.processing.f_min_hz,
+                                            spec.processing.f_max_hz], float)})
+    write_driving_points(checks, result.driving_points())
     if store == "summary":              # the tables and each run's peaks and hits only
         runs = sec.create_group("runs")
         for run in result.runs:
@@ -627,3 +631,33 @@ def _write_run_tables(g, run, dof_ids) -> None:
            kinds=kinds, units={"magnitude": "(m/s^2)/N", "line_index": "1"})
     _table(g, "hits", [h.as_dict() for h in run.hits],
            units={"trigger_shift_samples": "1"})
+
+
+def write_driving_points(g, driving) -> None:
+    """The driving-point checks (`frf.checks.DrivingPoint`, of a test or a survey) as two
+    tables in ``g``: per driving point its verdicts, per resonance its figures
+    (docs/hdf5-layout.md); empty tables where there is no driving point."""
+    drv, res = [], []
+    for dp in driving:
+        drv.append({"dof": dp.dof, "ok": dp.ok, "imag_one_sign": dp.imag_one_sign,
+                    "residues_one_sign": dp.residues_one_sign,
+                    "antiresonances_ok": dp.antiresonances_ok,
+                    "phase_fraction": dp.phase_fraction})
+        for rc in dp.resonances:
+            res.append({"dof": dp.dof, "mode": rc.mode, "frequency_hz": rc.frequency_hz,
+                        "imag_accelerance": rc.imag_accelerance,
+                        "imag_residue": rc.imag_residue, "peaks": rc.peaks,
+                        "antiresonance_hz": rc.antiresonance_hz,
+                        "antiresonance_depth_db": rc.antiresonance_depth_db,
+                        "antiresonance_ok": rc.antiresonance_ok})
+    drv_kinds = {"dof": "str", "ok": "bool", "imag_one_sign": "bool",
+                 "residues_one_sign": "bool", "antiresonances_ok": "bool",
+                 "phase_fraction": "float"}
+    _table(g, "driving_points", drv, kinds=drv_kinds,
+           units={"phase_fraction": "1"})
+    res_kinds = {"dof": "str", "mode": "int", "frequency_hz": "float",
+                 "imag_accelerance": "float", "imag_residue": "float", "peaks": "bool",
+                 "antiresonance_hz": "float", "antiresonance_depth_db": "float",
+                 "antiresonance_ok": "bool"}
+    _table(g, "driving_point_resonances", res, kinds=res_kinds,
+           units={"mode": "1", "imag_accelerance": "(m/s^2)/N", "imag_residue": "m/(N s)"})
