@@ -4,7 +4,8 @@ its matrices, ``H(w) = -w^2 (K - w^2 M + j w C)^-1``, and its modal residues."""
 import numpy as np
 import pytest
 
-from hammerlab.frf.checks import driving_point, reciprocity, survey_pairs
+from hammerlab.frf.checks import (driving_point, one_reference_driving_points, reciprocity,
+                                  survey_pairs)
 
 M = np.diag([2.0, 1.0])                                      # kg
 K = np.array([[3.0e6, -1.0e6], [-1.0e6, 1.0e6]])             # N/m
@@ -81,3 +82,26 @@ def test_survey_pairs_match_points_and_axes_with_the_hammer_sign():
     assert sp.driving == ((0, 0, -1), (2, 1, -1))
     # H(response a, force c) = output c:-Y with reference a; back: output a:-Z, reference c
     assert sp.reciprocal == ((2, 0, 0, 1, 1),)
+
+
+def test_a_test_with_a_response_on_the_hammer_axis_is_checked_as_the_response_is_oriented():
+    """A one-reference test: a hammer along -Z at DOF 0 ("a:-Z"), accelerometers "a:+Z"
+    (the driving point, which measures -H_00 in the hammer's sign) and "b:+Z" (H_10, a
+    transfer FRF). Only the first is checked, turned back to the +Z convention: it passes
+    with the closed-form residues; the transfer FRF is not a driving point."""
+    H = _accelerance()
+    f_hz, res = _modes()
+    measured = np.array([-H[:, 0, 0], H[:, 1, 0]])          # responses x lines
+    coh = np.ones(measured.shape)
+    [dp] = one_reference_driving_points("a:-Z", ["a:+Z", "b:+Z"], F, measured, coh, f_hz,
+                                        np.array([-res[0, 0], res[1, 0]]))
+    assert dp.dof == "a:+Z" and dp.ok, dp.text()
+    assert [r.imag_accelerance > 0 for r in dp.resonances] == [True, True]
+    # per-response modes (peak picking, no residues) give the same verdict
+    [pp] = one_reference_driving_points("a:-Z", ["a:+Z", "b:+Z"], F, measured, coh,
+                                        [f_hz, f_hz[:1]])
+    assert pp.imag_one_sign and pp.residues_one_sign is None and pp.antiresonances_ok
+    # unturned (the sign forgotten), the same FRF would read as failing
+    assert not driving_point(F, measured[0], f_hz).imag_one_sign
+    assert one_reference_driving_points("a:-Z", ["b:+Z"], F, measured[1:], coh[1:],
+                                        f_hz) == ()

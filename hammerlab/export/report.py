@@ -37,7 +37,7 @@ from matplotlib.figure import Figure
 
 from .checks_html import driving_html
 from .formatting import display_headers, display_rows
-from ..frf.checks import survey_pairs, one_reference_driving_points
+from ..frf.checks import one_reference_driving_points, survey_pairs
 from .page_style import PAGE_STYLE as _PAGE_STYLE
 from .frfplot import FRFView, build_frf_view, draw_frf
 from .hdf5.reader import read_result
@@ -515,9 +515,10 @@ def stored_driving_points(r) -> list:
         modes = [np.array([m["peak_hz_mean"] for m in r.summary if m["channel"] == c], float)
                  for c in chans]
         residues = None
+    avg = r.average
     return list(one_reference_driving_points(sec["excitation_dof_id"], chans,
-                                    r.average["frequency_hz"], r.average["H1"],
-                                    r.average["coherence"], modes, residues, band))
+                                             avg["frequency_hz"], avg["H1"], avg["coherence"],
+                                             modes, residues, band))
 
 
 def _driving_section(r) -> str:

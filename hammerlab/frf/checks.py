@@ -321,8 +321,8 @@ def survey_checks(frequency_hz, H1, coherence, output_ids, reference_ids, mode_h
     return SurveyChecks(tuple(recs), tuple(mags), drv)
 
 
-def one_reference_driving_points(excitation_id, response_ids, frequency_hz, H1, coherence, mode_hz,
-                        residues=None, band_hz=(0.0, np.inf)) -> tuple:
+def one_reference_driving_points(excitation_id, response_ids, frequency_hz, H1, coherence,
+                                 mode_hz, residues=None, band_hz=(0.0, np.inf)) -> tuple:
     """The `DrivingPoint` of every response of a one-reference test that is on the
     excitation's point and axis (``point:+Z`` against a hammer along ``-Z``: its FRF
     taken as the response is oriented), checked over ``band_hz``. ``H1`` and
@@ -332,7 +332,8 @@ def one_reference_driving_points(excitation_id, response_ids, frequency_hz, H1, 
     f = np.asarray(frequency_hz, float)
     per_response = isinstance(mode_hz, (list, tuple))
     out = []
-    for _, k, sign in survey_pairs([str(excitation_id)], [str(r) for r in response_ids]).driving:
+    ids = [str(r) for r in response_ids]
+    for _, k, sign in survey_pairs([str(excitation_id)], ids).driving:
         modes = mode_hz[k] if per_response else mode_hz
         res = None if residues is None else sign * np.asarray(residues)[k]
         out.append(driving_point(f, sign * np.asarray(H1)[k], np.asarray(modes, float),

@@ -215,7 +215,8 @@ def _check_ranges(a: Section, acq: AcquisitionSpec, hammer: HammerSpec,
                                [(n, "response"), (s, "amplifier_gain"), (s, "model")],
                                f"must exceed the noise floor's peaks {floor_v:.3g} V",
                                f" ({NOISE_PEAK_RMS:g} x {noise_response_ms2:g} m/s^2 rms x "
-                               f"{v_per_ms2 * 1e3:.4g} mV/(m/s^2))", ": every record overloads")
+                               f"{v_per_ms2 * 1e3:.4g} mV/(m/s^2))",
+                               ": every record overloads")
 
 
 def _check_double_hit(p: Section, proc: "ProcessingSpec", hammer: HammerSpec,
