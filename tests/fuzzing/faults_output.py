@@ -465,17 +465,29 @@ def disk_fills_during_survey(scratch: Path) -> str | None:
                  f"files left on the full disk: {left[:3]}" if left else None)
 
 
+def _two_cases(scratch: Path) -> Path:
+    """The tiny campaign with two cases (two sensors), written in ``scratch``."""
+    spec = scratch / "two.yaml"
+    spec.write_text(TINY_CAMPAIGN.replace("[test3]", f"[{CONFIGS / 'tests/test3.yaml'}]")
+                    .replace("[CA-YD-117]", "[CA-YD-117, CA-YD-106]"))
+    return spec
+
+
+def _campaign_filling(scratch: Path, spec: Path, **kw):
+    """`in_namespace`: the campaign ``spec`` on one worker into a 64 MiB tmpfs that fills
+    up once its first case is done."""
+    mnt = scratch / "fill"
+    return in_namespace(scratch, "fill", mnt, ["campaign", spec, "--out", mnt / "camp",
+                                               "--workers", "1"], size="64m", wait="1/2",
+                        **kw)
+
+
 def disk_fills_during_campaign(scratch: Path) -> str | None:
     """A two-case campaign into a 64 MiB tmpfs that fills up once the first case is
     done: no traceback; exit 2 with one line, or exit 0 with the second case recorded as
     failed; nothing but the campaign's own files left (no partial case file)."""
-    spec = scratch / "two.yaml"
-    spec.write_text(TINY_CAMPAIGN.replace("[test3]", f"[{CONFIGS / 'tests/test3.yaml'}]")
-                    .replace("[CA-YD-117]", "[CA-YD-117, CA-YD-106]"))
-    mnt = scratch / "fill"
-    rc, err, listing = in_namespace(scratch, "fill", mnt,
-                                    ["campaign", spec, "--out", mnt / "camp", "--workers",
-                                     "1"], size="64m", wait="1/2")
+    spec = _two_cases(scratch)
+    rc, err, listing = _campaign_filling(scratch, spec)
     if rc is None:
         return err
     partial = [x for x in listing if x.endswith(".partial") or "/.tmp" in x]
@@ -490,14 +502,8 @@ def disk_full_campaign_resumes(scratch: Path) -> str | None:
     """The two-case campaign whose disk fills once its first case is done, then, with the
     space freed, ``--resume``: exit 0, both cases done in the index with the modes of
     the campaign run whole on a roomy disk, no partial file."""
-    spec = scratch / "two.yaml"
-    spec.write_text(TINY_CAMPAIGN.replace("[test3]", f"[{CONFIGS / 'tests/test3.yaml'}]")
-                    .replace("[CA-YD-117]", "[CA-YD-117, CA-YD-106]"))
-    mnt = scratch / "fill"
-    rc, err, listing = in_namespace(scratch, "fill", mnt,
-                                    ["campaign", spec, "--out", mnt / "camp", "--workers",
-                                     "1"], size="64m", wait="1/2", again="--resume",
-                                    keep="camp")
+    spec = _two_cases(scratch)
+    rc, err, listing = _campaign_filling(scratch, spec, again="--resume", keep="camp")
     if rc is None:
         return err
     logs = scratch / "logs"
