@@ -39,6 +39,28 @@ def test_a_campaign_stops_on_a_lost_cluster_and_resumes_to_the_same_results(tmp_
     assert faults_process.dask_loss(tmp_path) is None
 
 
+def test_a_finished_case_whose_worker_died_is_not_waited_for_forever(tmp_path):
+    """The race the harness met 1 time in 2 on loaded cores, made certain: a case is
+    finished, then its worker (which holds the result) dies before the campaign fetches
+    it. The fetch gives up within its timeout (the campaign puts the case back and its
+    cluster checks stop it); without a timeout it blocked for good."""
+    pytest.importorskip("distributed")
+    from distributed import Client, wait
+    from hammerlab.campaigns import runner
+    cluster = faults_process.Cluster(tmp_path, n_workers=1)
+    try:
+        with Client(cluster.address, timeout="30s") as client:
+            fut = client.submit(sum, [1, 2], pure=False)
+            wait(fut, timeout=60)
+            assert fut.status == "finished"
+            cluster.kill_workers()
+            t0 = time.monotonic()
+            assert runner._fetch(fut, cluster.address) is runner.NOT_FETCHED
+            assert time.monotonic() - t0 < 4 * runner.CLUSTER_ASK_S
+    finally:
+        cluster.close()
+
+
 WATCHED = textwrap.dedent("""
     import os, sys, time
     import hammerlab.lifeline as lifeline

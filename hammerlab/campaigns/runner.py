@@ -227,17 +227,16 @@ def _dask(payloads, out_dir, address):
                 finished = ()
             except CancelledError:
                 raise _cluster_lost(address, "lost the Dask scheduler") from None
+            got = 0
             for fut in finished:
-                try:
-                    res = fut.result()
-                except CancelledError:
-                    raise _cluster_lost(address, "lost the Dask scheduler") from None
-                except Exception as exc:     # run_case never raises: the cluster failed it
-                    raise _cluster_lost(address, f"the Dask cluster failed a case "
-                                                 f"({type(exc).__name__})") from None
+                res = _fetch(fut, address)
+                if res is NOT_FETCHED:
+                    pending.add(fut)
+                    continue
                 fut.release()
+                got += 1
                 yield res
-            if finished:
+            if got:
                 quiet_since = time.monotonic()
                 continue
             lost = _cluster_trouble(client)
@@ -248,6 +247,44 @@ def _dask(payloads, out_dir, address):
     finally:
         _close(client)
         quiet.restore()
+
+
+#: what `_fetch` returns for a case whose result could not be fetched in time
+NOT_FETCHED = object()
+
+
+def _fetch(fut, address: str):
+    """A finished Dask case's result, or `NOT_FETCHED` if it does not come within
+    `CLUSTER_ASK_S`: a result held by a worker that died since cannot be fetched until
+    the cluster has run the case again, and waiting on it without a timeout hung the
+    campaign once every worker was gone (1 run in 2 on loaded cores). The caller puts
+    such a case back among the pending ones, where the cluster checks judge it.
+
+    The wait is on a daemon thread, not ``Future.result(timeout=...)``: a timeout raised
+    through that call's traceback shortening left Python 3.11.7's AST recursion counter
+    off in the thread that caught it, so a later import compiled from source failed with
+    SystemError (seen under pytest). A thread left waiting ends with the client."""
+    import threading
+    from concurrent.futures import CancelledError   # what Dask's cancelled futures are
+    box: dict = {}
+
+    def wait() -> None:
+        try:
+            box["result"] = fut.result()
+        except BaseException as exc:     # reported by the caller's thread below
+            box["error"] = exc
+    t = threading.Thread(target=wait, name="hammerlab-fetch", daemon=True)
+    t.start()
+    t.join(CLUSTER_ASK_S)
+    if "result" in box:
+        return box["result"]
+    exc = box.get("error")
+    if exc is None:
+        return NOT_FETCHED
+    if isinstance(exc, CancelledError):
+        raise _cluster_lost(address, "lost the Dask scheduler") from None
+    raise _cluster_lost(address, f"the Dask cluster failed a case "
+                                 f"({type(exc).__name__})") from None
 
 
 class _QuietDask:
