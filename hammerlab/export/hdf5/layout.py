@@ -125,18 +125,24 @@ class Entry:
 
 E = Entry
 
-# the driving-point tables, the same in a test's file and a survey's
-DRIVING_POINTS_QUANTITY = (
-    "each driving point (a response and an excitation on one point and axis): verdicts (Im H > "
-    "0 at every resonance, residues of one sign, an anti-resonance between resonances "
-    "that peak) and the share of coherent lines with phase within 0..180 deg")
-DRIVING_POINTS_COLUMNS = "dof ok imag_one_sign residues_one_sign antiresonances_ok phase_fraction"
-DRIVING_RESONANCES_QUANTITY = (
-    "each driving point at each resonance: resonance line (Hz), Im of the accelerance "
-    "((m/s^2)/N), Im of the residue (m/(N s)), whether |H| peaks, the next anti-resonance "
-    "(Hz), its depth (dB) and verdict")
-DRIVING_RESONANCES_COLUMNS = ("dof mode frequency_hz imag_accelerance imag_residue peaks "
-                              "antiresonance_hz antiresonance_depth_db antiresonance_ok")
+def _driving_point_tables(g: str) -> tuple:
+    """The two driving-point tables (`writer.write_driving_points`) in the group ``g``,
+    the same in a test's file and a survey's."""
+    return (
+        E(f'{g}/driving_points', 'table',
+          quantity="each driving point (a response and an excitation on one point and "
+                   "axis): verdicts (Im H > 0 at every resonance, residues of one sign, an "
+                   "anti-resonance between resonances that peak) and the share of coherent "
+                   "lines with phase within 0..180 deg",
+          doc='each driving point: its verdicts',
+          columns='dof ok imag_one_sign residues_one_sign antiresonances_ok phase_fraction'),
+        E(f'{g}/driving_point_resonances', 'table',
+          quantity='each driving point at each resonance: resonance line (Hz), Im of the '
+                   'accelerance ((m/s^2)/N), Im of the residue (m/(N s)), whether |H| '
+                   'peaks, the next anti-resonance (Hz), its depth (dB) and verdict',
+          doc='each driving point at each resonance',
+          columns='dof mode frequency_hz imag_accelerance imag_residue peaks '
+                  'antiresonance_hz antiresonance_depth_db antiresonance_ok'))
 
 
 def _mode_set(g: str, outputs: str) -> tuple:
@@ -476,12 +482,7 @@ IMPACT = (
                'a driving point'),
     E('/sections/<test>/checks@band_hz', 'attribute', shape='2', unit='Hz',
       quantity='the band the checks judge'),
-    E('/sections/<test>/checks/driving_points', 'table',
-      quantity=DRIVING_POINTS_QUANTITY, doc='each driving point: its verdicts',
-      columns=DRIVING_POINTS_COLUMNS),
-    E('/sections/<test>/checks/driving_point_resonances', 'table',
-      quantity=DRIVING_RESONANCES_QUANTITY, doc='each driving point at each resonance',
-      columns=DRIVING_RESONANCES_COLUMNS),
+    *_driving_point_tables('/sections/<test>/checks'),
     E('/sections/<test>/outside_band', 'table',
       quantity='peaks of the pooled FRF outside the analysis band (coherent, not '
                'identified)',
@@ -881,12 +882,7 @@ SURVEY = (
                'difference (dB), both coherences, verdict (ok, differs, low coherence)',
       doc='each reciprocal pair at each identified mode',
       columns='pair mode frequency_hz difference_db coherence_ij coherence_ji verdict'),
-    E('/survey/checks/driving_points', 'table',
-      quantity=DRIVING_POINTS_QUANTITY, doc='each driving point: its verdicts',
-      columns=DRIVING_POINTS_COLUMNS),
-    E('/survey/checks/driving_point_resonances', 'table',
-      quantity=DRIVING_RESONANCES_QUANTITY, doc='each driving point at each resonance',
-      columns=DRIVING_RESONANCES_COLUMNS),
+    *_driving_point_tables('/survey/checks'),
     E('/survey/paper_table', 'table',
       quantity="the paper's Table 2 measured by the survey alone: every model mode "
                'competes for the rows, a survey mode through its model partner with its '
