@@ -180,5 +180,5 @@ def test_the_test_file_stores_the_driving_point_verdicts_the_page_computes(test_
         [rc.imag_accelerance for rc in dp.resonances], rel=1e-9)
     assert all(r["imag_accelerance"] > 0 for r in res)     # a driving point's signature
     assert units["imag_accelerance"] == "(m/s^2)/N" and units["frequency_hz"] == "Hz"
-    with h5py.File(test_pages["test3_h5"], "r") as f:      # not a driving point: empty
-        assert f["sections/test3/checks/driving_points"].shape == (0,)
+    with h5py.File(test_pages["test3_h5"], "r") as f:      # not a driving point: none
+        assert "checks" not in f["sections/test3"]

@@ -368,11 +368,14 @@ def _written_layout(path):
 def _declared_layout(store: str):
     """The test file's paths and table columns as the layout table declares them for a
     file of store mode ``store`` written by the wide-band method (no picks: `hammerlab
-    run`'s automatic selection)."""
+    run`'s automatic selection), of a test that is not a driving point (test3: no
+    ``checks`` group)."""
     from hammerlab.export.hdf5.layout import DERIVED_H2_ATTR, IMPACT
     paths, columns = set(), {}
     for e in IMPACT:
         if not e.kept(store) or e.path.endswith(("@pick_hz", "/picks")) or "/picks" in e.path:
+            continue
+        if e.path.startswith("/sections/<test>/checks"):
             continue
         paths.add(e.path)
         if e.columns:

@@ -478,7 +478,7 @@ IMPACT = (
     E('/sections/<test>/checks', 'group',
       quantity="the driving-point checks of the pooled FRF (a response on the excitation's "
                'point and axis, frf.checks.one_reference_driving_points), over the '
-               'analysis band at the identified modes; empty tables when the test is not '
+               'analysis band at the identified modes; only in the file of a test that is '
                'a driving point'),
     E('/sections/<test>/checks@band_hz', 'attribute', shape='2', unit='Hz',
       quantity='the band the checks judge'),

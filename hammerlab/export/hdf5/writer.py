@@ -379,10 +379,12 @@ def _write_section(sec, result: TestResult, store: str = "full") -> None:
              "coherence": coh} for c, f, coh in result.outside_band],
            kinds={"channel_index": "int", "channel": "str", "frequency_hz": "float",
                   "coherence": "float"}, units={"coherence": "1"})
-    checks = sec.create_group("checks")
-    set_attrs(checks, {"band_hz": np.array([spec.processing.f_min_hz,
-                                            spec.processing.f_max_hz], float)})
-    write_driving_points(checks, result.driving_points())
+    driving = result.driving_points()
+    if driving:                          # a driving point's test only (test 7)
+        checks = sec.create_group("checks")
+        set_attrs(checks, {"band_hz": np.array([spec.processing.f_min_hz,
+                                                spec.processing.f_max_hz], float)})
+        write_driving_points(checks, driving)
     if store == "summary":              # the tables and each run's peaks and hits only
         runs = sec.create_group("runs")
         for run in result.runs:
@@ -636,7 +638,7 @@ def _write_run_tables(g, run, dof_ids) -> None:
 def write_driving_points(g, driving) -> None:
     """The driving-point checks (`frf.checks.DrivingPoint`, of a test or a survey) as two
     tables in ``g``: per driving point its verdicts, per resonance its figures
-    (docs/hdf5-layout.md); empty tables where there is no driving point."""
+    (docs/hdf5-layout.md); a survey without a driving point has empty tables."""
     drv, res = [], []
     for dp in driving:
         drv.append({"dof": dp.dof, "ok": dp.ok, "imag_one_sign": dp.imag_one_sign,
