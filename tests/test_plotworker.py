@@ -416,6 +416,38 @@ def test_cancel_stops_a_child_still_taking_a_large_early_job(tmp_path):
     assert not marker.exists()
 
 
+class _TermInFinalizer:
+    """Sends its own process SIGTERM from its finalizer and runs bytecode there, so the
+    handler's SystemExit is raised inside the finalizer, where Python drops it."""
+
+    def __del__(self):
+        import signal
+        os.kill(os.getpid(), signal.SIGTERM)
+        for _ in range(10_000):          # the pending handler runs here
+            pass
+
+
+def sigterm_in_a_finalizer(file) -> None:
+    _TermInFinalizer()                    # collected at once: its finalizer runs now
+    draw_text_to("first", file)
+
+
+def test_a_sigterm_whose_exit_a_finalizer_swallowed_still_stops_the_child(tmp_path):
+    """The SIGTERM of `cancel` may land while the child collects garbage (its imports make
+    a lot): the handler's SystemExit is then lost in the finalizer, and the child ran its
+    early jobs and exited 0 (2 runs in 3 of the process tests on loaded cores). The job
+    loop must still stop before the next job, with the handler's exit code."""
+    import signal
+    from hammerlab.cli.plotworker import render_early
+    marker = tmp_path / "ran.txt"
+    w = PlotWorker.start()
+    w.submit(render_early, ("fig", sigterm_in_a_finalizer, ()), last=False)
+    w.submit(render_early, ("next", mark_and_draw, (str(marker),)), last=False)
+    # the pipe closed after both jobs: a child that lost its stop runs "next" and exits 0
+    assert w.wait() == 128 + signal.SIGTERM
+    assert not marker.exists()
+
+
 def _stopped(code: int) -> bool:
     """A child stopped by `cancel`'s SIGTERM: its handler's exit code, or the signal itself
     (``-SIGTERM``) when it came before the child installed the handler."""

@@ -214,7 +214,16 @@ def _terminated(signum, frame):
         pass
     for fork in multiprocessing.active_children():   # the figure forks of `draw_parallel`
         fork.terminate()
+    _STOPPED.append(128 + signum)
     raise SystemExit(128 + signum)
+
+
+#: the exit code of a `_terminated` child: the SystemExit its handler raises is lost when
+#: the signal lands in a finalizer (garbage collection during the imports: Python only
+#: prints "Exception ignored"), and the child then ran its early jobs and exited 0 (seen
+#: on loaded cores, `test_cancel_stops_a_child_still_taking_a_large_early_job`); the job
+#: loop checks this before every job
+_STOPPED: list = []
 
 
 def _child(fd: int, parent_end: int, parent_pid: int) -> None:
@@ -240,9 +249,11 @@ def _child(fd: int, parent_end: int, parent_pid: int) -> None:
             _prepare(fd)                                  # while no job has come
         except Exception:       # drawn without the warm-up; a real failure shows below
             _PREPARED.clear()
-        while (job := _read_job(fd)) is not None:
+        while not _STOPPED and (job := _read_job(fd)) is not None:
             draw, args = job
             draw(*args)
+        if _STOPPED:
+            code = _STOPPED[0]
     except BaseException as exc:  # report in the parent's terms, then exit non-zero
         code = _exit_code(exc)
     finally:
