@@ -93,15 +93,16 @@ def test_a_test_with_a_response_on_the_hammer_axis_is_checked_as_the_response_is
     f_hz, res = _modes()
     measured = np.array([-H[:, 0, 0], H[:, 1, 0]])          # responses x lines
     coh = np.ones(measured.shape)
-    [dp] = one_reference_driving_points("a:-Z", ["a:+Z", "b:+Z"], F, measured, coh, f_hz,
-                                        np.array([-res[0, 0], res[1, 0]]))
+    [dp] = one_reference_driving_points("a:-Z", ["a:+Z", "b:+Z"], F, measured, coh,
+                                        mode_hz=f_hz, residues=np.array([-res[0, 0],
+                                                                         res[1, 0]]))
     assert dp.dof == "a:+Z" and dp.ok, dp.text()
     assert [r.imag_accelerance > 0 for r in dp.resonances] == [True, True]
     # per-response modes (peak picking, no residues) give the same verdict
     [pp] = one_reference_driving_points("a:-Z", ["a:+Z", "b:+Z"], F, measured, coh,
-                                        [f_hz, f_hz[:1]])
+                                        peaks_hz=[f_hz, f_hz[:1]])
     assert pp.imag_one_sign and pp.residues_one_sign is None and pp.antiresonances_ok
     # unturned (the sign forgotten), the same FRF would read as failing
     assert not driving_point(F, measured[0], f_hz).imag_one_sign
     assert one_reference_driving_points("a:-Z", ["b:+Z"], F, measured[1:], coh[1:],
-                                        f_hz) == ()
+                                        mode_hz=f_hz) == ()

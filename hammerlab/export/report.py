@@ -509,16 +509,15 @@ def stored_driving_points(r) -> list:
     band = (float(sec.get("min_frequency_hz", 0.0)), float(sec.get("max_frequency_hz", np.inf)))
     diagram = getattr(r.identification, "diagram", None) if r.identification else None
     if diagram is not None and getattr(diagram, "residues", None) is not None:
-        modes, residues = np.asarray(diagram.frequency_hz, float), \
-            np.asarray(diagram.residues)[:, 0]
+        modes = {"mode_hz": diagram.frequency_hz,
+                 "residues": np.asarray(diagram.residues)[:, 0]}
     else:
-        modes = [np.array([m["peak_hz_mean"] for m in r.summary if m["channel"] == c], float)
-                 for c in chans]
-        residues = None
+        modes = {"peaks_hz": [[m["peak_hz_mean"] for m in r.summary if m["channel"] == c]
+                              for c in chans]}
     avg = r.average
     return list(one_reference_driving_points(sec["excitation_dof_id"], chans,
                                              avg["frequency_hz"], avg["H1"], avg["coherence"],
-                                             modes, residues, band))
+                                             band, **modes))
 
 
 def _driving_section(r) -> str:

@@ -322,21 +322,22 @@ def survey_checks(frequency_hz, H1, coherence, output_ids, reference_ids, mode_h
 
 
 def one_reference_driving_points(excitation_id, response_ids, frequency_hz, H1, coherence,
-                                 mode_hz, residues=None, band_hz=(0.0, np.inf)) -> tuple:
+                                 band_hz=(0.0, np.inf), *, mode_hz=None, residues=None,
+                                 peaks_hz=None) -> tuple:
     """The `DrivingPoint` of every response of a one-reference test that is on the
     excitation's point and axis (``point:+Z`` against a hammer along ``-Z``: its FRF
     taken as the response is oriented), checked over ``band_hz``. ``H1`` and
-    ``coherence`` are (responses x lines); ``mode_hz`` is the modes' frequencies (Hz):
-    an array for every response, or a list with one array per response (peaks picked
-    per channel); ``residues`` (responses x modes) or None."""
+    ``coherence`` are (responses x lines). The resonances are either ``mode_hz`` (Hz),
+    the same for every response, with their ``residues`` (responses x modes) or None (a
+    wide-band identification), or ``peaks_hz``: one array per response (peak picking)."""
+    if (mode_hz is None) == (peaks_hz is None):
+        raise ValueError("give either mode_hz (with residues) or peaks_hz")
     f = np.asarray(frequency_hz, float)
-    per_response = isinstance(mode_hz, (list, tuple))
     out = []
     ids = [str(r) for r in response_ids]
     for _, k, sign in survey_pairs([str(excitation_id)], ids).driving:
-        modes = mode_hz[k] if per_response else mode_hz
+        modes = mode_hz if peaks_hz is None else peaks_hz[k]
         res = None if residues is None else sign * np.asarray(residues)[k]
         out.append(driving_point(f, sign * np.asarray(H1)[k], np.asarray(modes, float),
-                                 np.asarray(coherence)[k], res, band_hz,
-                                 dof=str(response_ids[k])))
+                                 np.asarray(coherence)[k], res, band_hz, dof=ids[k]))
     return tuple(out)

@@ -180,12 +180,11 @@ class TestResult:
         ids = [ch.dof_id for ch in spec.responses]
         diagram = self.identification.diagram if self.identification else None
         if diagram is not None and getattr(diagram, "residues", None) is not None:
-            modes = np.asarray(diagram.frequency_hz, float)
-            residues = np.asarray(diagram.residues)[:, 0]
+            modes = {"mode_hz": diagram.frequency_hz,
+                     "residues": np.asarray(diagram.residues)[:, 0]}
         else:
-            modes = [np.array([r.peak_hz_mean for r in self.summary if r.channel == c],
-                              float) for c in ids]
-            residues = None
+            modes = {"peaks_hz": [[r.peak_hz_mean for r in self.summary if r.channel == c]
+                                  for c in ids]}
         return one_reference_driving_points(
-            spec.excitation.dof_id, ids, avg.frequency_hz, avg.H1, avg.coherence, modes,
-            residues, (spec.processing.f_min_hz, spec.processing.f_max_hz))
+            spec.excitation.dof_id, ids, avg.frequency_hz, avg.H1, avg.coherence,
+            (spec.processing.f_min_hz, spec.processing.f_max_hz), **modes)
